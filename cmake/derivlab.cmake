@@ -1,0 +1,40 @@
+# Helpers shared by every component's CMakeLists.txt.
+
+# Adds DIR itself when it has a CMakeLists.txt, otherwise every direct child folder that has one.
+function(derivlab_add_subdirectories dir)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+    return()
+  endif()
+  file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir}
+       ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
+  list(SORT children)
+  foreach(child IN LISTS children)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt)
+      add_subdirectory(${dir}/${child})
+    endif()
+  endforeach()
+endfunction()
+
+# derivlab_gtest(NAME SOURCES a.cpp ... LIBS lib ... [LABELS l ...] [TIMEOUT s] [SERIAL])
+# One GoogleTest executable; each TEST becomes a ctest test that runs with the loopback
+# Cyclone DDS profile (hard rule: no process started here may pick another interface).
+function(derivlab_gtest name)
+  cmake_parse_arguments(T "SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  set(props ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}" TIMEOUT ${T_TIMEOUT})
+  if(T_LABELS)
+    list(APPEND props LABELS "${T_LABELS}")
+  endif()
+  if(T_SERIAL)
+    list(APPEND props RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+endfunction()

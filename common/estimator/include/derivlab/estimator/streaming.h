@@ -1,0 +1,166 @@
+#pragma once
+/// @file
+/// The online estimator: push (time, value) samples one at a time, read derivatives 0..M of the
+/// least-squares polynomial at the evaluation point of the newest window.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "derivlab/estimator/design.h"
+
+namespace derivlab {
+
+/// What happened to one pushed sample.
+enum class SampleStatus : std::uint8_t {
+  kAccepted,
+  kRejectedNonFinite,   ///< NaN or ±Inf value or time
+  kRejectedDuplicate,   ///< same timestamp as the newest accepted sample
+  kRejectedOutOfOrder,  ///< older than the newest accepted sample
+};
+const char* ToString(SampleStatus s);
+
+/// Quality of an estimate.
+enum class EstimateStatus : std::uint8_t {
+  kNotReady,  ///< fewer samples than the design needs (start-up, or after a long gap)
+  kReady,     ///< a full window (uniform: the design's FIR; otherwise an exact fit on the times)
+  kDegraded,  ///< the window has a gap (missing samples): exact fit on the samples present
+};
+const char* ToString(EstimateStatus s);
+
+/// Derivatives 0..M of the fitted polynomial at the evaluation point.
+struct Estimate {
+  EstimateStatus status = EstimateStatus::kNotReady;
+  double t_s = 0.0;        ///< the instant the derivatives refer to (evaluation point)
+  double newest_t_s = 0.0; ///< timestamp of the newest sample in the window
+  int order = 0;           ///< M; valid entries of `d` are 0..order
+  int samples = 0;         ///< samples used by the fit
+  std::array<double, kMaxOrder + 1> d{};  ///< d[k] = x̂^(k)(t_s)
+  bool ready() const { return status != EstimateStatus::kNotReady; }
+};
+
+/// Counters of everything a stream saw; nothing is dropped silently.
+struct StreamCounters {
+  std::uint64_t accepted = 0;
+  std::uint64_t rejected_non_finite = 0;
+  std::uint64_t rejected_duplicate = 0;
+  std::uint64_t rejected_out_of_order = 0;
+  std::uint64_t gaps = 0;            ///< accepted samples that arrived after a missing interval
+  std::uint64_t degraded_estimates = 0;
+  std::uint64_t reconfigurations = 0;
+  std::uint64_t rejected() const {
+    return rejected_non_finite + rejected_duplicate + rejected_out_of_order;
+  }
+};
+
+/// The streaming configuration: order, window and evaluation point of the fit, plus history.
+struct StreamConfig {
+  int order = 1;          ///< M, 0 ≤ M ≤ kMaxOrder
+  int n = 50;             ///< window length in sampling intervals
+  double ts_s = 1e-3;     ///< nominal sampling time
+  EvalPoint at = EvalPoint::End();
+  /// Samples of history kept beyond the window so that a later, longer design can start at once
+  /// (hot swap without a gap). 0 keeps exactly the window.
+  int history_samples = 0;
+  /// A spacing that differs from Ts by more than this fraction of Ts makes the window
+  /// non-uniform (exact fit on the actual times); more than 1.5·Ts is a gap.
+  double uniform_tolerance = 1e-6;
+  /// Samples between exact re-computations of the running moments (0: one window, n+1).
+  int resync_interval = 0;
+
+  /// The design of the uniform window with derivative j.
+  DesignSpec AsDesign(int deriv) const { return DesignSpec{deriv, order, n, ts_s, at}; }
+  /// Throws std::invalid_argument naming the field and value (as DesignSpec::Validate).
+  void Validate() const;
+};
+
+/// Online least-squares derivative estimator.
+///
+/// On a uniform window it costs O(M²) per sample, independent of the window length: it keeps
+/// running moments Σ y·u^k of the window about a fixed origin, adds the newest sample and
+/// removes the oldest, and re-computes the moments exactly from the history every
+/// `resync_interval` samples so rounding cannot accumulate. A window with a gap or with
+/// non-uniform times is fitted exactly on the actual timestamps (O(n·M²)).
+class StreamingEstimator {
+ public:
+  /// Throws std::invalid_argument for a bad configuration.
+  explicit StreamingEstimator(const StreamConfig& config);
+
+  /// Pushes one sample; a rejected sample is counted and leaves the state unchanged.
+  SampleStatus Push(double t_s, double y);
+  /// The estimate for the newest accepted sample (computed lazily and cached).
+  const Estimate& Current();
+  /// Push and return the estimate in one call; a rejected sample returns the previous estimate.
+  const Estimate& Update(double t_s, double y, SampleStatus* status = nullptr);
+
+  /// Changes order, window or evaluation point between two samples. The history is kept, so
+  /// the next estimate uses the new design at once when the history covers its window.
+  /// Throws std::invalid_argument for a bad configuration (the old one stays in force).
+  void Reconfigure(const StreamConfig& config);
+
+  const StreamConfig& config() const noexcept { return config_; }
+  const StreamCounters& counters() const noexcept { return counters_; }
+  /// Forgets the history (counters are kept).
+  void Reset();
+
+ private:
+  struct Sample {
+    double t;
+    double y;
+  };
+  void Rebuild();
+  void Resync();
+  void ComputeUniform();
+  void ComputeNonUniform();
+  const Sample& FromNewest(int k) const;  // k = 0 newest
+
+  StreamConfig config_;
+  StreamCounters counters_;
+  // History ring buffer of accepted samples.
+  std::vector<Sample> ring_;
+  std::size_t head_ = 0;   // index of the next write
+  std::size_t size_ = 0;   // samples held
+  // Uniform-window state.
+  int window_ = 0;                    // n+1
+  int uniform_run_ = 0;               // consecutive uniformly spaced samples ending at newest
+  std::vector<double> powers_;        // scratch
+  // Combination matrix: d = A · S(δ) · μ, (M+1)×(M+1), row-major.
+  std::array<double, (kMaxOrder + 1) * (kMaxOrder + 1)> a_{};
+  std::array<double, kMaxOrder + 1> mu_{};  // running moments about origin_
+  double y_ref_ = 0.0;                 // value subtracted from all samples in the moments
+  std::int64_t origin_ = 0;            // absolute index of the moment origin
+  std::int64_t abs_index_ = 0;         // absolute index of the newest uniform sample
+  int since_resync_ = 0;
+  bool moments_valid_ = false;
+  double scale_ = 1.0;                 // n/2: index units per unit of u
+  double eval_u_ = 0.0;                // evaluation point in u, relative to window centre
+  Estimate current_;
+  bool current_valid_ = false;
+};
+
+/// One estimate of a whole recorded signal (batch mode).
+struct BatchResult {
+  std::vector<double> t_s;        ///< instant each estimate refers to
+  std::vector<double> value;      ///< x̂^(j) at t_s (NaN where no estimate exists)
+  std::vector<EstimateStatus> status;
+};
+
+/// How a batch estimate is placed in time.
+enum class BatchMode {
+  kCausal,   ///< online: window ending at each sample, evaluated at `at`, stamped at its instant
+  kOffline,  ///< delay removed (Section IV): for M = j the window is centred on each sample
+};
+
+/// Estimates the j-th derivative of a recorded signal with strictly increasing (possibly
+/// non-uniform) timestamps. Causal: each output refers to the evaluation point of the window
+/// ending at that sample. Offline: each output refers to its sample itself, computed from the
+/// window centred on it (non-causal, zero delay for M = j). Samples that a stream would reject
+/// are reported with status kNotReady and value NaN. Throws std::invalid_argument for a bad
+/// design or mismatched lengths.
+BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y,
+                          const StreamConfig& config, int deriv, BatchMode mode);
+
+/// Fast batch path for a uniformly sampled signal: out[k] = h·y[k-n..k] for k ≥ n, NaN before.
+std::vector<double> FilterUniform(const Design& design, std::span<const double> y);
+
+}  // namespace derivlab
