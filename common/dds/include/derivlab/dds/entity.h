@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// Move-only owners of Cyclone DDS entities, errors with dds_strretcode, the domain id.
+
+#include <dds/dds.h>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace derivlab::dds {
+
+/// A failed Cyclone DDS call: `what()` is "<operation>: <dds_strretcode>".
+class DdsError : public std::runtime_error {
+ public:
+  DdsError(dds_return_t code, const std::string& operation);
+  /// The (negative) Cyclone return code.
+  dds_return_t code() const noexcept { return code_; }
+
+ private:
+  dds_return_t code_;
+};
+
+/// Returns `rc` when it is >= 0; throws DdsError naming `operation` otherwise.
+dds_return_t Check(dds_return_t rc, const char* operation);
+
+/// The DDS domain id from the environment variable DERIVLAB_DOMAIN (default 0).
+/// Throws std::invalid_argument "DERIVLAB_DOMAIN: value \"x\" is not a domain id 0..232".
+dds_domainid_t DomainFromEnv();
+
+/// Owns one DDS entity handle; deleting it deletes its children (Cyclone semantics).
+/// Move-only; the destructor never throws.
+class Entity {
+ public:
+  Entity() = default;
+  /// Takes ownership of `e`; throws DdsError(operation) when `e` is a negative return code.
+  Entity(dds_entity_t e, const char* operation);
+  Entity(Entity&& o) noexcept : e_(std::exchange(o.e_, 0)) {}
+  Entity& operator=(Entity&& o) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  ~Entity() { Reset(); }
+
+  /// The raw handle, for C calls that do not transfer ownership. 0 when empty.
+  dds_entity_t get() const noexcept { return e_; }
+  explicit operator bool() const noexcept { return e_ > 0; }
+  /// Deletes the entity now (no-op when empty).
+  void Reset() noexcept;
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+/// A domain participant: the root of every other entity of a process.
+class Participant {
+ public:
+  /// Joins `domain` (default: DomainFromEnv()). Throws DdsError.
+  explicit Participant(dds_domainid_t domain = DomainFromEnv());
+  dds_entity_t get() const noexcept { return entity_.get(); }
+  dds_domainid_t domain() const noexcept { return domain_; }
+
+ private:
+  dds_domainid_t domain_;
+  Entity entity_;
+};
+
+/// A guard condition: triggered by hand (e.g. from a signal-watching thread) to wake a waitset.
+class GuardCondition {
+ public:
+  /// Throws DdsError.
+  explicit GuardCondition(const Participant& participant);
+  /// Sets the trigger; thread-safe. Never throws.
+  void Trigger() noexcept;
+  /// Clears the trigger. Never throws.
+  void Reset() noexcept;
+  /// True when triggered. Never throws (false on error).
+  bool triggered() const noexcept;
+  dds_entity_t get() const noexcept { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+/// CLOCK_REALTIME now in nanoseconds since the epoch (for pub_time_ns stamps).
+long long WallTimeNs() noexcept;
+
+/// Seconds to a dds_duration_t (ns); negative or infinite -> DDS_INFINITY.
+dds_duration_t ToDuration(double seconds) noexcept;
+
+}  // namespace derivlab::dds

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// DDS QoS: an owning value type and THE named presets every derivlab topic uses.
+///
+/// Reader and writer of a topic must use the same preset with the same argument, so that the
+/// request/offer pairs (reliability, durability, deadline, liveliness) match. Summary:
+///
+/// | preset                      | reliability | durability      | history          | deadline          | liveliness lease |
+/// |-----------------------------|-------------|-----------------|------------------|-------------------|------------------|
+/// | SensorStreamQos(Ts, d)      | reliable    | volatile        | last 1000 / all  | StreamDeadline(Ts)| 1 s automatic    |
+/// | EstimateQos(Ts, d)          | reliable    | volatile        | last 1000 / all  | StreamDeadline(Ts)| 1 s automatic    |
+/// | CommandQos(deadline)        | reliable    | volatile        | keep all         | `deadline`        | 1 s automatic    |
+/// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
+/// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
+///
+/// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples behind
+/// loses the oldest); kLossless is keep-all with flow control (the writer blocks while a
+/// reader's cache is full, up to 10 s), for as-fast-as-possible runs where nothing may drop.
+/// Stream READERS pass kLossless (keep-all with a bounded cache of kReaderMaxSamples) whatever
+/// the writer does, so they never throw away what a writer sends; history is not an
+/// offered/requested policy, so a kLatest writer matches them.
+
+#include <dds/dds.h>
+
+namespace derivlab::dds {
+
+/// Owns a dds_qos_t; copyable value type with chainable setters. Never throws except
+/// std::bad_alloc from the constructor.
+class Qos {
+ public:
+  Qos();
+  Qos(const Qos& o);
+  Qos& operator=(const Qos& o);
+  Qos(Qos&& o) noexcept;
+  Qos& operator=(Qos&& o) noexcept;
+  ~Qos();
+
+  /// Reliable delivery; a blocked write gives up after `max_blocking_s`.
+  Qos& Reliable(double max_blocking_s = 0.1);
+  Qos& BestEffort();
+  /// Keep the newest `depth` samples per instance.
+  Qos& KeepLast(int depth);
+  /// Keep every sample (bounded by ResourceLimits).
+  Qos& KeepAll();
+  /// At most `max_samples` in the cache (all instances); -1 = unlimited.
+  Qos& ResourceLimits(int max_samples, int max_instances = -1, int max_per_instance = -1);
+  Qos& Volatile();
+  /// Late-joining readers get the writer's kept samples (its history).
+  Qos& TransientLocal();
+  /// Each instance gets a new sample at least every `period_s` seconds.
+  Qos& Deadline(double period_s);
+  /// Automatic liveliness: the writer is alive while its process runs, checked every lease_s.
+  Qos& LivelinessAutomatic(double lease_s);
+  /// Keep instances registered after the writer is gone (no auto-dispose on unregister).
+  Qos& NoAutoDispose();
+
+  const dds_qos_t* get() const noexcept { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+/// How a stream writer behaves when a reader falls behind.
+enum class Delivery {
+  kLatest,    ///< never block the writer; a reader too far behind loses the oldest samples
+  kLossless,  ///< keep-all + flow control: the writer waits for the slowest reader
+};
+
+/// Samples a stream reader may hold before it pushes back (flow control) on the writer.
+inline constexpr int kReaderMaxSamples = 4096;
+/// History depth per instance of a kLatest stream writer.
+inline constexpr int kLatestDepth = 1000;
+
+/// The deadline of a sensor/estimate stream with sampling period `ts_s`: 10 x Ts, at least
+/// 50 ms. A "small multiple of Ts" with room for scheduling jitter on a loaded 2-core machine,
+/// so that only a real stall (a stopped plant) counts as a miss.
+double StreamDeadlineS(double ts_s);
+
+/// Measurements and ground truth of a plant sampling every `ts_s` seconds. Writer side
+/// `delivery` as described above; readers pass kLossless.
+Qos SensorStreamQos(double ts_s, Delivery delivery = Delivery::kLatest);
+/// Estimates of variants fed by a stream sampled every `ts_s` seconds (same shape).
+Qos EstimateQos(double ts_s, Delivery delivery = Delivery::kLatest);
+/// Control commands: reliable, keep-all, with the given deadline (s) between commands.
+Qos CommandQos(double deadline_s);
+/// Estimator control (and fault reports): reliable, transient-local, the newest sample per key,
+/// so that a late joiner gets the current configuration while the writer lives.
+Qos ControlQos();
+/// Service health published every `period_s`: newest per service, late joiners get it,
+/// deadline 3 x period so that a silent service is noticed.
+Qos HealthQos(double period_s);
+
+}  // namespace derivlab::dds

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// Counters of DDS status events (deadline missed, liveliness changed, sample lost/rejected,
+/// publication/subscription matched), filled by listeners on Cyclone's threads and read by
+/// the node that owns the reader/writer.
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace derivlab::dds {
+
+/// What a status event was; passed to the optional event callback.
+enum class StatusEvent {
+  kRequestedDeadlineMissed,  ///< a reader's instance got no sample within the deadline
+  kOfferedDeadlineMissed,    ///< a writer's instance was not written within the deadline
+  kLivelinessLost,           ///< a remote writer matched by this reader stopped being alive
+  kLivelinessRegained,       ///< a remote writer became alive (again)
+  kLivelinessLostOwn,        ///< this writer failed to assert its liveliness
+  kSampleLost,               ///< samples never reached this reader
+  kSampleRejected,           ///< samples this reader's resource limits refused
+  kMatched,                  ///< the number of matched peers changed
+};
+const char* ToString(StatusEvent e);
+
+/// Totals since creation; all fields are safe to read from any thread.
+struct StatusCounters {
+  std::atomic<std::uint64_t> deadline_missed{0};        ///< requested (reader) deadline misses
+  std::atomic<std::uint64_t> offered_deadline_missed{0};///< offered (writer) deadline misses
+  std::atomic<std::uint64_t> liveliness_lost{0};        ///< remote writers alive -> not alive
+  std::atomic<std::uint64_t> liveliness_alive_events{0};///< remote writers not alive/new -> alive
+  std::atomic<std::uint64_t> own_liveliness_lost{0};    ///< writer side liveliness lost
+  std::atomic<std::uint64_t> samples_lost{0};
+  std::atomic<std::uint64_t> samples_rejected{0};
+  std::atomic<std::uint32_t> alive_writers{0};          ///< reader: remote writers alive now
+  std::atomic<std::uint32_t> matched{0};                ///< peers matched now
+  std::atomic<std::uint64_t> matched_total{0};          ///< peers ever matched
+  /// Liveliness regained: remote writers that came back alive after having been lost.
+  std::uint64_t liveliness_regained() const {
+    const auto lost = liveliness_lost.load();
+    const auto alive = liveliness_alive_events.load();
+    const auto first = matched_total.load();
+    return alive > first ? std::min(alive - first, lost) : 0;
+  }
+};
+
+/// Called on a Cyclone thread for each event with the new total for that event kind (for
+/// logging). Must be thread-safe and must not block.
+using StatusCallback = std::function<void(StatusEvent, std::uint64_t total)>;
+
+/// Listener state owned (heap, stable address) by a Reader/Writer.
+struct StatusState {
+  StatusCounters counters;
+  StatusCallback callback;
+  std::string topic;
+};
+
+/// Creates a listener that updates `state` for every status above. Caller owns the listener
+/// (dds_delete_listener after the entity is created).
+dds_listener_t* MakeStatusListener(StatusState* state);
+
+}  // namespace derivlab::dds

@@ -1,0 +1,78 @@
+#include "derivlab/dds/entity.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+
+namespace derivlab::dds {
+
+DdsError::DdsError(dds_return_t code, const std::string& operation)
+    : std::runtime_error(operation + ": " + dds_strretcode(code)), code_(code) {}
+
+dds_return_t Check(dds_return_t rc, const char* operation) {
+  if (rc < 0) throw DdsError(rc, operation);
+  return rc;
+}
+
+dds_domainid_t DomainFromEnv() {
+  const char* text = std::getenv("DERIVLAB_DOMAIN");
+  if (text == nullptr || *text == '\0') return 0;
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text, &end, 10);
+  if (errno != 0 || *end != '\0' || value < 0 || value > 232) {
+    throw std::invalid_argument(std::string("DERIVLAB_DOMAIN: value \"") + text +
+                                "\" is not a domain id 0..232");
+  }
+  return static_cast<dds_domainid_t>(value);
+}
+
+Entity::Entity(dds_entity_t e, const char* operation) : e_(e) {
+  if (e_ < 0) {
+    const dds_return_t rc = e_;
+    e_ = 0;
+    throw DdsError(rc, operation);
+  }
+}
+
+Entity& Entity::operator=(Entity&& o) noexcept {
+  if (this != &o) {
+    Reset();
+    e_ = std::exchange(o.e_, 0);
+  }
+  return *this;
+}
+
+void Entity::Reset() noexcept {
+  if (e_ > 0) dds_delete(e_);
+  e_ = 0;
+}
+
+Participant::Participant(dds_domainid_t domain)
+    : domain_(domain),
+      entity_(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant") {}
+
+GuardCondition::GuardCondition(const Participant& participant)
+    : entity_(dds_create_guardcondition(participant.get()), "dds_create_guardcondition") {}
+
+void GuardCondition::Trigger() noexcept { dds_set_guardcondition(entity_.get(), true); }
+void GuardCondition::Reset() noexcept { dds_set_guardcondition(entity_.get(), false); }
+bool GuardCondition::triggered() const noexcept {
+  bool t = false;
+  if (dds_read_guardcondition(entity_.get(), &t) < 0) return false;
+  return t;
+}
+
+long long WallTimeNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+dds_duration_t ToDuration(double seconds) noexcept {
+  if (!(seconds >= 0.0) || !std::isfinite(seconds) || seconds > 1e9) return DDS_INFINITY;
+  return static_cast<dds_duration_t>(std::llround(seconds * 1e9));
+}
+
+}  // namespace derivlab::dds

@@ -1,0 +1,108 @@
+#include "derivlab/dds/qos.h"
+
+#include <algorithm>
+#include <new>
+#include <utility>
+
+#include "derivlab/dds/entity.h"
+
+namespace derivlab::dds {
+
+Qos::Qos() : q_(dds_create_qos()) {
+  if (q_ == nullptr) throw std::bad_alloc();
+}
+Qos::Qos(const Qos& o) : Qos() { dds_copy_qos(q_, o.q_); }
+Qos& Qos::operator=(const Qos& o) {
+  if (this != &o) dds_copy_qos(q_, o.q_);
+  return *this;
+}
+Qos::Qos(Qos&& o) noexcept : q_(std::exchange(o.q_, nullptr)) {}
+Qos& Qos::operator=(Qos&& o) noexcept {
+  std::swap(q_, o.q_);
+  return *this;
+}
+Qos::~Qos() {
+  if (q_ != nullptr) dds_delete_qos(q_);
+}
+
+Qos& Qos::Reliable(double max_blocking_s) {
+  dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, ToDuration(max_blocking_s));
+  return *this;
+}
+Qos& Qos::BestEffort() {
+  dds_qset_reliability(q_, DDS_RELIABILITY_BEST_EFFORT, 0);
+  return *this;
+}
+Qos& Qos::KeepLast(int depth) {
+  dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, depth);
+  return *this;
+}
+Qos& Qos::KeepAll() {
+  dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+  return *this;
+}
+Qos& Qos::ResourceLimits(int max_samples, int max_instances, int max_per_instance) {
+  dds_qset_resource_limits(q_, max_samples, max_instances, max_per_instance);
+  return *this;
+}
+Qos& Qos::Volatile() {
+  dds_qset_durability(q_, DDS_DURABILITY_VOLATILE);
+  return *this;
+}
+Qos& Qos::TransientLocal() {
+  dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
+  return *this;
+}
+Qos& Qos::Deadline(double period_s) {
+  dds_qset_deadline(q_, ToDuration(period_s));
+  return *this;
+}
+Qos& Qos::LivelinessAutomatic(double lease_s) {
+  dds_qset_liveliness(q_, DDS_LIVELINESS_AUTOMATIC, ToDuration(lease_s));
+  return *this;
+}
+Qos& Qos::NoAutoDispose() {
+  dds_qset_writer_data_lifecycle(q_, false);
+  return *this;
+}
+
+double StreamDeadlineS(double ts_s) { return std::max(10.0 * ts_s, 0.05); }
+
+namespace {
+Qos StreamQos(double ts_s, Delivery delivery) {
+  Qos q;
+  q.Volatile().Deadline(StreamDeadlineS(ts_s)).LivelinessAutomatic(1.0);
+  if (delivery == Delivery::kLossless) {
+    // Flow control: keep everything, block the writer (up to 10 s per write) while the slowest
+    // reader's cache is full.
+    q.Reliable(10.0).KeepAll().ResourceLimits(kReaderMaxSamples);
+  } else {
+    q.Reliable(0.1).KeepLast(kLatestDepth);
+  }
+  return q;
+}
+}  // namespace
+
+Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery); }
+Qos EstimateQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery); }
+
+Qos CommandQos(double deadline_s) {
+  Qos q;
+  q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).Volatile().Deadline(deadline_s)
+      .LivelinessAutomatic(1.0);
+  return q;
+}
+
+Qos ControlQos() {
+  Qos q;
+  q.Reliable(1.0).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);
+  return q;
+}
+
+Qos HealthQos(double period_s) {
+  Qos q;
+  q.Reliable(0.1).KeepLast(1).TransientLocal().Deadline(3.0 * period_s).LivelinessAutomatic(2.0);
+  return q;
+}
+
+}  // namespace derivlab::dds

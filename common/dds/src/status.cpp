@@ -1,0 +1,102 @@
+#include "derivlab/dds/status.h"
+
+#include <new>
+
+namespace derivlab::dds {
+
+const char* ToString(StatusEvent e) {
+  switch (e) {
+    case StatusEvent::kRequestedDeadlineMissed: return "requested deadline missed";
+    case StatusEvent::kOfferedDeadlineMissed: return "offered deadline missed";
+    case StatusEvent::kLivelinessLost: return "liveliness lost";
+    case StatusEvent::kLivelinessRegained: return "liveliness regained";
+    case StatusEvent::kLivelinessLostOwn: return "own liveliness lost";
+    case StatusEvent::kSampleLost: return "sample lost";
+    case StatusEvent::kSampleRejected: return "sample rejected";
+    case StatusEvent::kMatched: return "matched";
+  }
+  return "?";
+}
+
+namespace {
+StatusState* S(void* arg) { return static_cast<StatusState*>(arg); }
+void Emit(StatusState* s, StatusEvent e, std::uint64_t total) {
+  if (s->callback) s->callback(e, total);
+}
+
+void OnRequestedDeadline(dds_entity_t, const dds_requested_deadline_missed_status_t st,
+                         void* arg) {
+  auto* s = S(arg);
+  if (st.total_count_change <= 0) return;
+  const auto total = s->counters.deadline_missed += st.total_count_change;
+  Emit(s, StatusEvent::kRequestedDeadlineMissed, total);
+}
+void OnOfferedDeadline(dds_entity_t, const dds_offered_deadline_missed_status_t st, void* arg) {
+  auto* s = S(arg);
+  if (st.total_count_change <= 0) return;
+  const auto total = s->counters.offered_deadline_missed += st.total_count_change;
+  Emit(s, StatusEvent::kOfferedDeadlineMissed, total);
+}
+void OnLivelinessChanged(dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
+  auto* s = S(arg);
+  s->counters.alive_writers = st.alive_count;
+  // A writer going alive -> not alive raises not_alive_count; one that is lost for good
+  // (deleted, or its lease expired and it was removed) lowers alive_count without raising
+  // not_alive_count. Either way a drop of alive_count is a loss.
+  if (st.alive_count_change < 0) {
+    const auto total = s->counters.liveliness_lost += static_cast<std::uint64_t>(-st.alive_count_change);
+    Emit(s, StatusEvent::kLivelinessLost, total);
+  }
+  if (st.alive_count_change > 0) {
+    s->counters.liveliness_alive_events += static_cast<std::uint64_t>(st.alive_count_change);
+    if (s->counters.liveliness_regained() > 0)
+      Emit(s, StatusEvent::kLivelinessRegained, s->counters.liveliness_regained());
+  }
+}
+void OnLivelinessLost(dds_entity_t, const dds_liveliness_lost_status_t st, void* arg) {
+  auto* s = S(arg);
+  if (st.total_count_change <= 0) return;
+  const auto total = s->counters.own_liveliness_lost += st.total_count_change;
+  Emit(s, StatusEvent::kLivelinessLostOwn, total);
+}
+void OnSampleLost(dds_entity_t, const dds_sample_lost_status_t st, void* arg) {
+  auto* s = S(arg);
+  if (st.total_count_change <= 0) return;
+  const auto total = s->counters.samples_lost += st.total_count_change;
+  Emit(s, StatusEvent::kSampleLost, total);
+}
+void OnSampleRejected(dds_entity_t, const dds_sample_rejected_status_t st, void* arg) {
+  auto* s = S(arg);
+  if (st.total_count_change <= 0) return;
+  const auto total = s->counters.samples_rejected += st.total_count_change;
+  Emit(s, StatusEvent::kSampleRejected, total);
+}
+void OnPublicationMatched(dds_entity_t, const dds_publication_matched_status_t st, void* arg) {
+  auto* s = S(arg);
+  s->counters.matched = st.current_count;
+  s->counters.matched_total = st.total_count;
+  Emit(s, StatusEvent::kMatched, st.current_count);
+}
+void OnSubscriptionMatched(dds_entity_t, const dds_subscription_matched_status_t st, void* arg) {
+  auto* s = S(arg);
+  s->counters.matched = st.current_count;
+  s->counters.matched_total = st.total_count;
+  Emit(s, StatusEvent::kMatched, st.current_count);
+}
+}  // namespace
+
+dds_listener_t* MakeStatusListener(StatusState* state) {
+  dds_listener_t* l = dds_create_listener(state);
+  if (l == nullptr) throw std::bad_alloc();
+  dds_lset_requested_deadline_missed(l, OnRequestedDeadline);
+  dds_lset_offered_deadline_missed(l, OnOfferedDeadline);
+  dds_lset_liveliness_changed(l, OnLivelinessChanged);
+  dds_lset_liveliness_lost(l, OnLivelinessLost);
+  dds_lset_sample_lost(l, OnSampleLost);
+  dds_lset_sample_rejected(l, OnSampleRejected);
+  dds_lset_publication_matched(l, OnPublicationMatched);
+  dds_lset_subscription_matched(l, OnSubscriptionMatched);
+  return l;
+}
+
+}  // namespace derivlab::dds

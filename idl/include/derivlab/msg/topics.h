@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// The lab's DDS types (generated from idl/dds/lab_types.idl) and their topics. Include this,
+/// not the generated header, from C++.
+///
+/// | type                          | topic                        | QoS preset (derivlab/dds/qos.h) |
+/// |-------------------------------|------------------------------|---------------------------------|
+/// | derivlab_msg_Measurement      | derivlab/measurement         | SensorStreamQos(Ts)             |
+/// | derivlab_msg_GroundTruth      | derivlab/ground_truth        | SensorStreamQos(Ts)             |
+/// | derivlab_msg_Estimate         | derivlab/estimate            | EstimateQos(Ts)                 |
+/// | derivlab_msg_EstimatorControl | derivlab/estimator_control   | ControlQos()                    |
+/// | derivlab_msg_ControlCommand   | derivlab/control_command     | CommandQos(deadline)            |
+/// | derivlab_msg_FaultReport      | derivlab/fault_report        | ControlQos()                    |
+/// | derivlab_msg_ServiceHealth    | derivlab/health              | HealthQos(period)               |
+
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "derivlab/dds/topic.h"
+#include "lab_types.h"
+
+DERIVLAB_DDS_TOPIC(derivlab_msg_Measurement, "derivlab/measurement");
+DERIVLAB_DDS_TOPIC(derivlab_msg_GroundTruth, "derivlab/ground_truth");
+DERIVLAB_DDS_TOPIC(derivlab_msg_Estimate, "derivlab/estimate");
+DERIVLAB_DDS_TOPIC(derivlab_msg_EstimatorControl, "derivlab/estimator_control");
+DERIVLAB_DDS_TOPIC(derivlab_msg_ControlCommand, "derivlab/control_command");
+DERIVLAB_DDS_TOPIC(derivlab_msg_FaultReport, "derivlab/fault_report");
+DERIVLAB_DDS_TOPIC(derivlab_msg_ServiceHealth, "derivlab/health");
+
+namespace derivlab::msg {
+
+/// Copies `text` into a bounded IDL string field (char[N]), truncating to N-1 bytes.
+template <std::size_t N>
+void SetName(char (&field)[N], std::string_view text) {
+  const std::size_t n = std::min(text.size(), N - 1);
+  std::memcpy(field, text.data(), n);
+  field[n] = '\0';
+}
+
+/// The text of a bounded IDL string field.
+template <std::size_t N>
+std::string_view GetName(const char (&field)[N]) {
+  return std::string_view(field, strnlen(field, N));
+}
+
+/// Longest name a Name field holds (bytes).
+inline constexpr std::size_t kMaxNameLength = 31;
+
+}  // namespace derivlab::msg
