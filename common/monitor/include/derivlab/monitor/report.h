@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// What the monitor shows and leaves behind: the per-second table, report.json, the CSV of the
+/// aligned signals and the PNG plots.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "derivlab/monitor/monitor.h"
+
+namespace derivlab::monitor {
+
+/// The table of every variant, one line each under a header: variant, channel, deriv, M, T,
+/// received, RMSE, delay measured/predicted, noise measured/predicted, deadline misses,
+/// latency p50/p99/max, sequence gaps, liveliness. Unknown figures print as "-".
+std::string FormatTable(const std::vector<VariantSummary>& variants);
+
+/// report.json's content: {"variants": [{id, channel, deriv, order, window_s, eval_offset_s,
+/// received, matched, rmse, delay_measured_s, delay_predicted_s, noise_std_measured,
+/// noise_std_predicted, error_std_aligned, deadline_misses, latency_p50_s, latency_p99_s,
+/// latency_max_s, latency_count, sequence_gaps, liveliness_lost, liveliness, segments: [...]},
+/// ...]}. Unknown (NaN) figures are null. `extra` entries are merged into the top level.
+nlohmann::json ReportJson(const std::vector<VariantSummary>& variants,
+                          const nlohmann::json& extra = nlohmann::json::object());
+
+/// Files WriteOutputs produced.
+struct OutputFiles {
+  std::filesystem::path report_json;
+  std::filesystem::path aligned_csv;
+  std::vector<std::filesystem::path> plots;
+  std::vector<std::string> warnings;  ///< e.g. a plot gnuplot could not draw
+};
+
+/// Writes report.json, aligned.csv (seq, t_s and per variant <id>_estimate, <id>_truth,
+/// <id>_error, one row per source sequence number recorded) and, when `plots` is set,
+/// monitor_truth_vs_estimates.png (the last `plot_last_s` seconds) and monitor_error.png into
+/// `dir` (created if needed). A failing plot is a warning, not an error; a report that cannot
+/// be written throws std::runtime_error naming the file.
+OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monitor,
+                         const nlohmann::json& extra = nlohmann::json::object(),
+                         bool plots = true, double plot_last_s = 1.0);
+
+}  // namespace derivlab::monitor

@@ -1,0 +1,200 @@
+#pragma once
+/// @file
+/// Everything the monitor knows about one estimator variant: its estimates aligned against the
+/// ground truth by source sequence number, and the figures measured from them.
+///
+/// How the figures are measured (all from estimates whose truth has arrived):
+/// - RMS error: estimate − truth at the instant the estimate refers to (its evaluation point),
+///   no shift: the error a user of the estimate sees.
+/// - Delay: the shift s that minimises the mean of (x̂[k] − x^(j)[k − s])² over the last
+///   `delay_window_s` of ready estimates (integer shifts over the search range, parabolic
+///   refinement), minus the evaluation point's lead on the newest sample, so it is comparable
+///   with Design::DelayS() (the delay behind the evaluation point).
+/// - Noise std: the standard deviation of r = x̂ − h·x, where h·x is the same least-squares FIR
+///   (computed here independently, LsFirWeights) applied to the noiseless truth of the same
+///   window. By linearity r = h·η is exactly the sensor noise η carried through the estimator,
+///   so for white noise of std σ, E[r²] = σ²·Σh² = PredictedStd(σ)² whatever the signal: the
+///   model bias of the fit cancels instead of inflating the figure. (The std of x̂ minus the
+///   delay-aligned truth, which keeps the bias, is reported beside it as error_std_aligned.)
+/// Each run of estimates with one design (deriv, order, window, evaluation point) is a segment;
+/// a hot swap starts a new segment, so the figures of each design are kept apart.
+
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "derivlab/monitor/alignment.h"
+#include "derivlab/monitor/latency_stats.h"
+#include "derivlab/monitor/truth_store.h"
+
+namespace derivlab::monitor {
+
+/// Quality the estimator gave an estimate.
+enum class EstimateQuality : std::uint8_t {
+  kReady,     ///< full uniform window
+  kDegraded,  ///< window with a gap, exact fit on the samples present
+  kNotReady,  ///< not enough samples yet (no value)
+  kRejected,  ///< the input sample was rejected (no new value)
+};
+const char* ToString(EstimateQuality q);
+
+/// One estimate as the monitor receives it.
+struct EstimateSample {
+  std::uint64_t source_seq = 0;  ///< sequence number of the newest input sample
+  double sample_time_s = 0.0;    ///< sample time of that input sample
+  int deriv = 1;                 ///< j
+  int order = 1;                 ///< M
+  double window_s = 0.0;         ///< T = n·Ts
+  double eval_offset_s = 0.0;    ///< evaluation point, seconds after the window's oldest sample
+  double value = 0.0;            ///< x̂^(j) at the evaluation point
+  double predicted_delay_s = 0.0;
+  double predicted_std = 0.0;
+  EstimateQuality quality = EstimateQuality::kReady;
+  /// Source sample published (wall clock) → this estimate received (wall clock); NaN unknown.
+  double latency_s = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The design an estimate was made with; a change starts a new segment.
+struct DesignKey {
+  int deriv = 0;
+  int order = 0;
+  double window_s = 0.0;
+  double eval_offset_s = 0.0;
+  bool operator==(const DesignKey& o) const;
+};
+
+/// Tuning of the measurements.
+struct TrackerConfig {
+  double delay_window_s = 2.0;       ///< sliding window of the delay measurement, > 0
+  double delay_search_min_s = -0.1;  ///< delay search range, relative to the evaluation point
+  double delay_search_max_s = 0.5;
+  double record_s = 30.0;            ///< aligned signals kept for the CSV and plots (≥ 0)
+  std::size_t latency_max_exact = std::size_t{1} << 20;  ///< latencies kept verbatim
+  std::size_t max_pending = 20000;   ///< estimates waiting for their truth before dropping
+  /// Throws std::invalid_argument naming the field and value.
+  void Validate() const;
+};
+
+/// Figures of one segment (one design).
+struct SegmentSummary {
+  DesignKey design;
+  std::uint64_t first_seq = 0;
+  std::uint64_t last_seq = 0;
+  std::uint64_t estimates = 0;       ///< estimates with this design (any quality)
+  std::uint64_t matched = 0;         ///< with a value and their truth found
+  double predicted_delay_s = std::numeric_limits<double>::quiet_NaN();
+  double predicted_std = std::numeric_limits<double>::quiet_NaN();
+  double delay_measured_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: not measurable
+  int delay_pairs = 0;
+  double noise_std_measured = std::numeric_limits<double>::quiet_NaN();
+  double noise_mean = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t noise_samples = 0;
+  double error_std_aligned = std::numeric_limits<double>::quiet_NaN();
+  double rmse = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Liveliness of the variant's writer as seen by the monitor.
+enum class Liveliness : std::uint8_t { kUnknown, kAlive, kLost, kBack };
+const char* ToString(Liveliness l);
+
+/// Figures of one variant (the current design's measurements plus whole-run counters).
+struct VariantSummary {
+  std::string id;
+  std::string channel;
+  DesignKey design;  ///< the newest estimate's design
+  std::uint64_t received = 0;
+  std::uint64_t matched = 0;
+  std::uint64_t not_ready = 0;
+  std::uint64_t degraded = 0;
+  std::uint64_t rejected = 0;        ///< estimates flagged "input rejected"
+  std::uint64_t unmatched = 0;       ///< estimates whose truth never came
+  double rmse = std::numeric_limits<double>::quiet_NaN();
+  double delay_measured_s = std::numeric_limits<double>::quiet_NaN();
+  double delay_predicted_s = std::numeric_limits<double>::quiet_NaN();
+  double noise_std_measured = std::numeric_limits<double>::quiet_NaN();
+  double noise_std_predicted = std::numeric_limits<double>::quiet_NaN();
+  double error_std_aligned = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t deadline_misses = 0;
+  std::uint64_t latency_count = 0;
+  double latency_p50_s = std::numeric_limits<double>::quiet_NaN();
+  double latency_p99_s = std::numeric_limits<double>::quiet_NaN();
+  double latency_max_s = std::numeric_limits<double>::quiet_NaN();
+  bool latency_exact = true;
+  std::uint64_t sequence_gaps = 0;   ///< source sequence numbers missing from the output
+  std::uint64_t gap_events = 0;      ///< times the output skipped ahead
+  std::uint64_t duplicates = 0;
+  std::uint64_t out_of_order = 0;
+  std::uint64_t liveliness_lost = 0; ///< times the writer's liveliness was lost
+  Liveliness liveliness = Liveliness::kUnknown;
+  std::vector<SegmentSummary> segments;
+};
+
+/// One row of the aligned-signal record (for the CSV and the plots).
+struct AlignedRow {
+  std::uint64_t seq = 0;
+  double t_s = 0.0;       ///< the instant the estimate refers to
+  double estimate = 0.0;
+  double truth = 0.0;     ///< x^(j) at t_s
+};
+
+/// Tracks one variant. Not thread-safe: one thread feeds it (the monitor's loop).
+class VariantTracker {
+ public:
+  /// Throws std::invalid_argument for a bad config.
+  VariantTracker(std::string id, std::string channel, const TrackerConfig& config);
+
+  /// Takes one received estimate: checks its sequence number (duplicates and out-of-order ones
+  /// are counted and dropped, skipped numbers are counted as gaps), records its latency and
+  /// queues it until its truth is there. Call Advance() afterwards.
+  void Offer(const EstimateSample& e);
+  /// Aligns every queued estimate whose truth has arrived in `truth`.
+  void Advance(const TruthStore& truth);
+
+  void AddDeadlineMisses(std::uint64_t n) noexcept { deadline_misses_ += n; }
+  /// Records the writer's liveliness; a change from alive to not alive counts as one loss.
+  void SetAlive(bool alive) noexcept;
+
+  /// Current figures, measuring the delay of the current segment over its sliding window.
+  VariantSummary Summary(const TruthStore& truth) const;
+
+  const std::string& id() const noexcept { return id_; }
+  const std::string& channel() const noexcept { return channel_; }
+  /// Aligned signals of the last `record_s` seconds.
+  const std::deque<AlignedRow>& record() const noexcept { return record_; }
+  int deriv() const noexcept { return last_design_.deriv; }
+
+ private:
+  struct Segment {
+    SegmentSummary s;
+    RunningStats err;
+    RunningStats noise;
+    int n = -1;                  // window length in samples for the noise FIR (-1: not yet)
+    std::vector<double> fir;     // LsFirWeights of the design (empty: not computable)
+    std::deque<double> window;   // delay window values, window[i] has seq window_first + i
+    std::uint64_t window_first = 0;
+    bool frozen = false;         // delay measured when the segment ended
+  };
+  void Process(const EstimateSample& e, const TruthStore& truth);
+  // Measures the delay (and the aligned error std) of `seg` into `out`.
+  void MeasureDelay(const Segment& seg, const TruthStore& truth, SegmentSummary& out) const;
+  static void EnsureFir(Segment& seg, double ts_s);
+
+  std::string id_;
+  std::string channel_;
+  TrackerConfig config_;
+  std::deque<EstimateSample> pending_;
+  std::vector<Segment> segments_;
+  DesignKey last_design_;
+  bool have_seq_ = false;
+  std::uint64_t last_seq_ = 0;
+  VariantSummary counters_;  // counters and predictions; figures are filled in by Summary()
+  RunningStats err_all_;
+  LatencyStats latency_;
+  std::uint64_t deadline_misses_ = 0;
+  std::deque<AlignedRow> record_;
+};
+
+}  // namespace derivlab::monitor

@@ -1,0 +1,282 @@
+#include "derivlab/monitor/variant_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace derivlab::monitor {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)); }
+}  // namespace
+
+const char* ToString(EstimateQuality q) {
+  switch (q) {
+    case EstimateQuality::kReady: return "ready";
+    case EstimateQuality::kDegraded: return "degraded";
+    case EstimateQuality::kNotReady: return "not_ready";
+    case EstimateQuality::kRejected: return "input_rejected";
+  }
+  return "?";
+}
+
+const char* ToString(Liveliness l) {
+  switch (l) {
+    case Liveliness::kUnknown: return "-";
+    case Liveliness::kAlive: return "alive";
+    case Liveliness::kLost: return "LOST";
+    case Liveliness::kBack: return "back";
+  }
+  return "?";
+}
+
+bool DesignKey::operator==(const DesignKey& o) const {
+  return deriv == o.deriv && order == o.order && Close(window_s, o.window_s) &&
+         Close(eval_offset_s, o.eval_offset_s);
+}
+
+void TrackerConfig::Validate() const {
+  auto bad = [](const std::string& field, double v, const std::string& why) {
+    throw std::invalid_argument(field + " " + std::to_string(v) + " " + why);
+  };
+  if (!(delay_window_s > 0.0) || !std::isfinite(delay_window_s))
+    bad("delay_window_s", delay_window_s, "must be > 0");
+  if (!std::isfinite(delay_search_min_s)) bad("delay_search_min_s", delay_search_min_s, "is not finite");
+  if (!std::isfinite(delay_search_max_s) || delay_search_max_s <= delay_search_min_s)
+    bad("delay_search_max_s", delay_search_max_s, "must be finite and above delay_search_min_s");
+  if (!(record_s >= 0.0) || !std::isfinite(record_s)) bad("record_s", record_s, "must be >= 0");
+  if (latency_max_exact == 0) bad("latency_max_exact", 0, "must be >= 1");
+  if (max_pending == 0) bad("max_pending", 0, "must be >= 1");
+}
+
+VariantTracker::VariantTracker(std::string id, std::string channel, const TrackerConfig& config)
+    : id_(std::move(id)), channel_(std::move(channel)), config_(config),
+      latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact) {
+  config_.Validate();
+  counters_.id = id_;
+  counters_.channel = channel_;
+}
+
+void VariantTracker::SetAlive(bool alive) noexcept {
+  const Liveliness before = counters_.liveliness;
+  const bool was_alive = before == Liveliness::kAlive || before == Liveliness::kBack;
+  if (alive) {
+    if (before == Liveliness::kLost) counters_.liveliness = Liveliness::kBack;
+    else if (!was_alive) counters_.liveliness = Liveliness::kAlive;
+  } else if (was_alive) {
+    counters_.liveliness = Liveliness::kLost;
+    ++counters_.liveliness_lost;
+  }
+}
+
+void VariantTracker::Offer(const EstimateSample& e) {
+  ++counters_.received;
+  if (have_seq_) {
+    if (e.source_seq == last_seq_) {
+      ++counters_.duplicates;
+      return;
+    }
+    if (e.source_seq < last_seq_) {
+      ++counters_.out_of_order;
+      return;
+    }
+    if (e.source_seq > last_seq_ + 1) {
+      counters_.sequence_gaps += e.source_seq - last_seq_ - 1;
+      ++counters_.gap_events;
+    }
+  }
+  have_seq_ = true;
+  last_seq_ = e.source_seq;
+  latency_.Add(e.latency_s);
+  switch (e.quality) {
+    case EstimateQuality::kNotReady: ++counters_.not_ready; break;
+    case EstimateQuality::kDegraded: ++counters_.degraded; break;
+    case EstimateQuality::kRejected: ++counters_.rejected; break;
+    case EstimateQuality::kReady: break;
+  }
+  counters_.delay_predicted_s = e.predicted_delay_s;
+  counters_.noise_std_predicted = e.predicted_std;
+  pending_.push_back(e);
+  while (pending_.size() > config_.max_pending) {
+    pending_.pop_front();
+    ++counters_.unmatched;
+  }
+}
+
+void VariantTracker::Advance(const TruthStore& truth) {
+  if (truth.empty() || truth.ts_s() <= 0.0) return;
+  const std::uint64_t newest = truth.newest_seq();
+  while (!pending_.empty() && pending_.front().source_seq <= newest) {
+    Process(pending_.front(), truth);
+    pending_.pop_front();
+  }
+}
+
+void VariantTracker::EnsureFir(Segment& seg, double ts_s) {
+  if (seg.n >= 0) return;
+  const DesignKey& d = seg.s.design;
+  const double n_real = d.window_s / ts_s;
+  seg.n = static_cast<int>(std::lround(n_real));
+  if (std::abs(n_real - seg.n) > 1e-6 * std::max(1.0, n_real)) return;  // not a whole window
+  try {
+    seg.fir = LsFirWeights(seg.n, ts_s, d.order, d.deriv, d.eval_offset_s);
+  } catch (const std::invalid_argument&) {
+    seg.fir.clear();  // the noise cannot be measured for this design; it stays NaN
+  }
+}
+
+void VariantTracker::Process(const EstimateSample& e, const TruthStore& truth) {
+  const DesignKey key{e.deriv, e.order, e.window_s, e.eval_offset_s};
+  if (segments_.empty() || !(segments_.back().s.design == key)) {
+    if (!segments_.empty()) {
+      Segment& old = segments_.back();
+      MeasureDelay(old, truth, old.s);
+      old.frozen = true;
+      old.window.clear();
+      old.window.shrink_to_fit();
+    }
+    Segment seg;
+    seg.s.design = key;
+    seg.s.first_seq = e.source_seq;
+    segments_.push_back(std::move(seg));
+  }
+  last_design_ = key;
+  Segment& seg = segments_.back();
+  seg.s.last_seq = e.source_seq;
+  ++seg.s.estimates;
+  seg.s.predicted_delay_s = e.predicted_delay_s;
+  seg.s.predicted_std = e.predicted_std;
+  const double ts = truth.ts_s();
+  const bool has_value = (e.quality == EstimateQuality::kReady ||
+                          e.quality == EstimateQuality::kDegraded) && std::isfinite(e.value);
+  if (!has_value) return;
+  // The estimate refers to its evaluation point, `lead` seconds before the newest sample.
+  const double lead_samples = (e.window_s - e.eval_offset_s) / ts;
+  const double ref_pos = static_cast<double>(e.source_seq) - lead_samples;
+  const double truth_ref = truth.Interpolate(ref_pos, e.deriv);
+  if (!std::isfinite(truth_ref)) {
+    ++counters_.unmatched;
+    return;
+  }
+  ++counters_.matched;
+  ++seg.s.matched;
+  const double err = e.value - truth_ref;
+  err_all_.Add(err);
+  seg.err.Add(err);
+
+  if (config_.record_s > 0.0) {
+    const TruthSample* newest = truth.Get(e.source_seq);
+    const double t_ref = (newest ? newest->t_s : e.sample_time_s) - lead_samples * ts;
+    record_.push_back(AlignedRow{e.source_seq, t_ref, e.value, truth_ref});
+    while (!record_.empty() && record_.front().t_s < t_ref - config_.record_s) record_.pop_front();
+  }
+  if (e.quality != EstimateQuality::kReady) return;  // noise and delay: uniform windows only
+
+  // Noise: x̂ minus the same FIR applied to the noiseless truth of the same window.
+  EnsureFir(seg, ts);
+  if (!seg.fir.empty() && e.source_seq >= static_cast<std::uint64_t>(seg.n)) {
+    double clean = 0.0;
+    bool complete = true;
+    const std::uint64_t oldest = e.source_seq - static_cast<std::uint64_t>(seg.n);
+    for (int i = 0; i <= seg.n; ++i) {
+      const TruthSample* s = truth.Get(oldest + static_cast<std::uint64_t>(i));
+      if (!s) {
+        complete = false;
+        break;
+      }
+      clean += seg.fir[static_cast<std::size_t>(i)] * s->d[0];
+    }
+    if (complete) seg.noise.Add(e.value - clean);
+  }
+
+  // Delay window: consecutive sequence numbers, NaN where an estimate is missing.
+  const auto cap = static_cast<std::size_t>(std::ceil(config_.delay_window_s / ts));
+  if (seg.window.empty()) {
+    seg.window_first = e.source_seq;
+  } else {
+    const std::uint64_t next = seg.window_first + seg.window.size();
+    if (e.source_seq >= next + cap) {
+      seg.window.clear();
+      seg.window_first = e.source_seq;
+    } else {
+      for (std::uint64_t k = next; k < e.source_seq; ++k) seg.window.push_back(kNaN);
+    }
+  }
+  seg.window.push_back(e.value);
+  while (seg.window.size() > cap) {
+    seg.window.pop_front();
+    ++seg.window_first;
+  }
+}
+
+void VariantTracker::MeasureDelay(const Segment& seg, const TruthStore& truth,
+                                  SegmentSummary& out) const {
+  out.rmse = seg.err.rms();
+  out.noise_std_measured = seg.noise.stddev();
+  out.noise_mean = seg.noise.mean();
+  out.noise_samples = seg.noise.count();
+  if (seg.frozen) return;  // measured when the segment ended; its window is gone
+  out.delay_measured_s = kNaN;
+  out.error_std_aligned = kNaN;
+  const double ts = truth.ts_s();
+  if (seg.window.empty() || ts <= 0.0) return;
+  const DesignKey& d = seg.s.design;
+  const double lead_s = d.window_s - d.eval_offset_s;
+  const int min_shift = static_cast<int>(std::floor((lead_s + config_.delay_search_min_s) / ts));
+  const int max_shift = static_cast<int>(std::ceil((lead_s + config_.delay_search_max_s) / ts));
+  // Truth x^(j) for every sequence number any shift can pair with.
+  const std::int64_t first = static_cast<std::int64_t>(seg.window_first) - max_shift;
+  const std::int64_t last =
+      static_cast<std::int64_t>(seg.window_first + seg.window.size() - 1) - min_shift;
+  std::vector<double> tv;
+  tv.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, last - first + 1)));
+  for (std::int64_t q = first; q <= last; ++q) {
+    const TruthSample* s = q >= 0 ? truth.Get(static_cast<std::uint64_t>(q)) : nullptr;
+    tv.push_back(s ? s->d[d.deriv] : kNaN);
+  }
+  const std::vector<double> ev(seg.window.begin(), seg.window.end());
+  const int min_pairs = std::max(20, static_cast<int>(ev.size() / 4));
+  const ShiftFit fit = MeasureShift(ev, static_cast<std::int64_t>(seg.window_first), tv, first,
+                                    min_shift, max_shift, min_pairs);
+  out.delay_pairs = fit.pairs;
+  if (!fit.ok) return;
+  out.delay_measured_s = fit.shift_samples * ts - lead_s;
+  // Error once the measured delay is taken out (noise plus the fit's model bias).
+  RunningStats aligned;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    if (std::isnan(ev[i])) continue;
+    const double pos = static_cast<double>(seg.window_first + i) - fit.shift_samples;
+    const double tr = truth.Interpolate(pos, d.deriv);
+    if (std::isfinite(tr)) aligned.Add(ev[i] - tr);
+  }
+  out.error_std_aligned = aligned.stddev();
+}
+
+VariantSummary VariantTracker::Summary(const TruthStore& truth) const {
+  VariantSummary v = counters_;
+  v.design = last_design_;
+  v.rmse = err_all_.rms();
+  v.deadline_misses = deadline_misses_;
+  v.latency_count = latency_.count();
+  v.latency_p50_s = latency_.Percentile(50);
+  v.latency_p99_s = latency_.Percentile(99);
+  v.latency_max_s = latency_.max_s();
+  v.latency_exact = latency_.exact();
+  v.segments.reserve(segments_.size());
+  for (const Segment& seg : segments_) {
+    SegmentSummary s = seg.s;
+    MeasureDelay(seg, truth, s);
+    v.segments.push_back(s);
+  }
+  if (!v.segments.empty()) {
+    const SegmentSummary& cur = v.segments.back();
+    v.delay_measured_s = cur.delay_measured_s;
+    v.noise_std_measured = cur.noise_std_measured;
+    v.error_std_aligned = cur.error_std_aligned;
+  }
+  return v;
+}
+
+}  // namespace derivlab::monitor

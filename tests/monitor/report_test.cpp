@@ -1,0 +1,113 @@
+#include "derivlab/monitor/report.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "derivlab/plot/plot.h"
+#include "synthetic.h"
+
+namespace derivlab::monitor {
+namespace {
+using testing::NoisyTone;
+using testing::ToneEstimator;
+using testing::ToneTruth;
+
+Monitor RunAB() {
+  MonitorConfig c;
+  c.tracker.record_s = 2.0;
+  Monitor m(c);
+  const auto y = NoisyTone(4000, 1e-3, 0.01, 4);
+  const ToneEstimator lin{1, 1, 40, 1e-3, 0.01};
+  const ToneEstimator quad{1, 2, 40, 1e-3, 0.01};
+  for (std::uint64_t k = 0; k < 4000; ++k) {
+    m.OnTruth("x1", ToneTruth(k, 1e-3));
+    m.OnEstimate("chen-m1", "x1", lin.At(y, k));
+    if (k % 2 == 0) m.OnEstimate("chen-m2", "x1", quad.At(y, k));  // every other one missing
+  }
+  m.Find("chen-m1")->SetAlive(true);
+  return m;
+}
+
+TEST(Report, JsonCarriesEveryRequiredFieldWithNullForUnknown) {
+  Monitor m = RunAB();
+  // A variant without any truth on its channel: figures unknown.
+  EstimateSample e;
+  e.source_seq = 1;
+  e.window_s = 0.01;
+  e.eval_offset_s = 0.01;
+  m.OnEstimate("orphan", "nothing", e);
+  const auto j = ReportJson(m.Summaries(), {{"duration_s", 4.0}});
+  EXPECT_EQ(j.at("duration_s"), 4.0);
+  ASSERT_EQ(j.at("variants").size(), 3u);
+  for (const char* key :
+       {"id", "deriv", "order", "window_s", "received", "rmse", "delay_measured_s",
+        "delay_predicted_s", "noise_std_measured", "noise_std_predicted", "deadline_misses",
+        "latency_p50_s", "latency_p99_s", "latency_max_s", "sequence_gaps", "liveliness_lost",
+        "segments"}) {
+    EXPECT_TRUE(j["variants"][0].contains(key)) << key;
+  }
+  const auto& a = j["variants"][0];
+  EXPECT_EQ(a["id"], "chen-m1");
+  EXPECT_EQ(a["order"], 1);
+  EXPECT_NEAR(a["window_s"].get<double>(), 0.04, 1e-12);
+  EXPECT_EQ(a["received"], 4000);
+  EXPECT_NEAR(a["delay_measured_s"].get<double>(), 0.020, 1e-3);
+  EXPECT_EQ(a["liveliness"], "alive");
+  EXPECT_EQ(j["variants"][1]["sequence_gaps"], 1999);
+  EXPECT_TRUE(j["variants"][2]["rmse"].is_null());
+  EXPECT_TRUE(j["variants"][2]["delay_measured_s"].is_null());
+}
+
+TEST(Report, TableHasOneLinePerVariantWithReadableColumns) {
+  const Monitor m = RunAB();
+  const std::string t = FormatTable(m.Summaries());
+  std::istringstream in(t);
+  std::string header, l1, l2, extra;
+  std::getline(in, header);
+  std::getline(in, l1);
+  std::getline(in, l2);
+  EXPECT_FALSE(std::getline(in, extra));
+  EXPECT_NE(header.find("variant"), std::string::npos);
+  EXPECT_NE(header.find("delay meas/pred"), std::string::npos);
+  EXPECT_NE(header.find("latency p50/p99/max"), std::string::npos);
+  EXPECT_EQ(l1.rfind("chen-m1", 0), 0u);
+  EXPECT_NE(l1.find("20.00"), std::string::npos);  // predicted delay T/2 = 20 ms
+  EXPECT_NE(l1.find("alive"), std::string::npos);
+  EXPECT_EQ(l2.rfind("chen-m2", 0), 0u);
+}
+
+TEST(Report, WritesReportCsvAndPlots) {
+  const Monitor m = RunAB();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("derivlab-monitor-report-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const OutputFiles f = WriteOutputs(dir, m, {}, plot::GnuplotAvailable(), 0.5);
+  ASSERT_TRUE(std::filesystem::exists(dir / "report.json"));
+  std::ifstream rj(dir / "report.json");
+  const auto j = nlohmann::json::parse(rj);
+  EXPECT_EQ(j["variants"].size(), 2u);
+  // CSV: header + one row per recorded sequence number (record_s = 2 s at 1 kHz).
+  std::ifstream csv(dir / "aligned.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "seq,t_s,chen-m1_estimate,chen-m1_truth,chen-m1_error,chen-m2_estimate,chen-m2_truth,"
+            "chen-m2_error");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_GE(rows, 1999);
+  EXPECT_LE(rows, 2002);
+  if (plot::GnuplotAvailable()) {
+    EXPECT_EQ(f.plots.size(), 2u) << (f.warnings.empty() ? "" : f.warnings.front());
+    for (const auto& p : f.plots) EXPECT_GT(std::filesystem::file_size(p), 1000u) << p;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace derivlab::monitor

@@ -1,0 +1,250 @@
+#include "derivlab/monitor/variant_tracker.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "derivlab/monitor/monitor.h"
+#include "synthetic.h"
+
+namespace derivlab::monitor {
+namespace {
+using testing::NoisyTone;
+using testing::ToneEstimator;
+using testing::ToneTruth;
+
+constexpr double kTs = 1e-3;
+
+MonitorConfig Config() {
+  MonitorConfig c;
+  c.tracker.delay_window_s = 3.0;
+  c.tracker.record_s = 5.0;
+  return c;
+}
+
+TEST(VariantTracker, MeasuresHalfTheWindowForMEqualsJAndNoDelayForMEqualsJPlusOne) {
+  const std::size_t count = 20000;
+  const double sigma = 0.01;
+  const auto y = NoisyTone(count, kTs, sigma, 42);
+  const ToneEstimator lin{1, 1, 50, kTs, sigma};
+  const ToneEstimator quad{1, 2, 50, kTs, sigma};
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < count; ++k) {
+    m.OnTruth("x1", ToneTruth(k, kTs));
+    m.OnEstimate("lin", "x1", lin.At(y, k));
+    m.OnEstimate("quad", "x1", quad.At(y, k));
+  }
+  const auto s = m.Summaries();
+  ASSERT_EQ(s.size(), 2u);
+  const VariantSummary& a = s[0];
+  const VariantSummary& b = s[1];
+  EXPECT_EQ(a.id, "lin");
+  EXPECT_EQ(a.received, count);
+  EXPECT_EQ(a.not_ready, 50u);
+  EXPECT_EQ(a.matched, count - 50);
+  EXPECT_EQ(a.sequence_gaps, 0u);
+  // Delay: T/2 = 25 ms within a sample for M = j. For M = j+1 nearly none: what is left is the
+  // fit's phase lag at the 3.1 Hz tone that dominates x' (1.6 ms by its frequency response;
+  // 0.3 ms at 1.3 Hz), so well under 2 samples.
+  EXPECT_NEAR(a.delay_measured_s, 0.025, 1e-3);
+  EXPECT_DOUBLE_EQ(a.delay_predicted_s, 0.025);
+  EXPECT_NEAR(b.delay_measured_s, 0.0, 2e-3);
+  // Noise: σ·‖h‖ within a few percent (1σ of the std estimate ≈ 2 % for 20 000 samples).
+  EXPECT_NEAR(a.noise_std_measured / a.noise_std_predicted, 1.0, 0.08);
+  EXPECT_NEAR(b.noise_std_measured / b.noise_std_predicted, 1.0, 0.08);
+  EXPECT_GT(b.noise_std_predicted, a.noise_std_predicted);  // M = j+1 is noisier
+  // RMSE of the lagging M = j is dominated by its delay (|x''|·T/2), far above its noise.
+  EXPECT_GT(a.rmse, 5 * a.noise_std_measured);
+  EXPECT_LT(b.rmse, 3 * b.noise_std_measured);
+  EXPECT_DOUBLE_EQ(a.latency_p50_s, 1e-4);
+  EXPECT_EQ(a.latency_count, count - 50);  // not-ready estimates carried no latency here
+}
+
+TEST(VariantTracker, MeasuresAPureKnownDelayAndItsNoise) {
+  // The "estimate" is the true derivative 40 samples late plus white noise of std 0.05.
+  Monitor m(Config());
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (std::uint64_t k = 0; k < 8000; ++k) {
+    m.OnTruth("c", ToneTruth(k, kTs));
+    if (k < 40) continue;
+    EstimateSample e;
+    e.source_seq = k;
+    e.deriv = 1;
+    e.order = 1;
+    e.window_s = 0.08;
+    e.eval_offset_s = 0.08;
+    e.value = testing::Tone((k - 40) * kTs, 1) + noise(rng);
+    m.OnEstimate("late", "c", e);
+  }
+  const auto v = m.Summaries().at(0);
+  EXPECT_NEAR(v.delay_measured_s, 0.040, 2e-4);
+  // After the delay is taken out only the added noise is left.
+  EXPECT_NEAR(v.error_std_aligned, 0.05, 0.003);
+}
+
+TEST(VariantTracker, CenterEvaluationIsMeasuredAgainstItsEvaluationPoint) {
+  // M = j evaluated at the window centre has no delay behind its evaluation point.
+  const std::size_t count = 8000;
+  const auto y = NoisyTone(count, kTs, 0.0, 1);
+  ToneEstimator c{1, 1, 60, kTs, 0.0};
+  c.h = LsFirWeights(60, kTs, 1, 1, 0.030);
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < count; ++k) {
+    m.OnTruth("x", ToneTruth(k, kTs));
+    EstimateSample e = c.At(y, k);
+    e.eval_offset_s = 0.030;
+    e.predicted_delay_s = 0.0;
+    m.OnEstimate("mid", "x", e);
+  }
+  const auto v = m.Summaries().at(0);
+  EXPECT_NEAR(v.delay_measured_s, 0.0, 5e-4);
+  // Compared at its own instant the centred fit is close (cubic bias only, ~0.3 at most here),
+  // while the same fit judged at the newest sample would be off by x''·T/2 ≈ 7.
+  EXPECT_LT(v.rmse, 0.5);
+}
+
+TEST(VariantTracker, EstimatesArrivingBeforeTheirTruthAreAlignedLater) {
+  const std::size_t count = 6000;
+  const auto y = NoisyTone(count, kTs, 0.0, 1);
+  const ToneEstimator lin{1, 1, 30, kTs, 0.0};
+  Monitor m(Config());
+  // Every estimate arrives 200 samples before its truth.
+  for (std::uint64_t k = 0; k < count + 200; ++k) {
+    if (k < count) m.OnEstimate("v", "x", lin.At(y, k));
+    if (k >= 200) m.OnTruth("x", ToneTruth(k - 200, kTs));
+  }
+  const auto v = m.Summaries().at(0);
+  EXPECT_EQ(v.matched, count - 30);
+  EXPECT_EQ(v.unmatched, 0u);
+  EXPECT_NEAR(v.delay_measured_s, 0.015, 1e-3);
+}
+
+TEST(VariantTracker, CountsGapsDuplicatesAndOutOfOrderEstimates) {
+  TrackerConfig cfg;
+  VariantTracker t("v", "x", cfg);
+  auto est = [](std::uint64_t seq) {
+    EstimateSample e;
+    e.source_seq = seq;
+    e.value = 1.0;
+    e.window_s = 0.01;
+    e.eval_offset_s = 0.01;
+    return e;
+  };
+  for (std::uint64_t s : {10, 11, 12, 15, 15, 14, 16, 20}) t.Offer(est(s));
+  TruthStore truth(10.0);
+  const auto v = t.Summary(truth);
+  EXPECT_EQ(v.received, 8u);
+  EXPECT_EQ(v.sequence_gaps, 2u + 3u);  // 13, 14 and 17, 18, 19
+  EXPECT_EQ(v.gap_events, 2u);
+  EXPECT_EQ(v.duplicates, 1u);
+  EXPECT_EQ(v.out_of_order, 1u);
+}
+
+TEST(VariantTracker, NonFiniteEstimatesAreCountedNotUsed) {
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < 100; ++k) m.OnTruth("x", ToneTruth(k, kTs));
+  EstimateSample e;
+  e.source_seq = 50;
+  e.window_s = 0.01;
+  e.eval_offset_s = 0.01;
+  e.value = NAN;
+  m.OnEstimate("v", "x", e);
+  e.source_seq = 51;
+  e.value = testing::Tone(51 * kTs, 1);
+  m.OnEstimate("v", "x", e);
+  const auto v = m.Summaries().at(0);
+  EXPECT_EQ(v.received, 2u);
+  EXPECT_EQ(v.matched, 1u);
+  EXPECT_NEAR(v.rmse, 0.0, 1e-12);
+}
+
+TEST(VariantTracker, AHotSwapStartsANewSegmentWithTheNewDesignsDelay) {
+  const std::size_t count = 24000;
+  const double sigma = 0.005;
+  const auto y = NoisyTone(count, kTs, sigma, 9);
+  const ToneEstimator lin{1, 1, 50, kTs, sigma};
+  const ToneEstimator quad{1, 2, 50, kTs, sigma};
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < count; ++k) {
+    m.OnTruth("x1", ToneTruth(k, kTs));
+    const bool swapped = k >= 8000 && k < 16000;  // M = 1, then M = 2, then back
+    m.OnEstimate("v", "x1", swapped ? quad.At(y, k) : lin.At(y, k));
+  }
+  const auto v = m.Summaries().at(0);
+  ASSERT_EQ(v.segments.size(), 3u);
+  EXPECT_EQ(v.segments[1].first_seq, 8000u);
+  EXPECT_EQ(v.segments[1].design.order, 2);
+  EXPECT_NEAR(v.segments[0].delay_measured_s, 0.025, 1e-3);
+  EXPECT_NEAR(v.segments[1].delay_measured_s, 0.0, 2e-3);  // see the test above
+  EXPECT_NEAR(v.segments[2].delay_measured_s, 0.025, 1e-3);
+  EXPECT_NEAR(v.segments[1].noise_std_measured / quad.PredictedStd(), 1.0, 0.1);
+  EXPECT_EQ(v.design.order, 1);
+  EXPECT_NEAR(v.delay_measured_s, 0.025, 1e-3);
+  EXPECT_EQ(v.sequence_gaps, 0u);
+}
+
+TEST(VariantTracker, LivelinessLostAndBack) {
+  VariantTracker t("v", "x", TrackerConfig{});
+  TruthStore truth(1.0);
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kUnknown);
+  t.SetAlive(false);  // not yet alive: no loss
+  EXPECT_EQ(t.Summary(truth).liveliness_lost, 0u);
+  t.SetAlive(true);
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kAlive);
+  t.SetAlive(false);
+  t.SetAlive(false);
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kLost);
+  t.SetAlive(true);
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kBack);
+  t.SetAlive(false);
+  const auto v = t.Summary(truth);
+  EXPECT_EQ(v.liveliness_lost, 2u);
+  t.AddDeadlineMisses(3);
+  EXPECT_EQ(t.Summary(truth).deadline_misses, 3u);
+}
+
+TEST(TruthStore, BridgesSkippedNumbersAndIgnoresStaleSamples) {
+  TruthStore s(100.0);
+  s.Add(ToneTruth(1, kTs));
+  s.Add(ToneTruth(2, kTs));
+  s.Add(ToneTruth(5, kTs));
+  EXPECT_EQ(s.Add(ToneTruth(5, kTs)), TruthStatus::kDuplicate);
+  EXPECT_EQ(s.Add(ToneTruth(4, kTs)), TruthStatus::kOutOfOrder);
+  TruthSample bad = ToneTruth(6, kTs);
+  bad.d[0] = NAN;
+  EXPECT_EQ(s.Add(bad), TruthStatus::kNonFinite);
+  EXPECT_EQ(s.counters().missing, 2u);
+  EXPECT_NE(s.Get(2), nullptr);
+  EXPECT_EQ(s.Get(3), nullptr);
+  EXPECT_EQ(s.Get(4), nullptr);
+  EXPECT_EQ(s.Get(5)->seq, 5u);
+  EXPECT_NEAR(s.Interpolate(1.5, 0), 0.5 * (ToneTruth(1, kTs).d[0] + ToneTruth(2, kTs).d[0]), 1e-12);
+  EXPECT_TRUE(std::isnan(s.Interpolate(2.5, 0)));
+  EXPECT_DOUBLE_EQ(s.ts_s(), kTs);
+}
+
+TEST(TruthStore, ForgetsWhatIsOlderThanItsHorizon) {
+  TruthStore s(1.0);
+  for (std::uint64_t k = 0; k < 3000; ++k) s.Add(ToneTruth(k, kTs));
+  EXPECT_EQ(s.newest_seq(), 2999u);
+  EXPECT_LE(s.size(), 1002u);
+  EXPECT_EQ(s.Get(100), nullptr);
+}
+
+TEST(TrackerConfig, BadValuesNameTheField) {
+  TrackerConfig c;
+  c.delay_window_s = 0;
+  try {
+    c.Validate();
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("delay_window_s"), std::string::npos);
+  }
+  c = TrackerConfig{};
+  c.delay_search_max_s = -0.2;
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace derivlab::monitor
