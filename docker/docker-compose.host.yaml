@@ -1,0 +1,26 @@
+# Host-network override: the only way the compose lab is ever started on development and CI
+# machines (loopback traffic only there).
+#
+#   docker-compose -f docker/docker-compose.yaml -f docker/docker-compose.host.yaml up -d
+#
+# Every build and every service uses the host's network namespace (no bridge, no veth, no NAT),
+# and every container gets the loopback Cyclone DDS profile (interface lo, no multicast, unicast
+# discovery to 127.0.0.1), so the lab's DDS traffic stays on 127.0.0.1. The lab network's bridge
+# is then used by no service and never created.
+
+x-host: &host
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+    network: host
+  network_mode: host
+  environment:
+    CYCLONEDDS_URI: file:///etc/derivlab/cyclonedds/loopback.xml
+
+services:
+  plant: *host
+  estimator-a: *host
+  estimator-b: *host
+  monitor: *host
+  # diagnosis: *host
+  # controller: *host

@@ -1,0 +1,424 @@
+#!/usr/bin/env bash
+# tests/deploy/compose_test.sh: the docker-compose lab, run for real on this machine.
+#
+# On a Debian 12 machine of the project's kind (root, no systemd, no image registry, Debian's
+# archive reachable through apt, loopback traffic only) it:
+#   1. installs docker.io, docker-compose and debootstrap when missing;
+#   2. validates both compose files (`docker-compose config -q`, plus the checks the schema check
+#      does not make: host network, loopback profile, restart policy, healthcheck, no bridge);
+#   3. starts a Docker engine by hand (no bridge, no iptables, its own data root, socket and pid
+#      file), as /work/shared/CONTAINERS.md shows;
+#   4. makes the debian:bookworm base image with debootstrap when the engine has none (the
+#      rootfs tarball is cached in $DERIVLAB_CACHE_DIR, default /var/cache/derivlab);
+#   5. builds the lab image with docker-compose and checks it (size, non-root, no compiler);
+#   6. brings the host-network lab up (domain 100) and checks from outside the containers that
+#      the monitor receives estimates from both estimator variants;
+#   7. crashes one estimator (SIGKILL of the container's main process from the host, as a crash
+#      would) and checks that the restart policy brings it back and that the monitor receives
+#      its estimates again;
+#   8. tears the lab down, checks the monitor's final report on the volume, and stops the engine
+#      by its pid file.
+# It cleans up on every exit path. A step that cannot run fails the test with a plain message:
+# a deployment that did not run is never reported as passed. It prints each phase's time and
+# the image sizes.
+#
+# Environment: DERIVLAB_CACHE_DIR (rootfs cache), DERIVLAB_COMPOSE_DOMAIN (default 100),
+# DERIVLAB_KEEP_WORK=1 (keep the work folder with logs and reports),
+# DERIVLAB_COMPOSE_SOURCE=head (build and run the committed tree, `git archive HEAD`, instead of
+# the working tree: for a checkout where others have uncommitted work in progress).
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+# Hard rule: every DDS process started here uses the loopback profile.
+export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$repo/deploy/cyclonedds/loopback.xml}
+
+cache_dir=${DERIVLAB_CACHE_DIR:-/var/cache/derivlab}
+rootfs_tar=$cache_dir/debian-bookworm-minbase.tar
+domain=${DERIVLAB_COMPOSE_DOMAIN:-100}
+engine_root=/var/lib/derivlab-docker
+engine_exec_root=/run/derivlab-docker
+engine_sock=/run/derivlab-docker.sock
+engine_pidfile=/run/derivlab-docker.pid
+project=derivlab-compose-test
+tag=compose-test
+image=derivlab:$tag
+image_uid=10001
+# The estimator container the test crashes, and the variant ids both estimators publish.
+crash_service=estimator-b
+variants=(a b)
+
+work=$(mktemp -d /tmp/derivlab-compose-test.XXXXXX)
+src=$repo
+if [[ ${DERIVLAB_COMPOSE_SOURCE:-worktree} == head ]]; then
+  src=$work/src
+  mkdir -p "$src"
+  git -C "$repo" archive --format=tar HEAD | tar -C "$src" -x ||
+    { echo "[compose-test] FAILED: cannot export HEAD of $repo" >&2; exit 1; }
+fi
+compose_files=(-f "$src/docker/docker-compose.yaml" -f "$src/docker/docker-compose.host.yaml")
+reports=$work/reports
+
+log() { printf '[compose-test] %s\n' "$*"; }
+fail() {
+  printf '[compose-test] FAILED: %s\n' "$*" >&2
+  exit 1
+}
+now() { date +%s.%N; }
+elapsed() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
+
+# ---- phase timing ----------------------------------------------------------------------------
+phase_names=()
+phase_secs=()
+phase_name=""
+phase_t0=""
+phase() {
+  end_phase
+  phase_name=$1
+  phase_t0=$(now)
+  log "== $phase_name"
+}
+end_phase() {
+  if [[ -n $phase_name ]]; then
+    phase_names+=("$phase_name")
+    phase_secs+=("$(elapsed "$phase_t0")")
+    log "   $phase_name: $(elapsed "$phase_t0") s"
+  fi
+  phase_name=""
+}
+print_timings() {
+  end_phase
+  log "phase timings (s):"
+  local i
+  for i in "${!phase_names[@]}"; do
+    printf '[compose-test]   %-28s %8s\n' "${phase_names[$i]}" "${phase_secs[$i]}"
+  done
+  printf '[compose-test]   %-28s %8s\n' total "$(elapsed "$t_start")"
+}
+
+# ---- cleanup, on every exit path -------------------------------------------------------------
+engine_started=0
+lab_up=0
+cleanup() {
+  local rc=$?
+  set +e
+  if ((lab_up)); then
+    if ((rc != 0)); then
+      log "lab logs (last 40 lines per service):"
+      "${compose[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
+    fi
+    log "tearing the lab down"
+    "${compose[@]}" down --remove-orphans -t 15 >/dev/null 2>&1
+  fi
+  if ((engine_started)); then
+    stop_engine
+  fi
+  if ((rc != 0)) || [[ ${DERIVLAB_KEEP_WORK:-0} == 1 ]]; then
+    log "work folder kept for inspection: $work"
+  else
+    rm -rf "$work"
+  fi
+  if ((rc == 0)); then
+    log "PASSED"
+  else
+    log "FAILED (exit $rc)"
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# The engine is stopped by its pid file, never by name; the pid must be our dockerd.
+stop_engine() {
+  local pid
+  pid=$(cat "$engine_pidfile" 2>/dev/null) || return 0
+  if [[ -z $pid || $(cat "/proc/$pid/comm" 2>/dev/null) != dockerd ]]; then
+    return 0
+  fi
+  log "stopping the engine (pid $pid)"
+  kill -TERM "$pid"
+  local i
+  for ((i = 0; i < 60; i++)); do
+    [[ -d /proc/$pid ]] || break
+    sleep 0.5
+  done
+  if [[ -d /proc/$pid ]]; then
+    log "engine did not stop in 30 s: SIGKILL pid $pid"
+    kill -KILL "$pid"
+  fi
+  engine_started=0
+}
+
+# Waits until "$@" succeeds, polling every 1 s for at most $timeout_s seconds.
+wait_for() {
+  local timeout_s=$1 what=$2
+  shift 2
+  local t0
+  t0=$(date +%s)
+  until "$@"; do
+    if (($(date +%s) - t0 >= timeout_s)); then
+      fail "timed out after ${timeout_s} s waiting for $what"
+    fi
+    sleep 1
+  done
+}
+
+t_start=$(now)
+if [[ $src == "$repo" ]]; then
+  log "source: the working tree $repo"
+else
+  log "source: HEAD $(git -C "$repo" rev-parse --short HEAD) of $repo, exported to $src"
+fi
+
+# ---- 1. packages -----------------------------------------------------------------------------
+phase "packages"
+[[ $(id -u) -eq 0 ]] || fail "must run as root (it starts a Docker engine)"
+needed=(docker.io docker-compose debootstrap)
+missing=()
+for p in "${needed[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  log "installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq || fail "apt-get update failed: Debian's archive is not reachable"
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >"$work/apt.log" 2>&1 ||
+    fail "apt-get install ${missing[*]} failed: $(tail -n 3 "$work/apt.log")"
+fi
+# Debian's docker.io client (the engine's own version); another `docker` earlier in PATH may be
+# a newer client that insists on BuildKit.
+docker_cli=/usr/bin/docker
+[[ -x $docker_cli ]] || fail "$docker_cli (package docker.io) is missing"
+command -v dockerd >/dev/null || fail "dockerd (package docker.io) is missing"
+command -v docker-compose >/dev/null || fail "docker-compose is missing"
+export DOCKER_HOST=unix://$engine_sock
+export DOCKER_BUILDKIT=0 COMPOSE_DOCKER_CLI_BUILD=0
+export DERIVLAB_TAG=$tag DERIVLAB_DOMAIN=$domain DERIVLAB_REPORTS_DIR=$reports
+docker() { "$docker_cli" "$@"; }
+compose=(docker-compose -p "$project" "${compose_files[@]}")
+
+# ---- 2. validate the compose files -----------------------------------------------------------
+phase "validate compose files"
+for files in "-f $src/docker/docker-compose.yaml" "${compose_files[*]}"; do
+  # shellcheck disable=SC2086
+  DOCKER_HOST=unix:///nonexistent docker-compose $files config -q ||
+    fail "docker-compose config -q rejects $files"
+done
+DOCKER_HOST=unix:///nonexistent "${compose[@]}" config >"$work/host-config.yaml" ||
+  fail "docker-compose config failed for the host-network lab"
+DOCKER_HOST=unix:///nonexistent docker-compose -f "$src/docker/docker-compose.yaml" config \
+  >"$work/lab-config.yaml" || fail "docker-compose config failed for the lab network"
+# The schema check accepts nonsense such as `restart: sometimes`: check what this lab relies on.
+python3 - "$work/host-config.yaml" "$work/lab-config.yaml" <<'EOF' || fail "compose files do not hold what the lab relies on"
+import sys, yaml
+host = yaml.safe_load(open(sys.argv[1]))
+lab = yaml.safe_load(open(sys.argv[2]))
+errors = []
+need = {"plant", "estimator-a", "estimator-b", "monitor"}
+for name, cfg in (("host-network", host), ("lab-network", lab)):
+    services = cfg.get("services", {})
+    missing = need - set(services)
+    if missing:
+        errors.append(f"{name}: services {sorted(missing)} missing")
+    for s, c in services.items():
+        if c.get("restart") not in ("unless-stopped", "on-failure", "always"):
+            errors.append(f"{name}: {s}: restart policy {c.get('restart')!r} does not restart a crash")
+        if not c.get("healthcheck", {}).get("test"):
+            errors.append(f"{name}: {s}: no healthcheck")
+        if not any(str(v).endswith(":/etc/derivlab:ro") for v in c.get("volumes", [])):
+            errors.append(f"{name}: {s}: deploy/ is not mounted read-only at /etc/derivlab")
+for s, c in host["services"].items():
+    uri = c.get("environment", {}).get("CYCLONEDDS_URI", "")
+    if c.get("network_mode") != "host":
+        errors.append(f"host-network: {s}: network_mode {c.get('network_mode')!r}, not host")
+    if "networks" in c:
+        errors.append(f"host-network: {s}: joins networks {c['networks']}")
+    if c.get("build", {}).get("network") != "host":
+        errors.append(f"host-network: {s}: build network {c.get('build', {}).get('network')!r}, not host")
+    if not uri.endswith("/cyclonedds/loopback.xml"):
+        errors.append(f"host-network: {s}: CYCLONEDDS_URI {uri!r} is not the loopback profile")
+for s, c in lab["services"].items():
+    uri = c.get("environment", {}).get("CYCLONEDDS_URI", "")
+    if c.get("network_mode") == "host" or not uri.endswith("/cyclonedds/lab-network.xml"):
+        errors.append(f"lab-network: {s}: not on the lab network profile ({uri!r})")
+if "monitor" in host["services"] and not any(
+        str(v).split(":")[1:2] == ["/var/lib/derivlab/reports"] for v in host["services"]["monitor"].get("volumes", [])):
+    errors.append("host-network: monitor: reports folder not on a mounted volume")
+for e in errors:
+    print("  " + e, file=sys.stderr)
+sys.exit(1 if errors else 0)
+EOF
+log "both compose files valid; every host-network service: network_mode host, loopback profile"
+
+# ---- 3. the engine ---------------------------------------------------------------------------
+phase "start engine"
+if [[ -s $engine_pidfile ]]; then
+  old=$(cat "$engine_pidfile")
+  if [[ $(cat "/proc/$old/comm" 2>/dev/null) == dockerd ]]; then
+    fail "a derivlab engine already runs (pid $old, $engine_sock): another compose test? stop it first"
+  fi
+  rm -f "$engine_pidfile"
+fi
+mkdir -p "$engine_root" "$engine_exec_root"
+setsid dockerd --bridge=none --iptables=false --ip6tables=false --ip-masq=false \
+  --data-root "$engine_root" --exec-root "$engine_exec_root" \
+  -H "unix://$engine_sock" --pidfile "$engine_pidfile" >"$work/dockerd.log" 2>&1 &
+engine_started=1
+engine_up() { docker version >/dev/null 2>&1; }
+t0=$(date +%s)
+until engine_up; do
+  if ! kill -0 $! 2>/dev/null; then
+    fail "dockerd exited at start: $(tail -n 5 "$work/dockerd.log")"
+  fi
+  (($(date +%s) - t0 < 60)) || fail "dockerd did not answer on $engine_sock within 60 s"
+  sleep 0.5
+done
+log "engine $(docker version -f '{{.Server.Version}}') up, pid $(cat "$engine_pidfile"), storage $(docker info -f '{{.Driver}}')"
+
+# ---- 4. the base image -----------------------------------------------------------------------
+phase "base image"
+if docker image inspect debian:bookworm >/dev/null 2>&1; then
+  log "debian:bookworm present in the engine"
+else
+  if [[ ! -s $rootfs_tar ]]; then
+    mirror=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null || true)
+    if [[ -z $mirror ]]; then
+      mirror=$(awk '$1 == "deb" {print $2; exit}' /etc/apt/sources.list 2>/dev/null || true)
+    fi
+    [[ -n $mirror ]] || fail "no Debian mirror in /etc/apt/sources.list*: cannot debootstrap the base image"
+    log "debootstrap --variant=minbase bookworm from $mirror"
+    debootstrap --variant=minbase bookworm "$work/rootfs" "$mirror" >"$work/debootstrap.log" 2>&1 ||
+      fail "debootstrap from $mirror failed (mirror not reachable?): $(tail -n 3 "$work/debootstrap.log")"
+    # Same apt sources as the host (bookworm, -updates, -security), as the official image has.
+    if [[ -f /etc/apt/sources.list.d/debian.sources ]]; then
+      cp /etc/apt/sources.list.d/debian.sources "$work/rootfs/etc/apt/sources.list.d/"
+      rm -f "$work/rootfs/etc/apt/sources.list"
+    fi
+    rm -rf "$work/rootfs/var/cache/apt/archives/"*.deb "$work/rootfs/var/lib/apt/lists/"*
+    mkdir -p "$cache_dir"
+    tar --numeric-owner -C "$work/rootfs" -cf "$rootfs_tar.tmp" . && mv "$rootfs_tar.tmp" "$rootfs_tar"
+    rm -rf "$work/rootfs"
+    log "rootfs cached: $rootfs_tar ($(du -m "$rootfs_tar" | cut -f1) MB)"
+  else
+    log "rootfs from the cache: $rootfs_tar"
+  fi
+  docker import --change 'CMD ["bash"]' "$rootfs_tar" debian:bookworm >/dev/null ||
+    fail "docker import of $rootfs_tar failed"
+fi
+
+# ---- 5. the lab image ------------------------------------------------------------------------
+phase "build images"
+if ! "${compose[@]}" build >"$work/build.log" 2>&1; then
+  grep -E '^Step ' "$work/build.log" | tail -n 3 | sed 's/^/    /'
+  fail "docker-compose build failed: $(tail -n 15 "$work/build.log")"
+fi
+grep -E '^(Step [0-9]+/[0-9]+ : (FROM|RUN cmake))|^runtime packages|^ *lib[a-z0-9.+-]+$' \
+  "$work/build.log" | sort -u | sed 's/^/    /' || true
+
+phase "check image"
+size_mb() { docker image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f", $1 / 1e6}'; }
+log "image sizes: debian:bookworm $(size_mb debian:bookworm) MB, $image $(size_mb "$image") MB"
+uid=$(docker run --rm --network none --entrypoint id "$image" -u) || fail "cannot run $image"
+[[ $uid == "$image_uid" ]] || fail "$image runs as uid $uid, not the non-root user $image_uid"
+docker run --rm --network none --entrypoint sh "$image" -c '
+  for c in cc gcc g++ c++ clang cmake ld as make; do
+    if command -v "$c" >/dev/null; then echo "$c"; exit 1; fi
+  done' >"$work/compilers" || fail "the runtime image has build tools: $(cat "$work/compilers")"
+docker run --rm --network none "$image" derivlab --help >/dev/null ||
+  fail "derivlab --help fails in $image"
+log "$image: runs as uid $uid, no compiler or build tool, derivlab --help works"
+
+# ---- 6. the lab, host network ----------------------------------------------------------------
+phase "lab up"
+mkdir -p "$reports"
+chown "$image_uid:$image_uid" "$reports"
+lab_up=1
+"${compose[@]}" up -d --no-build >"$work/up.log" 2>&1 || fail "docker-compose up failed: $(tail -n 10 "$work/up.log")"
+networks=$(docker network ls --format '{{.Name}}' | sort | tr '\n' ' ')
+[[ $networks == "host none " ]] || fail "the engine has networks '$networks': the host-network lab must create none"
+mapfile -t services < <("${compose[@]}" config --services)
+for s in "${services[@]}"; do
+  cid=$("${compose[@]}" ps -q "$s")
+  [[ -n $cid ]] || fail "service $s has no container"
+  mode=$(docker inspect -f '{{.HostConfig.NetworkMode}}' "$cid")
+  [[ $mode == host ]] || fail "service $s runs with network mode $mode"
+  docker inspect -f '{{range .Config.Env}}{{println .}}{{end}}' "$cid" |
+    grep -qx "CYCLONEDDS_URI=file:///etc/derivlab/cyclonedds/loopback.xml" ||
+    fail "service $s does not run with the loopback Cyclone DDS profile"
+done
+log "services up, all on the host network with the loopback profile: ${services[*]}"
+
+all_healthy() {
+  local s cid st
+  for s in "${services[@]}"; do
+    cid=$("${compose[@]}" ps -q "$s")
+    st=$(docker inspect -f '{{.State.Status}}/{{if .State.Health}}{{.State.Health.Status}}{{end}}' "$cid")
+    [[ $st == running/healthy ]] || return 1
+  done
+}
+wait_for 90 "every service healthy" all_healthy
+log "every service healthy"
+
+# How many estimates of variant $1 the monitor has received, from its report on the volume.
+received() {
+  python3 - "$reports/report.json" "$1" <<'EOF' 2>/dev/null || echo 0
+import json, sys
+report = json.load(open(sys.argv[1]))
+print(next((int(v.get("received", 0)) for v in report.get("variants", []) if v.get("id") == sys.argv[2]), 0))
+EOF
+}
+receiving() { # variant, above this count
+  local n
+  n=$(received "$1")
+  ((n > $2))
+}
+phase "estimates of both variants"
+for v in "${variants[@]}"; do
+  wait_for 90 "the monitor to receive estimates of variant $v" receiving "$v" 0
+  log "monitor received $(received "$v") estimates of variant $v"
+done
+
+# ---- 7. crash one estimator ------------------------------------------------------------------
+phase "crash and restart"
+crash_cid=$("${compose[@]}" ps -q "$crash_service")
+pid_before=$(docker inspect -f '{{.State.Pid}}' "$crash_cid")
+restarts_before=$(docker inspect -f '{{.RestartCount}}' "$crash_cid")
+[[ $pid_before -gt 0 ]] || fail "$crash_service has no main process"
+log "SIGKILL to $crash_service's main process (host pid $pid_before, $(cat "/proc/$pid_before/comm"))"
+kill -KILL "$pid_before"
+t_crash=$(now)
+restarted() {
+  local st
+  st=$(docker inspect -f '{{.State.Running}} {{.RestartCount}} {{.State.Pid}}' "$crash_cid")
+  read -r running count pid <<<"$st"
+  [[ $running == true && $count -gt $restarts_before && $pid -ne $pid_before && $pid -gt 0 ]]
+}
+wait_for 60 "the restart policy to bring $crash_service back" restarted
+log "$crash_service restarted by its policy in $(elapsed "$t_crash") s" \
+  "(restart count $(docker inspect -f '{{.RestartCount}}' "$crash_cid"), exit code of the crash" \
+  "$(docker inspect -f '{{.State.ExitCode}}' "$crash_cid"))"
+crash_variant=${variants[1]}
+n_at_restart=$(received "$crash_variant")
+wait_for 90 "the monitor to receive estimates of variant $crash_variant again" \
+  receiving "$crash_variant" "$n_at_restart"
+log "monitor receives variant $crash_variant again: $n_at_restart -> $(received "$crash_variant")" \
+  "estimates, $(elapsed "$t_crash") s after the crash"
+wait_for 60 "$crash_service healthy again" all_healthy
+
+# ---- 8. teardown -----------------------------------------------------------------------------
+phase "lab down"
+"${compose[@]}" down --remove-orphans -t 15 >"$work/down.log" 2>&1 || fail "docker-compose down failed"
+lab_up=0
+left=$(docker ps -aq --filter "label=com.docker.compose.project=$project")
+[[ -z $left ]] || fail "containers left after down: $left"
+[[ -s $reports/report.json ]] || fail "no report.json on the monitor's volume after the run"
+for v in "${variants[@]}"; do
+  n=$(received "$v")
+  ((n > 0)) || fail "the final report has no estimates of variant $v"
+  log "final report: variant $v received $n"
+done
+
+phase "stop engine"
+docker image prune -f >/dev/null 2>&1 || true
+stop_engine
+[[ ! -S $engine_sock ]] || log "note: $engine_sock left behind by dockerd"
+print_timings
