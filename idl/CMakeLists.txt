@@ -19,8 +19,10 @@ add_library(derivlab::msg ALIAS derivlab_msg)
 file(GLOB derivlab_proto_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.proto)
 add_library(derivlab_config_proto STATIC)
 target_sources(derivlab_config_proto PRIVATE ${derivlab_proto_files})
-protobuf_generate(TARGET derivlab_config_proto LANGUAGE cpp
-                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/config
+# APPEND_PATH: protoc searches config/ itself, so files import each other by bare name
+# (import "plant_pendulum.proto") and the headers land flat in build/idl/config.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/config)
+protobuf_generate(TARGET derivlab_config_proto LANGUAGE cpp APPEND_PATH
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/config)
 target_include_directories(derivlab_config_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/config)
 target_link_libraries(derivlab_config_proto PUBLIC protobuf::libprotobuf)

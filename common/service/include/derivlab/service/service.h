@@ -1,0 +1,151 @@
+#pragma once
+/// @file
+/// The skeleton every derivlab service (derivlab-plant, derivlab-estimator, ...) shares, so each
+/// main.cpp is a dozen lines:
+///
+///     int main(int argc, char** argv) {
+///       return derivlab::service::RunMain("estimator", argc, argv, [](auto& flags) {
+///         auto cfg = LoadEstimatorConfig(flags.config);          // throws ConfigError
+///         derivlab::service::Service svc({flags.Name(cfg.name, "estimator"), "estimator"});
+///         EstimatorNode node(svc, cfg);
+///         return node.Run(flags.Duration(cfg.duration_s));
+///       });
+///     }
+///
+/// Service: an spdlog logger named after the service; SIGINT/SIGTERM (watched by a thread)
+/// trigger a guard condition that ends the waitset loop; ServiceHealth is published every
+/// health period with the node's counters and the DDS status counters of its readers/writers.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "derivlab/dds/qos.h"
+#include "derivlab/dds/waitset.h"
+#include "derivlab/msg/topics.h"
+
+namespace derivlab::service {
+
+/// The flags every service takes.
+struct CommonFlags {
+  std::string config;      ///< --config FILE (required)
+  std::string name;        ///< --name NAME, overrides the config's name
+  double duration_s = -1;  ///< --duration S, overrides the config's duration (< 0: not given)
+  std::string log_level = "info";  ///< --log-level trace|debug|info|warn|error
+
+  /// Service name: --name, else $DERIVLAB_SERVICE_NAME, else `config_name`, else `fallback`.
+  std::string Name(const std::string& config_name, const std::string& fallback) const;
+  /// Run duration: --duration when given, else `config_duration_s` (0 = until stopped).
+  double Duration(double config_duration_s) const {
+    return duration_s >= 0 ? duration_s : config_duration_s;
+  }
+};
+
+/// Parses the common flags (plus `extra` ones the service adds) and runs `body`, catching
+/// everything at the top: a config error prints "error: <message>" and returns 2, any other
+/// exception "error: <what>" and returns 1. `--help` prints the usage and returns 0.
+/// `description` is the first line of --help.
+int RunMain(const std::string& service_kind, const std::string& description, int argc,
+            char** argv, const std::function<int(const CommonFlags&)>& body,
+            const std::function<void(CLI::App&)>& extra = {});
+
+/// The lab output folder: $DERIVLAB_OUT, else "out" (created when missing).
+std::string OutputDir();
+
+/// Counters a node updates from any thread; published in ServiceHealth.
+struct HealthCounters {
+  std::atomic<std::uint64_t> samples_in{0};
+  std::atomic<std::uint64_t> samples_out{0};
+  std::atomic<std::uint64_t> rejected_non_finite{0};
+  std::atomic<std::uint64_t> rejected_duplicate{0};
+  std::atomic<std::uint64_t> rejected_out_of_order{0};
+  std::atomic<std::uint64_t> rejected_other{0};
+  std::atomic<std::uint64_t> gaps{0};
+  std::atomic<std::uint64_t> write_timeouts{0};
+  std::atomic<std::uint32_t> startup_timeouts{0};
+  std::atomic<std::uint32_t> variants{0};
+  std::atomic<int> state{derivlab_msg_SERVICE_STARTING};
+};
+
+/// What a Service is.
+struct ServiceOptions {
+  std::string name;               ///< service name: logger name and health key (<= 31 bytes)
+  std::string kind;               ///< "plant", "estimator", "monitor", ...
+  double health_period_s = 1.0;   ///< seconds between health samples (> 0)
+};
+
+/// One running service: logger, signal handling, participant, stop guard, health writer.
+/// Construct it FIRST in main (before any other DDS entity or thread): it blocks SIGINT and
+/// SIGTERM so that only its watcher thread receives them.
+class Service {
+ public:
+  /// Throws dds::DdsError or std::invalid_argument (bad DERIVLAB_DOMAIN, empty name).
+  explicit Service(ServiceOptions options);
+  /// Publishes a last STOPPING health sample, unregisters, stops the signal thread. Never throws.
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  const std::string& name() const noexcept { return options_.name; }
+  spdlog::logger& log() const noexcept { return *logger_; }
+  const std::shared_ptr<spdlog::logger>& logger() const noexcept { return logger_; }
+  dds::Participant& participant() noexcept { return participant_; }
+  /// Triggered by SIGINT/SIGTERM or RequestStop(); attach it to waitsets with AttachStop.
+  dds::GuardCondition& stop_guard() noexcept { return stop_; }
+  bool stop_requested() const noexcept { return stop_requested_.load(); }
+  /// Ends Run() (thread-safe).
+  void RequestStop() noexcept;
+
+  HealthCounters& health() noexcept { return health_; }
+  /// Adds a reader's DDS status counters (deadline misses, liveliness, lost/rejected) to the
+  /// health totals; `main` makes its matched count the health's matched_writers.
+  void WatchReader(const dds::StatusCounters& counters, bool main = false);
+  /// Adds a writer's counters (offered deadline misses); `main` -> matched_readers.
+  void WatchWriter(const dds::StatusCounters& counters, bool main = false);
+  /// A StatusCallback that logs each event of `what` (e.g. "measurement reader") with this
+  /// service's logger (deadline misses rate-limited to one line per second).
+  dds::StatusCallback LogEvents(const std::string& what);
+
+  /// Publishes one health sample now (loop thread).
+  void PublishHealth();
+  /// Publishes health when the health period elapsed since the last one (loop thread).
+  void MaybePublishHealth();
+  /// Runs `ws` (with the stop guard attached by this call) until the stop guard triggers or
+  /// `duration_s` (> 0) seconds passed, publishing health every period. Returns true when the
+  /// duration ended it.
+  bool Run(dds::WaitSet& ws, double duration_s);
+  /// Seconds since construction.
+  double uptime_s() const;
+
+ private:
+  void WatchSignals();
+
+  ServiceOptions options_;
+  std::shared_ptr<spdlog::logger> logger_;
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> quit_watcher_{false};
+  bool signals_blocked_;  // initialised (signals blocked) before the participant's threads exist
+  std::thread signal_thread_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_;
+  std::optional<dds::Writer<derivlab_msg_ServiceHealth>> health_writer_;
+  HealthCounters health_;
+  std::vector<const dds::StatusCounters*> readers_;
+  std::vector<const dds::StatusCounters*> writers_;
+  const dds::StatusCounters* main_reader_ = nullptr;
+  const dds::StatusCounters* main_writer_ = nullptr;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_health_;
+  std::atomic<std::int64_t> last_deadline_log_ns_{0};
+};
+
+}  // namespace derivlab::service

@@ -1,0 +1,231 @@
+#include "derivlab/service/service.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include <spdlog/sinks/stdout_sinks.h>
+
+#include "derivlab/config/textproto.h"
+
+namespace derivlab::service {
+
+namespace {
+sigset_t StopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+bool BlockStopSignals() {
+  const sigset_t set = StopSignals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return true;
+}
+std::shared_ptr<spdlog::logger> MakeLogger(const std::string& name) {
+  if (auto existing = spdlog::get(name)) return existing;
+  // Plain stdout sink (no colour codes): the launcher prefixes and pipes these lines.
+  auto logger = spdlog::stdout_logger_mt(name);
+  logger->set_pattern("%H:%M:%S.%e [%n] %^%l%$: %v");
+  logger->set_level(spdlog::default_logger()->level());
+  logger->flush_on(spdlog::level::info);
+  return logger;
+}
+}  // namespace
+
+std::string CommonFlags::Name(const std::string& config_name, const std::string& fallback) const {
+  if (!name.empty()) return name;
+  if (const char* env = std::getenv("DERIVLAB_SERVICE_NAME"); env != nullptr && *env != '\0')
+    return env;
+  if (!config_name.empty()) return config_name;
+  return fallback;
+}
+
+int RunMain(const std::string& service_kind, const std::string& description, int argc,
+            char** argv, const std::function<int(const CommonFlags&)>& body,
+            const std::function<void(CLI::App&)>& extra) {
+  CLI::App app{description, "derivlab-" + service_kind};
+  CommonFlags flags;
+  app.add_option("--config", flags.config, "config file (protobuf text format)")->required();
+  app.add_option("--name", flags.name,
+                 "service name (default: $DERIVLAB_SERVICE_NAME, else the config's name)");
+  app.add_option("--duration", flags.duration_s,
+                 "run for this many seconds, then exit (overrides the config's duration_s)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn or error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.footer(
+      "Environment: DERIVLAB_DOMAIN (DDS domain id, default 0), CYCLONEDDS_URI (use the\n"
+      "loopback profile deploy/cyclonedds/loopback.xml here), DERIVLAB_OUT (output folder).");
+  if (extra) extra(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  try {
+    return body(flags);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: derivlab-%s: %s\n", service_kind.c_str(), e.what());
+    return 1;
+  }
+}
+
+std::string OutputDir() {
+  const char* env = std::getenv("DERIVLAB_OUT");
+  std::string dir = (env != nullptr && *env != '\0') ? env : "out";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  return dir;
+}
+
+Service::Service(ServiceOptions options)
+    : options_(std::move(options)),
+      logger_(MakeLogger(options_.name.empty() ? "service" : options_.name)),
+      signals_blocked_(BlockStopSignals()),
+      participant_(),
+      stop_(participant_),
+      start_(std::chrono::steady_clock::now()),
+      last_health_(start_) {
+  if (options_.name.empty()) throw std::invalid_argument("service name is empty");
+  if (options_.name.size() > msg::kMaxNameLength)
+    throw std::invalid_argument("service name \"" + options_.name + "\" is longer than 31 bytes");
+  if (!(options_.health_period_s > 0))
+    throw std::invalid_argument("health period " + std::to_string(options_.health_period_s) +
+                                " s is not positive");
+  health_writer_.emplace(participant_, dds::HealthQos(options_.health_period_s));
+  signal_thread_ = std::thread([this] { WatchSignals(); });
+  logger_->info("{} {} started: pid {}, DDS domain {}", options_.kind, options_.name, getpid(),
+                participant_.domain());
+}
+
+Service::~Service() {
+  quit_watcher_ = true;
+  if (signal_thread_.joinable()) signal_thread_.join();
+  try {
+    health_.state = derivlab_msg_SERVICE_STOPPING;
+    PublishHealth();
+    derivlab_msg_ServiceHealth key{};
+    msg::SetName(key.service, options_.name);
+    health_writer_->WaitForAcks(0.5);
+    health_writer_->Unregister(key);
+  } catch (...) {
+  }
+  logger_->info("{} stopped after {:.1f} s", options_.name, uptime_s());
+  logger_->flush();
+}
+
+void Service::WatchSignals() {
+  const sigset_t set = StopSignals();
+  int received = 0;
+  while (!quit_watcher_) {
+    timespec timeout{0, 200 * 1000 * 1000};
+    const int sig = sigtimedwait(&set, nullptr, &timeout);
+    if (sig < 0) continue;
+    ++received;
+    if (received == 1) {
+      logger_->info("{} received: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
+      RequestStop();
+    } else {
+      logger_->warn("second stop signal: exiting at once");
+      logger_->flush();
+      std::_Exit(128 + sig);
+    }
+  }
+}
+
+void Service::RequestStop() noexcept {
+  stop_requested_ = true;
+  stop_.Trigger();
+}
+
+void Service::WatchReader(const dds::StatusCounters& counters, bool main) {
+  readers_.push_back(&counters);
+  if (main) main_reader_ = &counters;
+}
+
+void Service::WatchWriter(const dds::StatusCounters& counters, bool main) {
+  writers_.push_back(&counters);
+  if (main) main_writer_ = &counters;
+}
+
+dds::StatusCallback Service::LogEvents(const std::string& what) {
+  auto logger = logger_;
+  auto* last = &last_deadline_log_ns_;
+  return [logger, what, last](dds::StatusEvent e, std::uint64_t total) {
+    switch (e) {
+      case dds::StatusEvent::kRequestedDeadlineMissed:
+      case dds::StatusEvent::kOfferedDeadlineMissed: {
+        const std::int64_t now = dds_time();
+        std::int64_t prev = last->load();
+        if (now - prev < DDS_SECS(1) || !last->compare_exchange_strong(prev, now)) return;
+        logger->warn("{}: {} (total {})", what, dds::ToString(e), total);
+        return;
+      }
+      case dds::StatusEvent::kMatched:
+        logger->debug("{}: {} peers now", what, total);
+        return;
+      default:
+        logger->warn("{}: {} (total {})", what, dds::ToString(e), total);
+    }
+  };
+}
+
+void Service::PublishHealth() {
+  derivlab_msg_ServiceHealth h{};
+  msg::SetName(h.service, options_.name);
+  msg::SetName(h.kind, options_.kind);
+  h.pid = static_cast<int32_t>(getpid());
+  h.state = static_cast<derivlab_msg_ServiceState>(health_.state.load());
+  h.uptime_s = uptime_s();
+  h.samples_in = health_.samples_in;
+  h.samples_out = health_.samples_out;
+  h.rejected_non_finite = health_.rejected_non_finite;
+  h.rejected_duplicate = health_.rejected_duplicate;
+  h.rejected_out_of_order = health_.rejected_out_of_order;
+  h.rejected_other = health_.rejected_other;
+  h.gaps = health_.gaps;
+  h.write_timeouts = health_.write_timeouts;
+  h.startup_timeouts = health_.startup_timeouts;
+  h.variants = health_.variants;
+  for (const auto* r : readers_) {
+    h.deadline_missed += r->deadline_missed;
+    h.liveliness_lost += r->liveliness_lost;
+    h.liveliness_regained += r->liveliness_regained();
+    h.samples_lost += r->samples_lost;
+    h.samples_rejected += r->samples_rejected;
+  }
+  for (const auto* w : writers_) h.deadline_missed_offered += w->offered_deadline_missed;
+  if (main_reader_ != nullptr) h.matched_writers = main_reader_->matched;
+  if (main_writer_ != nullptr) h.matched_readers = main_writer_->matched;
+  h.pub_time_ns = dds::WallTimeNs();
+  health_writer_->Write(h);
+  last_health_ = std::chrono::steady_clock::now();
+}
+
+void Service::MaybePublishHealth() {
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last_health_).count() >= options_.health_period_s)
+    PublishHealth();
+}
+
+bool Service::Run(dds::WaitSet& ws, double duration_s) {
+  ws.AttachStop(stop_);
+  if (health_.state == derivlab_msg_SERVICE_STARTING) health_.state = derivlab_msg_SERVICE_RUNNING;
+  PublishHealth();
+  return ws.Run(duration_s, options_.health_period_s, [this] { PublishHealth(); });
+}
+
+double Service::uptime_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+}  // namespace derivlab::service
