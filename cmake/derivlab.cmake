@@ -1,16 +1,31 @@
 # Helpers shared by every component's CMakeLists.txt.
 
 # Adds DIR itself when it has a CMakeLists.txt, otherwise every direct child folder that has one.
+# -DDERIVLAB_COMPONENTS="common/estimator;tests/estimator" restricts a (developer) build to the
+# listed folders, so one component can be built while another is half-written.
+set(DERIVLAB_COMPONENTS "" CACHE STRING "Only build these folders (empty: all)")
+function(derivlab_component_enabled path out)
+  if(NOT DERIVLAB_COMPONENTS OR path IN_LIST DERIVLAB_COMPONENTS)
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 function(derivlab_add_subdirectories dir)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
+    derivlab_component_enabled(${dir} enabled)
+    if(enabled)
+      add_subdirectory(${dir})
+    endif()
     return()
   endif()
   file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir}
        ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
   list(SORT children)
   foreach(child IN LISTS children)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt)
+    derivlab_component_enabled(${dir}/${child} enabled)
+    if(enabled AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt)
       add_subdirectory(${dir}/${child})
     endif()
   endforeach()

@@ -62,9 +62,9 @@ struct FrequencyResponse {
   double phase_rad = 0.0;         ///< arg H
   double ideal_gain = 0.0;        ///< ω^j
   double ideal_phase_rad = 0.0;   ///< j·π/2
-  /// Phase lag behind the ideal differentiator divided by ω (seconds); ≈ the delay at low
-  /// frequency. Zero at f = 0.
-  double group_delay_s = 0.0;
+  /// Phase lag behind the ideal differentiator divided by ω (seconds); at low frequency it
+  /// tends to the predicted delay. Zero at f = 0.
+  double phase_delay_s = 0.0;
 };
 
 /// A designed estimator: its weights and its theory (gains, CRB, delay, bias, response).

@@ -120,20 +120,26 @@ class StreamingEstimator {
   std::vector<Sample> ring_;
   std::size_t head_ = 0;   // index of the next write
   std::size_t size_ = 0;   // samples held
+  std::size_t mask_ = 0;   // ring_.size() − 1 (a power of two minus one)
+  double last_t_ = 0.0;    // timestamp of the newest accepted sample
   // Uniform-window state.
   int window_ = 0;                    // n+1
   int uniform_run_ = 0;               // consecutive uniformly spaced samples ending at newest
-  std::vector<double> powers_;        // scratch
   // Combination matrix: d = A · S(δ) · μ, (M+1)×(M+1), row-major.
   std::array<double, (kMaxOrder + 1) * (kMaxOrder + 1)> a_{};
   std::array<double, kMaxOrder + 1> mu_{};  // running moments about origin_
   double y_ref_ = 0.0;                 // value subtracted from all samples in the moments
-  std::int64_t origin_ = 0;            // absolute index of the moment origin
-  std::int64_t abs_index_ = 0;         // absolute index of the newest uniform sample
+  double origin_ = 0.0;                // moment origin, in sample indices
+  std::int64_t abs_index_ = 0;         // index of the newest sample since the last resync
   int since_resync_ = 0;
+  int interval_ = 1;                   // samples between resynchronisations
+  double tolerance_s_ = 0.0;           // uniform_tolerance · Ts
+  double inv_scale_ = 1.0;
+  double eval_from_newest_s_ = 0.0;    // evaluation instant minus newest sample time
   bool moments_valid_ = false;
   double scale_ = 1.0;                 // n/2: index units per unit of u
-  double eval_u_ = 0.0;                // evaluation point in u, relative to window centre
+  double eval_u_ = 0.0;                // evaluation point in v, relative to window centre
+  bool warm_ = false;                  // has been ready since the last Reset()
   Estimate current_;
   bool current_valid_ = false;
 };

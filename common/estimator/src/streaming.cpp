@@ -1,0 +1,440 @@
+#include "derivlab/estimator/streaming.h"
+
+#include <Eigen/Dense>
+#include <Eigen/QR>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace derivlab {
+namespace {
+
+constexpr int kM1 = kMaxOrder + 1;
+
+double FallingFactorial(int k, int j) {
+  double f = 1.0;
+  for (int i = 0; i < j; ++i) f *= k - i;
+  return f;
+}
+
+// Binomial coefficients C(l, m) for l, m ≤ kMaxOrder.
+struct BinomialTable {
+  double c[kM1][kM1] = {};
+  constexpr BinomialTable() {
+    for (int l = 0; l < kM1; ++l) {
+      c[l][0] = 1.0;
+      for (int m = 1; m <= l; ++m) c[l][m] = c[l - 1][m - 1] + (m <= l - 1 ? c[l - 1][m] : 0.0);
+    }
+  }
+};
+constexpr BinomialTable kBinomial;
+
+// μ_l += y_new·u_new^l − y_old·u_old^l for l = 0..M, unrolled for each order.
+template <int M>
+[[gnu::always_inline]] inline void SlideMoments(double* mu, double y_new, double u_new, double y_old, double u_old) {
+  double p_new = y_new, p_old = y_old;
+  #pragma GCC unroll 8
+  for (int l = 0; l <= M; ++l) {
+    mu[l] += p_new - p_old;
+    p_new *= u_new;
+    p_old *= u_old;
+  }
+}
+
+// d = G·ν with ν_l = Σ_q C(l,q)(−δ)^{l−q} μ_q, unrolled for each order.
+template <int M>
+[[gnu::always_inline]] inline void CombineMoments(const double* g, const double* mu, double delta, double* d) {
+  double neg_pow[M + 1];
+  neg_pow[0] = 1.0;
+  #pragma GCC unroll 8
+  for (int l = 1; l <= M; ++l) neg_pow[l] = neg_pow[l - 1] * -delta;
+  double nu[M + 1];
+  #pragma GCC unroll 8
+  for (int l = 0; l <= M; ++l) {
+    double s = 0.0;
+    #pragma GCC unroll 8
+    for (int q = 0; q <= l; ++q) s += kBinomial.c[l][q] * neg_pow[l - q] * mu[q];
+    nu[l] = s;
+  }
+  #pragma GCC unroll 8
+  for (int k = 0; k <= M; ++k) {
+    double s = 0.0;
+    #pragma GCC unroll 8
+    for (int l = 0; l <= M; ++l) s += g[k * kM1 + l] * nu[l];
+    d[k] = s;
+  }
+}
+
+// One switch per call picks the unrolled kernel for the order.
+inline void SlideAny(int order, double* mu, double y_new, double u_new, double y_old,
+                     double u_old) {
+  switch (order) {
+    case 0: SlideMoments<0>(mu, y_new, u_new, y_old, u_old); break;
+    case 1: SlideMoments<1>(mu, y_new, u_new, y_old, u_old); break;
+    case 2: SlideMoments<2>(mu, y_new, u_new, y_old, u_old); break;
+    case 3: SlideMoments<3>(mu, y_new, u_new, y_old, u_old); break;
+    case 4: SlideMoments<4>(mu, y_new, u_new, y_old, u_old); break;
+    case 5: SlideMoments<5>(mu, y_new, u_new, y_old, u_old); break;
+    default: SlideMoments<6>(mu, y_new, u_new, y_old, u_old); break;
+  }
+}
+inline void CombineAny(int order, const double* g, const double* mu, double delta, double* d) {
+  switch (order) {
+    case 0: CombineMoments<0>(g, mu, delta, d); break;
+    case 1: CombineMoments<1>(g, mu, delta, d); break;
+    case 2: CombineMoments<2>(g, mu, delta, d); break;
+    case 3: CombineMoments<3>(g, mu, delta, d); break;
+    case 4: CombineMoments<4>(g, mu, delta, d); break;
+    case 5: CombineMoments<5>(g, mu, delta, d); break;
+    default: CombineMoments<6>(g, mu, delta, d); break;
+  }
+}
+static_assert(kMaxOrder == 6, "SlideAny and CombineAny dispatch orders 0..6");
+
+}  // namespace
+
+const char* ToString(SampleStatus s) {
+  switch (s) {
+    case SampleStatus::kAccepted: return "accepted";
+    case SampleStatus::kRejectedNonFinite: return "rejected: not finite";
+    case SampleStatus::kRejectedDuplicate: return "rejected: duplicate timestamp";
+    case SampleStatus::kRejectedOutOfOrder: return "rejected: out of order";
+  }
+  return "?";
+}
+
+const char* ToString(EstimateStatus s) {
+  switch (s) {
+    case EstimateStatus::kNotReady: return "not-ready";
+    case EstimateStatus::kReady: return "ready";
+    case EstimateStatus::kDegraded: return "degraded";
+  }
+  return "?";
+}
+
+void StreamConfig::Validate() const {
+  if (order < 0) throw std::invalid_argument("order " + std::to_string(order) + " is negative");
+  AsDesign(0).Validate();
+  if (history_samples < 0) {
+    throw std::invalid_argument("history_samples " + std::to_string(history_samples) +
+                                " is negative");
+  }
+  if (!(uniform_tolerance >= 0.0 && uniform_tolerance < 0.5)) {
+    throw std::invalid_argument("uniform_tolerance " + std::to_string(uniform_tolerance) +
+                                " is outside [0, 0.5)");
+  }
+  if (resync_interval < 0) {
+    throw std::invalid_argument("resync_interval " + std::to_string(resync_interval) +
+                                " is negative");
+  }
+}
+
+StreamingEstimator::StreamingEstimator(const StreamConfig& config) : config_(config) {
+  config_.Validate();
+  Rebuild();
+}
+
+void StreamingEstimator::Rebuild() {
+  const int n = config_.n;
+  const int m = config_.order;
+  window_ = n + 1;
+  // Keep the window plus the sample that leaves it next, plus any requested history; a power of
+  // two so the ring index is a mask.
+  const std::size_t want =
+      std::max<std::size_t>(static_cast<std::size_t>(window_) + 1,
+                            static_cast<std::size_t>(config_.history_samples) + 1);
+  const std::size_t cap = std::bit_ceil(want);
+  if (cap != ring_.size()) {
+    std::vector<Sample> fresh(cap);
+    const std::size_t keep = std::min(size_, cap);
+    for (std::size_t k = 0; k < keep; ++k) fresh[keep - 1 - k] = FromNewest(static_cast<int>(k));
+    ring_ = std::move(fresh);
+    size_ = keep;
+    head_ = keep & (cap - 1);
+  }
+
+  mask_ = ring_.size() - 1;
+  interval_ = config_.resync_interval > 0 ? config_.resync_interval : window_;
+  tolerance_s_ = config_.uniform_tolerance * config_.ts_s;
+  // Uniform window in index units: v = (i − n/2)/scale ∈ [−1, 1], scale = n/2.
+  scale_ = n > 0 ? 0.5 * n : 1.0;
+  inv_scale_ = 1.0 / scale_;
+  const double t_eval = config_.at.OffsetIn(n * config_.ts_s);
+  eval_from_newest_s_ = t_eval - n * config_.ts_s;
+  eval_u_ = (t_eval / config_.ts_s - 0.5 * n) / scale_;
+  Eigen::MatrixXd p(window_, m + 1);
+  for (int i = 0; i < window_; ++i) {
+    const double v = (i - 0.5 * n) / scale_;
+    double pw = 1.0;
+    for (int l = 0; l <= m; ++l) {
+      p(i, l) = pw;
+      pw *= v;
+    }
+  }
+  // G = E (PᵀP)⁻¹ = E R⁻¹ R⁻ᵀ from the QR of P, so d = G·(Pᵀy) is the least-squares fit.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(p);
+  const Eigen::MatrixXd r = qr.matrixQR().topRows(m + 1).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd rinv =
+      r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(m + 1, m + 1));
+  const Eigen::MatrixXd normal_inv = rinv * rinv.transpose();
+  const double dv_dt = 1.0 / (scale_ * config_.ts_s);
+  a_.fill(0.0);
+  for (int k = 0; k <= m; ++k) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(m + 1);
+    for (int l = k; l <= m; ++l) {
+      e[l] = FallingFactorial(l, k) * std::pow(eval_u_, l - k) * std::pow(dv_dt, k);
+    }
+    const Eigen::VectorXd g = normal_inv * e;  // symmetric: row k of G
+    for (int l = 0; l <= m; ++l) a_[k * kM1 + l] = g[l];
+  }
+  moments_valid_ = false;
+  current_valid_ = false;
+}
+
+void StreamingEstimator::Reconfigure(const StreamConfig& config) {
+  config.Validate();  // throws, leaving the old design in force
+  const bool ts_changed = config.ts_s != config_.ts_s ||
+                          config.uniform_tolerance != config_.uniform_tolerance;
+  config_ = config;
+  if (ts_changed) {
+    // The uniform run was judged against the old sampling time: re-judge it on the history.
+    uniform_run_ = size_ > 0 ? 1 : 0;
+    for (std::size_t k = 1; k < size_; ++k) {
+      const double dt = FromNewest(static_cast<int>(k - 1)).t - FromNewest(static_cast<int>(k)).t;
+      if (std::abs(dt - config_.ts_s) > config_.uniform_tolerance * config_.ts_s) break;
+      ++uniform_run_;
+    }
+  }
+  Rebuild();
+  // The new design is in force from the current sample on: when the history holds a full
+  // uniform window, its moments are ready now.
+  if (uniform_run_ >= window_ && size_ >= static_cast<std::size_t>(window_)) Resync();
+  ++counters_.reconfigurations;
+}
+
+void StreamingEstimator::Reset() {
+  size_ = 0;
+  head_ = 0;
+  uniform_run_ = 0;
+  moments_valid_ = false;
+  current_valid_ = false;
+  warm_ = false;
+  current_ = Estimate{};
+}
+
+const StreamingEstimator::Sample& StreamingEstimator::FromNewest(int k) const {
+  const std::size_t mask = ring_.size() - 1;
+  return ring_[(head_ + ring_.size() - 1 - static_cast<std::size_t>(k)) & mask];
+}
+
+SampleStatus StreamingEstimator::Push(double t_s, double y) {
+  if (!std::isfinite(t_s) || !std::isfinite(y)) {
+    ++counters_.rejected_non_finite;
+    return SampleStatus::kRejectedNonFinite;
+  }
+  if (size_ > 0) {
+    const double dt = t_s - last_t_;
+    if (dt == 0.0) {
+      ++counters_.rejected_duplicate;
+      return SampleStatus::kRejectedDuplicate;
+    }
+    if (dt < 0.0) {
+      ++counters_.rejected_out_of_order;
+      return SampleStatus::kRejectedOutOfOrder;
+    }
+    if (std::abs(dt - config_.ts_s) <= tolerance_s_) {
+      ++uniform_run_;
+    } else {
+      if (dt > 1.5 * config_.ts_s) ++counters_.gaps;
+      uniform_run_ = 1;
+    }
+  } else {
+    uniform_run_ = 1;
+  }
+  ++counters_.accepted;
+  last_t_ = t_s;
+  ring_[head_] = {t_s, y};
+  head_ = (head_ + 1) & mask_;
+  if (size_ <= mask_) ++size_;
+  current_valid_ = false;
+
+  if (uniform_run_ >= window_ && size_ >= static_cast<std::size_t>(window_)) {
+    if (!moments_valid_ || ++since_resync_ >= interval_ || uniform_run_ == window_) {
+      Resync();
+    } else {
+      // Slide the window by one sample: add the newest, remove the one that just left.
+      ++abs_index_;
+      const double u_new = (static_cast<double>(abs_index_) - origin_) * inv_scale_;
+      const double u_old = u_new - window_ * inv_scale_;
+      const double y_old = ring_[(head_ - 1 - static_cast<std::size_t>(window_)) & mask_].y;
+      SlideAny(config_.order, mu_.data(), y - y_ref_, u_new, y_old - y_ref_, u_old);
+    }
+  } else {
+    moments_valid_ = false;
+  }
+  return SampleStatus::kAccepted;
+}
+
+void StreamingEstimator::Resync() {
+  // Exact moments of the current window about an origin that keeps |u| ≤ 2 until the next
+  // resynchronisation, with the newest value subtracted so offsets cannot cost digits.
+  abs_index_ = 0;
+  origin_ = 0.5 * interval_ - 0.5 * config_.n;  // window centre at −interval/2 (index units)
+  y_ref_ = FromNewest(0).y;
+  mu_.fill(0.0);
+  for (int k = 0; k < window_; ++k) {
+    const double u = (static_cast<double>(-k) - origin_) * inv_scale_;
+    SlideAny(config_.order, mu_.data(), FromNewest(k).y - y_ref_, u, 0.0, 0.0);
+  }
+  since_resync_ = 0;
+  moments_valid_ = true;
+}
+
+void StreamingEstimator::ComputeUniform() {
+  // The window centre is at index abs_index_ − n/2; with v = u − δ the window moments are
+  // ν_l = Σ_q C(l,q)(−δ)^{l−q} μ_q, and d = G·ν.
+  const double delta = (static_cast<double>(abs_index_) - 0.5 * config_.n - origin_) / scale_;
+  CombineAny(config_.order, a_.data(), mu_.data(), delta, current_.d.data());
+  current_.d[0] += y_ref_;
+  current_.status = EstimateStatus::kReady;
+  current_.samples = window_;
+}
+
+void StreamingEstimator::ComputeNonUniform() {
+  const int m = config_.order;
+  const double newest = FromNewest(0).t;
+  const double window_s = config_.n * config_.ts_s;
+  const double start = newest - window_s - 0.01 * config_.ts_s;
+  std::vector<double> t, y;
+  for (std::size_t k = 0; k < size_; ++k) {
+    const Sample& s = FromNewest(static_cast<int>(k));
+    if (s.t < start) break;
+    t.push_back(s.t - newest);
+    y.push_back(s.y);
+  }
+  std::reverse(t.begin(), t.end());
+  std::reverse(y.begin(), y.end());
+  // The history covers the window when a sample lies at (or before) its start.
+  const bool covered = FromNewest(static_cast<int>(size_ - 1)).t <= newest - window_s + 0.01 * config_.ts_s;
+  if ((!covered && !warm_) || t.size() < static_cast<std::size_t>(m) + 1) {
+    current_.status = EstimateStatus::kNotReady;
+    current_.samples = static_cast<int>(t.size());
+    return;
+  }
+  double max_gap = 0.0;
+  for (std::size_t i = 1; i < t.size(); ++i) max_gap = std::max(max_gap, t[i] - t[i - 1]);
+  const double eval = config_.at.OffsetIn(window_s) - window_s;  // relative to the newest
+  const auto rows = FitWeights(t, m, m, eval);
+  for (int k = 0; k <= m; ++k) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) s += rows[k][i] * y[i];
+    current_.d[k] = s;
+  }
+  current_.samples = static_cast<int>(t.size());
+  // Degraded: samples are missing inside the window, or at its start (the window opens inside
+  // a gap: its first sample is late and far from the one before it).
+  bool leading_gap = false;
+  if (covered && t.size() < size_) {
+    const double before = FromNewest(static_cast<int>(t.size())).t - newest;
+    leading_gap = t.front() + window_s > 0.5 * config_.ts_s &&
+                  t.front() - before > 1.5 * config_.ts_s;
+  }
+  const bool degraded = !covered || max_gap > 1.5 * config_.ts_s || leading_gap;
+  current_.status = degraded ? EstimateStatus::kDegraded : EstimateStatus::kReady;
+  if (degraded) ++counters_.degraded_estimates;
+}
+
+const Estimate& StreamingEstimator::Current() {
+  if (current_valid_) return current_;
+  current_.order = config_.order;
+  if (size_ == 0) {
+    current_.status = EstimateStatus::kNotReady;
+    current_.samples = 0;
+  } else {
+    current_.newest_t_s = last_t_;
+    current_.t_s = last_t_ + eval_from_newest_s_;
+    if (moments_valid_) {
+      ComputeUniform();
+    } else {
+      ComputeNonUniform();
+    }
+    if (current_.status == EstimateStatus::kNotReady) {
+      current_.d.fill(std::numeric_limits<double>::quiet_NaN());
+    } else {
+      warm_ = true;
+    }
+  }
+  current_valid_ = true;
+  return current_;
+}
+
+const Estimate& StreamingEstimator::Update(double t_s, double y, SampleStatus* status) {
+  const SampleStatus s = Push(t_s, y);
+  if (status != nullptr) *status = s;
+  return Current();
+}
+
+BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y,
+                          const StreamConfig& config, int deriv, BatchMode mode) {
+  if (t_s.size() != y.size()) {
+    throw std::invalid_argument("batch: " + std::to_string(t_s.size()) + " timestamps but " +
+                                std::to_string(y.size()) + " values");
+  }
+  if (deriv < 0 || deriv > config.order) {
+    throw std::invalid_argument("deriv " + std::to_string(deriv) + " is outside 0..order " +
+                                std::to_string(config.order));
+  }
+  StreamConfig cfg = config;
+  int lead = 0;  // samples the window reaches past the instant it is stamped at
+  if (mode == BatchMode::kOffline) {
+    // Section IV: offline, the delay is removed by evaluating the fit in the middle of a
+    // window that reaches ⌈n/2⌉ samples past the instant (for M = j the delay is then zero).
+    lead = (config.n + 1) / 2;
+    cfg.at = EvalPoint::At((config.n - lead) * config.ts_s);
+  }
+  StreamingEstimator stream(cfg);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t count = t_s.size();
+  BatchResult out;
+  out.t_s.assign(t_s.begin(), t_s.end());
+  out.value.assign(count, nan);
+  out.status.assign(count, EstimateStatus::kNotReady);
+  // Accepted sample indices, to place offline estimates on the sample they are centred on.
+  std::vector<std::size_t> accepted;
+  accepted.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    SampleStatus s;
+    const Estimate& e = stream.Update(t_s[k], y[k], &s);
+    if (s != SampleStatus::kAccepted) continue;
+    accepted.push_back(k);
+    if (!e.ready()) continue;
+    std::size_t at = k;
+    if (mode == BatchMode::kOffline) {
+      if (accepted.size() <= static_cast<std::size_t>(lead)) continue;
+      at = accepted[accepted.size() - 1 - lead];
+    }
+    out.t_s[at] = e.t_s;
+    out.value[at] = e.d[deriv];
+    out.status[at] = e.status;
+  }
+  return out;
+}
+
+std::vector<double> FilterUniform(const Design& design, std::span<const double> y) {
+  const auto& h = design.weights();
+  const std::size_t taps = h.size();
+  std::vector<double> out(y.size(), std::numeric_limits<double>::quiet_NaN());
+  if (y.size() < taps) return out;
+  const Eigen::Map<const Eigen::VectorXd> w(h.data(), static_cast<Eigen::Index>(taps));
+  for (std::size_t k = taps - 1; k < y.size(); ++k) {
+    const Eigen::Map<const Eigen::VectorXd> seg(y.data() + k + 1 - taps,
+                                                 static_cast<Eigen::Index>(taps));
+    out[k] = w.dot(seg);
+  }
+  return out;
+}
+
+}  // namespace derivlab

@@ -1,0 +1,262 @@
+// The streaming estimator: readiness, bad samples, gaps, hot swap, and agreement with the FIR.
+#include "derivlab/estimator/streaming.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <random>
+
+namespace derivlab {
+namespace {
+
+constexpr double kTs = 0.001;
+
+double Signal(double t) { return 3.0 + std::sin(7.0 * t) + 0.4 * std::cos(23.0 * t); }
+
+StreamConfig Config(int order, int n, EvalPoint at = EvalPoint::End()) {
+  StreamConfig c;
+  c.order = order;
+  c.n = n;
+  c.ts_s = kTs;
+  c.at = at;
+  return c;
+}
+
+// The direct FIR on the last n+1 samples, for every derivative 0..M.
+std::vector<double> DirectFir(const std::deque<double>& window, int order, int n, EvalPoint at) {
+  std::vector<double> out;
+  std::vector<double> w(window.begin(), window.end());
+  for (int k = 0; k <= order; ++k) out.push_back(Design({k, order, n, kTs, at}).Apply(w));
+  return out;
+}
+
+TEST(Streaming, NotReadyUntilTheWindowIsFull) {
+  StreamingEstimator s(Config(2, 10));
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_FALSE(s.Update(i * kTs, Signal(i * kTs)).ready()) << i;
+  }
+  const Estimate& e = s.Update(10 * kTs, Signal(10 * kTs));
+  EXPECT_EQ(e.status, EstimateStatus::kReady);
+  EXPECT_EQ(e.samples, 11);
+  EXPECT_DOUBLE_EQ(e.newest_t_s, 10 * kTs);
+}
+
+TEST(Streaming, AgreesWithTheDirectFirOverALongRun) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int order = 0; order <= 4; ++order) {
+    for (int n : {order + 1, 50, 250}) {
+      for (EvalPoint at : {EvalPoint::End(), EvalPoint::Center()}) {
+        StreamingEstimator s(Config(order, n, at));
+        std::deque<double> window;
+        double worst = 0.0;
+        const int steps = 20000;
+        for (int i = 0; i < steps; ++i) {
+          const double t = i * kTs;
+          const double y = Signal(t) + noise(rng);
+          window.push_back(y);
+          if (window.size() > static_cast<std::size_t>(n + 1)) window.pop_front();
+          const Estimate& e = s.Update(t, y);
+          if (window.size() < static_cast<std::size_t>(n + 1)) continue;
+          ASSERT_EQ(e.status, EstimateStatus::kReady);
+          if (i % 97 != 0 && i < steps - 3) continue;
+          const auto fir = DirectFir(window, order, n, at);
+          for (int k = 0; k <= order; ++k) {
+            // Relative to the FIR's own rounding scale Σ|h_i y_i|.
+            const Design d({k, order, n, kTs, at});
+            double scale = 0.0;
+            for (int q = 0; q <= n; ++q) scale += std::abs(d.weights()[q] * window[q]);
+            worst = std::max(worst, std::abs(e.d[k] - fir[k]) / scale);
+          }
+        }
+        EXPECT_LT(worst, 1e-10) << "M=" << order << " n=" << n;
+      }
+    }
+  }
+}
+
+TEST(Streaming, RejectsAndCountsBadSamplesAndKeepsGoing) {
+  StreamingEstimator clean(Config(2, 20));
+  StreamingEstimator dirty(Config(2, 20));
+  for (int i = 0; i < 200; ++i) {
+    const double t = i * kTs;
+    clean.Update(t, Signal(t));
+    SampleStatus st;
+    dirty.Update(t, Signal(t), &st);
+    EXPECT_EQ(st, SampleStatus::kAccepted);
+    if (i == 50) {
+      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, std::nan("")), SampleStatus::kRejectedNonFinite);
+      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, INFINITY), SampleStatus::kRejectedNonFinite);
+      EXPECT_EQ(dirty.Push(std::nan(""), 1.0), SampleStatus::kRejectedNonFinite);
+    }
+    if (i == 80) {
+      EXPECT_EQ(dirty.Push(t, 99.0), SampleStatus::kRejectedDuplicate);
+    }
+    if (i == 120) {
+      EXPECT_EQ(dirty.Push(t - 5 * kTs, 99.0), SampleStatus::kRejectedOutOfOrder);
+    }
+    const Estimate& a = clean.Current();
+    const Estimate& b = dirty.Current();
+    ASSERT_EQ(a.status, b.status) << i;
+    if (a.ready()) {
+      for (int k = 0; k <= 2; ++k) EXPECT_NEAR(a.d[k], b.d[k], 1e-9 * (1 + std::abs(a.d[k])));
+    }
+  }
+  EXPECT_EQ(dirty.counters().rejected_non_finite, 3u);
+  EXPECT_EQ(dirty.counters().rejected_duplicate, 1u);
+  EXPECT_EQ(dirty.counters().rejected_out_of_order, 1u);
+  EXPECT_EQ(dirty.counters().rejected(), 5u);
+  EXPECT_EQ(dirty.counters().accepted, 200u);
+}
+
+// A missing sample: the estimate is flagged and fitted on the actual timestamps, so a
+// polynomial the fit can represent is still differentiated exactly. Pretending the grid were
+// uniform would be off by a whole sample's worth of the derivative.
+TEST(Streaming, GapIsFittedOnActualTimestampsAndFlaggedDegraded) {
+  auto x = [](double t) { return 1.0 + 2.0 * t - 30.0 * t * t; };
+  auto dx = [](double t) { return 2.0 - 60.0 * t; };
+  StreamingEstimator s(Config(2, 20));
+  int degraded = 0;
+  for (int i = 0; i < 100; ++i) {
+    if (i == 40 || i == 41 || i == 42) continue;  // three samples lost
+    const double t = i * kTs;
+    const Estimate& e = s.Update(t, x(t));
+    if (i < 20) continue;
+    ASSERT_TRUE(e.ready()) << i;
+    EXPECT_NEAR(e.d[1], dx(t), 1e-8) << i;
+    const bool gap_in_window = i >= 43 && i <= 42 + 20;
+    EXPECT_EQ(e.status, gap_in_window ? EstimateStatus::kDegraded : EstimateStatus::kReady) << i;
+    degraded += e.status == EstimateStatus::kDegraded;
+  }
+  EXPECT_EQ(s.counters().gaps, 1u);
+  EXPECT_EQ(degraded, 20);
+  EXPECT_EQ(s.counters().degraded_estimates, 20u);
+}
+
+TEST(Streaming, JitteredTimestampsUseTheExactNonUniformFit) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  auto x = [](double t) { return 4.0 * t * t * t - t; };
+  auto dx = [](double t) { return 12.0 * t * t - 1.0; };
+  StreamingEstimator s(Config(3, 30));
+  for (int i = 0; i < 200; ++i) {
+    const double t = (i + jitter(rng)) * kTs;
+    const Estimate& e = s.Update(t, x(t));
+    if (i > 35) {
+      ASSERT_EQ(e.status, EstimateStatus::kReady) << i;
+      EXPECT_NEAR(e.d[1], dx(t), 1e-8);
+    }
+  }
+}
+
+TEST(Streaming, AfterALongGapItIsNotReadyThenDegradedThenReady) {
+  StreamingEstimator s(Config(1, 10));
+  for (int i = 0; i < 30; ++i) s.Update(i * kTs, Signal(i * kTs));
+  EXPECT_EQ(s.Current().status, EstimateStatus::kReady);
+  const double t0 = 1.0;  // a gap far longer than the window
+  EXPECT_EQ(s.Update(t0, Signal(t0)).status, EstimateStatus::kNotReady);
+  EXPECT_EQ(s.Update(t0 + kTs, Signal(t0 + kTs)).status, EstimateStatus::kDegraded);
+  for (int i = 2; i <= 10; ++i) s.Update(t0 + i * kTs, Signal(t0 + i * kTs));
+  EXPECT_EQ(s.Current().status, EstimateStatus::kReady);
+}
+
+// Hot swap: change order and window between two samples; the output has no gap and equals the
+// new design's FIR from the first sample after the change.
+TEST(Streaming, DesignChangeMidStreamHasNoGap) {
+  StreamConfig c = Config(1, 50);
+  c.history_samples = 400;
+  StreamingEstimator s(c);
+  std::deque<double> history;
+  for (int i = 0; i < 3000; ++i) {
+    const double t = i * kTs;
+    const double y = Signal(t);
+    history.push_back(y);
+    if (history.size() > 1000) history.pop_front();
+    if (i == 1000) {
+      StreamConfig next = Config(2, 200, EvalPoint::End());
+      next.history_samples = 400;
+      s.Reconfigure(next);
+      EXPECT_EQ(s.Current().order, 2);  // the current sample already uses the new design
+    }
+    if (i == 2000) {
+      StreamConfig back = Config(1, 50, EvalPoint::Center());
+      s.Reconfigure(back);
+    }
+    const Estimate& e = s.Update(t, y);
+    if (i < 50) continue;
+    ASSERT_EQ(e.status, EstimateStatus::kReady) << i;
+    const int n = s.config().n;
+    std::deque<double> window(history.end() - (n + 1), history.end());
+    const auto fir = DirectFir(window, s.config().order, n, s.config().at);
+    EXPECT_NEAR(e.d[1], fir[1], 1e-9 * (1 + std::abs(fir[1]))) << i;
+  }
+  EXPECT_EQ(s.counters().reconfigurations, 2u);
+}
+
+TEST(Streaming, SwapToALongerWindowThanTheHistoryStaysContinuousButDegraded) {
+  StreamingEstimator s(Config(1, 20));  // keeps only 21 (+1) samples
+  for (int i = 0; i < 100; ++i) s.Update(i * kTs, Signal(i * kTs));
+  s.Reconfigure(Config(1, 60));
+  const Estimate& e = s.Update(100 * kTs, Signal(100 * kTs));
+  EXPECT_EQ(e.status, EstimateStatus::kDegraded);
+  for (int i = 101; i <= 160; ++i) s.Update(i * kTs, Signal(i * kTs));
+  EXPECT_EQ(s.Current().status, EstimateStatus::kReady);
+}
+
+TEST(Streaming, RefusesABadReconfigurationAndKeepsTheOldOne) {
+  StreamingEstimator s(Config(2, 20));
+  StreamConfig bad = Config(2, 1);
+  EXPECT_THROW(s.Reconfigure(bad), std::invalid_argument);
+  EXPECT_EQ(s.config().n, 20);
+  StreamConfig neg = Config(-1, 20);
+  EXPECT_THROW(StreamingEstimator{neg}, std::invalid_argument);
+}
+
+TEST(Batch, OfflineRemovesTheDelay) {
+  // Degree j+1 = 2 signal, M = j = 1: causal lags by T/2, offline does not.
+  const int n = 40;
+  std::vector<double> t, y;
+  for (int i = 0; i < 400; ++i) {
+    t.push_back(i * kTs);
+    y.push_back(5.0 * t.back() * t.back());
+  }
+  StreamConfig c = Config(1, n);
+  const BatchResult causal = EstimateBatch(t, y, c, 1, BatchMode::kCausal);
+  const BatchResult offline = EstimateBatch(t, y, c, 1, BatchMode::kOffline);
+  for (int i = 0; i < 400; ++i) {
+    if (i < n) {
+      EXPECT_TRUE(std::isnan(causal.value[i]));
+    } else {
+      EXPECT_NEAR(causal.value[i], 10.0 * (t[i] - n * kTs / 2), 1e-8);
+    }
+    if (i >= n / 2 && i < 400 - n / 2) {
+      EXPECT_NEAR(offline.value[i], 10.0 * t[i], 1e-8) << i;
+      EXPECT_DOUBLE_EQ(offline.t_s[i], t[i]);
+    } else {
+      EXPECT_TRUE(std::isnan(offline.value[i])) << i;
+    }
+  }
+  const Design d({1, 1, n, kTs});
+  const auto fir = FilterUniform(d, y);
+  for (int i = n; i < 400; ++i) EXPECT_NEAR(fir[i], causal.value[i], 1e-8);
+  EXPECT_THROW(EstimateBatch(t, std::vector<double>(3), c, 1, BatchMode::kCausal),
+               std::invalid_argument);
+}
+
+TEST(Batch, BadSamplesAreMarkedNotReady) {
+  std::vector<double> t{0, 0.001, 0.002, 0.002, 0.003, 0.001, 0.004, 0.005};
+  std::vector<double> y{0, 1, 2, 9, std::nan(""), 9, 4, 5};
+  const BatchResult r = EstimateBatch(t, y, Config(1, 2), 1, BatchMode::kCausal);
+  EXPECT_TRUE(std::isnan(r.value[3]));  // duplicate
+  EXPECT_TRUE(std::isnan(r.value[4]));  // NaN
+  EXPECT_TRUE(std::isnan(r.value[5]));  // out of order
+  EXPECT_EQ(r.status[3], EstimateStatus::kNotReady);
+  EXPECT_NEAR(r.value[2], 1000.0, 1e-9);
+  // 0.003 was lost: the window at 0.004 has a gap and is fitted on the actual times.
+  EXPECT_EQ(r.status[6], EstimateStatus::kDegraded);
+  EXPECT_NEAR(r.value[6], 1000.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace derivlab
