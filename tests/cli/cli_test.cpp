@@ -1,0 +1,402 @@
+// The `derivlab` tool as a user runs it: design's numbers against the paper's table, bad flags
+// refused with the flag named, estimate on files and pipes with non-uniform timestamps and bad
+// rows, chen's measured delays (Fig. 1/2), montecarlo's variance ratio.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int rc = -1;
+  std::string out, err;
+};
+
+fs::path TempDir() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("derivlab_cli_test_" + std::to_string(getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Runs `derivlab ARGS [< stdin_file]`, capturing exit code, stdout and stderr.
+RunResult Derivlab(const std::string& args, const std::string& stdin_file = "") {
+  static int counter = 0;
+  const fs::path out = TempDir() / ("out" + std::to_string(counter) + ".txt");
+  const fs::path err = TempDir() / ("err" + std::to_string(counter++) + ".txt");
+  std::string cmd = std::string("'") + DERIVLAB_BIN_DIR + "/derivlab' " + args + " >'" +
+                    out.string() + "' 2>'" + err.string() + "'";
+  cmd += stdin_file.empty() ? " </dev/null" : " <'" + stdin_file + "'";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+nlohmann::json Json(const RunResult& r) {
+  EXPECT_EQ(r.rc, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+double Round(double v, double unit) { return std::round(v / unit) * unit; }
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  std::string l;
+  while (std::getline(ss, l)) lines.push_back(l);
+  return lines;
+}
+
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) f.push_back(x);
+  if (!line.empty() && line.back() == ',') f.push_back("");
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// design
+
+TEST(CliDesign, JsonReproducesThePapersGainTable) {
+  // Section II-C and footnote 2: n = 250, Ts = 0.001, M = j = 1, 2, 3.
+  struct Row {
+    int m;
+    double exact, approx, unit;
+  };
+  for (const Row& row : {Row{1, 0.76, 0.77, 0.01}, Row{2, 722.8, 737.3, 0.1},
+                         Row{3, 1.61e6, 1.65e6, 0.01e6}}) {
+    const std::string m = std::to_string(row.m);
+    const auto j = Json(Derivlab("design --n 250 --ts 0.001 --deriv " + m + " --order " + m +
+                                 " --json"));
+    EXPECT_EQ(j["n"], 250);
+    EXPECT_DOUBLE_EQ(j["ts"].get<double>(), 0.001);
+    EXPECT_DOUBLE_EQ(j["window_s"].get<double>(), 0.25);
+    EXPECT_EQ(j["deriv"], row.m);
+    EXPECT_EQ(j["order"], row.m);
+    EXPECT_NEAR(Round(j["noise_gain_exact"].get<double>(), row.unit), row.exact,
+                1e-6 * row.exact) << "M = " << row.m;
+    EXPECT_NEAR(Round(j["noise_gain_approx"].get<double>(), row.unit), row.approx,
+                1e-6 * row.approx) << "M = " << row.m;
+    // eq. (17) vs (7): the least-squares estimator lies on the CRB.
+    EXPECT_NEAR(j["crb_gain"].get<double>(), j["noise_gain_exact"].get<double>(),
+                1e-9 * j["noise_gain_exact"].get<double>());
+    // Theorem 1: M = j at the newest sample lags T/2.
+    EXPECT_NEAR(j["delay_s"].get<double>(), 0.125, 1e-12);
+    EXPECT_FALSE(j.contains("weights"));
+  }
+}
+
+TEST(CliDesign, WeightsAreOldestFirstAndDifferentiate) {
+  const auto j = Json(Derivlab("design --window 0.05 --ts 0.001 --deriv 1 --order 2 --weights "
+                               "--json --sigma 0.01"));
+  ASSERT_EQ(j["n"], 50);
+  const auto h = j["weights"].get<std::vector<double>>();
+  ASSERT_EQ(h.size(), 51u);
+  // h·y reproduces the derivative of 1, t and t² at the newest sample t = T = 0.05.
+  double s0 = 0, s1 = 0, s2 = 0, sq = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const double t = i * 0.001;
+    s0 += h[i];
+    s1 += h[i] * t;
+    s2 += h[i] * t * t;
+    sq += h[i] * h[i];
+  }
+  EXPECT_NEAR(s0, 0.0, 1e-8);
+  EXPECT_NEAR(s1, 1.0, 1e-9);
+  EXPECT_NEAR(s2, 2 * 0.05, 1e-9);
+  EXPECT_NEAR(j["noise_gain_exact"].get<double>(), sq, 1e-9 * sq);
+  EXPECT_NEAR(j["predicted_std"].get<double>(), 0.01 * std::sqrt(sq), 1e-9);
+  EXPECT_NEAR(j["delay_s"].get<double>(), 0.0, 1e-12);  // M = j + 1
+}
+
+TEST(CliDesign, TextOutputNamesEveryQuantity) {
+  const RunResult r = Derivlab("design --n 250 --ts 0.001 --deriv 2 --order 2 --sigma 0.001 --weights");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* s : {"noise gain exact", "noise gain approx", "CRB gain", "predicted delay",
+                        "predicted std", "weights"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  }
+  EXPECT_NE(r.out.find("722.7"), std::string::npos) << r.out;
+  EXPECT_GE(Lines(r.out).size(), 251u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// bad flags
+
+TEST(CliFlags, EveryBadValueIsRefusedNamingTheFlagAndValue) {
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"design --order 0", "--order 0"},
+      {"design --deriv -1", "--deriv -1"},
+      {"design --order 7", "--order 7"},
+      {"design --ts -1", "--ts -1"},
+      {"design --ts 0", "--ts 0"},
+      {"design --n abc", "--n"},
+      {"design --n 1 --deriv 2 --order 2", "--n 1"},
+      {"design --window 0.0505", "--window 0.0505"},
+      {"design --window -2", "--window -2"},
+      {"design --at middle", "--at middle"},
+      {"design --at 0.3", "--at 0.3"},
+      {"design --sigma -1", "--sigma -1"},
+      {"design --n 10 --window 0.01", "--window"},
+      {"chen --orders 1,x", "--orders 1,x"},
+      {"chen --orders 0", "--orders 0"},
+      {"chen --deriv 4", "--deriv 4"},
+      {"chen --ts 0", "--ts 0"},
+      {"chen --window 0.0505", "--window 0.0505"},
+      {"chen --duration 0.1", "--duration 0.1"},
+      {"chen --noise -1", "--noise -1"},
+      {"montecarlo --trials 1", "--trials 1"},
+      {"montecarlo --sigma 0", "--sigma 0"},
+      {"montecarlo --order 0", "--order 0"},
+      {"montecarlo --progress sometimes", "--progress sometimes"},
+      {"estimate --window 0.1", "--input"},
+      {"estimate --input /nonexistent/x.csv --window 0.1", "--input /nonexistent/x.csv"},
+      {"estimate --input - --window 0.1 --mode fast", "--mode fast"},
+      {"estimate --input - --window -0.1", "--window -0.1"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = Derivlab(c.args);
+    EXPECT_NE(r.rc, 0) << c.args;
+    ASSERT_FALSE(r.err.empty()) << c.args;
+    const std::string first = Lines(r.err).front();
+    EXPECT_NE(first.find(c.expect), std::string::npos)
+        << "`derivlab " << c.args << "` said: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.args << " printed " << r.out;
+  }
+}
+
+TEST(CliFlags, EverySubcommandHasHelp) {
+  for (const char* cmd : {"design", "estimate", "chen", "montecarlo"}) {
+    const RunResult r = Derivlab(std::string(cmd) + " --help");
+    EXPECT_EQ(r.rc, 0) << cmd;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
+    EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// estimate
+
+// A quadratic signal x(t) = 2 + 3t − 4t² on jittered (non-uniform) timestamps: an order-2 fit
+// on the actual times reproduces it exactly, a fit that pretended the grid were uniform would
+// not.
+fs::path WriteNonUniformCsv(const std::string& name, int rows) {
+  const fs::path p = TempDir() / name;
+  std::ofstream f(p);
+  f << "time,label,pos\n";
+  double t = 0.0;
+  for (int i = 0; i < rows; ++i) {
+    t += 0.001 * (1.0 + 0.4 * std::sin(1.7 * i) * std::sin(0.31 * i));  // 0.6..1.4 ms
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%.17g,s%d,%.17g\n", t, i, 2 + 3 * t - 4 * t * t);
+    f << buf;
+  }
+  return p;
+}
+
+TEST(CliEstimate, NonUniformTimestampsAreFittedOnTheActualTimes) {
+  const fs::path in = WriteNonUniformCsv("nonuniform.csv", 300);
+  const fs::path out = TempDir() / "nonuniform_d1.csv";
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --time-column time --column pos "
+                         "--deriv 1 --order 2 --window 0.02 --ts 0.001 --output '" +
+                         out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  const auto lines = Lines(Slurp(out));
+  ASSERT_EQ(lines.size(), 301u);
+  EXPECT_EQ(lines[0], "time,pos,t_eval,d1,status");
+  int estimated = 0;
+  double worst = 0.0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = Fields(lines[i]);
+    ASSERT_EQ(f.size(), 5u) << lines[i];
+    if (f[4] == "not-ready") {
+      EXPECT_TRUE(f[3].empty());
+      continue;
+    }
+    ASSERT_TRUE(f[4] == "ready" || f[4] == "degraded") << lines[i];
+    ++estimated;
+    const double t_eval = std::stod(f[2]);
+    EXPECT_DOUBLE_EQ(t_eval, std::stod(f[0]));  // --at end: the newest sample
+    worst = std::max(worst, std::abs(std::stod(f[3]) - (3 - 8 * t_eval)));
+  }
+  EXPECT_GT(estimated, 250);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(CliEstimate, ReadsStdinAndWritesStdout) {
+  const fs::path in = WriteNonUniformCsv("pipe.csv", 200);
+  const fs::path out = TempDir() / "pipe_file.csv";
+  const std::string flags = " --time-column time --column pos --deriv 2 --order 2 --window 0.02 "
+                            "--ts 0.001";
+  const RunResult piped = Derivlab("estimate --input -" + flags, in.string());
+  ASSERT_EQ(piped.rc, 0) << piped.err;
+  const RunResult filed = Derivlab("estimate --input '" + in.string() + "' --output '" + out.string() +
+                             "'" + flags);
+  ASSERT_EQ(filed.rc, 0) << filed.err;
+  EXPECT_EQ(piped.out, Slurp(out));
+  const auto lines = Lines(piped.out);
+  ASSERT_EQ(lines.size(), 201u);
+  const auto last = Fields(lines.back());
+  EXPECT_NEAR(std::stod(last[3]), -8.0, 1e-5);  // x'' of the quadratic
+  EXPECT_NE(piped.err.find("stdin"), std::string::npos) << piped.err;
+}
+
+TEST(CliEstimate, BadRowsAreCountedAndReportedByLineNumber) {
+  const fs::path in = TempDir() / "bad_rows.csv";
+  {
+    std::ofstream f(in);
+    f << "t,y\n";
+    for (int i = 0; i < 100; ++i) {
+      const double t = i * 0.001;
+      if (i == 40) f << t << ",nan\n";           // line 42
+      else if (i == 60) f << t << ",\n";         // line 62: empty value
+      else if (i == 70) f << 0.0685 << "," << 5 * 0.0685 << "\n";  // line 72: older than line 71
+      else f << t << "," << 5 * t << "\n";
+      if (i == 80) f << t << "," << 5 * t << "\n";  // line 83: duplicate of line 82
+    }
+  }
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --window 0.01 --ts 0.001");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("4 rows rejected"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lines 42, 62"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line 72"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line 83"), std::string::npos) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 102u);  // every input row has an output row
+  EXPECT_NE(lines[41].find("rejected-not-finite"), std::string::npos) << lines[41];
+  EXPECT_NE(lines[71].find("rejected-out-of-order"), std::string::npos) << lines[71];
+  EXPECT_NE(lines[82].find("rejected-duplicate-time"), std::string::npos) << lines[82];
+  // The good rows still get the right slope (5) everywhere an estimate exists.
+  int estimated = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = Fields(lines[i]);
+    if (f[4] != "ready" && f[4] != "degraded") continue;
+    ++estimated;
+    EXPECT_NEAR(std::stod(f[3]), 5.0, 1e-6) << lines[i];
+  }
+  EXPECT_GT(estimated, 80);
+}
+
+TEST(CliEstimate, NonNumericValueIsAnErrorNamingTheLine) {
+  const fs::path in = TempDir() / "text.csv";
+  {
+    std::ofstream f(in);
+    f << "t,y\n0,1\n0.001,2\n0.002,two\n0.003,4\n";
+  }
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --window 0.002 --ts 0.001");
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("text.csv:4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("two"), std::string::npos) << r.err;
+  const RunResult missing = Derivlab("estimate --input '" + in.string() + "' --column pos --window 0.002");
+  EXPECT_NE(missing.rc, 0);
+  EXPECT_NE(missing.err.find("'pos'"), std::string::npos) << missing.err;
+}
+
+// ---------------------------------------------------------------------------------------------
+// chen
+
+TEST(CliChen, DefaultsReproduceFigure1Delays) {
+  const fs::path dir = TempDir() / "chen_fig1";
+  const auto j = Json(Derivlab("chen --json --out '" + dir.string() + "'"));
+  ASSERT_EQ(j["orders"].size(), 2u);
+  const auto& m1 = j["orders"][0];
+  const auto& m2 = j["orders"][1];
+  EXPECT_EQ(m1["order"], 1);
+  EXPECT_EQ(m2["order"], 2);
+  // Theorem 1: M = j lags T/2 = 25 ms (± one sample of 1 ms); M = j+1 almost no delay.
+  EXPECT_NEAR(m1["predicted_delay_s"].get<double>(), 0.025, 1e-12);
+  EXPECT_NEAR(m1["measured_delay_s"].get<double>(), 0.025, 0.001);
+  EXPECT_LT(std::abs(m2["measured_delay_s"].get<double>()), 0.003);
+  EXPECT_FALSE(m1["delay_at_search_edge"].get<bool>());
+  // Aligning removes most of M = 1's error (it is mostly delay).
+  EXPECT_LT(m1["rms_error_aligned"].get<double>(), 0.2 * m1["rms_error"].get<double>());
+
+  // The CSV: t,x1,truth,M1,M2; estimates empty until the window (51 samples) is full.
+  const auto lines = Lines(Slurp(dir / "chen_d1.csv"));
+  ASSERT_EQ(lines.size(), 3002u);
+  EXPECT_EQ(lines[0], "t,x1,truth,M1,M2");
+  const auto first = Fields(lines[1]);
+  ASSERT_EQ(first.size(), 5u);
+  EXPECT_EQ(std::stod(first[1]), -10.0);
+  EXPECT_DOUBLE_EQ(std::stod(first[2]), 350.0);  // ẋ1(0) = a(x2 − x1)
+  EXPECT_TRUE(first[3].empty() && first[4].empty());
+  EXPECT_TRUE(Fields(lines[50])[3].empty());   // t = 0.049: 50 samples
+  EXPECT_FALSE(Fields(lines[51])[3].empty());  // t = 0.050: 51 samples, window full
+  EXPECT_TRUE(fs::exists(dir / "chen_d1.png"));
+  EXPECT_GT(fs::file_size(dir / "chen_d1.png"), 10000u);
+}
+
+TEST(CliChen, Figure2SettingsAndTheTable) {
+  const fs::path dir = TempDir() / "chen_fig2";
+  const RunResult r = Derivlab("chen --deriv 2 --orders 2,3 --ts 0.0005 --window 0.03 --no-plot --out '" +
+                         dir.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("measured delay"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("M = 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("M = 3"), std::string::npos) << r.out;
+  EXPECT_EQ(Lines(Slurp(dir / "chen_d2.csv")).front(), "t,x1,truth,M2,M3");
+  EXPECT_FALSE(fs::exists(dir / "chen_d2.png"));
+  const auto j = Json(Derivlab("chen --deriv 2 --orders 2,3 --ts 0.0005 --window 0.03 --no-plot "
+                               "--json --out '" + dir.string() + "'"));
+  EXPECT_NEAR(j["orders"][0]["measured_delay_s"].get<double>(), 0.015, 0.0005);
+  EXPECT_LT(std::abs(j["orders"][1]["measured_delay_s"].get<double>()), 0.003);
+}
+
+// ---------------------------------------------------------------------------------------------
+// montecarlo
+
+TEST(CliMonteCarlo, VarianceRatioWithin3PercentWith20000Trials) {
+  for (const char* design : {"--deriv 1 --order 1", "--deriv 1 --order 2", "--deriv 2 --order 2"}) {
+    const auto j = Json(Derivlab(std::string("montecarlo --n 250 --ts 0.001 ") + design +
+                                 " --sigma 0.01 --trials 20000 --json"));
+    EXPECT_NEAR(j["ratio"].get<double>(), 1.0, 0.03) << design;
+    EXPECT_NEAR(j["ratio"].get<double>(),
+                j["empirical_variance"].get<double>() / j["predicted_variance"].get<double>(),
+                1e-12);
+    EXPECT_NEAR(j["crb_variance"].get<double>(), j["predicted_variance"].get<double>(),
+                1e-9 * j["predicted_variance"].get<double>());
+    EXPECT_EQ(j["trials"], 20000);
+  }
+}
+
+TEST(CliMonteCarlo, SeedMakesRunsReproducibleAndLogsStayClean) {
+  const std::string args = "montecarlo --n 50 --sigma 0.1 --trials 2000 --json --seed ";
+  const RunResult a = Derivlab(args + "7");
+  const RunResult b = Derivlab(args + "7");
+  const RunResult c = Derivlab(args + "8");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+  EXPECT_TRUE(a.err.empty()) << "progress output in a short non-TTY run: " << a.err;
+}
+
+}  // namespace
