@@ -1,0 +1,267 @@
+#include "monitor_node.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "derivlab/monitor/report.h"
+
+namespace derivlab::monitor_service {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+monitor::EstimateQuality Quality(derivlab_msg_EstimateStatus s) {
+  switch (s) {
+    case derivlab_msg_ESTIMATE_READY: return monitor::EstimateQuality::kReady;
+    case derivlab_msg_ESTIMATE_DEGRADED: return monitor::EstimateQuality::kDegraded;
+    case derivlab_msg_ESTIMATE_REJECTED: return monitor::EstimateQuality::kRejected;
+    case derivlab_msg_ESTIMATE_NOT_READY: break;
+  }
+  return monitor::EstimateQuality::kNotReady;
+}
+
+const char* StateName(int s) {
+  switch (s) {
+    case derivlab_msg_SERVICE_STARTING: return "starting";
+    case derivlab_msg_SERVICE_RUNNING: return "running";
+    case derivlab_msg_SERVICE_DEGRADED: return "degraded";
+    case derivlab_msg_SERVICE_STOPPING: return "stopping";
+  }
+  return "?";
+}
+}  // namespace
+
+MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
+                         std::string out_dir)
+    : svc_(svc),
+      settings_(settings),
+      out_dir_(std::move(out_dir)),
+      monitor_(settings.monitor),
+      truth_(svc.participant(), dds::SensorStreamQos(settings.ts_s, dds::Delivery::kLossless),
+             dds::TopicTraits<derivlab_msg_GroundTruth>::kName, svc.LogEvents("ground-truth reader")),
+      estimates_(svc.participant(), dds::EstimateQos(settings.ts_s, dds::Delivery::kLossless),
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
+      health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
+      deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
+      start_ns_(dds::WallTimeNs()) {
+  svc_.WatchReader(estimates_.counters(), true);
+  svc_.WatchReader(truth_.counters());
+}
+
+void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
+  if (!settings_.source.empty() && msg::GetName(s.source) != settings_.source) return;
+  ++truth_samples_;
+  for (int c = 0; c < s.count && c < derivlab_msg_MAX_CHANNELS; ++c) {
+    const derivlab_msg_TruthChannel& ch = s.channels[c];
+    monitor::TruthSample t;
+    t.seq = s.seq;
+    t.t_s = s.t_s;
+    for (int k = 0; k <= monitor::kTruthMaxDeriv; ++k) t.d[k] = k < ch.count ? ch.d[k] : kNaN;
+    if (monitor_.OnTruth(std::string(msg::GetName(ch.name)), t) != monitor::TruthStatus::kStored)
+      ++truth_rejected_;
+  }
+}
+
+void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info,
+                             long long rx_ns) {
+  const std::string id(msg::GetName(e.variant_id));
+  VariantLink& link = links_[id];
+  if (!info.valid_data) {
+    // An instance-state notification: the variant was removed or its writer is gone.
+    if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
+      if (!link.removed) svc_.log().info("variant {}: removed", id);
+      link.removed = true;
+      link.alive = false;
+    } else if (info.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS && link.alive) {
+      svc_.log().warn("variant {}: liveliness LOST (its estimator stopped or stalled)", id);
+      link.alive = false;
+      if (auto* t = monitor_.Find(id)) t->SetAlive(false);
+    }
+    return;
+  }
+  if (!settings_.source.empty() && msg::GetName(e.source) != settings_.source) return;
+  monitor::EstimateSample s;
+  s.seq = e.seq;
+  s.source_seq = e.source_seq;
+  s.sample_time_s = e.sample_t_s;
+  s.deriv = e.deriv;
+  s.order = e.order;
+  s.window_s = e.window_s;
+  s.eval_offset_s = e.eval_offset_s;
+  s.value = e.value;
+  s.predicted_delay_s = e.predicted_delay_s;
+  s.predicted_std = e.predicted_std;
+  s.quality = Quality(e.status);
+  if (e.source_pub_time_ns > 0) s.latency_s = static_cast<double>(rx_ns - e.source_pub_time_ns) * 1e-9;
+  const bool is_new = monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), s);
+  monitor::VariantTracker* t = monitor_.Find(id);
+  if (is_new) {
+    svc_.log().info("new variant {}: channel {}, deriv {}, order {}, window {} s, from {}", id,
+                    msg::GetName(e.channel), e.deriv, e.order, e.window_s,
+                    msg::GetName(e.estimator));
+    svc_.health().variants = static_cast<std::uint32_t>(monitor_.trackers().size());
+  }
+  if (!link.alive) {
+    if (link.last_rx_ns != 0) svc_.log().info("variant {}: back", id);
+    link.alive = true;
+    link.removed = false;
+    link.missed_in_gap = 0;
+    t->SetAlive(true);
+  } else if (link.last_rx_ns != 0) {
+    // Deadline misses of this instance over the silence that just ended.
+    const auto total = static_cast<std::uint64_t>((rx_ns - link.last_rx_ns) / deadline_ns_);
+    if (total > link.missed_in_gap) t->AddDeadlineMisses(total - link.missed_in_gap);
+  }
+  link.last_rx_ns = rx_ns;
+  link.missed_in_gap = 0;
+  svc_.health().samples_in++;
+}
+
+void MonitorNode::CountSilence(long long now_ns) {
+  for (auto& [id, link] : links_) {
+    if (!link.alive || link.last_rx_ns == 0) continue;
+    const auto total = static_cast<std::uint64_t>((now_ns - link.last_rx_ns) / deadline_ns_);
+    if (total > link.missed_in_gap) {
+      if (auto* t = monitor_.Find(id)) t->AddDeadlineMisses(total - link.missed_in_gap);
+      link.missed_in_gap = total;
+    }
+  }
+}
+
+void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
+  const std::string name(msg::GetName(h.service));
+  services_[name] = {{"service", name},
+                     {"kind", msg::GetName(h.kind)},
+                     {"pid", h.pid},
+                     {"state", StateName(h.state)},
+                     {"uptime_s", h.uptime_s},
+                     {"samples_in", h.samples_in},
+                     {"samples_out", h.samples_out},
+                     {"rejected_non_finite", h.rejected_non_finite},
+                     {"rejected_duplicate", h.rejected_duplicate},
+                     {"rejected_out_of_order", h.rejected_out_of_order},
+                     {"rejected_other", h.rejected_other},
+                     {"gaps", h.gaps},
+                     {"deadline_missed", h.deadline_missed},
+                     {"deadline_missed_offered", h.deadline_missed_offered},
+                     {"liveliness_lost", h.liveliness_lost},
+                     {"liveliness_regained", h.liveliness_regained},
+                     {"samples_lost", h.samples_lost},
+                     {"write_timeouts", h.write_timeouts},
+                     {"startup_timeouts", h.startup_timeouts},
+                     {"variants", h.variants}};
+}
+
+nlohmann::json MonitorNode::Extra() const {
+  nlohmann::json truth = nlohmann::json::object();
+  for (const auto& t : monitor_.trackers()) {
+    if (truth.contains(t->channel())) continue;
+    if (const monitor::TruthStore* s = monitor_.Truth(t->channel())) {
+      const auto& c = s->counters();
+      truth[t->channel()] = {{"stored", c.stored},         {"missing", c.missing},
+                             {"duplicates", c.duplicates}, {"out_of_order", c.out_of_order},
+                             {"non_finite", c.non_finite}, {"ts_s", s->ts_s()}};
+    }
+  }
+  nlohmann::json services = nlohmann::json::array();
+  for (const auto& [name, h] : services_) services.push_back(h);
+  const auto& rc = estimates_.counters();
+  return {{"monitor", svc_.name()},
+          {"uptime_s", svc_.uptime_s()},
+          {"ts_s", settings_.ts_s},
+          {"deadline_s", dds::StreamDeadlineS(settings_.ts_s)},
+          {"truth_samples", truth_samples_},
+          {"truth", truth},
+          {"estimate_reader", {{"deadline_missed", rc.deadline_missed.load()},
+                               {"liveliness_lost", rc.liveliness_lost.load()},
+                               {"samples_lost", rc.samples_lost.load()},
+                               {"samples_rejected", rc.samples_rejected.load()}}},
+          {"services", services}};
+}
+
+bool MonitorNode::WriteReport(bool final_report) {
+  try {
+    const auto files = monitor::WriteOutputs(out_dir_, monitor_, Extra(),
+                                             final_report && settings_.plots, settings_.plot_last_s);
+    for (const auto& w : files.warnings) svc_.log().warn("{}", w);
+    if (final_report) {
+      svc_.log().info("wrote {}, {} and {} plot(s)", files.report_json.string(),
+                      files.aligned_csv.string(), files.plots.size());
+    }
+    return true;
+  } catch (const std::exception& e) {
+    svc_.log().error("cannot write the report into {}: {}", out_dir_, e.what());
+    return false;
+  }
+}
+
+void MonitorNode::Tick() {
+  const long long now = dds::WallTimeNs();
+  CountSilence(now);
+  const double since_start_s = static_cast<double>(now - start_ns_) * 1e-9;
+  if (since_start_s > settings_.startup_timeout_s) {
+    if (truth_samples_ == 0 && !warned_no_truth_) {
+      svc_.log().warn("no ground truth after {} s (is the plant running on domain {}?)",
+                      settings_.startup_timeout_s, svc_.participant().domain());
+      warned_no_truth_ = true;
+      svc_.health().startup_timeouts++;
+    }
+    if (monitor_.trackers().empty() && !warned_no_estimates_) {
+      svc_.log().warn("no estimates after {} s (is an estimator running?)", settings_.startup_timeout_s);
+      warned_no_estimates_ = true;
+      svc_.health().startup_timeouts++;
+    }
+  }
+  const bool degraded = (warned_no_truth_ && truth_samples_ == 0) ||
+                        std::any_of(links_.begin(), links_.end(),
+                                    [](const auto& l) { return !l.second.alive && !l.second.removed; });
+  svc_.health().state = degraded ? derivlab_msg_SERVICE_DEGRADED : derivlab_msg_SERVICE_RUNNING;
+  if (settings_.print_table && !monitor_.trackers().empty()) {
+    const std::string table = monitor::FormatTable(monitor_.Summaries());
+    std::printf("monitor t=%.1f s\n%s", since_start_s, table.c_str());
+    std::fflush(stdout);
+  }
+  if (settings_.report_period_s > 0 &&
+      now - last_report_ns_ >= static_cast<long long>(settings_.report_period_s * 1e9)) {
+    WriteReport(false);
+    last_report_ns_ = now;
+  }
+  svc_.MaybePublishHealth();
+}
+
+int MonitorNode::Run() {
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(truth_.condition(), [this] {
+    truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
+      if (info.valid_data) OnTruth(s);
+    });
+  });
+  ws.Attach(estimates_.condition(), [this] {
+    estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+      OnEstimate(e, info, dds::WallTimeNs());
+    });
+  });
+  ws.Attach(health_.condition(), [this] {
+    health_.Take([this](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
+      if (info.valid_data) OnHealth(h);
+    });
+  });
+  ws.AttachStop(svc_.stop_guard());
+  svc_.health().state = derivlab_msg_SERVICE_RUNNING;
+  svc_.PublishHealth();
+  svc_.log().info("monitoring (Ts {} s, deadline {} s, delay window {} s), output to {}",
+                  settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s),
+                  settings_.monitor.tracker.delay_window_s, out_dir_);
+  const double tick_s = std::min(settings_.table_period_s, settings_.health_period_s);
+  ws.Run(settings_.duration_s, tick_s, [this] { Tick(); });
+  // Drain what already arrived, then report.
+  ws.WaitOnce(0.0);
+  CountSilence(dds::WallTimeNs());
+  const bool ok = WriteReport(true);
+  std::printf("monitor final table (%zu variant(s), %.1f s)\n%s", monitor_.trackers().size(),
+              svc_.uptime_s(), monitor::FormatTable(monitor_.Summaries()).c_str());
+  std::fflush(stdout);
+  return ok ? 0 : 1;
+}
+
+}  // namespace derivlab::monitor_service

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// derivlab-monitor's node: subscribes to ground truth, estimates (every variant, discovered
+/// live) and health; feeds derivlab::monitor; prints the table every table period; writes
+/// report.json, aligned.csv and the plots at the end.
+///
+/// Per variant it also counts, from the receipt times, the deadline misses of the variant's
+/// estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
+/// one miss, as DDS counts requested-deadline-missed per instance), and follows the liveliness
+/// of its writer from the instance state DDS reports (NOT_ALIVE_NO_WRITERS: "LOST"; the next
+/// estimate: "back"). The estimate reader's DDS totals go into the monitor's health.
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "derivlab/monitor/monitor.h"
+#include "derivlab/service/service.h"
+#include "monitor_settings.h"
+
+namespace derivlab::monitor_service {
+
+class MonitorNode {
+ public:
+  /// Creates the readers. Throws dds::DdsError or std::invalid_argument.
+  MonitorNode(service::Service& svc, const MonitorSettings& settings, std::string out_dir);
+  /// Runs until the duration ends or a stop is requested, then writes the outputs and prints
+  /// the final table. Returns the exit code (non-zero if the report could not be written).
+  int Run();
+
+ private:
+  struct VariantLink {
+    long long last_rx_ns = 0;       // wall time of the newest estimate
+    std::uint64_t missed_in_gap = 0;  // deadline misses already counted for the current silence
+    bool alive = false;
+    bool removed = false;
+  };
+  void OnTruth(const derivlab_msg_GroundTruth& s);
+  void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
+  void OnHealth(const derivlab_msg_ServiceHealth& h);
+  void CountSilence(long long now_ns);
+  void Tick();
+  nlohmann::json Extra() const;
+  bool WriteReport(bool final_report);
+
+  service::Service& svc_;
+  MonitorSettings settings_;
+  std::string out_dir_;
+  monitor::Monitor monitor_;
+  dds::Reader<derivlab_msg_GroundTruth> truth_;
+  dds::Reader<derivlab_msg_Estimate> estimates_;
+  dds::Reader<derivlab_msg_ServiceHealth> health_;
+  std::map<std::string, VariantLink> links_;
+  std::map<std::string, nlohmann::json> services_;  // newest health per service
+  long long deadline_ns_;
+  long long start_ns_;
+  long long last_report_ns_ = 0;
+  bool warned_no_truth_ = false;
+  bool warned_no_estimates_ = false;
+  std::uint64_t truth_samples_ = 0;
+  std::uint64_t truth_rejected_ = 0;
+};
+
+}  // namespace derivlab::monitor_service
