@@ -123,20 +123,48 @@ TEST(VariantTracker, EstimatesArrivingBeforeTheirTruthAreAlignedLater) {
 TEST(VariantTracker, CountsGapsDuplicatesAndOutOfOrderEstimates) {
   TrackerConfig cfg;
   VariantTracker t("v", "x", cfg);
-  auto est = [](std::uint64_t seq) {
+  auto est = [](std::uint64_t seq, std::uint64_t source_seq) {
     EstimateSample e;
-    e.source_seq = seq;
+    e.seq = seq;
+    e.source_seq = source_seq;
     e.value = 1.0;
     e.window_s = 0.01;
     e.eval_offset_s = 0.01;
     return e;
   };
-  for (std::uint64_t s : {10, 11, 12, 15, 15, 14, 16, 20}) t.Offer(est(s));
+  // Output counter 1, 2, 3, (4, 5 lost), 6, 6 again, 5 late, 7, (8..10 lost), 11.
+  const std::uint64_t seqs[] = {1, 2, 3, 6, 6, 5, 7, 11};
+  for (std::uint64_t s : seqs) t.Offer(est(s, 100 + s));
+  // The estimator restarted: its counter starts again at 1 while the plant went on.
+  EstimateSample restarted = est(12, 150);
+  t.Offer(restarted);
+  EstimateSample rejected = est(13, 150);  // input rejected (duplicate input): no value
+  rejected.quality = EstimateQuality::kRejected;
+  t.Offer(rejected);
   TruthStore truth(10.0);
   const auto v = t.Summary(truth);
-  EXPECT_EQ(v.received, 8u);
-  EXPECT_EQ(v.sequence_gaps, 2u + 3u);  // 13, 14 and 17, 18, 19
+  EXPECT_EQ(v.received, 10u);
+  EXPECT_EQ(v.sequence_gaps, 2u + 3u);  // 4, 5 and 8, 9, 10
   EXPECT_EQ(v.gap_events, 2u);
+  EXPECT_EQ(v.duplicates, 1u);
+  EXPECT_EQ(v.out_of_order, 1u);
+  EXPECT_EQ(v.rejected, 1u);
+  // Sources 101, 102, 103, 106, 107, 111, 150: 104, 105, 108..110 and 112..149 skipped.
+  EXPECT_EQ(v.source_gaps, 2u + 3u + 38u);
+  EXPECT_EQ(v.source_out_of_order, 0u);
+}
+
+TEST(VariantTracker, WithoutAnOutputCounterTheSourceSequenceIsJudged) {
+  VariantTracker t("v", "x", TrackerConfig{});
+  EstimateSample e;
+  e.window_s = 0.01;
+  e.eval_offset_s = 0.01;
+  for (std::uint64_t s : {10, 11, 12, 15, 15, 14, 16}) {
+    e.source_seq = s;
+    t.Offer(e);
+  }
+  const auto v = t.Summary(TruthStore(1.0));
+  EXPECT_EQ(v.sequence_gaps, 2u);
   EXPECT_EQ(v.duplicates, 1u);
   EXPECT_EQ(v.out_of_order, 1u);
 }

@@ -104,6 +104,8 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
                     {"gap_events", v.gap_events},
                     {"duplicates", v.duplicates},
                     {"out_of_order", v.out_of_order},
+                    {"source_gaps", v.source_gaps},
+                    {"source_out_of_order", v.source_out_of_order},
                     {"liveliness_lost", v.liveliness_lost},
                     {"liveliness", ToString(v.liveliness)},
                     {"segments", segs}});

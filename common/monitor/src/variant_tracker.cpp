@@ -73,31 +73,41 @@ void VariantTracker::SetAlive(bool alive) noexcept {
 
 void VariantTracker::Offer(const EstimateSample& e) {
   ++counters_.received;
+  const std::uint64_t seq = e.seq != 0 ? e.seq : e.source_seq;
   if (have_seq_) {
-    if (e.source_seq == last_seq_) {
+    if (seq == last_seq_) {
       ++counters_.duplicates;
       return;
     }
-    if (e.source_seq < last_seq_) {
+    if (seq < last_seq_) {
       ++counters_.out_of_order;
       return;
     }
-    if (e.source_seq > last_seq_ + 1) {
-      counters_.sequence_gaps += e.source_seq - last_seq_ - 1;
+    if (seq > last_seq_ + 1) {
+      counters_.sequence_gaps += seq - last_seq_ - 1;
       ++counters_.gap_events;
     }
   }
   have_seq_ = true;
-  last_seq_ = e.source_seq;
+  last_seq_ = seq;
   latency_.Add(e.latency_s);
+  counters_.delay_predicted_s = e.predicted_delay_s;
+  counters_.noise_std_predicted = e.predicted_std;
   switch (e.quality) {
     case EstimateQuality::kNotReady: ++counters_.not_ready; break;
     case EstimateQuality::kDegraded: ++counters_.degraded; break;
-    case EstimateQuality::kRejected: ++counters_.rejected; break;
+    case EstimateQuality::kRejected: ++counters_.rejected; return;  // no value, input not used
     case EstimateQuality::kReady: break;
   }
-  counters_.delay_predicted_s = e.predicted_delay_s;
-  counters_.noise_std_predicted = e.predicted_std;
+  if (have_source_) {
+    if (e.source_seq <= last_source_) {
+      ++counters_.source_out_of_order;
+      return;
+    }
+    counters_.source_gaps += e.source_seq - last_source_ - 1;
+  }
+  have_source_ = true;
+  last_source_ = e.source_seq;
   pending_.push_back(e);
   while (pending_.size() > config_.max_pending) {
     pending_.pop_front();

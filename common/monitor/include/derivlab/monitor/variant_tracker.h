@@ -43,6 +43,9 @@ const char* ToString(EstimateQuality q);
 
 /// One estimate as the monitor receives it.
 struct EstimateSample {
+  /// The variant's own output counter (1, 2, 3, ... without gaps); 0 = not given, then the
+  /// output's sequence is judged by source_seq instead.
+  std::uint64_t seq = 0;
   std::uint64_t source_seq = 0;  ///< sequence number of the newest input sample
   double sample_time_s = 0.0;    ///< sample time of that input sample
   int deriv = 1;                 ///< j
@@ -123,10 +126,14 @@ struct VariantSummary {
   double latency_p99_s = std::numeric_limits<double>::quiet_NaN();
   double latency_max_s = std::numeric_limits<double>::quiet_NaN();
   bool latency_exact = true;
-  std::uint64_t sequence_gaps = 0;   ///< source sequence numbers missing from the output
+  std::uint64_t sequence_gaps = 0;   ///< output sequence numbers missing (estimates lost)
   std::uint64_t gap_events = 0;      ///< times the output skipped ahead
-  std::uint64_t duplicates = 0;
-  std::uint64_t out_of_order = 0;
+  std::uint64_t duplicates = 0;      ///< output sequence numbers received twice (dropped)
+  std::uint64_t out_of_order = 0;    ///< output sequence numbers older than the newest (dropped)
+  /// Input samples (source sequence numbers) the variant's estimates skipped, e.g. while its
+  /// estimator was down; estimates flagged "input rejected" are not counted here.
+  std::uint64_t source_gaps = 0;
+  std::uint64_t source_out_of_order = 0;  ///< valued estimates whose input went backwards (dropped)
   std::uint64_t liveliness_lost = 0; ///< times the writer's liveliness was lost
   Liveliness liveliness = Liveliness::kUnknown;
   std::vector<SegmentSummary> segments;
@@ -146,9 +153,10 @@ class VariantTracker {
   /// Throws std::invalid_argument for a bad config.
   VariantTracker(std::string id, std::string channel, const TrackerConfig& config);
 
-  /// Takes one received estimate: checks its sequence number (duplicates and out-of-order ones
-  /// are counted and dropped, skipped numbers are counted as gaps), records its latency and
-  /// queues it until its truth is there. Call Advance() afterwards.
+  /// Takes one received estimate: checks its output sequence number (duplicates and
+  /// out-of-order ones are counted and dropped, skipped numbers are counted as gaps) and its
+  /// source sequence number, records its latency and queues it until its truth is there.
+  /// Call Advance() afterwards.
   void Offer(const EstimateSample& e);
   /// Aligns every queued estimate whose truth has arrived in `truth`.
   void Advance(const TruthStore& truth);
@@ -189,7 +197,9 @@ class VariantTracker {
   std::vector<Segment> segments_;
   DesignKey last_design_;
   bool have_seq_ = false;
-  std::uint64_t last_seq_ = 0;
+  std::uint64_t last_seq_ = 0;         // newest output (or source) sequence number
+  bool have_source_ = false;
+  std::uint64_t last_source_ = 0;      // newest source_seq queued
   VariantSummary counters_;  // counters and predictions; figures are filled in by Summary()
   RunningStats err_all_;
   LatencyStats latency_;
