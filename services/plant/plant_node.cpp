@@ -149,7 +149,14 @@ int PlantNode::Run() {
   if (pacer->overruns() > 0)
     svc_.log().warn("{} step(s) started late by more than the stream deadline; schedule re-anchored",
                     pacer->overruns());
-  // Let reliable readers get everything before the writers go away.
+  // The stream ended: dispose the instances (readers see NOT_ALIVE_DISPOSED and stop counting
+  // deadline misses on them), and let reliable readers get everything before the writers go.
+  derivlab_msg_Measurement mkey{};
+  msg::SetName(mkey.source, settings_.name);
+  derivlab_msg_GroundTruth gkey{};
+  msg::SetName(gkey.source, settings_.name);
+  measurements_.Dispose(mkey);
+  truth_.Dispose(gkey);
   const bool acked = measurements_.WaitForAcks(realtime ? 2.0 : 10.0) && truth_.WaitForAcks(2.0);
   svc_.log().info("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
                   static_cast<double>(k == 0 ? 0 : k - 1) * settings_.ts_s,

@@ -1,0 +1,321 @@
+#include "estimator_node.h"
+
+#include <cmath>
+
+#include "derivlab/config/textproto.h"
+
+namespace derivlab::estimator_service {
+
+using config::FieldError;
+
+namespace {
+EvalPoint ParseAt(const std::string& file, const std::string& field, const std::string& text) {
+  if (text.empty()) return EvalPoint::End();
+  try {
+    return EvalPoint::Parse(text);
+  } catch (const std::invalid_argument&) {
+    FieldError(file, field, text, "is not \"end\", \"center\" or a number of seconds");
+  }
+}
+}  // namespace
+
+EstimatorSettings LoadEstimatorSettings(const std::string& file) {
+  const auto cfg = config::LoadTextProto<config::EstimatorConfig>(file);
+  EstimatorSettings s;
+  if (!cfg.name().empty()) s.name = cfg.name();
+  if (s.name.size() > msg::kMaxNameLength) FieldError(file, "name", s.name, "is longer than 31 bytes");
+  if (cfg.ts_s() != 0) s.ts_s = cfg.ts_s();
+  if (!(s.ts_s > 0) || !std::isfinite(s.ts_s)) FieldError(file, "ts_s", s.ts_s, "is not a positive number of seconds");
+  s.sigma = cfg.sigma();
+  if (!(s.sigma >= 0) || !std::isfinite(s.sigma)) FieldError(file, "sigma", s.sigma, "is not >= 0");
+  s.source = cfg.source();
+  if (cfg.has_history_s()) s.history_s = cfg.history_s();
+  if (!(s.history_s >= 0) || !std::isfinite(s.history_s)) FieldError(file, "history_s", s.history_s, "is not >= 0");
+  s.lossless = cfg.lossless();
+  s.duration_s = cfg.duration_s();
+  if (!(s.duration_s >= 0)) FieldError(file, "duration_s", s.duration_s, "is not >= 0");
+  if (cfg.health_period_s() != 0) s.health_period_s = cfg.health_period_s();
+  if (!(s.health_period_s > 0)) FieldError(file, "health_period_s", s.health_period_s, "is not positive");
+  if (cfg.startup_timeout_s() != 0) s.startup_timeout_s = cfg.startup_timeout_s();
+  if (!(s.startup_timeout_s > 0)) FieldError(file, "startup_timeout_s", s.startup_timeout_s, "is not positive");
+
+  // Check every variant as the bank will, so a bad one is reported with its field.
+  VariantBank check(s.ts_s, s.sigma, s.history_s);
+  for (int i = 0; i < cfg.variant_size(); ++i) {
+    const auto& v = cfg.variant(i);
+    const std::string f = "variant[" + std::to_string(i) + "]";
+    VariantSpec spec;
+    spec.id = v.id();
+    if (spec.id.empty()) config::MissingField(file, f + ".id");
+    if (spec.id.size() > msg::kMaxNameLength) FieldError(file, f + ".id", spec.id, "is longer than 31 bytes");
+    if (check.Has(spec.id)) FieldError(file, f + ".id", spec.id, "is used by an earlier variant");
+    spec.channel = v.channel();
+    if (spec.channel.empty()) config::MissingField(file, f + ".channel");
+    spec.deriv = static_cast<int>(v.deriv());
+    spec.order = static_cast<int>(v.order());
+    if (spec.deriv > kMaxOrder) FieldError(file, f + ".deriv", spec.deriv, "is above " + std::to_string(kMaxOrder));
+    if (spec.order > kMaxOrder) FieldError(file, f + ".order", spec.order, "is above " + std::to_string(kMaxOrder));
+    if (spec.order < spec.deriv)
+      FieldError(file, f + ".order", spec.order, "is below deriv " + std::to_string(spec.deriv));
+    spec.window_s = v.window_s();
+    if (!(spec.window_s > 0)) FieldError(file, f + ".window_s", spec.window_s, "is not a positive number of seconds");
+    spec.at = ParseAt(file, f + ".at", v.at());
+    try {
+      check.Add(spec);
+    } catch (const std::invalid_argument& e) {
+      FieldError(file, f, spec.id, std::string("is invalid: ") + e.what());
+    }
+    s.variants.push_back(spec);
+  }
+  return s;
+}
+
+namespace {
+derivlab_msg_RejectReason ToMsg(Reject r) {
+  switch (r) {
+    case Reject::kNone: return derivlab_msg_REJECT_NONE;
+    case Reject::kNonFinite: return derivlab_msg_REJECT_NON_FINITE;
+    case Reject::kDuplicate: return derivlab_msg_REJECT_DUPLICATE;
+    case Reject::kOutOfOrder: return derivlab_msg_REJECT_OUT_OF_ORDER;
+    case Reject::kNoChannel: return derivlab_msg_REJECT_NO_CHANNEL;
+  }
+  return derivlab_msg_REJECT_NONE;
+}
+derivlab_msg_EstimateStatus ToMsg(EstimateStatus s) {
+  switch (s) {
+    case EstimateStatus::kNotReady: return derivlab_msg_ESTIMATE_NOT_READY;
+    case EstimateStatus::kReady: return derivlab_msg_ESTIMATE_READY;
+    case EstimateStatus::kDegraded: return derivlab_msg_ESTIMATE_DEGRADED;
+  }
+  return derivlab_msg_ESTIMATE_NOT_READY;
+}
+std::string Describe(const VariantSpec& s) {
+  return fmt::format("{} on {}: j={} M={} T={} s at {}", s.id, s.channel, s.deriv, s.order,
+                     s.window_s, s.at.ToString());
+}
+}  // namespace
+
+EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& settings)
+    : svc_(svc),
+      settings_(settings),
+      bank_(settings.ts_s, settings.sigma, settings.history_s),
+      measurements_(svc.participant(), dds::SensorStreamQos(settings.ts_s, dds::Delivery::kLossless),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName,
+                    svc.LogEvents("measurement reader")),
+      control_(svc.participant(), dds::ControlQos(),
+               dds::TopicTraits<derivlab_msg_EstimatorControl>::kName,
+               svc.LogEvents("control reader")),
+      estimates_(svc.participant(),
+                 dds::EstimateQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
+                                                                   : dds::Delivery::kLatest),
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate writer")) {
+  for (const auto& v : settings.variants) {
+    bank_.Add(v);
+    svc_.log().info("variant {}", Describe(v));
+  }
+  svc_.health().variants = static_cast<std::uint32_t>(bank_.size());
+  svc_.WatchReader(measurements_.counters(), true);
+  svc_.WatchReader(control_.counters());
+  svc_.WatchWriter(estimates_.counters(), true);
+}
+
+int EstimatorNode::Run(double duration_s) {
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
+  ws.Attach(control_.condition(), [this] { OnControl(); });
+  // Health is published by the service's tick; the start-up timeout is checked there too.
+  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{}",
+                  bank_.size(), settings_.ts_s, settings_.sigma,
+                  settings_.source.empty() ? "" : " from " + settings_.source);
+  ws.AttachStop(svc_.stop_guard());
+  svc_.PublishHealth();
+  const bool timed_out = ws.Run(duration_s, settings_.health_period_s, [this] { Tick(); });
+  estimates_.WaitForAcks(1.0);
+  svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
+                  timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),
+                  svc_.health().samples_out.load(),
+                  svc_.health().rejected_non_finite + svc_.health().rejected_duplicate +
+                      svc_.health().rejected_out_of_order + svc_.health().rejected_other);
+  return 0;
+}
+
+void EstimatorNode::Tick() {
+  if (!got_data_ && !startup_timeout_reported_ && svc_.uptime_s() > settings_.startup_timeout_s) {
+    startup_timeout_reported_ = true;
+    svc_.health().startup_timeouts++;
+    svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
+    svc_.log().warn("no measurement after {} s (startup_timeout_s): is a plant running on "
+                    "DDS domain {}?",
+                    settings_.startup_timeout_s, svc_.participant().domain());
+  }
+  svc_.PublishHealth();
+}
+
+void EstimatorNode::OnMeasurements() {
+  measurements_.Take([this](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
+    if (!info.valid_data) {
+      if (info.instance_gone())
+        svc_.log().info("source {} is gone (no writer left)", msg::GetName(m.source));
+      return;
+    }
+    Handle(m);
+  });
+}
+
+void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
+  const std::string_view source = msg::GetName(m.source);
+  if (!settings_.source.empty() && source != settings_.source) return;
+  auto& h = svc_.health();
+  h.samples_in++;
+  if (!got_data_) {
+    got_data_ = true;
+    h.state = derivlab_msg_SERVICE_RUNNING;
+    svc_.log().info("first measurement from {} (seq {})", source, m.seq);
+  }
+  if (!warned_ts_ && std::abs(m.ts_s - settings_.ts_s) > 1e-9 * settings_.ts_s) {
+    warned_ts_ = true;
+    svc_.log().warn("{} samples every {} s but ts_s is {} s: windows and delays are off",
+                    source, m.ts_s, settings_.ts_s);
+  }
+  outputs_.clear();
+  const SequenceCheck seq = bank_.CheckSequence(std::string(source), m.seq);
+  if (seq.reject != Reject::kNone) {
+    (seq.reject == Reject::kDuplicate ? h.rejected_duplicate : h.rejected_out_of_order)++;
+    svc_.log().warn("measurement {} from {} rejected: {}", m.seq, source, ToString(seq.reject));
+    bank_.RejectAll(seq.reject, outputs_);
+  } else {
+    if (seq.missing > 0) {
+      h.gaps += seq.missing;
+      svc_.log().warn("{} measurement(s) from {} missing before seq {}", seq.missing, source, m.seq);
+    }
+    const int count = std::min<int>(m.count, derivlab_msg_MAX_CHANNELS);
+    bank_.Feed(
+        m.t_s,
+        [&](const std::string& channel) -> std::optional<double> {
+          for (int i = 0; i < count; ++i)
+            if (msg::GetName(m.channels[i].name) == channel) return m.channels[i].value;
+          return std::nullopt;
+        },
+        outputs_);
+    bool non_finite = false, other = false;
+    for (const auto& o : outputs_) {
+      non_finite |= o.reject == Reject::kNonFinite;
+      other |= o.reject == Reject::kNoChannel || o.reject == Reject::kDuplicate ||
+               o.reject == Reject::kOutOfOrder;
+    }
+    if (non_finite) {
+      h.rejected_non_finite++;
+      svc_.log().warn("measurement {} from {} rejected: non-finite value or time", m.seq, source);
+    } else if (other) {
+      h.rejected_other++;
+    }
+  }
+  for (const auto& o : outputs_) Publish(m, o);
+}
+
+void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutput& o) {
+  derivlab_msg_Estimate e{};
+  msg::SetName(e.variant_id, o.spec->id);
+  msg::SetName(e.channel, o.spec->channel);
+  msg::SetName(e.estimator, svc_.name());
+  std::memcpy(e.source, m.source, sizeof e.source);
+  e.seq = o.seq;
+  e.source_seq = m.seq;
+  e.sample_t_s = m.t_s;
+  e.source_pub_time_ns = m.pub_time_ns;
+  e.deriv = static_cast<std::uint8_t>(o.spec->deriv);
+  e.order = static_cast<std::uint8_t>(o.spec->order);
+  e.window_s = o.window_s;
+  e.eval_offset_s = o.eval_offset_s;
+  e.predicted_delay_s = o.predicted_delay_s;
+  e.predicted_std = o.predicted_std;
+  e.config_revision = o.revision;
+  e.reject_reason = ToMsg(o.reject);
+  if (o.reject != Reject::kNone) {
+    e.status = derivlab_msg_ESTIMATE_REJECTED;
+    e.eval_t_s = m.t_s;
+    e.value = std::nan("");
+    for (double& d : e.d) d = std::nan("");
+  } else {
+    e.status = ToMsg(o.estimate.status);
+    e.eval_t_s = o.estimate.t_s;
+    for (int k = 0; k <= kMaxOrder; ++k)
+      e.d[k] = (o.estimate.ready() && k <= o.estimate.order) ? o.estimate.d[k] : std::nan("");
+    e.value = e.d[o.spec->deriv];
+  }
+  e.pub_time_ns = dds::WallTimeNs();
+  while (!estimates_.Write(e)) {
+    svc_.health().write_timeouts++;
+    if (svc_.stop_requested()) return;
+  }
+  svc_.health().samples_out++;
+}
+
+void EstimatorNode::OnControl() {
+  control_.Take([this](const derivlab_msg_EstimatorControl& c, const dds::SampleInfo& info) {
+    if (info.valid_data) Apply(c);
+  });
+}
+
+void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
+  const std::string id(msg::GetName(c.variant_id));
+  const std::string target(msg::GetName(c.estimator));
+  const bool for_me = target.empty() ? bank_.Has(id) : target == svc_.name();
+  if (!for_me) return;
+  auto& h = svc_.health();
+  try {
+    switch (c.action) {
+      case derivlab_msg_CONTROL_ADD: {
+        VariantSpec spec;
+        spec.id = id;
+        spec.channel = std::string(msg::GetName(c.channel));
+        spec.deriv = c.deriv >= 0 ? c.deriv : 1;
+        spec.order = c.order >= 0 ? c.order : spec.deriv;
+        spec.window_s = c.window_s;
+        const std::string at(msg::GetName(c.at));
+        spec.at = at.empty() ? EvalPoint::End() : EvalPoint::Parse(at);
+        if (bank_.Has(id)) {
+          // A repeated request (e.g. transient-local history): identical means nothing to do.
+          const VariantSpec* cur = bank_.Find(id);
+          if (cur->channel == spec.channel && cur->deriv == spec.deriv &&
+              cur->order == spec.order && std::abs(cur->window_s - spec.window_s) < 1e-12 &&
+              cur->at.ToString() == spec.at.ToString())
+            return;
+        }
+        bank_.Add(spec);
+        svc_.log().info("control {}: added variant {}", c.request_id, Describe(spec));
+        break;
+      }
+      case derivlab_msg_CONTROL_CHANGE: {
+        VariantChange ch;
+        if (c.channel[0] != '\0') ch.channel = std::string(msg::GetName(c.channel));
+        if (c.deriv >= 0) ch.deriv = c.deriv;
+        if (c.order >= 0) ch.order = c.order;
+        if (c.window_s > 0) ch.window_s = c.window_s;
+        if (c.at[0] != '\0') ch.at = EvalPoint::Parse(std::string(msg::GetName(c.at)));
+        bank_.Change(id, ch);
+        svc_.log().info("control {}: changed variant {}", c.request_id, Describe(*bank_.Find(id)));
+        break;
+      }
+      case derivlab_msg_CONTROL_REMOVE: {
+        const VariantSpec* spec = bank_.Find(id);
+        if (spec == nullptr) return;
+        derivlab_msg_Estimate key{};
+        msg::SetName(key.variant_id, id);
+        msg::SetName(key.channel, spec->channel);
+        bank_.Remove(id);
+        estimates_.Dispose(key);
+        svc_.log().info("control {}: removed variant {}", c.request_id, id);
+        break;
+      }
+      default:
+        throw std::invalid_argument("unknown action " + std::to_string(static_cast<int>(c.action)));
+    }
+  } catch (const std::invalid_argument& e) {
+    h.rejected_other++;
+    svc_.log().error("control {} for variant {} rejected: {}", c.request_id, id, e.what());
+  }
+  h.variants = static_cast<std::uint32_t>(bank_.size());
+}
+
+}  // namespace derivlab::estimator_service

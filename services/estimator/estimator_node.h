@@ -1,0 +1,60 @@
+#pragma once
+/// @file
+/// derivlab-estimator's node: measurements in, one estimate per variant and measurement out,
+/// variants added/changed/removed through the estimator-control topic, health published.
+
+#include <string>
+#include <vector>
+
+#include "derivlab/service/service.h"
+#include "estimator.pb.h"
+#include "variant_bank.h"
+
+namespace derivlab::estimator_service {
+
+/// The validated estimator configuration.
+struct EstimatorSettings {
+  std::string name = "estimator";
+  double ts_s = 1e-3;
+  double sigma = 0.0;
+  std::string source;  ///< "" = any plant
+  double history_s = 0.2;
+  bool lossless = false;
+  double duration_s = 0.0;
+  double health_period_s = 1.0;
+  double startup_timeout_s = 5.0;
+  std::vector<VariantSpec> variants;
+};
+
+/// Loads and validates `file`; throws config::ConfigError naming the file, field and value
+/// (e.g. `est.textproto: field "variant[0].order": value 0 is below deriv 1`).
+EstimatorSettings LoadEstimatorSettings(const std::string& file);
+
+class EstimatorNode {
+ public:
+  /// Creates the variants, readers and writers. Throws dds::DdsError.
+  EstimatorNode(service::Service& svc, const EstimatorSettings& settings);
+  /// Runs until stopped or `duration_s` (> 0) elapsed; returns the exit code.
+  int Run(double duration_s);
+
+ private:
+  void OnMeasurements();
+  void OnControl();
+  void Handle(const derivlab_msg_Measurement& m);
+  void Apply(const derivlab_msg_EstimatorControl& c);
+  void Publish(const derivlab_msg_Measurement& m, const VariantOutput& o);
+  void Tick();
+
+  service::Service& svc_;
+  EstimatorSettings settings_;
+  VariantBank bank_;
+  dds::Reader<derivlab_msg_Measurement> measurements_;
+  dds::Reader<derivlab_msg_EstimatorControl> control_;
+  dds::Writer<derivlab_msg_Estimate> estimates_;
+  std::vector<VariantOutput> outputs_;  // scratch, reused
+  bool got_data_ = false;
+  bool warned_ts_ = false;
+  bool startup_timeout_reported_ = false;
+};
+
+}  // namespace derivlab::estimator_service
