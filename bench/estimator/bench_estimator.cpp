@@ -1,0 +1,130 @@
+// derivlab_bench: ns per sample of the estimator paths, for n+1 ∈ {51, 251, 1001} samples per
+// window and order M ∈ {1, 2, 3}. Names are BM_<path>/<n+1>/<M>:
+//   BM_Stream      StreamingEstimator::Update (push one sample, get derivatives 0..M)
+//   BM_Batch       EstimateBatch over a recorded uniform signal (causal), per sample
+//   BM_FilterUniform FilterUniform (the j = 1 FIR over a uniform signal, Eigen dot), per sample
+//   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1)
+// Run: derivlab_bench --benchmark_min_time=0.5 ; the per_sample counter (CPU time per sample)
+// is the figure.
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "derivlab/estimator/design.h"
+#include "derivlab/estimator/streaming.h"
+
+namespace {
+
+constexpr double kTs = 1e-3;
+constexpr std::size_t kSignal = 1 << 16;
+
+// A noisy, offset signal: what a sensor would deliver.
+const std::vector<double>& Signal() {
+  static const std::vector<double> y = [] {
+    std::vector<double> v(kSignal);
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    for (std::size_t k = 0; k < kSignal; ++k) {
+      const double t = k * kTs;
+      v[k] = 10.0 + std::sin(2 * std::numbers::pi * 1.3 * t) + noise(rng);
+    }
+    return v;
+  }();
+  return y;
+}
+
+void PerSample(benchmark::State& state, std::int64_t samples) {
+  state.SetItemsProcessed(samples);
+  // CPU seconds per sample, printed with an SI prefix ("13.8ns").
+  state.counters["per_sample"] = benchmark::Counter(
+      static_cast<double>(samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_Stream(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  derivlab::StreamConfig cfg;
+  cfg.order = static_cast<int>(state.range(1));
+  cfg.n = window - 1;
+  cfg.ts_s = kTs;
+  derivlab::StreamingEstimator stream(cfg);
+  const auto& y = Signal();
+  std::int64_t k = 0;
+  for (; k < window; ++k) stream.Update(k * kTs, y[k]);  // fill the window first
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    const derivlab::Estimate& e = stream.Update(static_cast<double>(k) * kTs, y[k & (kSignal - 1)]);
+    benchmark::DoNotOptimize(e.d[1]);
+    ++k;
+    ++samples;
+  }
+  if (!stream.Current().ready() || stream.counters().degraded_estimates != 0) {
+    state.SkipWithError("stream was not ready or degraded");
+  }
+  PerSample(state, samples);
+}
+
+void BM_Batch(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  derivlab::StreamConfig cfg;
+  cfg.order = static_cast<int>(state.range(1));
+  cfg.n = window - 1;
+  cfg.ts_s = kTs;
+  const auto& y = Signal();
+  std::vector<double> t(kSignal);
+  for (std::size_t k = 0; k < kSignal; ++k) t[k] = k * kTs;
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    const auto r = derivlab::EstimateBatch(t, y, cfg, 1, derivlab::BatchMode::kCausal);
+    benchmark::DoNotOptimize(r.value.back());
+    samples += static_cast<std::int64_t>(kSignal);
+  }
+  PerSample(state, samples);
+}
+
+void BM_FilterUniform(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  const derivlab::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
+  const auto& y = Signal();
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    const auto out = derivlab::FilterUniform(design, y);
+    benchmark::DoNotOptimize(out.back());
+    samples += static_cast<std::int64_t>(kSignal - window + 1);
+  }
+  PerSample(state, samples);
+}
+
+void BM_DirectFir(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  const derivlab::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
+  const std::vector<double>& h = design.weights();
+  const auto& y = Signal();
+  std::size_t k = window;
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    if (k >= kSignal) k = window;
+    const double* w = y.data() + k - window;
+    double s = 0.0;
+    for (int i = 0; i < window; ++i) s += h[i] * w[i];
+    benchmark::DoNotOptimize(s);
+    ++k;
+    ++samples;
+  }
+  PerSample(state, samples);
+}
+
+void Sizes(benchmark::internal::Benchmark* b) {
+  for (int window : {51, 251, 1001}) {
+    for (int order : {1, 2, 3}) b->Args({window, order});
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_Stream)->Apply(Sizes);
+BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DirectFir)->Apply(Sizes);
