@@ -1,0 +1,94 @@
+#pragma once
+/// @file
+/// The pendulum lab's controller: side-step on the feedforward u*_side, wait for the fault
+/// report (deadline t = 0: no report means hold the cart still), swing-up on the feedforward
+/// u*_up, then stabilise upright with the LQR. After a report it compensates the isolated fault:
+/// u → u/f̂_a, x_m → x_m − f̂_x, φ_m → φ_m − f̂_φ (Section V-B).
+///
+/// The LQR acts on the cart acceleration a = −K·[x_c − x_ref, ẋ̂, φ_c, φ̂']; the velocity command
+/// is carried on continuously (u_{k+1} = u_k + u̇_k·Ts), and the command sent is
+/// (u, u̇) = (u, a)/f̂_a.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "derivlab/pendulum/diagnosis.h"
+#include "derivlab/pendulum/lqr.h"
+#include "derivlab/pendulum/model.h"
+#include "derivlab/pendulum/trajectory.h"
+
+namespace derivlab::pendulum {
+
+/// The phases of the experiment.
+enum class Phase { kSideStep, kSwingUp, kStabilise, kHold, kSafeStop };
+/// "side-step", "swing-up", "stabilise", "hold", "safe-stop".
+const char* ToString(Phase p);
+
+/// Controller settings.
+struct ControllerConfig {
+  LqrWeights lqr;
+  bool compensate = true;       ///< apply the fault report's compensation
+  double ts_s = 1e-3;
+  double safe_stop_decel_m_s2 = 5.0;  ///< deceleration of a safe stop / hold
+  /// Throws std::invalid_argument naming the field and value.
+  void Validate() const;
+};
+
+/// One control step's inputs (measurements and the estimates of the configured variant).
+struct ControlInput {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double phi_m = 0.0;
+  double xdot_hat = 0.0;    ///< ẋ̂ from the velocity estimator variant
+  double phidot_hat = 0.0;  ///< φ̂' from the velocity estimator variant
+  bool estimates_ok = true; ///< false when the estimate source is not ready/lost
+};
+
+/// The sequencing state machine and the stabilising LQR.
+class PendulumController {
+ public:
+  /// Throws std::invalid_argument for a bad config; std::runtime_error if the LQR cannot be
+  /// designed.
+  PendulumController(const PendulumParams& params, const Trajectory& side_step,
+                     const Trajectory& swing_up, const ControllerConfig& config);
+
+  /// Delivers the diagnosis' report. Accepted before t = 0 only (later ones are logged and
+  /// ignored); an invalid report counts as none arriving.
+  void OnFaultReport(const FaultReport& report, double now_s);
+  /// The command for the interval [t, t + Ts].
+  Command Step(const ControlInput& in);
+  /// Stops the experiment safely (decelerate the cart, no more swing-up) and records why.
+  void SafeStop(const std::string& why, double now_s);
+
+  Phase phase() const noexcept { return phase_; }
+  bool report_received() const noexcept { return have_report_; }
+  const FaultReport& report() const noexcept { return report_; }
+  /// Timestamped events ("t=-0.220 fault report: actuator ...", "t=0.000 swing-up").
+  const std::vector<std::string>& events() const noexcept { return events_; }
+  /// The reason of a hold or safe stop ("" otherwise).
+  const std::string& stop_reason() const noexcept { return stop_reason_; }
+  const Eigen::RowVector4d& gain() const noexcept { return k_; }
+  /// The cart position the stabiliser holds (m, measured frame after compensation).
+  double x_ref_m() const noexcept { return x_ref_m_; }
+
+ private:
+  void Log(double t, const std::string& what);
+  Command Decelerate();
+  PendulumParams params_;
+  Trajectory side_, up_;
+  ControllerConfig config_;
+  Eigen::RowVector4d k_;
+  Phase phase_ = Phase::kSideStep;
+  bool have_report_ = false;
+  FaultReport report_;
+  double fa_ = 1.0, fx_ = 0.0, fphi_ = 0.0;
+  double x_shift_m_ = 0.0;   // swing-up started here relative to its design
+  double x_ref_m_ = 0.0;
+  double u_next_ = 0.0;      // velocity command carried on (plant units)
+  std::vector<std::string> events_;
+  std::string stop_reason_;
+};
+
+}  // namespace derivlab::pendulum

@@ -1,0 +1,168 @@
+#include "derivlab/pendulum/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+namespace derivlab::pendulum {
+
+LabDesigns DesignLab(const PendulumParams& params) {
+  LabDesigns d;
+  d.side_step = DesignTrajectory(params, SideStepSpec());
+  d.swing_up = DesignTrajectory(params, SwingUpSpec());
+  return d;
+}
+
+ScenarioConfig ScenarioConfig::Default() {
+  ScenarioConfig c;
+  const TrajectorySpec side = SideStepSpec();
+  c.plant.initial.t_s = side.t0_s;
+  c.plant.initial.x_m = side.x_start_m;
+  c.plant.initial.phi_rad = side.phi_start_rad;
+  c.plant.initial.omega_rad_s = 0.0;
+  return c;
+}
+
+ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs) {
+  const double ts = cfg.plant.ts_s;
+  PendulumPlant plant(cfg.plant);
+  const PendulumParams& pp = cfg.plant.params;
+  SideStepDiagnosis diag(pp, designs.side_step, cfg.plant.sensors, cfg.diagnosis);
+  PendulumController ctrl(pp, designs.side_step, designs.swing_up, cfg.controller);
+
+  const int n_diag = DesignSpec::SamplesForWindow(cfg.diagnosis.window_s, ts);
+  StreamConfig dcfg{cfg.diagnosis.order, n_diag, ts, EvalPoint::End()};
+  StreamingEstimator diag_x(dcfg), diag_phi(dcfg);
+  StreamingEstimator vel_x(cfg.velocity.stream), vel_phi(cfg.velocity.stream);
+  std::unique_ptr<StreamingEstimator> bak_x, bak_phi;
+  if (cfg.backup) {
+    bak_x = std::make_unique<StreamingEstimator>(cfg.backup->stream);
+    bak_phi = std::make_unique<StreamingEstimator>(cfg.backup->stream);
+  }
+  std::vector<StreamingEstimator> fig;
+  for (double w : cfg.figure_windows_s) {
+    fig.emplace_back(StreamConfig{2, DesignSpec::SamplesForWindow(w, ts), ts, EvalPoint::End()});
+  }
+
+  ScenarioResult r;
+  r.diagnosis = cfg.diagnosis;
+  r.alpha_hat.resize(fig.size());
+  r.side_step_summary = designs.side_step.report().Summary("side-step");
+  r.swing_up_summary = designs.swing_up.report().Summary("swing-up");
+  r.velocity_source = cfg.velocity.name;
+  bool primary_ok = true;
+  bool decided = false;
+  const double t_end = designs.swing_up.end_s() + cfg.stabilise_s;
+  const long steps = std::lround((t_end - cfg.plant.initial.t_s) / ts);
+  double lqr_start = designs.swing_up.end_s();
+  r.cart_min_m = r.cart_max_m = plant.truth().x_m;
+  for (long k = 0; k <= steps; ++k) {
+    const Measurement m = plant.Measure();
+    const double t = m.t_s;
+    const Estimate& ex = diag_x.Update(t, m.x_m);
+    const Estimate& ep = diag_phi.Update(t, m.phi_rad);
+    if (!decided) {
+      if (ex.ready() && ep.ready()) diag.Add(t, m.x_m, m.phi_rad, ex.d[1], ep.d[1], ep.d[2]);
+      if (diag.ReadyAt(t)) {
+        decided = true;
+        r.report = diag.Decide();
+        if (cfg.deliver_report) ctrl.OnFaultReport(r.report, t);
+      }
+    }
+    const Estimate& vx = vel_x.Update(t, m.x_m);
+    const Estimate& vp = vel_phi.Update(t, m.phi_rad);
+    const Estimate* bx = bak_x ? &bak_x->Update(t, m.x_m) : nullptr;
+    const Estimate* bp = bak_phi ? &bak_phi->Update(t, m.phi_rad) : nullptr;
+    if (primary_ok && std::isfinite(cfg.primary_lost_at_s) && t >= cfg.primary_lost_at_s) {
+      primary_ok = false;
+      r.events.push_back("primary velocity source \"" + cfg.velocity.name + "\" lost" +
+                         (cfg.backup ? ", switching to backup \"" + cfg.backup->name + "\"" :
+                                       ", no backup"));
+      r.velocity_source = cfg.backup ? cfg.backup->name : "none";
+    }
+    ControlInput in;
+    in.t_s = t;
+    in.x_m = m.x_m;
+    in.phi_m = m.phi_rad;
+    if (primary_ok) {
+      in.xdot_hat = vx.d[1];
+      in.phidot_hat = vp.d[1];
+      in.estimates_ok = vx.ready() && vp.ready();
+    } else if (bx && bp) {
+      in.xdot_hat = bx->d[1];
+      in.phidot_hat = bp->d[1];
+      in.estimates_ok = bx->ready() && bp->ready();
+    } else {
+      in.estimates_ok = false;
+    }
+    for (std::size_t i = 0; i < fig.size(); ++i) {
+      const Estimate& e = fig[i].Update(t, m.phi_rad);
+      r.alpha_hat[i].push_back(e.ready() ? e.d[2] : std::numeric_limits<double>::quiet_NaN());
+    }
+    const Command c = ctrl.Step(in);
+    const PendulumState& s = plant.truth();
+    r.t_s.push_back(t);
+    r.x_m_true.push_back(s.x_m);
+    r.phi_true.push_back(s.phi_rad);
+    r.x_meas.push_back(m.x_m);
+    r.phi_meas.push_back(m.phi_rad);
+    r.alpha_true.push_back(s.alpha_rad_s2);
+    r.alpha_star.push_back(t <= designs.side_step.end_s() ? designs.side_step.Alpha(t) : 0.0);
+    r.u_cmd.push_back(c.u_m_s);
+    r.phase.push_back(static_cast<int>(ctrl.phase()));
+    if (k == steps) break;
+    const StepStatus st = plant.Step(c);
+    r.cart_min_m = std::min(r.cart_min_m, plant.truth().x_m);
+    r.cart_max_m = std::max(r.cart_max_m, plant.truth().x_m);
+    if (st == StepStatus::kRailHit) {
+      r.rail_hit = true;
+      std::ostringstream s2;
+      s2 << "t=" << plant.truth().t_s << " cart hit the rail end at x = " << plant.truth().x_m << " m";
+      r.events.push_back(s2.str());
+      break;
+    }
+  }
+  r.report_received = ctrl.report_received();
+  r.final_phase = ctrl.phase();
+  r.residuals = diag.Residuals();
+  r.rejected_samples = diag_x.counters().rejected() + diag_phi.counters().rejected();
+  for (const auto& e : ctrl.events()) r.events.push_back(e);
+  const double t_last = r.t_s.back();
+  r.final_angle_rad = WrapAngle(r.phi_true.back());
+  double mx = 0.0, sq = 0.0;
+  int nq = 0;
+  double settle = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    const double a = std::abs(WrapAngle(r.phi_true[i]));
+    if (r.t_s[i] >= lqr_start) {
+      if (a >= cfg.success_angle_rad) settle = std::numeric_limits<double>::quiet_NaN();
+      else if (std::isnan(settle)) settle = r.t_s[i] - lqr_start;
+    }
+    if (r.t_s[i] >= t_end - cfg.success_window_s - 1e-9) {
+      mx = std::max(mx, a);
+      sq += a * a;
+      ++nq;
+    }
+  }
+  r.settle_time_s = settle;
+  r.max_abs_angle_last_s_rad = mx;
+  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : 0.0;
+  std::ostringstream why;
+  if (r.rail_hit) {
+    why << "failure: the cart hit the rail";
+  } else if (t_last < t_end - 1e-6) {
+    why << "failure: stopped early";
+  } else if (r.final_phase != Phase::kStabilise) {
+    why << "failure: ended in phase " << ToString(r.final_phase) << ": " << ctrl.stop_reason();
+  } else if (mx >= cfg.success_angle_rad) {
+    why << "failure: |phi| reached " << mx << " rad in the last " << cfg.success_window_s << " s";
+  } else {
+    why << "success";
+    r.success = true;
+  }
+  r.outcome = why.str();
+  return r;
+}
+
+}  // namespace derivlab::pendulum

@@ -1,0 +1,6 @@
+# Unit tests of the pendulum lab's plain libraries (no DDS).
+derivlab_gtest(pendulum_model_test SOURCES model_test.cpp LIBS derivlab::pendulum LABELS pendulum)
+derivlab_gtest(pendulum_trajectory_test SOURCES trajectory_test.cpp LIBS derivlab::pendulum LABELS pendulum)
+derivlab_gtest(pendulum_lqr_test SOURCES lqr_test.cpp LIBS derivlab::pendulum LABELS pendulum)
+derivlab_gtest(pendulum_diagnosis_test SOURCES diagnosis_test.cpp LIBS derivlab::pendulum LABELS pendulum)
+derivlab_gtest(pendulum_scenario_test SOURCES scenario_test.cpp LIBS derivlab::pendulum LABELS pendulum TIMEOUT 600)

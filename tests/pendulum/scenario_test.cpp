@@ -1,0 +1,118 @@
+#include "derivlab/pendulum/scenario.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace derivlab::pendulum {
+namespace {
+
+const LabDesigns& Designs() {
+  static const LabDesigns d = DesignLab(PendulumParams{});
+  return d;
+}
+
+struct Case {
+  const char* fault;
+  FaultKind expect;
+  double size;  // the true f_a, f_x or f_φ
+};
+
+class ScenarioFaults : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ScenarioFaults, IsolatesEstimatesAndSwingsUpWithCompensation) {
+  const Case c = GetParam();
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.plant.faults = PendulumFaults::Parse(c.fault);
+  cfg.plant.sensors.seed = 11;
+  const ScenarioResult r = RunScenario(cfg, Designs());
+  ASSERT_TRUE(r.report_received);
+  EXPECT_EQ(r.report.kind, c.expect) << r.report.reason;
+  if (c.expect != FaultKind::kNone) {
+    EXPECT_NEAR(r.report.estimate, c.size, 0.1 * std::abs(c.expect == FaultKind::kActuator ? 1 - c.size : c.size))
+        << "size within 10 % of the fault";
+  }
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_LT(r.max_abs_angle_last_s_rad, 0.05);
+  EXPECT_FALSE(r.rail_hit);
+  EXPECT_GT(r.cart_min_m, -0.8);
+  EXPECT_LT(r.cart_max_m, 0.8);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllFaults, ScenarioFaults,
+    ::testing::Values(Case{"none", FaultKind::kNone, 0.0},
+                      Case{"actuator:0.8", FaultKind::kActuator, 0.8},
+                      Case{"actuator:0.9", FaultKind::kActuator, 0.9},
+                      Case{"x-offset:0.03", FaultKind::kXOffset, 0.03},
+                      Case{"x-offset:-0.05", FaultKind::kXOffset, -0.05},
+                      Case{"phi-offset:0.02", FaultKind::kPhiOffset, 0.02},
+                      Case{"phi-offset:-0.04", FaultKind::kPhiOffset, -0.04}),
+    [](const auto& info) {
+      std::string n = info.param.fault;
+      for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return n;
+    });
+
+TEST(Scenario, ActuatorLossWithoutCompensationFails) {
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.plant.faults = PendulumFaults::Parse("actuator:0.8");
+  cfg.controller.compensate = false;
+  const ScenarioResult r = RunScenario(cfg, Designs());
+  EXPECT_EQ(r.report.kind, FaultKind::kActuator);  // found, but not acted upon
+  EXPECT_FALSE(r.success) << r.outcome;
+}
+
+TEST(Scenario, AngleOffsetWithoutCompensationDegrades) {
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.plant.faults = PendulumFaults::Parse("phi-offset:0.04");
+  const ScenarioResult with = RunScenario(cfg, Designs());
+  cfg.controller.compensate = false;
+  const ScenarioResult without = RunScenario(cfg, Designs());
+  // Without compensation the LQR balances φ_m = 0, i.e. the cart settles off by K_φ/K_x·f_φ.
+  EXPECT_GT(with.cart_min_m - without.cart_min_m, 0.1);
+}
+
+TEST(Scenario, NoReportByTheDeadlineHoldsTheCart) {
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.deliver_report = false;
+  const ScenarioResult r = RunScenario(cfg, Designs());
+  EXPECT_FALSE(r.report_received);
+  EXPECT_EQ(r.final_phase, Phase::kHold);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.outcome.find("deadline"), std::string::npos) << r.outcome;
+  // Still hanging, cart where the side-step left it.
+  EXPECT_NEAR(std::abs(r.final_angle_rad), 3.14159, 0.05);
+  EXPECT_NEAR(r.x_m_true.back(), -0.15, 1e-3);
+}
+
+TEST(Scenario, LostVelocitySourceSwitchesToTheBackupOrStopsSafely) {
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.primary_lost_at_s = 3.0;
+  VelocityVariant backup;
+  backup.name = "slow";
+  backup.stream = StreamConfig{2, 80, 1e-3, EvalPoint::End()};
+  cfg.backup = backup;
+  const ScenarioResult r = RunScenario(cfg, Designs());
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.velocity_source, "slow");
+  cfg.backup.reset();
+  const ScenarioResult s = RunScenario(cfg, Designs());
+  EXPECT_FALSE(s.success);
+  EXPECT_EQ(s.final_phase, Phase::kSafeStop);
+  EXPECT_FALSE(s.rail_hit) << s.outcome;
+}
+
+TEST(Scenario, IsDeterministicForASeed) {
+  ScenarioConfig cfg = ScenarioConfig::Default();
+  cfg.plant.sensors.seed = 5;
+  const ScenarioResult a = RunScenario(cfg, Designs());
+  const ScenarioResult b = RunScenario(cfg, Designs());
+  ASSERT_EQ(a.phi_true.size(), b.phi_true.size());
+  EXPECT_EQ(a.phi_true.back(), b.phi_true.back());
+  EXPECT_EQ(a.report.r2.var, b.report.r2.var);
+}
+
+}  // namespace
+}  // namespace derivlab::pendulum
