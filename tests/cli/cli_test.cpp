@@ -134,6 +134,21 @@ TEST(CliDesign, WeightsAreOldestFirstAndDifferentiate) {
   EXPECT_NEAR(j["delay_s"].get<double>(), 0.0, 1e-12);  // M = j + 1
 }
 
+TEST(CliDesign, EvaluationPointMovesTheDelay) {
+  // M = j: delay = t_eval − T/2 (Section III); at the centre it vanishes.
+  const auto centre = Json(Derivlab("design --n 100 --ts 0.001 --deriv 1 --order 1 --at center "
+                                    "--json"));
+  EXPECT_EQ(centre["at"], "center");
+  EXPECT_NEAR(centre["delay_s"].get<double>(), 0.0, 1e-12);
+  const auto at = Json(Derivlab("design --n 100 --ts 0.001 --deriv 1 --order 1 --at 0.08 --json"));
+  EXPECT_NEAR(at["delay_s"].get<double>(), 0.08 - 0.05, 1e-12);
+  // The centre is the variance minimum of a line fit: less noise than at the end.
+  const auto end = Json(Derivlab("design --n 100 --ts 0.001 --deriv 0 --order 1 --json"));
+  const auto mid = Json(Derivlab("design --n 100 --ts 0.001 --deriv 0 --order 1 --at center "
+                                 "--json"));
+  EXPECT_LT(mid["noise_gain_exact"].get<double>(), end["noise_gain_exact"].get<double>());
+}
+
 TEST(CliDesign, TextOutputNamesEveryQuantity) {
   const RunResult r = Derivlab("design --n 250 --ts 0.001 --deriv 2 --order 2 --sigma 0.001 --weights");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -268,6 +283,53 @@ TEST(CliEstimate, ReadsStdinAndWritesStdout) {
   const auto last = Fields(lines.back());
   EXPECT_NEAR(std::stod(last[3]), -8.0, 1e-5);  // x'' of the quadratic
   EXPECT_NE(piped.err.find("stdin"), std::string::npos) << piped.err;
+}
+
+TEST(CliEstimate, OfflineModeRemovesTheDelayCausalModeHasIt) {
+  // Uniform samples of x(t) = 2 + 3t − 4t², Ts from the median spacing (no --ts), M = j = 1,
+  // T = 0.02 s. Causal: the slope of the fitted line is the true slope T/2 earlier (Theorem 1).
+  // Offline: the window is centred on each sample, so the slope is the true one at the sample.
+  const fs::path in = TempDir() / "quadratic.csv";
+  {
+    std::ofstream f(in);
+    f << "t,y\n";
+    for (int i = 0; i < 200; ++i) {
+      const double t = i * 0.001;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", t, 2 + 3 * t - 4 * t * t);
+      f << buf;
+    }
+  }
+  const std::string common = "estimate --input '" + in.string() + "' --window 0.02";
+  const RunResult causal = Derivlab(common);
+  const RunResult offline = Derivlab(common + " --mode offline");
+  ASSERT_EQ(causal.rc, 0) << causal.err;
+  ASSERT_EQ(offline.rc, 0) << offline.err;
+  EXPECT_NE(causal.err.find("median"), std::string::npos) << causal.err;
+  const auto c = Lines(causal.out);
+  const auto o = Lines(offline.out);
+  ASSERT_EQ(c.size(), 201u);
+  ASSERT_EQ(o.size(), 201u);
+  int causal_n = 0, offline_n = 0;
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    const auto fc = Fields(c[i]);
+    if (fc[4] == "ready") {
+      ++causal_n;
+      const double t = std::stod(fc[0]);
+      EXPECT_NEAR(std::stod(fc[3]), 3 - 8 * (t - 0.01), 1e-6) << c[i];
+    }
+    const auto fo = Fields(o[i]);
+    if (fo[4] == "ready") {
+      ++offline_n;
+      const double t = std::stod(fo[0]);
+      EXPECT_NEAR(std::stod(fo[2]), t, 1e-12) << o[i];  // refers to its own sample
+      EXPECT_NEAR(std::stod(fo[3]), 3 - 8 * t, 1e-6) << o[i];
+    }
+  }
+  EXPECT_EQ(causal_n, 180);   // rows 21..200
+  EXPECT_EQ(offline_n, 180);  // rows 11..190
+  EXPECT_TRUE(Fields(o[1])[3].empty());
+  EXPECT_TRUE(Fields(o.back())[3].empty());  // no window centred on the last sample
 }
 
 TEST(CliEstimate, BadRowsAreCountedAndReportedByLineNumber) {
