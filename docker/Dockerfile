@@ -24,8 +24,9 @@ COPY idl/ /src/idl/
 COPY common/ /src/common/
 COPY services/ /src/services/
 
-# The executables the lab runs; nothing else is compiled.
-ARG DERIVLAB_TARGETS="derivlab"
+# The executables the lab runs (derivlab-health is the containers' healthcheck, the derivlab CLI
+# drives a running lab: hot swap of variants); nothing else is compiled.
+ARG DERIVLAB_TARGETS="derivlab derivlab-health derivlab-plant derivlab-estimator derivlab-monitor"
 ARG DERIVLAB_JOBS=""
 RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release \
       -DDERIVLAB_BUILD_TESTS=OFF -DDERIVLAB_BUILD_BENCH=OFF >/dev/null \
@@ -62,7 +63,6 @@ RUN apt-get update -qq \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
 
 COPY --from=build /opt/derivlab/bin/ /usr/local/bin/
-COPY docker/healthcheck.sh /usr/local/bin/derivlab-healthcheck
 # Default configs and Cyclone DDS profiles; compose mounts the repository's deploy/ over them.
 COPY deploy/ /etc/derivlab/
 

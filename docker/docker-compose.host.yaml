@@ -18,9 +18,9 @@ x-host: &host
     CYCLONEDDS_URI: file:///etc/derivlab/cyclonedds/loopback.xml
 
 services:
-  plant: *host
-  estimator-a: *host
-  estimator-b: *host
   monitor: *host
+  est-m1: *host
+  est-m2: *host
+  plant: *host
   # diagnosis: *host
   # controller: *host

@@ -24,8 +24,9 @@
 #
 # Environment: DERIVLAB_CACHE_DIR (rootfs cache), DERIVLAB_COMPOSE_DOMAIN (default 100),
 # DERIVLAB_KEEP_WORK=1 (keep the work folder with logs and reports),
-# DERIVLAB_COMPOSE_SOURCE=head (build and run the committed tree, `git archive HEAD`, instead of
-# the working tree: for a checkout where others have uncommitted work in progress).
+# DERIVLAB_COMPOSE_SOURCE: what to build and run: "worktree" (default: the checkout this script
+# is in), "head" (the committed tree, `git archive HEAD`, for a checkout where others have
+# uncommitted work in progress) or a folder holding a derivlab source tree.
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -43,18 +44,25 @@ project=derivlab-compose-test
 tag=compose-test
 image=derivlab:$tag
 image_uid=10001
-# The estimator container the test crashes, and the variant ids both estimators publish.
-crash_service=estimator-b
-variants=(a b)
+# The lab of deploy/lab/chen-ab.textproto: the estimator variants the monitor compares, the
+# estimator container the test crashes and the variant that container publishes.
+variants=(m1 m2)
+crash_service=est-m2
+crash_variant=m2
 
 work=$(mktemp -d /tmp/derivlab-compose-test.XXXXXX)
-src=$repo
-if [[ ${DERIVLAB_COMPOSE_SOURCE:-worktree} == head ]]; then
-  src=$work/src
-  mkdir -p "$src"
-  git -C "$repo" archive --format=tar HEAD | tar -C "$src" -x ||
-    { echo "[compose-test] FAILED: cannot export HEAD of $repo" >&2; exit 1; }
-fi
+case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
+  worktree) src=$repo ;;
+  head)
+    src=$work/src
+    mkdir -p "$src"
+    # umask 022: the same file modes as a checkout, so docker's build cache matches.
+    git -C "$repo" -c tar.umask=0022 archive --format=tar HEAD | tar -C "$src" -x ||
+      { echo "[compose-test] FAILED: cannot export HEAD of $repo" >&2; exit 1; }
+    ;;
+  *) src=$(cd "$DERIVLAB_COMPOSE_SOURCE" && pwd) ||
+       { echo "[compose-test] FAILED: no source tree $DERIVLAB_COMPOSE_SOURCE" >&2; exit 1; } ;;
+esac
 compose_files=(-f "$src/docker/docker-compose.yaml" -f "$src/docker/docker-compose.host.yaml")
 reports=$work/reports
 
@@ -107,7 +115,7 @@ cleanup() {
       "${compose[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
     fi
     log "tearing the lab down"
-    "${compose[@]}" down --remove-orphans -t 15 >/dev/null 2>&1
+    "${compose[@]}" down --remove-orphans >/dev/null 2>&1
   fi
   if ((engine_started)); then
     stop_engine
@@ -163,11 +171,11 @@ wait_for() {
 }
 
 t_start=$(now)
-if [[ $src == "$repo" ]]; then
-  log "source: the working tree $repo"
-else
-  log "source: HEAD $(git -C "$repo" rev-parse --short HEAD) of $repo, exported to $src"
-fi
+case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
+  worktree) log "source: the working tree $repo" ;;
+  head) log "source: HEAD $(git -C "$repo" rev-parse --short HEAD) of $repo, exported to $src" ;;
+  *) log "source: $src" ;;
+esac
 
 # ---- 1. packages -----------------------------------------------------------------------------
 phase "packages"
@@ -213,7 +221,7 @@ import sys, yaml
 host = yaml.safe_load(open(sys.argv[1]))
 lab = yaml.safe_load(open(sys.argv[2]))
 errors = []
-need = {"plant", "estimator-a", "estimator-b", "monitor"}
+need = {"plant", "est-m1", "est-m2", "monitor"}
 for name, cfg in (("host-network", host), ("lab-network", lab)):
     services = cfg.get("services", {})
     missing = need - set(services)
@@ -358,18 +366,21 @@ all_healthy() {
 wait_for 90 "every service healthy" all_healthy
 log "every service healthy"
 
-# How many estimates of variant $1 the monitor has received, from its report on the volume.
-received() {
-  python3 - "$reports/report.json" "$1" <<'EOF' 2>/dev/null || echo 0
-import json, sys
-report = json.load(open(sys.argv[1]))
-print(next((int(v.get("received", 0)) for v in report.get("variants", []) if v.get("id") == sys.argv[2]), 0))
-EOF
+# The monitor prints its table every second (stdout, so `docker logs`): one row per variant,
+#   variant ch j M T[ms] received RMSE ... live
+# The newest row of variant $1 gives "<received> <live>", or "0 none" before the first one.
+monitor_row() {
+  local cid
+  cid=$("${compose[@]}" ps -q monitor)
+  docker logs --tail 400 "$cid" 2>/dev/null |
+    awk -v id="$1" '$1 == id && $6 ~ /^[0-9]+$/ { row = $6 " " $NF } END { print (row ? row : "0 none") }'
 }
-receiving() { # variant, above this count
-  local n
-  n=$(received "$1")
-  ((n > $2))
+received() { monitor_row "$1" | cut -d' ' -f1; }
+# Succeeds when the monitor received more than $2 estimates of variant $1 and sees it alive.
+receiving() {
+  local n live
+  read -r n live <<<"$(monitor_row "$1")"
+  ((n > $2)) && [[ $live == alive ]]
 }
 phase "estimates of both variants"
 for v in "${variants[@]}"; do
@@ -394,9 +405,11 @@ restarted() {
 }
 wait_for 60 "the restart policy to bring $crash_service back" restarted
 log "$crash_service restarted by its policy in $(elapsed "$t_crash") s" \
-  "(restart count $(docker inspect -f '{{.RestartCount}}' "$crash_cid"), exit code of the crash" \
-  "$(docker inspect -f '{{.State.ExitCode}}' "$crash_cid"))"
-crash_variant=${variants[1]}
+  "(restart count $(docker inspect -f '{{.RestartCount}}' "$crash_cid"))"
+# Count from a table the monitor printed at least 1 s after the crash (it prints one every
+# second), so every estimate of the crashed process is in it: only the restarted process can
+# make the count grow past it.
+sleep "$(awk -v e="$(elapsed "$t_crash")" 'BEGIN { d = 2.5 - e; print (d > 0 ? d : 0) }')"
 n_at_restart=$(received "$crash_variant")
 wait_for 90 "the monitor to receive estimates of variant $crash_variant again" \
   receiving "$crash_variant" "$n_at_restart"
@@ -406,16 +419,28 @@ wait_for 60 "$crash_service healthy again" all_healthy
 
 # ---- 8. teardown -----------------------------------------------------------------------------
 phase "lab down"
-"${compose[@]}" down --remove-orphans -t 15 >"$work/down.log" 2>&1 || fail "docker-compose down failed"
+"${compose[@]}" down --remove-orphans >"$work/down.log" 2>&1 || fail "docker-compose down failed"
 lab_up=0
 left=$(docker ps -aq --filter "label=com.docker.compose.project=$project")
 [[ -z $left ]] || fail "containers left after down: $left"
 [[ -s $reports/report.json ]] || fail "no report.json on the monitor's volume after the run"
-for v in "${variants[@]}"; do
-  n=$(received "$v")
-  ((n > 0)) || fail "the final report has no estimates of variant $v"
-  log "final report: variant $v received $n"
-done
+python3 - "$reports/report.json" "${variants[@]}" <<'EOF' || fail "the final report.json lacks estimates of a variant"
+import json, sys
+report = json.load(open(sys.argv[1]))
+by_id = {v.get("id"): v for v in report.get("variants", [])}
+ok = True
+for vid in sys.argv[2:]:
+    v = by_id.get(vid)
+    if not v or not v.get("received"):
+        print(f"  variant {vid}: no estimates in the final report", file=sys.stderr)
+        ok = False
+        continue
+    print(f"[compose-test] final report: variant {vid} (M = {v.get('order')}): received {v['received']},"
+          f" rmse {v.get('rmse')}, delay measured {v.get('delay_measured_s')} s"
+          f" / predicted {v.get('delay_predicted_s')} s")
+sys.exit(0 if ok else 1)
+EOF
+ls "$reports" | sed 's/^/    reports: /'
 
 phase "stop engine"
 docker image prune -f >/dev/null 2>&1 || true
