@@ -71,7 +71,9 @@ double StreamDeadlineS(double ts_s) { return std::max(10.0 * ts_s, 0.05); }
 namespace {
 Qos StreamQos(double ts_s, Delivery delivery) {
   Qos q;
-  q.Volatile().Deadline(StreamDeadlineS(ts_s)).LivelinessAutomatic(1.0);
+  q.Volatile().LivelinessAutomatic(1.0);
+  // ts_s <= 0: no deadline requested, so a reader matches writers of any rate.
+  if (ts_s > 0) q.Deadline(StreamDeadlineS(ts_s));
   if (delivery == Delivery::kLossless) {
     // Flow control: keep everything, block the writer (up to 10 s per write) while the slowest
     // reader's cache is full.

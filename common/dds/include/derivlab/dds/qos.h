@@ -77,9 +77,11 @@ inline constexpr int kLatestDepth = 1000;
 double StreamDeadlineS(double ts_s);
 
 /// Measurements and ground truth of a plant sampling every `ts_s` seconds. Writer side
-/// `delivery` as described above; readers pass kLossless.
+/// `delivery` as described above; readers pass kLossless. `ts_s` <= 0 sets no deadline: for a
+/// reader that does not know the rate (tools), it matches writers of any rate.
 Qos SensorStreamQos(double ts_s, Delivery delivery = Delivery::kLatest);
-/// Estimates of variants fed by a stream sampled every `ts_s` seconds (same shape).
+/// Estimates of variants fed by a stream sampled every `ts_s` seconds (same shape, same
+/// `ts_s` <= 0 rule).
 Qos EstimateQos(double ts_s, Delivery delivery = Delivery::kLatest);
 /// Control commands: reliable, keep-all, with the given deadline (s) between commands.
 Qos CommandQos(double deadline_s);

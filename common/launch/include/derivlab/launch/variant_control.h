@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// `derivlab lab set-variant|add-variant|remove-variant`: publishes one request on the
+/// estimator-control topic of a running lab and waits for its effect on the estimate topic.
+
+#include <optional>
+#include <string>
+
+namespace derivlab::launch {
+
+/// One request; unset members keep their value (set-variant) or take their default (add).
+struct VariantRequest {
+  enum class Action { kAdd, kChange, kRemove };
+  Action action = Action::kChange;
+  std::string id;                   ///< variant id (required)
+  std::string estimator;            ///< add: the hosting estimator's service name (required)
+  std::string channel;              ///< add: required; change: "" = keep
+  std::optional<int> deriv;
+  std::optional<int> order;
+  std::optional<double> window_s;
+  std::string at;                   ///< "" = keep / "end"
+};
+
+/// What happened.
+struct VariantReply {
+  bool delivered = false;   ///< a control reader matched and acknowledged the request
+  bool confirmed = false;   ///< an estimate showed the change (or the removal) in time
+  std::string message;      ///< one line for the user
+};
+
+/// Checks the request (throws std::invalid_argument naming the flag and value), publishes it
+/// on the current DDS domain (DERIVLAB_DOMAIN), waits up to `timeout_s` for a matched
+/// estimator-control reader and its acknowledgement, then up to `timeout_s` for an estimate
+/// that shows the effect.
+VariantReply SendVariantRequest(const VariantRequest& request, double timeout_s);
+
+}  // namespace derivlab::launch

@@ -1,0 +1,125 @@
+#include "derivlab/launch/variant_control.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "derivlab/dds/qos.h"
+#include "derivlab/msg/topics.h"
+
+namespace derivlab::launch {
+
+namespace {
+std::string Fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+void Validate(const VariantRequest& r) {
+  using std::invalid_argument;
+  if (r.id.empty()) throw invalid_argument("--id is required");
+  if (r.id.size() > msg::kMaxNameLength) throw invalid_argument("--id \"" + r.id + "\" is longer than 31 bytes");
+  if (r.action == VariantRequest::Action::kAdd) {
+    if (r.estimator.empty()) throw invalid_argument("--estimator is required for add-variant (the service name of the estimator that hosts it)");
+    if (r.channel.empty()) throw invalid_argument("--channel is required for add-variant");
+    if (!r.window_s) throw invalid_argument("--window is required for add-variant");
+  }
+  if (r.deriv && (*r.deriv < 0 || *r.deriv > 6)) throw invalid_argument("--deriv " + std::to_string(*r.deriv) + " is outside 0..6");
+  if (r.order && (*r.order < 0 || *r.order > 6)) throw invalid_argument("--order " + std::to_string(*r.order) + " is outside 0..6");
+  if (r.deriv && r.order && *r.order < *r.deriv)
+    throw invalid_argument("--order " + std::to_string(*r.order) + " is below --deriv " + std::to_string(*r.deriv));
+  if (r.window_s && !(*r.window_s > 0 && std::isfinite(*r.window_s)))
+    throw invalid_argument("--window " + Fmt(*r.window_s) + " is not a positive number of seconds");
+  if (r.at.size() > 15) throw invalid_argument("--at \"" + r.at + "\" is too long");
+  if (!r.at.empty() && r.at != "end" && r.at != "center" && r.at != "centre") {
+    char* end = nullptr;
+    const double v = std::strtod(r.at.c_str(), &end);
+    if (*end != '\0' || !(v >= 0)) throw invalid_argument("--at \"" + r.at + "\" is not end, center or a number of seconds");
+  }
+  if (r.action == VariantRequest::Action::kChange && !r.deriv && !r.order && !r.window_s &&
+      r.at.empty() && r.channel.empty())
+    throw invalid_argument("set-variant needs at least one of --order, --window, --at, --deriv, --channel");
+}
+}  // namespace
+
+VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
+  Validate(r);
+  dds::Participant p;
+  dds::Writer<derivlab_msg_EstimatorControl> writer(p, dds::ControlQos());
+  // Subscribe to estimates first, so the confirmation cannot be missed.
+  dds::Reader<derivlab_msg_Estimate> estimates(p, dds::EstimateQos(0.0, dds::Delivery::kLossless));
+
+  VariantReply reply;
+  if (!writer.WaitForReaders(1, timeout_s)) {
+    reply.message = "no estimator is listening on the estimator-control topic of DDS domain " +
+                    std::to_string(p.domain()) + " (waited " + Fmt(timeout_s) +
+                    " s): is the lab running, with the same DERIVLAB_DOMAIN?";
+    return reply;
+  }
+  // Give every estimator of a running lab a moment to match too (all are on loopback).
+  dds_sleepfor(DDS_MSECS(300));
+
+  derivlab_msg_EstimatorControl c{};
+  msg::SetName(c.variant_id, r.id);
+  msg::SetName(c.estimator, r.estimator);
+  msg::SetName(c.channel, r.channel);
+  c.deriv = r.deriv ? *r.deriv : -1;
+  c.order = r.order ? *r.order : -1;
+  c.window_s = r.window_s ? *r.window_s : 0.0;
+  msg::SetName(c.at, r.at);
+  c.request_id = std::random_device{}();
+  c.pub_time_ns = dds::WallTimeNs();
+  switch (r.action) {
+    case VariantRequest::Action::kAdd: c.action = derivlab_msg_CONTROL_ADD; break;
+    case VariantRequest::Action::kChange: c.action = derivlab_msg_CONTROL_CHANGE; break;
+    case VariantRequest::Action::kRemove: c.action = derivlab_msg_CONTROL_REMOVE; break;
+  }
+  if (!writer.Write(c) || !writer.WaitForAcks(timeout_s)) {
+    reply.message = "the request was not acknowledged by every estimator within " + Fmt(timeout_s) + " s";
+    return reply;
+  }
+  reply.delivered = true;
+  const std::uint32_t readers = writer.matched();
+
+  // Confirmation: an estimate of the variant that shows the requested parameters (or, for a
+  // removal, its instance disposed).
+  const dds_time_t end = dds_time() + dds::ToDuration(timeout_s);
+  std::string seen;
+  while (!reply.confirmed && dds_time() < end) {
+    estimates.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+      if (reply.confirmed || msg::GetName(e.variant_id) != r.id) return;
+      if (r.action == VariantRequest::Action::kRemove) {
+        if (!info.valid_data && info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
+          reply.confirmed = true;
+          reply.message = "variant " + r.id + " removed";
+        }
+        return;
+      }
+      if (!info.valid_data) return;
+      const bool match = (!r.order || e.order == *r.order) && (!r.deriv || e.deriv == *r.deriv) &&
+                         (!r.window_s || std::abs(e.window_s - *r.window_s) < 1e-9) &&
+                         (r.channel.empty() || msg::GetName(e.channel) == r.channel);
+      if (match && e.pub_time_ns >= c.pub_time_ns) {
+        reply.confirmed = true;
+        reply.message = "variant " + r.id + " on " + std::string(msg::GetName(e.estimator)) +
+                        ": j=" + std::to_string(e.deriv) + " M=" + std::to_string(e.order) +
+                        " T=" + Fmt(e.window_s) + " s, predicted delay " + Fmt(e.predicted_delay_s) +
+                        " s, std " + Fmt(e.predicted_std) + " (from estimate " + std::to_string(e.seq) +
+                        ", source seq " + std::to_string(e.source_seq) + ")";
+      }
+    });
+    if (!reply.confirmed) dds_sleepfor(DDS_MSECS(20));
+  }
+  if (!reply.confirmed) {
+    reply.message = "request delivered to " + std::to_string(readers) +
+                    " estimator(s), but no estimate of variant " + r.id + " showed it within " +
+                    Fmt(timeout_s) +
+                    " s (unknown variant id, rejected values, or no measurements flowing: see the "
+                    "estimator's log)";
+  }
+  return reply;
+}
+
+}  // namespace derivlab::launch
