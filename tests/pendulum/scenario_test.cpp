@@ -116,3 +116,27 @@ TEST(Scenario, IsDeterministicForASeed) {
 
 }  // namespace
 }  // namespace derivlab::pendulum
+
+namespace derivlab::pendulum {
+namespace {
+
+TEST(Scenario, DelayedVelocityFeedbackDegradesTheClosedLoop) {
+  // The same window T = 0.2 s for the LQR's velocities: M = j = 1 is late by T/2 = 0.1 s,
+  // M = j + 1 = 2 is not (Section III). After a tap on the pole the delayed loop does worse.
+  for (std::uint64_t seed : {1u, 2u}) {
+    ScenarioConfig cfg = ScenarioConfig::Default();
+    cfg.plant.sensors.seed = seed;
+    cfg.kick_at_s = 3.1;
+    cfg.kick_omega_rad_s = 1.0;
+    cfg.velocity.stream = StreamConfig{2, 200, 1e-3, EvalPoint::End()};
+    const ScenarioResult m2 = RunScenario(cfg, Designs());
+    cfg.velocity.stream = StreamConfig{1, 200, 1e-3, EvalPoint::End()};
+    const ScenarioResult m1 = RunScenario(cfg, Designs());
+    EXPECT_TRUE(m2.success) << m2.outcome;
+    EXPECT_TRUE(!m1.success || m1.max_abs_angle_stabilise_rad > 1.2 * m2.max_abs_angle_stabilise_rad)
+        << m1.outcome << " " << m1.max_abs_angle_stabilise_rad << " vs " << m2.max_abs_angle_stabilise_rad;
+  }
+}
+
+}  // namespace
+}  // namespace derivlab::pendulum

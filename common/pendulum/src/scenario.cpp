@@ -112,6 +112,11 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
     r.u_cmd.push_back(c.u_m_s);
     r.phase.push_back(static_cast<int>(ctrl.phase()));
     if (k == steps) break;
+    if (cfg.on_step) cfg.on_step(t);
+    if (std::isfinite(cfg.kick_at_s) && std::abs(t - cfg.kick_at_s) < ts / 2) {
+      plant.Kick(cfg.kick_omega_rad_s);
+      r.events.push_back("tap on the pole: phi' += " + std::to_string(cfg.kick_omega_rad_s) + " rad/s");
+    }
     const StepStatus st = plant.Step(c);
     r.cart_min_m = std::min(r.cart_min_m, plant.truth().x_m);
     r.cart_max_m = std::max(r.cart_max_m, plant.truth().x_m);
@@ -133,8 +138,21 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   double mx = 0.0, sq = 0.0;
   int nq = 0;
   double settle = std::numeric_limits<double>::quiet_NaN();
+  double recover = std::numeric_limits<double>::quiet_NaN();
+  double cart_sq = 0.0;
+  int cart_n = 0;
   for (std::size_t i = 0; i < r.t_s.size(); ++i) {
     const double a = std::abs(WrapAngle(r.phi_true[i]));
+    if (r.t_s[i] >= lqr_start) {
+      r.max_abs_angle_stabilise_rad = std::max(r.max_abs_angle_stabilise_rad, a);
+      const double dx = r.x_m_true[i] - ctrl.x_ref_m();  // x_ref is in the compensated frame ≈ true x
+      cart_sq += dx * dx;
+      ++cart_n;
+    }
+    if (std::isfinite(cfg.kick_at_s) && r.t_s[i] > cfg.kick_at_s) {
+      if (a >= 0.01) recover = std::numeric_limits<double>::quiet_NaN();
+      else if (std::isnan(recover)) recover = r.t_s[i] - cfg.kick_at_s;
+    }
     if (r.t_s[i] >= lqr_start) {
       if (a >= cfg.success_angle_rad) settle = std::numeric_limits<double>::quiet_NaN();
       else if (std::isnan(settle)) settle = r.t_s[i] - lqr_start;
@@ -146,6 +164,8 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
     }
   }
   r.settle_time_s = settle;
+  r.kick_recovery_s = recover;
+  r.rms_cart_stabilise_m = cart_n > 0 ? std::sqrt(cart_sq / cart_n) : 0.0;
   r.max_abs_angle_last_s_rad = mx;
   r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : 0.0;
   std::ostringstream why;

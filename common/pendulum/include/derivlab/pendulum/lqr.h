@@ -38,10 +38,10 @@ CareSolution SolveCare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
 
 /// State and input weights of the stabilising LQR.
 struct LqrWeights {
-  double q_x = 20.0;     ///< 1/m²
-  double q_v = 2.0;      ///< s²/m²
-  double q_phi = 200.0;  ///< 1/rad²
-  double q_omega = 2.0;  ///< s²/rad²
+  double q_x = 200.0;    ///< 1/m²
+  double q_v = 10.0;     ///< s²/m²
+  double q_phi = 500.0;  ///< 1/rad²
+  double q_omega = 10.0; ///< s²/rad²
   double r_accel = 1.0;  ///< s⁴/m²
   /// Throws std::invalid_argument naming a negative or non-finite weight or r ≤ 0.
   void Validate() const;

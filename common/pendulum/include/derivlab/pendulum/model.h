@@ -118,6 +118,8 @@ class PendulumPlant {
   /// Advances one sampling interval under `command`. After a rail hit the plant stays stopped
   /// and returns kStopped. A non-finite command is not applied (treated as zero) and counted.
   StepStatus Step(const Command& command);
+  /// A tap on the pole: adds `delta_omega_rad_s` to φ' (evaluation experiments only).
+  void Kick(double delta_omega_rad_s) { state_.omega_rad_s += delta_omega_rad_s; }
   /// Reads the sensors at the current instant (draws noise).
   Measurement Measure();
   const PendulumState& truth() const noexcept { return state_; }

@@ -4,6 +4,7 @@
 /// estimators (derivlab::StreamingEstimator) → diagnosis → controller → plant, one Ts at a time.
 /// Deterministic for a given seed, so the science can be tested without DDS.
 
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -43,6 +44,10 @@ struct ScenarioConfig {
   double success_angle_rad = 0.05;
   bool deliver_report = true;      ///< false: the report never reaches the controller (deadline test)
   double primary_lost_at_s = std::numeric_limits<double>::quiet_NaN();  ///< simulate a lost source
+  double kick_at_s = std::numeric_limits<double>::quiet_NaN();  ///< tap the pole at this time
+  double kick_omega_rad_s = 0.0;   ///< φ' added by the tap
+  /// Called once per step with the plant time before the plant steps (e.g. real-time pacing).
+  std::function<void(double)> on_step;
   std::vector<double> figure_windows_s{0.08, 0.16};  ///< extra M = 2 φ̂'' estimators (Fig. 4)
   /// Sets the plant's initial state to the side-step's start (hanging rest at x = 0.6, t = −2).
   static ScenarioConfig Default();
@@ -61,6 +66,9 @@ struct ScenarioResult {
   double rms_angle_last_s_rad = 0.0;
   double cart_min_m = 0.0, cart_max_m = 0.0;
   double settle_time_s = std::numeric_limits<double>::quiet_NaN();  ///< after the LQR starts, |φ| < 0.05 from then on
+  double max_abs_angle_stabilise_rad = 0.0;  ///< max |φ| after the LQR took over
+  double rms_cart_stabilise_m = 0.0;         ///< RMS of x − x_ref while stabilising
+  double kick_recovery_s = std::numeric_limits<double>::quiet_NaN();  ///< after the tap, |φ| < 0.01 from then on
   std::string velocity_source;     ///< the variant in use at the end
   Phase final_phase = Phase::kSideStep;
   std::vector<std::string> events;
