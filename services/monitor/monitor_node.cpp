@@ -43,6 +43,7 @@ MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
       deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
+      liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
   svc_.WatchReader(estimates_.counters(), true);
   svc_.WatchReader(truth_.counters());
@@ -51,6 +52,7 @@ MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
 void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
   if (!settings_.source.empty() && msg::GetName(s.source) != settings_.source) return;
   ++truth_samples_;
+  last_truth_rx_ns_ = dds::WallTimeNs();
   for (int c = 0; c < s.count && c < derivlab_msg_MAX_CHANNELS; ++c) {
     const derivlab_msg_TruthChannel& ch = s.channels[c];
     monitor::TruthSample t;
@@ -67,15 +69,13 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   const std::string id(msg::GetName(e.variant_id));
   VariantLink& link = links_[id];
   if (!info.valid_data) {
-    // An instance-state notification: the variant was removed or its writer is gone.
+    // An instance-state notification (seen when samples were still unread).
     if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
       if (!link.removed) svc_.log().info("variant {}: removed", id);
       link.removed = true;
       link.alive = false;
     } else if (info.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS && link.alive) {
-      svc_.log().warn("variant {}: liveliness LOST (its estimator stopped or stalled)", id);
-      link.alive = false;
-      if (auto* t = monitor_.Find(id)) t->SetAlive(false);
+      MarkLost(id, link, "its writer is gone");
     }
     return;
   }
@@ -93,6 +93,15 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   s.predicted_std = e.predicted_std;
   s.quality = Quality(e.status);
   if (e.source_pub_time_ns > 0) s.latency_s = static_cast<double>(rx_ns - e.source_pub_time_ns) * 1e-9;
+  link.estimator = std::string(msg::GetName(e.estimator));
+  if (link.writer != 0 && info.publication_handle != link.writer) {
+    if (auto* known = monitor_.Find(id)) {
+      svc_.log().info("variant {}: new writer (estimator {}): its output counter restarts", id,
+                      link.estimator);
+      known->OnNewWriter();
+    }
+  }
+  link.writer = info.publication_handle;
   const bool is_new = monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), s);
   monitor::VariantTracker* t = monitor_.Find(id);
   if (is_new) {
@@ -101,8 +110,9 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
                     msg::GetName(e.estimator));
     svc_.health().variants = static_cast<std::uint32_t>(monitor_.trackers().size());
   }
+
   if (!link.alive) {
-    if (link.last_rx_ns != 0) svc_.log().info("variant {}: back", id);
+    if (link.last_rx_ns != 0) svc_.log().info("variant {}: back (estimator {})", id, link.estimator);
     link.alive = true;
     link.removed = false;
     link.missed_in_gap = 0;
@@ -128,8 +138,34 @@ void MonitorNode::CountSilence(long long now_ns) {
   }
 }
 
+void MonitorNode::MarkLost(const std::string& id, VariantLink& link, const std::string& why) {
+  svc_.log().warn("variant {}: liveliness LOST ({})", id, why);
+  link.alive = false;
+  if (auto* t = monitor_.Find(id)) t->SetAlive(false);
+}
+
+void MonitorNode::CheckLiveliness(long long now_ns) {
+  for (auto& [id, link] : links_) {
+    if (!link.alive) continue;
+    auto it = estimators_.find(link.estimator);
+    if (it != estimators_.end()) {
+      if (it->second.stopping) {
+        MarkLost(id, link, "its estimator " + link.estimator + " is stopping");
+      } else if (now_ns - it->second.last_health_ns > liveliness_timeout_ns_) {
+        MarkLost(id, link, "no health from its estimator " + link.estimator);
+      }
+    } else if (now_ns - link.last_rx_ns > liveliness_timeout_ns_ &&
+               now_ns - last_truth_rx_ns_ < liveliness_timeout_ns_ / 2) {
+      MarkLost(id, link, "no estimate while the plant runs");
+    }
+  }
+}
+
 void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
   const std::string name(msg::GetName(h.service));
+  EstimatorLink& est = estimators_[name];
+  est.last_health_ns = dds::WallTimeNs();
+  est.stopping = h.state == derivlab_msg_SERVICE_STOPPING;
   services_[name] = {{"service", name},
                      {"kind", msg::GetName(h.kind)},
                      {"pid", h.pid},
@@ -198,6 +234,7 @@ bool MonitorNode::WriteReport(bool final_report) {
 void MonitorNode::Tick() {
   const long long now = dds::WallTimeNs();
   CountSilence(now);
+  CheckLiveliness(now);
   const double since_start_s = static_cast<double>(now - start_ns_) * 1e-9;
   if (since_start_s > settings_.startup_timeout_s) {
     if (truth_samples_ == 0 && !warned_no_truth_) {

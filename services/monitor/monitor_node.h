@@ -7,8 +7,15 @@
 /// Per variant it also counts, from the receipt times, the deadline misses of the variant's
 /// estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
 /// one miss, as DDS counts requested-deadline-missed per instance), and follows the liveliness
-/// of its writer from the instance state DDS reports (NOT_ALIVE_NO_WRITERS: "LOST"; the next
-/// estimate: "back"). The estimate reader's DDS totals go into the monitor's health.
+/// of the variant's writer: the writer lives in the estimator process named in each estimate,
+/// and that process's health instance (HealthQos: a sample every health period, 2 s liveliness
+/// lease) tells whether it is alive. No health for `liveliness_timeout_s`, or a STOPPING health
+/// sample, marks the estimator's variants "LOST"; their next estimate marks them "back".
+/// (DDS instance-state notifications cannot be used for this: Cyclone drops an instance whose
+/// samples were all taken when its writer goes, without an invalid sample to report it.)
+/// A variant whose estimator never published health is judged by its own silence instead
+/// (no estimate for `liveliness_timeout_s` while ground truth still flows). The estimate
+/// reader's DDS liveliness and deadline totals are logged and go into health and the report.
 
 #include <map>
 #include <string>
@@ -35,7 +42,15 @@ class MonitorNode {
     std::uint64_t missed_in_gap = 0;  // deadline misses already counted for the current silence
     bool alive = false;
     bool removed = false;
+    std::string estimator;          // the process hosting the variant (Estimate.estimator)
+    dds_instance_handle_t writer = 0;  // publication handle of its newest estimate
   };
+  struct EstimatorLink {
+    long long last_health_ns = 0;   // wall time of its newest health sample
+    bool stopping = false;          // its last health said STOPPING
+  };
+  void CheckLiveliness(long long now_ns);
+  void MarkLost(const std::string& id, VariantLink& link, const std::string& why);
   void OnTruth(const derivlab_msg_GroundTruth& s);
   void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
   void OnHealth(const derivlab_msg_ServiceHealth& h);
@@ -53,6 +68,9 @@ class MonitorNode {
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   std::map<std::string, VariantLink> links_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
+  std::map<std::string, EstimatorLink> estimators_;
+  long long liveliness_timeout_ns_;
+  long long last_truth_rx_ns_ = 0;
   long long deadline_ns_;
   long long start_ns_;
   long long last_report_ns_ = 0;

@@ -35,6 +35,8 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
   if (cfg.has_startup_timeout_s())
     s.startup_timeout_s = seconds("startup_timeout_s", cfg.startup_timeout_s(), false);
   s.report_period_s = seconds("report_period_s", cfg.report_period_s(), true);
+  if (cfg.has_liveliness_timeout_s())
+    s.liveliness_timeout_s = seconds("liveliness_timeout_s", cfg.liveliness_timeout_s(), false);
 
   monitor::TrackerConfig& t = s.monitor.tracker;
   if (cfg.has_delay_window_s()) t.delay_window_s = seconds("delay_window_s", cfg.delay_window_s(), false);

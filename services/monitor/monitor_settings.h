@@ -22,6 +22,8 @@ struct MonitorSettings {
   double plot_last_s = 1.0;
   double startup_timeout_s = 10.0;
   double report_period_s = 0.0;   ///< 0 = report only at the end
+  /// A variant's writer counts as lost after this long without health from its estimator.
+  double liveliness_timeout_s = 3.5;
   monitor::MonitorConfig monitor; ///< the measurement settings
 };
 

@@ -136,9 +136,9 @@ TEST(VariantTracker, CountsGapsDuplicatesAndOutOfOrderEstimates) {
   const std::uint64_t seqs[] = {1, 2, 3, 6, 6, 5, 7, 11};
   for (std::uint64_t s : seqs) t.Offer(est(s, 100 + s));
   // The estimator restarted: its counter starts again at 1 while the plant went on.
-  EstimateSample restarted = est(12, 150);
-  t.Offer(restarted);
-  EstimateSample rejected = est(13, 150);  // input rejected (duplicate input): no value
+  t.OnNewWriter();
+  t.Offer(est(1, 150));
+  EstimateSample rejected = est(2, 150);  // input rejected (duplicate input): no value
   rejected.quality = EstimateQuality::kRejected;
   t.Offer(rejected);
   TruthStore truth(10.0);
@@ -152,6 +152,7 @@ TEST(VariantTracker, CountsGapsDuplicatesAndOutOfOrderEstimates) {
   // Sources 101, 102, 103, 106, 107, 111, 150: 104, 105, 108..110 and 112..149 skipped.
   EXPECT_EQ(v.source_gaps, 2u + 3u + 38u);
   EXPECT_EQ(v.source_out_of_order, 0u);
+  EXPECT_EQ(v.writer_changes, 1u);
 }
 
 TEST(VariantTracker, WithoutAnOutputCounterTheSourceSequenceIsJudged) {

@@ -107,6 +107,7 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
                     {"source_gaps", v.source_gaps},
                     {"source_out_of_order", v.source_out_of_order},
                     {"liveliness_lost", v.liveliness_lost},
+                    {"writer_changes", v.writer_changes},
                     {"liveliness", ToString(v.liveliness)},
                     {"segments", segs}});
   }

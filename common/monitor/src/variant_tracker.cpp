@@ -71,6 +71,11 @@ void VariantTracker::SetAlive(bool alive) noexcept {
   }
 }
 
+void VariantTracker::OnNewWriter() noexcept {
+  ++counters_.writer_changes;
+  have_seq_ = false;
+}
+
 void VariantTracker::Offer(const EstimateSample& e) {
   ++counters_.received;
   const std::uint64_t seq = e.seq != 0 ? e.seq : e.source_seq;

@@ -135,6 +135,7 @@ struct VariantSummary {
   std::uint64_t source_gaps = 0;
   std::uint64_t source_out_of_order = 0;  ///< valued estimates whose input went backwards (dropped)
   std::uint64_t liveliness_lost = 0; ///< times the writer's liveliness was lost
+  std::uint64_t writer_changes = 0;  ///< times a new writer took the variant over
   Liveliness liveliness = Liveliness::kUnknown;
   std::vector<SegmentSummary> segments;
 };
@@ -164,6 +165,9 @@ class VariantTracker {
   void AddDeadlineMisses(std::uint64_t n) noexcept { deadline_misses_ += n; }
   /// Records the writer's liveliness; a change from alive to not alive counts as one loss.
   void SetAlive(bool alive) noexcept;
+  /// Another writer now publishes the variant (its estimator restarted, or the variant moved):
+  /// its output counter starts afresh, so the sequence check restarts from its next estimate.
+  void OnNewWriter() noexcept;
 
   /// Current figures, measuring the delay of the current segment over its sliding window.
   VariantSummary Summary(const TruthStore& truth) const;
