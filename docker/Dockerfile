@@ -13,9 +13,19 @@
 FROM debian:bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
 
-# One source of truth for the build's Debian packages: run.sh's packages=(...) list.
+# One source of truth for the build's Debian packages: run.sh's packages=(...) list, read from
+# run.sh itself, less what only the tests, the benchmarks and the plots use (tests and
+# benchmarks are off here; gnuplot is a runtime package, installed in the runtime stage).
 COPY run.sh /src/run.sh
-RUN /src/run.sh deps && rm -rf /var/lib/apt/lists/*
+ARG DERIVLAB_BUILD_SKIP="googletest libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox"
+RUN set -e; \
+    pkgs=$(bash -c 'eval "$(sed -n "/^packages=(/,/)/p" /src/run.sh)"; echo "${packages[@]}"'); \
+    if [ -z "$pkgs" ]; then echo "no packages=(...) list in run.sh" >&2; exit 1; fi; \
+    keep=$(for p in $pkgs; do case " $DERIVLAB_BUILD_SKIP " in *" $p "*) ;; *) echo "$p" ;; esac; done); \
+    echo "build packages:" $keep; \
+    apt-get update -qq; \
+    apt-get install -y -qq --no-install-recommends $keep >/dev/null; \
+    rm -rf /var/lib/apt/lists/*
 
 # Only what the build reads (tests/, bench/, docker/ and deploy/ changes keep this cache).
 COPY CMakeLists.txt /src/

@@ -315,16 +315,27 @@ fi
 
 # ---- 5. the lab image ------------------------------------------------------------------------
 phase "build images"
-if ! "${compose[@]}" build >"$work/build.log" 2>&1; then
-  grep -E '^Step ' "$work/build.log" | tail -n 3 | sed 's/^/    /'
-  fail "docker-compose build failed: $(tail -n 15 "$work/build.log")"
+# Each output line stamped with the time it arrived, to time the Dockerfile's steps.
+stamp() { while IFS= read -r line; do printf '%(%s)T %s\n' -1 "$line"; done; }
+build_rc=0
+"${compose[@]}" build 2>&1 | stamp >"$work/build.log" || build_rc=$?
+if ((build_rc != 0)) || ! grep -q "Successfully tagged $image" "$work/build.log"; then
+  grep -E '^[0-9]+ Step ' "$work/build.log" | tail -n 3 | cut -d' ' -f2- | sed 's/^/    /'
+  fail "docker-compose build failed: $(tail -n 15 "$work/build.log" | cut -d' ' -f2-)"
 fi
-grep -E '^(Step [0-9]+/[0-9]+ : (FROM|RUN cmake))|^runtime packages|^ *lib[a-z0-9.+-]+$' \
-  "$work/build.log" | sort -u | sed 's/^/    /' || true
+# The slow steps (the first service's build; the others reuse its cached layers).
+awk '$2 == "Step" { if (step != "") { d = $1 - t; if (d >= 5) printf "    %4d s  %s\n", d, step }
+                    t = $1; step = substr($0, index($0, $2), 90) }
+     /Successfully tagged/ { if (step != "") { d = $1 - t; if (d >= 5) printf "    %4d s  %s\n", d, step }
+                             step = "" }' "$work/build.log"
+grep -E '^[0-9]+ (build packages|runtime packages)' "$work/build.log" | cut -d' ' -f2- | sort -u |
+  cut -c1-200 | sed 's/^/    /' || true
 
 phase "check image"
 size_mb() { docker image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f", $1 / 1e6}'; }
 log "image sizes: debian:bookworm $(size_mb debian:bookworm) MB, $image $(size_mb "$image") MB"
+docker history --format '{{.Size}}\t{{.CreatedBy}}' "$image" | awk -F'\t' '$1 !~ /^0B$/' |
+  head -n 6 | cut -c1-110 | sed 's/^/    layer /'
 uid=$(docker run --rm --network none --entrypoint id "$image" -u) || fail "cannot run $image"
 [[ $uid == "$image_uid" ]] || fail "$image runs as uid $uid, not the non-root user $image_uid"
 docker run --rm --network none --entrypoint sh "$image" -c '
@@ -411,14 +422,19 @@ log "$crash_service restarted by its policy in $(elapsed "$t_crash") s" \
 # make the count grow past it.
 sleep "$(awk -v e="$(elapsed "$t_crash")" 'BEGIN { d = 2.5 - e; print (d > 0 ? d : 0) }')"
 n_at_restart=$(received "$crash_variant")
-wait_for 90 "the monitor to receive estimates of variant $crash_variant again" \
+# What the monitor shows of the crashed variant, second by second, until its estimates are back.
+timeline() {
+  log "   +$(elapsed "$t_crash") s: monitor shows $crash_variant: received/live $(monitor_row "$crash_variant")"
   receiving "$crash_variant" "$n_at_restart"
+}
+wait_for 90 "the monitor to receive estimates of variant $crash_variant again" timeline
 log "monitor receives variant $crash_variant again: $n_at_restart -> $(received "$crash_variant")" \
   "estimates, $(elapsed "$t_crash") s after the crash"
 wait_for 60 "$crash_service healthy again" all_healthy
 
 # ---- 8. teardown -----------------------------------------------------------------------------
 phase "lab down"
+"${compose[@]}" logs --no-color >"$work/lab.log" 2>&1 || true
 "${compose[@]}" down --remove-orphans >"$work/down.log" 2>&1 || fail "docker-compose down failed"
 lab_up=0
 left=$(docker ps -aq --filter "label=com.docker.compose.project=$project")
