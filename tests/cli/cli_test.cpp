@@ -32,6 +32,18 @@ fs::path TempDir() {
   return dir;
 }
 
+// Removes the scratch directory when the test program ends.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("derivlab_cli_test_" + std::to_string(getpid())),
+                   ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 std::string Slurp(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream ss;
