@@ -131,6 +131,8 @@ void RunChen(const ChenArgs& a) {
     plot::Panel values{"true " + dname + " and estimates", "t [s]", dname, {}};
     values.series.push_back({"true", t, truth, false});
     plot::Panel errors{"estimate - true", "t [s]", "error", {}};
+    // The zero line first, so each order keeps its colour in both panels.
+    errors.series.push_back({"true (zero error)", t, std::vector<double>(count, 0.0), false});
     for (const auto& r : results) {
       char label[96];
       std::snprintf(label, sizeof label, "M = %d (delay %.1f ms)", r.order,
