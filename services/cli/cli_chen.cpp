@@ -58,6 +58,11 @@ void RunChen(const ChenArgs& a) {
     throw UsageError("--window " + flags::Num(a.window_s) + " must be shorter than --duration " +
                      flags::Num(a.duration_s));
   }
+  if (a.duration_s / a.ts_s > 1e7) {
+    throw UsageError("--duration " + flags::Num(a.duration_s) + " at --ts " + flags::Num(a.ts_s) +
+                     " is " + flags::Num(a.duration_s / a.ts_s) +
+                     " samples, more than the 10^7 this study keeps in memory");
+  }
   const ChenParams params;
   const std::vector<ChenSample> sim = flags::Refused("--duration " + flags::Num(a.duration_s),
                                                      [&] { return SimulateChen(params, a.ts_s, a.duration_s); });
