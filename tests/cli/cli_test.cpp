@@ -200,6 +200,8 @@ TEST(CliFlags, EveryBadValueIsRefusedNamingTheFlagAndValue) {
       {"chen --window 0.0505", "--window 0.0505"},
       {"chen --duration 0.1", "--duration 0.1"},
       {"chen --noise -1", "--noise -1"},
+      {"chen --duration 100000", "--duration 100000"},
+      {"chen --duration 3.0005", "--duration 3.0005"},
       {"montecarlo --trials 1", "--trials 1"},
       {"montecarlo --sigma 0", "--sigma 0"},
       {"montecarlo --order 0", "--order 0"},
