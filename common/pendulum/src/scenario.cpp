@@ -48,6 +48,7 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   ScenarioResult r;
   r.diagnosis = cfg.diagnosis;
   r.alpha_hat.resize(fig.size());
+  r.figure_windows_s = cfg.figure_windows_s;
   r.side_step_summary = designs.side_step.report().Summary("side-step");
   r.swing_up_summary = designs.swing_up.report().Summary("swing-up");
   r.velocity_source = cfg.velocity.name;

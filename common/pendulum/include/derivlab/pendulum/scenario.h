@@ -76,6 +76,7 @@ struct ScenarioResult {
   // Traces.
   std::vector<double> t_s, x_m_true, phi_true, x_meas, phi_meas, u_cmd, alpha_true;
   std::vector<double> alpha_star;  ///< φ''* of the side-step (0 outside)
+  std::vector<double> figure_windows_s;        ///< the windows of alpha_hat
   std::vector<std::vector<double>> alpha_hat;  ///< per figure window, online estimate at t
   std::vector<int> phase;
   SideStepDiagnosis::Series residuals;
