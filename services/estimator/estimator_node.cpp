@@ -102,9 +102,8 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
       measurements_(svc.participant(), dds::SensorStreamQos(settings.ts_s, dds::Delivery::kLossless),
                     dds::TopicTraits<derivlab_msg_Measurement>::kName,
                     svc.LogEvents("measurement reader")),
-      control_(svc.participant(), dds::ControlQos(),
-               dds::TopicTraits<derivlab_msg_EstimatorControl>::kName,
-               svc.LogEvents("control reader")),
+      // Control writers (the CLI) come and go: their liveliness is no health matter.
+      control_(svc.participant(), dds::ControlQos()),
       estimates_(svc.participant(),
                  dds::EstimateQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
                                                                    : dds::Delivery::kLatest),
@@ -115,7 +114,6 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
   }
   svc_.health().variants = static_cast<std::uint32_t>(bank_.size());
   svc_.WatchReader(measurements_.counters(), true);
-  svc_.WatchReader(control_.counters());
   svc_.WatchWriter(estimates_.counters(), true);
 }
 

@@ -91,7 +91,7 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
     estimates.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       if (reply.confirmed || msg::GetName(e.variant_id) != r.id) return;
       if (r.action == VariantRequest::Action::kRemove) {
-        if (!info.valid_data && info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
+        if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
           reply.confirmed = true;
           reply.message = "variant " + r.id + " removed";
         }

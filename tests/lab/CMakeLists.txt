@@ -1,0 +1,15 @@
+# The lab backbone: unit tests of its plain libraries, and multi-process integration tests
+# with real derivlab-plant / derivlab-estimator / derivlab processes on loopback DDS
+# (domains 10-39, one per test so they may run in parallel).
+add_library(derivlab_lab_harness STATIC lab_harness.cpp)
+target_link_libraries(derivlab_lab_harness PUBLIC derivlab::dds derivlab::msg)
+target_compile_definitions(derivlab_lab_harness PRIVATE
+  DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
+derivlab_gtest(derivlab_variant_bank_test SOURCES variant_bank_test.cpp
+               LIBS derivlab_variant_bank LABELS lab TIMEOUT 60)
+derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launcher_test.cpp
+               LIBS derivlab_lab_harness derivlab::config derivlab::launch
+               LABELS lab integration TIMEOUT 90)
+# The integration tests run the real executables.
+add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)

@@ -1,0 +1,143 @@
+// The estimator service's variant bank (no DDS): sequence checks, one output per variant and
+// measurement, hot add/change/remove between samples without gaps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "variant_bank.h"
+
+namespace derivlab::estimator_service {
+namespace {
+
+constexpr double kTs = 1e-3;
+
+VariantSpec Spec(const std::string& id, int order, double window_s = 0.05, int deriv = 1) {
+  VariantSpec s;
+  s.id = id;
+  s.channel = "x1";
+  s.deriv = deriv;
+  s.order = order;
+  s.window_s = window_s;
+  return s;
+}
+
+// Feeds x1 = t^2 (x1' = 2t exactly representable by M >= 2) at sample k.
+void FeedQuadratic(VariantBank& bank, std::uint64_t k, std::vector<VariantOutput>& out) {
+  const double t = static_cast<double>(k) * kTs;
+  bank.Feed(t, [&](const std::string& ch) -> std::optional<double> {
+    if (ch == "x1") return t * t;
+    return std::nullopt;
+  }, out);
+}
+
+TEST(VariantBank, SequenceChecksSeparateDuplicatesOutOfOrderAndGaps) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  EXPECT_EQ(bank.CheckSequence("p", 5).reject, Reject::kNone);
+  EXPECT_EQ(bank.CheckSequence("p", 6).reject, Reject::kNone);
+  EXPECT_EQ(bank.CheckSequence("p", 6).reject, Reject::kDuplicate);
+  EXPECT_EQ(bank.CheckSequence("p", 3).reject, Reject::kOutOfOrder);
+  const auto gap = bank.CheckSequence("p", 10);
+  EXPECT_EQ(gap.reject, Reject::kNone);
+  EXPECT_EQ(gap.missing, 3u);
+  EXPECT_EQ(bank.CheckSequence("other", 0).reject, Reject::kNone) << "sources are separate";
+}
+
+TEST(VariantBank, EveryVariantAnswersEveryMeasurementWithItsPredictions) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("m1", 1));
+  bank.Add(Spec("m2", 2));
+  std::vector<VariantOutput> out;
+  for (std::uint64_t k = 0; k <= 100; ++k) {
+    out.clear();
+    FeedQuadratic(bank, k, out);
+    ASSERT_EQ(out.size(), 2u);
+  }
+  for (const auto& o : out) {
+    EXPECT_EQ(o.seq, 101u);
+    EXPECT_EQ(o.reject, Reject::kNone);
+    ASSERT_EQ(o.estimate.status, EstimateStatus::kReady);
+    const double t = 0.1;
+    if (o.spec->id == "m1") {
+      EXPECT_NEAR(o.predicted_delay_s, 0.025, 1e-12);
+      // M = 1 on a parabola: the slope T/2 earlier (Theorem 1).
+      EXPECT_NEAR(o.estimate.d[1], 2 * (t - 0.025), 1e-9);
+    } else {
+      EXPECT_NEAR(o.predicted_delay_s, 0.0, 1e-12);
+      EXPECT_NEAR(o.estimate.d[1], 2 * t, 1e-9);
+    }
+    EXPECT_GT(o.predicted_std, 0.0);
+  }
+}
+
+TEST(VariantBank, HotSwapKeepsTheOutputCounterAndUsesTheNewDesignAtOnce) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("v", 1));
+  std::vector<VariantOutput> out;
+  std::uint64_t k = 0;
+  for (; k <= 100; ++k) {
+    out.clear();
+    FeedQuadratic(bank, k, out);
+  }
+  VariantChange ch;
+  ch.order = 2;
+  ch.window_s = 0.08;  // longer than the old window: the kept history covers it
+  bank.Change("v", ch);
+  out.clear();
+  FeedQuadratic(bank, k, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].seq, 102u);
+  EXPECT_EQ(out[0].revision, 1u);
+  ASSERT_EQ(out[0].estimate.status, EstimateStatus::kReady) << "no gap after the swap";
+  EXPECT_NEAR(out[0].window_s, 0.08, 1e-12);
+  EXPECT_NEAR(out[0].estimate.d[1], 2 * static_cast<double>(k) * kTs, 1e-9);
+  EXPECT_NEAR(out[0].predicted_delay_s, 0.0, 1e-12);
+}
+
+TEST(VariantBank, BadChangesAreRefusedAndTheOldDesignStays) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("v", 2));
+  VariantChange ch;
+  ch.order = 0;  // below deriv 1
+  EXPECT_THROW(bank.Change("v", ch), std::invalid_argument);
+  VariantChange w;
+  w.window_s = 0.0505;  // not a whole number of Ts
+  EXPECT_THROW(bank.Change("v", w), std::invalid_argument);
+  EXPECT_THROW(bank.Change("nope", VariantChange{}), std::invalid_argument);
+  EXPECT_EQ(bank.Find("v")->order, 2);
+  EXPECT_THROW(bank.Add(Spec("v", 1)), std::invalid_argument) << "duplicate id";
+  try {
+    bank.Add(Spec("w", 0));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("variant \"w\": order 0 is below deriv 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VariantBank, RejectedSamplesGetAnOutputWithTheReason) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("v", 1));
+  std::vector<VariantOutput> out;
+  bank.Feed(0.0, [](const std::string&) -> std::optional<double> {
+    return std::numeric_limits<double>::quiet_NaN();
+  }, out);
+  bank.Feed(0.001, [](const std::string&) -> std::optional<double> { return std::nullopt; }, out);
+  bank.RejectAll(Reject::kDuplicate, out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].reject, Reject::kNonFinite);
+  EXPECT_EQ(out[1].reject, Reject::kNoChannel);
+  EXPECT_EQ(out[2].reject, Reject::kDuplicate);
+  EXPECT_EQ(out[2].seq, 3u);
+}
+
+TEST(VariantBank, RemoveDropsTheVariant) {
+  VariantBank bank(kTs, 0.0, 0.0);
+  bank.Add(Spec("a", 1));
+  bank.Add(Spec("b", 1));
+  EXPECT_TRUE(bank.Remove("a"));
+  EXPECT_FALSE(bank.Remove("a"));
+  EXPECT_EQ(bank.Ids(), std::vector<std::string>{"b"});
+}
+
+}  // namespace
+}  // namespace derivlab::estimator_service
