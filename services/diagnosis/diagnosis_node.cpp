@@ -1,0 +1,230 @@
+#include "diagnosis_node.h"
+
+#include <cmath>
+#include <ctime>
+
+#include "derivlab/config/textproto.h"
+#include "pendulum.pb.h"
+
+namespace derivlab::diagnosis_service {
+namespace {
+
+constexpr std::uint64_t kStaleSamples = 400;  // an incomplete sample this far behind is lost
+
+std::int64_t NowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+derivlab_msg_FaultKind ToMsg(pendulum::FaultKind k) {
+  switch (k) {
+    case pendulum::FaultKind::kActuator: return derivlab_msg_FAULT_ACTUATOR;
+    case pendulum::FaultKind::kXOffset: return derivlab_msg_FAULT_X_OFFSET;
+    case pendulum::FaultKind::kPhiOffset: return derivlab_msg_FAULT_PHI_OFFSET;
+    case pendulum::FaultKind::kNone: break;
+  }
+  return derivlab_msg_FAULT_NONE;
+}
+
+}  // namespace
+
+DiagnosisSettings LoadDiagnosisSettings(const std::string& file) {
+  const auto c = config::LoadTextProto<config::DiagnosisServiceConfig>(file);
+  DiagnosisSettings s;
+  if (!c.name().empty()) s.name = c.name();
+  if (!c.source().empty()) s.source = c.source();
+  if (!c.x_channel().empty()) s.x_channel = c.x_channel();
+  if (!c.phi_channel().empty()) s.phi_channel = c.phi_channel();
+  if (c.x_variant().empty()) config::MissingField(file, "x_variant", "the variant id of x' (deriv 1, M = 2)");
+  if (c.phi_variant().empty()) config::MissingField(file, "phi_variant", "the variant id of phi'' (deriv 2, M = 2)");
+  s.x_variant = c.x_variant();
+  s.phi_variant = c.phi_variant();
+  for (auto [field, v] : {std::pair{"name", &s.name}, {"source", &s.source}, {"x_variant", &s.x_variant},
+                          {"phi_variant", &s.phi_variant}}) {
+    if (v->size() > msg::kMaxNameLength) config::FieldError(file, field, *v, "is longer than 31 bytes");
+  }
+  if (c.has_time_offset_s()) s.time_offset_s = c.time_offset_s();
+  if (!std::isfinite(s.time_offset_s)) config::FieldError(file, "time_offset_s", s.time_offset_s, "is not finite");
+  if (c.has_window_s()) s.diagnosis.window_s = c.window_s();
+  if (c.has_ts_s()) s.diagnosis.ts_s = c.ts_s();
+  if (c.has_var_multiple()) s.diagnosis.var_multiple = c.var_multiple();
+  if (c.has_mean_multiple()) s.diagnosis.mean_multiple = c.mean_multiple();
+  if (c.has_exit_after_report()) s.exit_after_report = c.exit_after_report();
+  s.duration_s = c.duration_s();
+  if (!(s.duration_s >= 0.0)) config::FieldError(file, "duration_s", s.duration_s, "must be >= 0");
+  if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
+  if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  const auto& sn = c.sensors();
+  if (sn.has_angle_counts_per_rev()) s.sensors.angle_counts_per_rev = sn.angle_counts_per_rev();
+  if (sn.has_cart_resolution_m()) s.sensors.cart_resolution_m = sn.cart_resolution_m();
+  if (sn.has_angle_noise_std_rad()) s.sensors.angle_noise_std_rad = sn.angle_noise_std_rad();
+  if (sn.has_cart_noise_std_m()) s.sensors.cart_noise_std_m = sn.cart_noise_std_m();
+  try {
+    s.sensors.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(file + ": sensors: " + e.what());
+  }
+  try {
+    s.diagnosis.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(file + ": " + e.what());
+  }
+  return s;
+}
+
+DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& settings)
+    : svc_(svc),
+      settings_(settings),
+      side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
+      measurements_(svc.participant(), dds::SensorStreamQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
+      estimates_(svc.participant(), dds::EstimateQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
+      reports_(svc.participant(), dds::ControlQos()) {
+  diag_ = std::make_unique<pendulum::SideStepDiagnosis>(pendulum::PendulumParams{}, side_, settings_.sensors,
+                                                         settings_.diagnosis);
+  svc_.WatchReader(measurements_.counters(), true);
+  svc_.WatchReader(estimates_.counters());
+  svc_.WatchWriter(reports_.counters(), true);
+  svc_.log().info("{}", side_.report().Summary("side-step"));
+  svc_.log().info("predicted fault-free var r1 {:.3e}, var r2 {:.3e}; thresholds var r1 {:.3e}, var r2 {:.3e}",
+                  diag_->predicted_r1().predicted_var, diag_->predicted_r2().predicted_var,
+                  diag_->predicted_r1().var_threshold, diag_->predicted_r2().var_threshold);
+  svc_.log().info("waiting for {} channels {}/{} and variants {}, {}; decision at t = {:.3f} s", settings_.source,
+                  settings_.x_channel, settings_.phi_channel, settings_.x_variant, settings_.phi_variant,
+                  diag_->decision_time_s());
+}
+
+void DiagnosisNode::OnMeasurements() {
+  measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
+    if (!info.valid_data || reported_) return;
+    if (msg::GetName(m.source) != settings_.source) return;
+    svc_.health().samples_in++;
+    if (m.seq < next_seq_) {
+      svc_.health().rejected_out_of_order++;
+      return;
+    }
+    std::optional<double> x, phi;
+    for (int i = 0; i < m.count && i < derivlab_msg_MAX_CHANNELS; ++i) {
+      const auto name = msg::GetName(m.channels[i].name);
+      if (name == settings_.x_channel) x = m.channels[i].value;
+      if (name == settings_.phi_channel) phi = m.channels[i].value;
+    }
+    if (!x || !phi) {
+      svc_.health().rejected_other++;
+      return;
+    }
+    Pending& p = pending_[m.seq];
+    if (p.have_meas) {
+      svc_.health().rejected_duplicate++;
+      return;
+    }
+    p.have_meas = true;
+    p.t_s = m.t_s + settings_.time_offset_s;
+    p.x_m = *x;
+    p.phi_m = *phi;
+  });
+  Flush();
+}
+
+void DiagnosisNode::OnEstimates() {
+  estimates_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+    if (!info.valid_data || reported_) return;
+    const auto id = msg::GetName(e.variant_id);
+    const bool is_x = id == settings_.x_variant, is_phi = id == settings_.phi_variant;
+    if (!is_x && !is_phi) return;
+    if (msg::GetName(e.source) != settings_.source) return;
+    if (e.status != derivlab_msg_ESTIMATE_READY && e.status != derivlab_msg_ESTIMATE_DEGRADED) return;
+    if (e.source_seq < next_seq_) return;  // too late to be used
+    if (e.order < 2 || std::abs(e.window_s - settings_.diagnosis.window_s) > 1e-9) {
+      if (rejected_estimates_++ == 0) {
+        svc_.log().warn("variant {} has M = {}, T = {} s; the diagnosis needs M >= 2, T = {} s: ignored",
+                        std::string(id), static_cast<int>(e.order), e.window_s, settings_.diagnosis.window_s);
+      }
+      svc_.health().rejected_other++;
+      return;
+    }
+    Pending& p = pending_[e.source_seq];
+    if (is_x) {
+      p.have_x = true;
+      p.xd = e.d[1];
+    } else {
+      p.have_phi = true;
+      p.pd = e.d[1];
+      p.pdd = e.d[2];
+    }
+  });
+  Flush();
+}
+
+void DiagnosisNode::Flush() {
+  const std::uint64_t newest = pending_.empty() ? 0 : pending_.rbegin()->first;
+  while (!pending_.empty() && !reported_) {
+    auto it = pending_.begin();
+    const Pending& p = it->second;
+    const bool complete = p.have_meas && p.have_x && p.have_phi;
+    if (!complete) {
+      if (it->first + kStaleSamples >= newest) break;  // may still arrive
+      svc_.health().gaps++;
+    } else {
+      if (!diag_->Add(p.t_s, p.x_m, p.phi_m, p.xd, p.pd, p.pdd)) svc_.health().rejected_non_finite++;
+      if (diag_->ReadyAt(p.t_s)) {
+        next_seq_ = it->first + 1;
+        pending_.erase(it);
+        Publish(diag_->Decide());
+        return;
+      }
+    }
+    next_seq_ = it->first + 1;
+    pending_.erase(it);
+  }
+}
+
+void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
+  reported_ = true;
+  pending_.clear();
+  derivlab_msg_FaultReport m{};
+  msg::SetName(m.source, svc_.name());
+  m.seq = 1;
+  m.kind = r.valid ? ToMsg(r.kind) : derivlab_msg_FAULT_NONE;
+  m.estimate = r.valid ? r.estimate : std::nan("");
+  m.r1_mean = r.r1.mean;
+  m.r1_var = r.r1.var;
+  m.r2_mean = r.r2.mean;
+  m.r2_var = r.r2.var;
+  m.xdev_mean = r.ex.mean;
+  m.xdev_var = r.ex.var;
+  m.r1_var_predicted = r.r1.predicted_var;
+  m.r2_var_predicted = r.r2.predicted_var;
+  m.xdev_var_predicted = r.ex.predicted_var;
+  m.decision_t_s = r.decided_at_s;
+  m.pub_time_ns = NowNs();
+  reports_.Write(m);
+  svc_.health().samples_out++;
+  svc_.log().info("fault report at t = {:.3f} s: {} (estimate {:.5g}): {}", r.decided_at_s,
+                  r.valid ? pendulum::ToString(r.kind) : "NO DECISION", r.estimate, r.reason);
+  svc_.log().info("var r1 measured {:.3e} predicted {:.3e} | var r2 measured {:.3e} predicted {:.3e} | "
+                  "bad samples {}, missing {}",
+                  r.r1.var, r.r1.predicted_var, r.r2.var, r.r2.predicted_var, r.bad_samples, r.missing_samples);
+  if (settings_.exit_after_report) {
+    reports_.WaitForAcks(2.0);
+    svc_.RequestStop();
+  }
+}
+
+int DiagnosisNode::Run(double duration_s) {
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
+  ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
+  svc_.health().state = derivlab_msg_SERVICE_RUNNING;
+  svc_.Run(ws, duration_s);
+  if (!reported_) {
+    svc_.log().error("stopped before a fault report could be made (decision needs t = {:.3f} s)",
+                     diag_->decision_time_s());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace derivlab::diagnosis_service
