@@ -39,7 +39,11 @@ TEST(Launcher, PrefixesEveryLineAndPassesTheEnvironment) {
   const LabResult r = RunLab(plan, o);
   EXPECT_TRUE(r.ok());
   const std::string s = out.str();
-  EXPECT_NE(s.find("alpha     | one\nalpha     | two\n"), std::string::npos) << s;
+  // Lines of different processes interleave; each process's own lines keep their order.
+  const auto one = s.find("alpha     | one\n"), two = s.find("alpha     | two\n");
+  EXPECT_NE(one, std::string::npos) << s;
+  EXPECT_NE(two, std::string::npos) << s;
+  EXPECT_LT(one, two) << s;
   EXPECT_NE(err.str().find("alpha     | oops"), std::string::npos) << err.str();
   EXPECT_NE(s.find("beta-long | uri=file:///somewhere/loopback.xml"), std::string::npos) << s;
   EXPECT_NE(s.find("beta-long | out=" + fs::absolute(dir / "out").string()), std::string::npos) << s;
