@@ -117,19 +117,22 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
     link.removed = false;
     link.missed_in_gap = 0;
     t->SetAlive(true);
-  } else if (link.last_rx_ns != 0) {
+  } else if (link.last_rx_ns != 0 && !link.paused) {
     // Deadline misses of this instance over the silence that just ended.
     const auto total = static_cast<std::uint64_t>((rx_ns - link.last_rx_ns) / deadline_ns_);
     if (total > link.missed_in_gap) t->AddDeadlineMisses(total - link.missed_in_gap);
   }
   link.last_rx_ns = rx_ns;
   link.missed_in_gap = 0;
+  link.paused = false;
   svc_.health().samples_in++;
 }
 
 void MonitorNode::CountSilence(long long now_ns) {
   for (auto& [id, link] : links_) {
     if (!link.alive || link.last_rx_ns == 0) continue;
+    if (plant_stopping_) link.paused = true;
+    if (link.paused) continue;
     const auto total = static_cast<std::uint64_t>((now_ns - link.last_rx_ns) / deadline_ns_);
     if (total > link.missed_in_gap) {
       if (auto* t = monitor_.Find(id)) t->AddDeadlineMisses(total - link.missed_in_gap);
@@ -166,6 +169,12 @@ void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
   EstimatorLink& est = estimators_[name];
   est.last_health_ns = dds::WallTimeNs();
   est.stopping = h.state == derivlab_msg_SERVICE_STOPPING;
+  if (msg::GetName(h.kind) == "plant" && (settings_.source.empty() || name == settings_.source)) {
+    if (est.stopping && !plant_stopping_) {
+      svc_.log().info("plant {} stopped: its silence is not counted as deadline misses", name);
+    }
+    plant_stopping_ = est.stopping;
+  }
   services_[name] = {{"service", name},
                      {"kind", msg::GetName(h.kind)},
                      {"pid", h.pid},

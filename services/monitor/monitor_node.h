@@ -6,7 +6,9 @@
 ///
 /// Per variant it also counts, from the receipt times, the deadline misses of the variant's
 /// estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
-/// one miss, as DDS counts requested-deadline-missed per instance), and follows the liveliness
+/// one miss, as DDS counts requested-deadline-missed per instance; not counted once the plant
+/// announced a regular stop in its health, so the end of a run is not a miss, while a stalled
+/// plant still is), and follows the liveliness
 /// of the variant's writer: the writer lives in the estimator process named in each estimate,
 /// and that process's health instance (HealthQos: a sample every health period, 2 s liveliness
 /// lease) tells whether it is alive. No health for `liveliness_timeout_s`, or a STOPPING health
@@ -44,6 +46,7 @@ class MonitorNode {
     bool removed = false;
     std::string estimator;          // the process hosting the variant (Estimate.estimator)
     dds_instance_handle_t writer = 0;  // publication handle of its newest estimate
+    bool paused = false;            // the plant stopped regularly: this silence is no miss
   };
   struct EstimatorLink {
     long long last_health_ns = 0;   // wall time of its newest health sample
@@ -71,6 +74,7 @@ class MonitorNode {
   std::map<std::string, EstimatorLink> estimators_;
   long long liveliness_timeout_ns_;
   long long last_truth_rx_ns_ = 0;
+  bool plant_stopping_ = false;     // the plant's health said STOPPING
   long long deadline_ns_;
   long long start_ns_;
   long long last_report_ns_ = 0;

@@ -3,3 +3,13 @@ derivlab_gtest(derivlab_monitor_test
   SOURCES latency_stats_test.cpp alignment_test.cpp variant_tracker_test.cpp report_test.cpp
   LIBS derivlab::monitor derivlab::plot nlohmann_json::nlohmann_json
   LABELS monitor unit)
+
+# Real processes on loopback DDS; each test uses its own domain (40-59). SERIAL: four 1 kHz
+# processes per test are enough load for this 2-core machine.
+derivlab_gtest(derivlab_monitor_lab_test
+  SOURCES monitor_lab_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS monitor lab multiprocess
+  TIMEOUT 240
+  SERIAL)
+add_dependencies(derivlab_monitor_lab_test derivlab-monitor derivlab-plant derivlab-estimator derivlab)

@@ -1,0 +1,221 @@
+// Multi-process tests of the live A/B monitor: real derivlab-plant, derivlab-estimator and
+// derivlab-monitor processes on loopback DDS (each test its own domain, 40-59), judged from the
+// monitor's report.json. Tolerances are in samples or percent and hold on a loaded machine;
+// nothing here asserts a speed.
+//
+// Choice of noise and window: Chen's x1 with Ts = 1 ms, T = 50 ms, sensor sigma = 1. The
+// monitor's noise figure (x̂ minus the same FIR on the noiseless truth) contains no model bias
+// at all; sigma = 1 is chosen so that the noise also dominates the bias in the plain residual
+// after the delay is taken out (error_std_aligned): the fit's model bias on Chen's x1' is
+// ~1.8 (M = 1) and ~6 (M = 2) in RMS, against predicted noise stds of 9.5 and 37, so bias adds
+// under 2 % to that residual and both figures can be held to 10 % of the prediction. Over 15 s
+// (15 000 correlated estimates, window 51 samples) the std estimate itself scatters by ~2 %.
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "lab_process.h"
+
+namespace derivlab::monitor::testing {
+namespace {
+
+constexpr double kTs = 1e-3;
+constexpr double kSigma = 2.0;
+constexpr double kWindow = 0.05;
+
+std::string PlantConfig(double duration_s) {
+  return "name: \"chen\"\nts_s: 0.001\nduration_s: " + std::to_string(duration_s) +
+         "\npacing: REALTIME\nnoise { sigma: " + std::to_string(kSigma) +
+         " seed: 7 }\nhealth_period_s: 1\nchen {}\n";
+}
+
+std::string EstimatorConfig(const std::string& name, const std::string& id, int order) {
+  return "name: \"" + name + "\"\nts_s: 0.001\nsigma: " + std::to_string(kSigma) +
+         "\nsource: \"chen\"\nhistory_s: 0.2\nhealth_period_s: 1\n"
+         "variant { id: \"" + id + "\" channel: \"x1\" deriv: 1 order: " + std::to_string(order) +
+         " window_s: 0.05 at: \"end\" }\n";
+}
+
+std::string MonitorConfig() {
+  return "name: \"monitor\"\nts_s: 0.001\nsource: \"chen\"\ndelay_window_s: 4\n"
+         "record_s: 5\nplots: false\nhealth_period_s: 1\n";
+}
+
+/// Starts the monitor and the estimators, waits for discovery, runs the plant for `plant_s`
+/// (calling `during(lab)` right after the plant started), then stops the monitor and returns
+/// its report.
+template <class During>
+nlohmann::json RunLab(Lab& lab, const std::vector<std::pair<std::string, std::string>>& estimators,
+                      double plant_s, During during) {
+  lab.Start("monitor", "derivlab-monitor", {"--config", lab.Write("monitor.textproto", MonitorConfig())});
+  for (const auto& [name, cfg] : estimators) {
+    lab.Start(name, "derivlab-estimator", {"--config", lab.Write(name + ".textproto", cfg)});
+  }
+  Lab::Sleep(2.0);  // discovery, so the readers see the stream from its first sample
+  lab.Start("plant", "derivlab-plant", {"--config", lab.Write("plant.textproto", PlantConfig(plant_s))});
+  during(lab);
+  EXPECT_EQ(lab.Wait("plant", plant_s + 60), 0) << lab.Logs();
+  Lab::Sleep(1.0);
+  EXPECT_EQ(lab.Stop("monitor", 60), 0) << lab.Logs();
+  for (const auto& [name, cfg] : estimators) lab.Stop(name);
+  return lab.Report();
+}
+
+void ExpectInSequence(const nlohmann::json& v) {
+  EXPECT_EQ(v["sequence_gaps"], 0) << v.dump(1);
+  EXPECT_EQ(v["duplicates"], 0);
+  EXPECT_EQ(v["out_of_order"], 0);
+}
+
+void ExpectNoiseNearPrediction(const nlohmann::json& v) {
+  const double pred = v["noise_std_predicted"].get<double>();
+  EXPECT_NEAR(v["noise_std_measured"].get<double>() / pred, 1.0, 0.10) << v.dump(1);
+  EXPECT_NEAR(v["error_std_aligned"].get<double>() / pred, 1.0, 0.10) << v.dump(1);
+}
+
+TEST(MonitorLab, ABDelayAndNoiseMatchTheTheory) {
+  Lab lab("monitor-ab", 40);
+  const double plant_s = 15;
+  const auto report = RunLab(lab,
+                             {{"est-m1", EstimatorConfig("est-m1", "m1", 1)},
+                              {"est-m2", EstimatorConfig("est-m2", "m2", 2)}},
+                             plant_s, [](Lab&) {});
+  ASSERT_TRUE(report.contains("variants")) << lab.Logs();
+  const auto m1 = Variant(report, "m1");
+  const auto m2 = Variant(report, "m2");
+  ASSERT_FALSE(m1.is_null()) << report.dump(1) << lab.Logs();
+  ASSERT_FALSE(m2.is_null()) << report.dump(1) << lab.Logs();
+  for (const auto* v : {&m1, &m2}) {
+    // Every measurement of the run gave an estimate (a few may precede discovery).
+    EXPECT_GE((*v)["received"].get<double>(), 0.95 * plant_s / kTs) << v->dump(1);
+    EXPECT_GE((*v)["matched"].get<double>(), 0.95 * plant_s / kTs);
+    ExpectInSequence(*v);
+    EXPECT_EQ((*v)["source_gaps"], 0);
+    EXPECT_EQ((*v)["liveliness_lost"], 0);
+    EXPECT_GT((*v)["latency_p50_s"].get<double>(), 0.0);
+    EXPECT_GE((*v)["latency_p99_s"].get<double>(), (*v)["latency_p50_s"].get<double>());
+    EXPECT_NEAR((*v)["window_s"].get<double>(), kWindow, 1e-12);
+    ExpectNoiseNearPrediction(*v);
+  }
+  // Theorem 1: M = j lags by T/2 (within 2 samples); M = j+1 under 3 samples.
+  EXPECT_NEAR(m1["delay_predicted_s"].get<double>(), kWindow / 2, 1e-9);
+  EXPECT_NEAR(m1["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << m1.dump(1);
+  EXPECT_LT(std::abs(m2["delay_measured_s"].get<double>()), 3 * kTs) << m2.dump(1);
+  // M = j+1 trades its delay for noise.
+  EXPECT_GT(m2["noise_std_predicted"].get<double>(), 2 * m1["noise_std_predicted"].get<double>());
+}
+
+TEST(MonitorLab, HotSwapDelayFollowsTheNewDesign) {
+  Lab lab("monitor-swap", 41);
+  const double plant_s = 21;
+  const auto report =
+      RunLab(lab, {{"est-a", EstimatorConfig("est-a", "a", 1)}}, plant_s, [](Lab& l) {
+        Lab::Sleep(7.0);
+        EXPECT_EQ(l.RunToEnd("swap-up", "derivlab", {"lab", "set-variant", "--id", "a", "--order", "2"}), 0)
+            << l.Logs();
+        Lab::Sleep(7.0);
+        EXPECT_EQ(l.RunToEnd("swap-down", "derivlab", {"lab", "set-variant", "--id", "a", "--order", "1"}), 0)
+            << l.Logs();
+      });
+  const auto a = Variant(report, "a");
+  ASSERT_FALSE(a.is_null()) << report.dump(1) << lab.Logs();
+  // No missing output and no skipped input across both swaps.
+  ExpectInSequence(a);
+  EXPECT_EQ(a["source_gaps"], 0);
+  const auto& seg = a["segments"];
+  ASSERT_EQ(seg.size(), 3u) << a.dump(1) << lab.Logs();
+  EXPECT_EQ(seg[0]["order"], 1);
+  EXPECT_EQ(seg[1]["order"], 2);
+  EXPECT_EQ(seg[2]["order"], 1);
+  EXPECT_EQ(seg[1]["first_seq"].get<long>(), seg[0]["last_seq"].get<long>() + 1);
+  EXPECT_EQ(seg[2]["first_seq"].get<long>(), seg[1]["last_seq"].get<long>() + 1);
+  // The delay measured after each swap is the new design's.
+  EXPECT_NEAR(seg[0]["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << seg.dump(1);
+  EXPECT_LT(std::abs(seg[1]["delay_measured_s"].get<double>()), 3 * kTs) << seg.dump(1);
+  EXPECT_NEAR(seg[1]["delay_predicted_s"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(seg[2]["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << seg.dump(1);
+  for (const auto& s : seg) {
+    EXPECT_NEAR(s["noise_std_measured"].get<double>() / s["noise_std_predicted"].get<double>(), 1.0, 0.10)
+        << s.dump(1);
+  }
+}
+
+TEST(MonitorLab, KilledEstimatorIsLostThenBackWithoutTouchingTheOther) {
+  Lab lab("monitor-kill", 42);
+  const double plant_s = 18;
+  const std::string cfg_b = EstimatorConfig("est-b", "b", 2);
+  const auto report = RunLab(lab,
+                             {{"est-a", EstimatorConfig("est-a", "a", 1)}, {"est-b", cfg_b}},
+                             plant_s, [&](Lab& l) {
+                               Lab::Sleep(5.0);
+                               l.Signal("est-b", SIGKILL);
+                               l.Wait("est-b", 10);
+                               Lab::Sleep(5.0);
+                               l.Start("est-b", "derivlab-estimator",
+                                       {"--config", l.Write("est-b.textproto", cfg_b)});
+                             });
+  const auto a = Variant(report, "a");
+  const auto b = Variant(report, "b");
+  ASSERT_FALSE(a.is_null()) << report.dump(1) << lab.Logs();
+  ASSERT_FALSE(b.is_null()) << report.dump(1) << lab.Logs();
+  EXPECT_GE(b["liveliness_lost"].get<int>(), 1) << b.dump(1) << lab.Logs();
+  EXPECT_EQ(b["liveliness"], "back") << b.dump(1);
+  EXPECT_EQ(b["writer_changes"], 1);
+  EXPECT_GT(b["source_gaps"].get<int>(), 1000);  // the ~5 s it was dead
+  ExpectInSequence(b);  // each of its two writers counted 1, 2, 3, ... without a hole
+  // The restarted variant is measured again (M = j+1: nowhere near M = j's T/2).
+  EXPECT_LT(std::abs(b["delay_measured_s"].get<double>()), 5 * kTs) << b.dump(1);
+  // The other variant did not notice.
+  EXPECT_EQ(a["liveliness_lost"], 0) << a.dump(1);
+  EXPECT_EQ(a["liveliness"], "alive");
+  ExpectInSequence(a);
+  EXPECT_EQ(a["source_gaps"], 0);
+  EXPECT_GE(a["received"].get<double>(), 0.95 * plant_s / kTs);
+}
+
+TEST(MonitorLab, StoppedPlantCountsDeadlineMissesAndRecovers) {
+  Lab lab("monitor-stop", 43);
+  const double plant_s = 14;
+  const auto report = RunLab(lab, {{"est-a", EstimatorConfig("est-a", "a", 1)}}, plant_s, [](Lab& l) {
+    Lab::Sleep(5.0);
+    l.Signal("plant", SIGSTOP);
+    Lab::Sleep(2.0);
+    l.Signal("plant", SIGCONT);
+  });
+  const auto a = Variant(report, "a");
+  ASSERT_FALSE(a.is_null()) << report.dump(1) << lab.Logs();
+  // 2 s without estimates at a 50 ms deadline is ~40 misses; at least half of them, whatever
+  // the scheduling.
+  const double deadline_s = report["deadline_s"].get<double>();
+  EXPECT_GE(a["deadline_misses"].get<double>(), 0.5 * 2.0 / deadline_s) << a.dump(1);
+  // The reader's DDS deadline (per instance of the estimate topic) saw the stall as well.
+  EXPECT_GT(report["estimate_reader"]["deadline_missed"].get<int>(), 0) << report.dump(1);
+  // The estimator counted them too (its measurement reader's DDS deadline).
+  const auto est = Service(report, "est-a");
+  ASSERT_FALSE(est.is_null()) << report.dump(1);
+  EXPECT_GT(est["deadline_missed"].get<int>(), 0) << est.dump(1);
+  // Its writer stayed alive (only the plant stalled), and the stream recovered by itself.
+  EXPECT_EQ(a["liveliness_lost"], 0) << a.dump(1);
+  ExpectInSequence(a);
+  EXPECT_NEAR(a["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << a.dump(1);
+  EXPECT_GE(a["received"].get<double>(), 0.95 * plant_s / kTs);
+}
+
+TEST(MonitorService, BadConfigIsOneClearErrorNamingFileFieldAndValue) {
+  Lab lab("monitor-badcfg", 44);
+  const std::string bad = lab.Write("bad.textproto", "ts_s: 0.001\ndelay_search_max_s: -0.5\n");
+  EXPECT_EQ(lab.RunToEnd("bad", "derivlab-monitor", {"--config", bad}), 2);
+  const std::string log = lab.Logs();
+  EXPECT_NE(log.find("bad.textproto: field \"delay_search_max_s\": value -0.5"), std::string::npos)
+      << log;
+  const std::string typo = lab.Write("typo.textproto", "ts_s: 0.001\nrecord: 3\n");
+  EXPECT_EQ(lab.RunToEnd("typo", "derivlab-monitor", {"--config", typo}), 2);
+  EXPECT_NE(lab.Logs().find("typo.textproto:2:"), std::string::npos) << lab.Logs();
+  EXPECT_NE(lab.RunToEnd("noflag", "derivlab-monitor", {"--config", bad, "--duration", "x"}), 0)
+      << lab.Logs();
+}
+
+}  // namespace
+}  // namespace derivlab::monitor::testing
