@@ -1,4 +1,5 @@
 // derivlab: least-squares derivative estimation from the command line.
+#include <cstdio>
 #include <exception>
 #include <map>
 
@@ -33,7 +34,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and friends exit 0 with their text; a bad flag gets one line that names it.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "error: %s (see --help)\n", e.what());
+    return 2;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

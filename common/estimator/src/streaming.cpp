@@ -402,20 +402,28 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
   out.t_s.assign(t_s.begin(), t_s.end());
   out.value.assign(count, nan);
   out.status.assign(count, EstimateStatus::kNotReady);
-  // Accepted sample indices, to place offline estimates on the sample they are centred on.
-  std::vector<std::size_t> accepted;
-  accepted.reserve(count);
-  for (std::size_t k = 0; k < count; ++k) {
-    SampleStatus s;
-    const Estimate& e = stream.Update(t_s[k], y[k], &s);
-    if (s != SampleStatus::kAccepted) continue;
-    accepted.push_back(k);
-    if (!e.ready()) continue;
-    std::size_t at = k;
-    if (mode == BatchMode::kOffline) {
-      if (accepted.size() <= static_cast<std::size_t>(lead)) continue;
-      at = accepted[accepted.size() - 1 - lead];
+  if (mode == BatchMode::kCausal) {
+    for (std::size_t k = 0; k < count; ++k) {
+      if (stream.Push(t_s[k], y[k]) != SampleStatus::kAccepted) continue;
+      const Estimate& e = stream.Current();
+      if (!e.ready()) continue;
+      out.t_s[k] = e.t_s;
+      out.value[k] = e.d[deriv];
+      out.status[k] = e.status;
     }
+    return out;
+  }
+  // Offline: the estimate made when sample k arrives is centred on the accepted sample `lead`
+  // places earlier; a ring of the last lead+1 accepted indices finds it.
+  std::vector<std::size_t> recent(static_cast<std::size_t>(lead) + 1);
+  std::size_t accepted = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (stream.Push(t_s[k], y[k]) != SampleStatus::kAccepted) continue;
+    recent[accepted % recent.size()] = k;
+    ++accepted;
+    const Estimate& e = stream.Current();
+    if (!e.ready() || accepted <= static_cast<std::size_t>(lead)) continue;
+    const std::size_t at = recent[(accepted - 1 - lead) % recent.size()];
     out.t_s[at] = e.t_s;
     out.value[at] = e.d[deriv];
     out.status[at] = e.status;
