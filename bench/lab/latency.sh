@@ -27,9 +27,17 @@ read -r rt50 rt99 rtcnt < <(awk '/ 50% / {
     for (i = 2; i <= n; i++) { for (j = i; j > 1 && p99[j-1] > p99[j]; j--) { t = p99[j]; p99[j] = p99[j-1]; p99[j-1] = t } }
     print m50, p99[int((n + 1) / 2)], total }' "$work/ping.log")
 wait "${pids[0]}" 2>/dev/null || true
+# The same at the lab's rate (a ping every 1 ms, so threads sleep between samples as in the lab).
+ddsperf -i 57 -D $((duration + 3)) pong waitset >"$work/pong1k.log" 2>&1 & pids+=($!)
+sleep 1
+ddsperf -i 57 -D "$duration" ping 1kHz size "$size" waitset >"$work/ping1k.log" 2>&1 || true
+rt50_1k=$(awk '/ 50% / { for (i = 1; i <= NF; i++) if ($i == "50%") { m = $(i+1); sub("us", "", m); v[++n] = m } }
+  END { if (n == 0) { print "nan"; exit } for (i = 2; i <= n; i++) for (j = i; j > 1 && v[j-1] > v[j]; j--) { t = v[j]; v[j] = v[j-1]; v[j-1] = t }
+        print v[int((n + 1) / 2)] }' "$work/ping1k.log")
 one_way=$(awk -v r="$rt50" 'BEGIN { printf "%.1f", r / 2 }')
 echo "ddsperf: ${rtcnt} round trips, round trip p50 ${rt50} us, p99 ${rt99} us (median of per-second p99)"
 echo "ddsperf: one-way median (half the round trip) ${one_way} us"
+echo "ddsperf at 1 kHz (ping 1kHz): round trip p50 ${rt50_1k} us (median of per-second medians) -> one-way $(awk -v r="$rt50_1k" 'BEGIN { printf "%.1f", r / 2 }') us"
 
 echo "== derivlab plant (1 kHz, real time) -> estimator (M = 1, T = 50 ms) -> monitor, ${duration} s"
 export DERIVLAB_DOMAIN=56
@@ -49,8 +57,11 @@ count=$(json_num "$report" latency_count)
 p50=$(json_num "$report" latency_p50_s)
 p99=$(json_num "$report" latency_p99_s)
 pmax=$(json_num "$report" latency_max_s)
-awk -v n="$count" -v a="$p50" -v b="$p99" -v c="$pmax" -v o="$one_way" 'BEGIN {
+e50=$(json_num "$report" estimator_latency_p50_s)
+e99=$(json_num "$report" estimator_latency_p99_s)
+awk -v n="$count" -v a="$p50" -v b="$p99" -v c="$pmax" -v o="$one_way" -v e="$e50" -v f="$e99" 'BEGIN {
   printf "derivlab: %d estimates, estimator hop p50 %.1f us, p99 %.1f us, max %.1f us\n", n, a * 1e6, b * 1e6, c * 1e6
+  printf "derivlab: of which measurement published -> estimate published p50 %.1f us, p99 %.1f us\n", e * 1e6, f * 1e6
   printf "ratio to ddsperf one-way median: p50 %.2fx (target <= 1.5x), p99 %.2fx (target <= 3x)\n", a * 1e6 / o, b * 1e6 / o }'
 echo "(logs and report: $work)"
 trap - EXIT

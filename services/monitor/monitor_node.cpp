@@ -92,7 +92,11 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   s.predicted_delay_s = e.predicted_delay_s;
   s.predicted_std = e.predicted_std;
   s.quality = Quality(e.status);
-  if (e.source_pub_time_ns > 0) s.latency_s = static_cast<double>(rx_ns - e.source_pub_time_ns) * 1e-9;
+  if (e.source_pub_time_ns > 0) {
+    s.latency_s = static_cast<double>(rx_ns - e.source_pub_time_ns) * 1e-9;
+    if (e.pub_time_ns > 0)
+      s.estimator_latency_s = static_cast<double>(e.pub_time_ns - e.source_pub_time_ns) * 1e-9;
+  }
   link.estimator = std::string(msg::GetName(e.estimator));
   if (link.writer != 0 && info.publication_handle != link.writer) {
     if (auto* known = monitor_.Find(id)) {

@@ -47,7 +47,8 @@ TEST(Report, JsonCarriesEveryRequiredFieldWithNullForUnknown) {
   for (const char* key :
        {"id", "deriv", "order", "window_s", "received", "rmse", "delay_measured_s",
         "delay_predicted_s", "noise_std_measured", "noise_std_predicted", "deadline_misses",
-        "latency_p50_s", "latency_p99_s", "latency_max_s", "sequence_gaps", "liveliness_lost",
+        "latency_p50_s", "latency_p99_s", "latency_max_s", "estimator_latency_p50_s",
+        "sequence_gaps", "liveliness_lost",
         "segments"}) {
     EXPECT_TRUE(j["variants"][0].contains(key)) << key;
   }

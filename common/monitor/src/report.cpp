@@ -100,6 +100,8 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
                     {"latency_max_s", Num(v.latency_max_s)},
                     {"latency_count", v.latency_count},
                     {"latency_exact", v.latency_exact},
+                    {"estimator_latency_p50_s", Num(v.estimator_latency_p50_s)},
+                    {"estimator_latency_p99_s", Num(v.estimator_latency_p99_s)},
                     {"sequence_gaps", v.sequence_gaps},
                     {"gap_events", v.gap_events},
                     {"duplicates", v.duplicates},

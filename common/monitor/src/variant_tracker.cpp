@@ -53,7 +53,8 @@ void TrackerConfig::Validate() const {
 
 VariantTracker::VariantTracker(std::string id, std::string channel, const TrackerConfig& config)
     : id_(std::move(id)), channel_(std::move(channel)), config_(config),
-      latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact) {
+      latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact),
+      estimator_latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact) {
   config_.Validate();
   counters_.id = id_;
   counters_.channel = channel_;
@@ -96,6 +97,7 @@ void VariantTracker::Offer(const EstimateSample& e) {
   have_seq_ = true;
   last_seq_ = seq;
   latency_.Add(e.latency_s);
+  estimator_latency_.Add(e.estimator_latency_s);
   counters_.delay_predicted_s = e.predicted_delay_s;
   counters_.noise_std_predicted = e.predicted_std;
   switch (e.quality) {
@@ -279,6 +281,8 @@ VariantSummary VariantTracker::Summary(const TruthStore& truth) const {
   v.latency_p99_s = latency_.Percentile(99);
   v.latency_max_s = latency_.max_s();
   v.latency_exact = latency_.exact();
+  v.estimator_latency_p50_s = estimator_latency_.Percentile(50);
+  v.estimator_latency_p99_s = estimator_latency_.Percentile(99);
   v.segments.reserve(segments_.size());
   for (const Segment& seg : segments_) {
     SegmentSummary s = seg.s;

@@ -58,6 +58,9 @@ struct EstimateSample {
   EstimateQuality quality = EstimateQuality::kReady;
   /// Source sample published (wall clock) → this estimate received (wall clock); NaN unknown.
   double latency_s = std::numeric_limits<double>::quiet_NaN();
+  /// The part of latency_s spent before the estimate was published (source sample published →
+  /// estimate published, both wall clock); NaN unknown. The rest is the estimate's delivery.
+  double estimator_latency_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The design an estimate was made with; a change starts a new segment.
@@ -126,6 +129,9 @@ struct VariantSummary {
   double latency_p99_s = std::numeric_limits<double>::quiet_NaN();
   double latency_max_s = std::numeric_limits<double>::quiet_NaN();
   bool latency_exact = true;
+  /// Split of the latency: source published → estimate published (p50/p99).
+  double estimator_latency_p50_s = std::numeric_limits<double>::quiet_NaN();
+  double estimator_latency_p99_s = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t sequence_gaps = 0;   ///< output sequence numbers missing (estimates lost)
   std::uint64_t gap_events = 0;      ///< times the output skipped ahead
   std::uint64_t duplicates = 0;      ///< output sequence numbers received twice (dropped)
@@ -207,6 +213,7 @@ class VariantTracker {
   VariantSummary counters_;  // counters and predictions; figures are filled in by Summary()
   RunningStats err_all_;
   LatencyStats latency_;
+  LatencyStats estimator_latency_;
   std::uint64_t deadline_misses_ = 0;
   std::deque<AlignedRow> record_;
 };
