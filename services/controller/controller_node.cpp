@@ -1,0 +1,280 @@
+#include "controller_node.h"
+
+#include <cmath>
+#include <ctime>
+#include <limits>
+#include <thread>
+
+#include "derivlab/config/textproto.h"
+#include "pendulum.pb.h"
+
+namespace derivlab::controller_service {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::int64_t NowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+derivlab_msg_ControlMode ToMode(pendulum::Phase p) {
+  switch (p) {
+    case pendulum::Phase::kSideStep: return derivlab_msg_MODE_SIDESTEP;
+    case pendulum::Phase::kSwingUp: return derivlab_msg_MODE_SWING_UP;
+    case pendulum::Phase::kStabilise: return derivlab_msg_MODE_STABILIZE;
+    case pendulum::Phase::kHold:
+    case pendulum::Phase::kSafeStop: return derivlab_msg_MODE_IDLE;
+  }
+  return derivlab_msg_MODE_IDLE;
+}
+
+pendulum::FaultKind FromMsg(derivlab_msg_FaultKind k) {
+  switch (k) {
+    case derivlab_msg_FAULT_ACTUATOR: return pendulum::FaultKind::kActuator;
+    case derivlab_msg_FAULT_X_OFFSET: return pendulum::FaultKind::kXOffset;
+    case derivlab_msg_FAULT_PHI_OFFSET: return pendulum::FaultKind::kPhiOffset;
+    default: return pendulum::FaultKind::kNone;
+  }
+}
+
+}  // namespace
+
+ControllerSettings LoadControllerSettings(const std::string& file) {
+  const auto c = config::LoadTextProto<config::ControllerServiceConfig>(file);
+  ControllerSettings s;
+  if (!c.name().empty()) s.name = c.name();
+  if (!c.source().empty()) s.source = c.source();
+  if (!c.x_channel().empty()) s.x_channel = c.x_channel();
+  if (!c.phi_channel().empty()) s.phi_channel = c.phi_channel();
+  if (c.x_variant().empty()) config::MissingField(file, "x_variant", "the variant id of x' for the LQR");
+  if (c.phi_variant().empty()) config::MissingField(file, "phi_variant", "the variant id of phi' for the LQR");
+  s.x_variant = c.x_variant();
+  s.phi_variant = c.phi_variant();
+  s.backup_x_variant = c.backup_x_variant();
+  s.backup_phi_variant = c.backup_phi_variant();
+  if (s.backup_x_variant.empty() != s.backup_phi_variant.empty()) {
+    config::FieldError(file, s.backup_x_variant.empty() ? "backup_x_variant" : "backup_phi_variant", "",
+                       "must be set together with its partner (both backups or none)");
+  }
+  if (c.has_time_offset_s()) s.time_offset_s = c.time_offset_s();
+  if (c.has_compensate()) s.controller.compensate = c.compensate();
+  if (c.has_ts_s()) s.controller.ts_s = c.ts_s();
+  const auto& l = c.lqr();
+  if (l.has_q_x()) s.controller.lqr.q_x = l.q_x();
+  if (l.has_q_v()) s.controller.lqr.q_v = l.q_v();
+  if (l.has_q_phi()) s.controller.lqr.q_phi = l.q_phi();
+  if (l.has_q_omega()) s.controller.lqr.q_omega = l.q_omega();
+  if (l.has_r_accel()) s.controller.lqr.r_accel = l.r_accel();
+  try {
+    s.controller.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(file + ": " + e.what());
+  }
+  if (c.has_stabilise_s()) s.stabilise_s = c.stabilise_s();
+  if (!(s.stabilise_s >= 0.0)) config::FieldError(file, "stabilise_s", s.stabilise_s, "must be >= 0");
+  if (c.has_estimate_timeout_s()) s.estimate_timeout_s = c.estimate_timeout_s();
+  if (!(s.estimate_timeout_s > 0.0)) {
+    config::FieldError(file, "estimate_timeout_s", s.estimate_timeout_s, "must be > 0");
+  }
+  if (c.has_report_wait_s()) s.report_wait_s = c.report_wait_s();
+  if (!(s.report_wait_s >= 0.0)) config::FieldError(file, "report_wait_s", s.report_wait_s, "must be >= 0");
+  s.duration_s = c.duration_s();
+  if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
+  if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  return s;
+}
+
+ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& settings)
+    : svc_(svc),
+      settings_(settings),
+      side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
+      up_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SwingUpSpec())),
+      measurements_(svc.participant(), dds::SensorStreamQos(settings.controller.ts_s, dds::Delivery::kLossless),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
+      estimates_(svc.participant(), dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless),
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
+      reports_(svc.participant(), dds::ControlQos()),
+      commands_(svc.participant(), dds::CommandQos(10.0)) {
+  ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
+                                                          settings_.controller);
+  svc_.WatchReader(measurements_.counters(), true);
+  svc_.WatchReader(estimates_.counters());
+  svc_.WatchWriter(commands_.counters(), true);
+  svc_.log().info("{}", side_.report().Summary("side-step"));
+  svc_.log().info("{}", up_.report().Summary("swing-up"));
+  svc_.log().info("LQR gain K = [{:.3f}, {:.3f}, {:.3f}, {:.3f}]; velocities from {}/{} (backup: {})",
+                  ctrl_->gain()[0], ctrl_->gain()[1], ctrl_->gain()[2], ctrl_->gain()[3], settings_.x_variant,
+                  settings_.phi_variant,
+                  settings_.backup_x_variant.empty() ? "none, safe stop" :
+                                                       settings_.backup_x_variant + "/" + settings_.backup_phi_variant);
+}
+
+void ControllerNode::OnMeasurements() {
+  measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
+    if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
+    svc_.health().samples_in++;
+    if (m.seq < next_k_) {
+      svc_.health().rejected_out_of_order++;
+      return;
+    }
+    double x = kNaN, phi = kNaN;
+    for (int i = 0; i < m.count && i < derivlab_msg_MAX_CHANNELS; ++i) {
+      const auto n = msg::GetName(m.channels[i].name);
+      if (n == settings_.x_channel) x = m.channels[i].value;
+      if (n == settings_.phi_channel) phi = m.channels[i].value;
+    }
+    if (!std::isfinite(x) || !std::isfinite(phi) || !std::isfinite(m.t_s)) {
+      svc_.health().rejected_non_finite++;
+      return;
+    }
+    Step& s = steps_[m.seq];
+    if (s.have_meas) {
+      svc_.health().rejected_duplicate++;
+      return;
+    }
+    s.have_meas = true;
+    s.t_s = m.t_s;
+    s.x_m = x;
+    s.phi_m = phi;
+    s.since = std::chrono::steady_clock::now();
+  });
+  Advance();
+}
+
+void ControllerNode::OnEstimates() {
+  estimates_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+    if (!info.valid_data || msg::GetName(e.source) != settings_.source) return;
+    if (e.source_seq < next_k_) return;
+    const auto id = msg::GetName(e.variant_id);
+    const bool ok = e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED;
+    const double v = ok && e.order >= 1 ? e.d[1] : kNaN;
+    if (id == settings_.x_variant) steps_[e.source_seq].xd = v;
+    else if (id == settings_.phi_variant) steps_[e.source_seq].pd = v;
+    else if (!settings_.backup_x_variant.empty() && id == settings_.backup_x_variant) steps_[e.source_seq].bxd = v;
+    else if (!settings_.backup_phi_variant.empty() && id == settings_.backup_phi_variant) steps_[e.source_seq].bpd = v;
+  });
+  Advance();
+}
+
+void ControllerNode::OnReports() {
+  reports_.Take([&](const derivlab_msg_FaultReport& r, const dds::SampleInfo& info) {
+    if (!info.valid_data || report_) return;
+    pendulum::FaultReport rep;
+    rep.valid = std::isfinite(r.estimate) || r.kind == derivlab_msg_FAULT_NONE;
+    rep.kind = FromMsg(r.kind);
+    rep.estimate = std::isfinite(r.estimate) ? r.estimate : 0.0;
+    rep.decided_at_s = r.decision_t_s;
+    rep.reason = "from " + std::string(msg::GetName(r.source));
+    report_ = rep;
+    svc_.log().info("fault report from {}: {} {:.5g} (decided at t = {:.3f} s)", std::string(msg::GetName(r.source)),
+                    pendulum::ToString(rep.kind), rep.estimate, r.decision_t_s);
+  });
+}
+
+void ControllerNode::Switch(const std::string& why) {
+  if (!use_backup_ && !settings_.backup_x_variant.empty()) {
+    use_backup_ = true;
+    svc_.log().warn("{}: switching to the backup variants {}/{}", why, settings_.backup_x_variant,
+                    settings_.backup_phi_variant);
+    svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
+    return;
+  }
+  if (!safe_stopped_) {
+    safe_stopped_ = true;
+    svc_.log().error("{}: no backup left, safe stop", why);
+    svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
+  }
+}
+
+void ControllerNode::CheckTimeouts() {
+  auto it = steps_.find(next_k_);
+  if (it == steps_.end() || !it->second.have_meas || finished_) return;
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.since).count();
+  if (waited > settings_.estimate_timeout_s) {
+    Switch("velocity estimates for step " + std::to_string(next_k_) + " late by more than " +
+           std::to_string(settings_.estimate_timeout_s) + " s (deadline missed or writer lost)");
+    it->second.since = std::chrono::steady_clock::now();
+    Advance();
+  }
+}
+
+void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Command& c) {
+  derivlab_msg_ControlCommand m{};
+  msg::SetName(m.source, svc_.name());
+  msg::SetName(m.plant, settings_.source);
+  m.seq = ++cmd_seq_;
+  m.step = k;
+  m.t_s = t_plant;
+  m.u = c.u_m_s;
+  m.u_dot = c.u_dot_m_s2;
+  m.mode = finished_ ? derivlab_msg_MODE_STOP : ToMode(ctrl_->phase());
+  m.pub_time_ns = NowNs();
+  if (!commands_.Write(m)) svc_.health().write_timeouts++;
+  svc_.health().samples_out++;
+}
+
+void ControllerNode::Advance() {
+  const double t_end = up_.end_s() + settings_.stabilise_s;
+  while (!finished_) {
+    auto it = steps_.find(next_k_);
+    if (it == steps_.end() || !it->second.have_meas) return;
+    Step& s = it->second;
+    const bool primary = s.xd.has_value() && s.pd.has_value();
+    const bool backup = s.bxd.has_value() && s.bpd.has_value();
+    if (!safe_stopped_ && !(use_backup_ ? backup : primary)) return;  // wait (CheckTimeouts)
+    const double t = s.t_s + settings_.time_offset_s;
+    OnReports();
+    if (!report_ && t >= up_.t0_s() - 1e-9 && settings_.report_wait_s > 0) {
+      // Lockstep: simulated time may outrun the diagnosis' wall time; give it a bounded wait.
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.report_wait_s);
+      while (!report_ && std::chrono::steady_clock::now() < end && !svc_.stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        OnReports();
+      }
+    }
+    if (report_ && !ctrl_->report_received()) ctrl_->OnFaultReport(*report_, t);
+    if (safe_stopped_ && ctrl_->phase() != pendulum::Phase::kSafeStop) {
+      ctrl_->SafeStop("velocity estimate source lost and no backup", t);
+    }
+    pendulum::ControlInput in;
+    in.t_s = t;
+    in.x_m = s.x_m;
+    in.phi_m = s.phi_m;
+    const double xd = use_backup_ ? s.bxd.value_or(kNaN) : s.xd.value_or(kNaN);
+    const double pd = use_backup_ ? s.bpd.value_or(kNaN) : s.pd.value_or(kNaN);
+    in.xdot_hat = xd;
+    in.phidot_hat = pd;
+    in.estimates_ok = std::isfinite(xd) && std::isfinite(pd);
+    const pendulum::Command c = ctrl_->Step(in);
+    if (t >= t_end - 1e-9) finished_ = true;
+    Send(next_k_, s.t_s, c);
+    for (; events_logged_ < ctrl_->events().size(); ++events_logged_) {
+      svc_.log().info("{}", ctrl_->events()[events_logged_]);
+    }
+    steps_.erase(it);
+    ++next_k_;
+  }
+  commands_.WaitForAcks(2.0);
+  svc_.RequestStop();
+}
+
+int ControllerNode::Run(double duration_s) {
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
+  ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
+  ws.Attach(reports_.condition(), [this] { OnReports(); });
+  ws.AttachStop(svc_.stop_guard());
+  svc_.health().state = derivlab_msg_SERVICE_RUNNING;
+  ws.Run(duration_s, 0.02, [this] {
+    CheckTimeouts();
+    svc_.MaybePublishHealth();
+  });
+  const pendulum::Phase ph = ctrl_->phase();
+  svc_.log().info("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
+                  ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason());
+  return finished_ && ph == pendulum::Phase::kStabilise ? 0 : 1;
+}
+
+}  // namespace derivlab::controller_service

@@ -1,0 +1,80 @@
+#pragma once
+/// @file
+/// derivlab-controller's node: for every plant measurement k it waits for the velocity
+/// estimates of sample k from the configured variant, runs PendulumController::Step and
+/// publishes the ControlCommand for step k (the plant steps when it arrives: lockstep).
+/// A variant whose estimate is later than estimate_timeout_s (wall clock), or whose writer
+/// lost liveliness, is replaced by the backup variant, or the controller stops safely.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "derivlab/pendulum/controller.h"
+#include "derivlab/service/service.h"
+
+namespace derivlab::controller_service {
+
+struct ControllerSettings {
+  std::string name = "controller";
+  std::string source = "plant";
+  std::string x_channel = "x";
+  std::string phi_channel = "phi";
+  std::string x_variant, phi_variant;
+  std::string backup_x_variant, backup_phi_variant;
+  double time_offset_s = -2.0;
+  pendulum::ControllerConfig controller;
+  double stabilise_s = 5.0;
+  double estimate_timeout_s = 1.0;
+  double report_wait_s = 5.0;
+  double duration_s = 0.0;
+  double health_period_s = 1.0;
+};
+
+/// Loads and validates `file`; throws config::ConfigError naming the file, field and value.
+ControllerSettings LoadControllerSettings(const std::string& file);
+
+class ControllerNode {
+ public:
+  ControllerNode(service::Service& svc, const ControllerSettings& settings);
+  /// Runs until the stabilisation ended (MODE_STOP sent), a stop, or the duration; returns 0
+  /// when the sequence ran to its end in the stabilise phase, 1 otherwise (hold, safe stop).
+  int Run(double duration_s);
+
+ private:
+  struct Step {
+    bool have_meas = false;
+    double t_s = 0, x_m = 0, phi_m = 0;
+    std::optional<double> xd, pd, bxd, bpd;
+    std::chrono::steady_clock::time_point since;
+  };
+  void OnMeasurements();
+  void OnEstimates();
+  void OnReports();
+  void Advance();
+  void CheckTimeouts();
+  void Switch(const std::string& why);
+  void Send(std::uint64_t k, double t_plant, const pendulum::Command& c);
+
+  service::Service& svc_;
+  ControllerSettings settings_;
+  pendulum::Trajectory side_, up_;
+  std::unique_ptr<pendulum::PendulumController> ctrl_;
+  dds::Reader<derivlab_msg_Measurement> measurements_;
+  dds::Reader<derivlab_msg_Estimate> estimates_;
+  dds::Reader<derivlab_msg_FaultReport> reports_;
+  dds::Writer<derivlab_msg_ControlCommand> commands_;
+  std::map<std::uint64_t, Step> steps_;
+  std::uint64_t next_k_ = 0;
+  std::uint64_t cmd_seq_ = 0;
+  bool use_backup_ = false;
+  bool safe_stopped_ = false;
+  bool finished_ = false;
+  std::optional<pendulum::FaultReport> report_;
+  std::size_t events_logged_ = 0;
+};
+
+}  // namespace derivlab::controller_service
