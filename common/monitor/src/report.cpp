@@ -182,7 +182,7 @@ OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monito
     const auto& rec = t->record();
     if (rec.empty()) continue;
     const double t_end = rec.back().t_s;
-    plot::Series tr{"truth x^(" + std::to_string(t->deriv()) + ")", {}, {}};
+    plot::Series tr{"truth x^{(" + std::to_string(t->deriv()) + ")}", {}, {}};
     plot::Series es{t->id(), {}, {}};
     plot::Series er{t->id(), {}, {}};
     for (const AlignedRow& r : rec) {
