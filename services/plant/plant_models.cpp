@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "chen_plant.h"
+#include "pendulum_plant.h"
 #include "derivlab/config/textproto.h"
 #include "plant.pb.h"
 #include "plant_model.h"
@@ -24,6 +25,38 @@ std::unique_ptr<PlantModel> MakeChen(const config::ChenModel& m, const std::stri
   }
   return std::make_unique<ChenPlant>(p);
 }
+
+// The pendulum engineer's case: the paper's parameters unless set; faults as configured.
+std::unique_ptr<PlantModel> MakePendulum(const config::PendulumModel& m, double ts_s,
+                                         const std::string& file) {
+  pendulum::PlantConfig c;
+  if (m.has_j_over_m_m2()) c.params.j_over_m_m2 = m.j_over_m_m2();
+  if (m.has_l_m()) c.params.l_m = m.l_m();
+  if (m.has_d_per_s()) c.params.d_per_s = m.d_per_s();
+  if (m.has_g_m_s2()) c.params.g_m_s2 = m.g_m_s2();
+  if (m.has_actuator_gain()) c.faults.actuator_gain = m.actuator_gain();
+  if (m.has_x_offset_m()) c.faults.x_offset_m = m.x_offset_m();
+  if (m.has_phi_offset_rad()) c.faults.phi_offset_rad = m.phi_offset_rad();
+  c.initial.x_m = m.has_x0_m() ? m.x0_m() : 0.6;
+  if (m.has_phi0_rad()) c.initial.phi_rad = m.phi0_rad();
+  if (m.has_rail_half_length_m()) c.rail_half_length_m = m.rail_half_length_m();
+  if (m.has_substeps()) c.substeps = m.substeps();
+  c.ts_s = ts_s;
+  // The node's sensor model applies noise; the model's own is off (truth only).
+  c.sensors.angle_noise_std_rad = 0.0;
+  c.sensors.cart_noise_std_m = 0.0;
+  if (c.faults.x_offset_m != 0.0)
+    config::FieldError(file, "pendulum.x_offset_m", c.faults.x_offset_m,
+                       "needs the plant node's per-channel sensor hook (not wired yet); use derivlab scenario");
+  if (c.faults.phi_offset_rad != 0.0)
+    config::FieldError(file, "pendulum.phi_offset_rad", c.faults.phi_offset_rad,
+                       "needs the plant node's per-channel sensor hook (not wired yet); use derivlab scenario");
+  try {
+    return std::make_unique<PendulumPlantModel>(c);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(file + ": pendulum: " + e.what());
+  }
+}
 }  // namespace
 
 std::unique_ptr<PlantModel> MakePlantModel(const config::PlantConfig& cfg,
@@ -32,7 +65,7 @@ std::unique_ptr<PlantModel> MakePlantModel(const config::PlantConfig& cfg,
     case config::PlantConfig::kChen:
       return MakeChen(cfg.chen(), file);
     case config::PlantConfig::kPendulum:
-      config::FieldError(file, "pendulum", "{...}", "is not implemented yet (use chen)");
+      return MakePendulum(cfg.pendulum(), cfg.ts_s() > 0 ? cfg.ts_s() : 1e-3, file);
     case config::PlantConfig::MODEL_NOT_SET:
       break;
   }

@@ -15,3 +15,6 @@ add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 600 SERIAL)
 add_dependencies(pendulum_closed_loop_test derivlab-diagnosis derivlab-controller)
+# The pendulum model behind derivlab-plant's model factory.
+derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
+               LIBS derivlab_plant_models LABELS pendulum)
