@@ -8,7 +8,9 @@
 # where DDS counts them, in the estimator (requested: its measurement reader; offered: its
 # estimate writer, per variant instance), and end to end by the monitor (per variant, no
 # estimate within StreamDeadlineS(Ts) = 50 ms). A count passes when all are zero, every variant
-# reached the monitor and no estimate went missing.
+# reached the monitor and no estimate went missing. The first 3 s after the plant started
+# (discovery, first full windows) and the run's end are left out: the counts are the differences
+# between two of the monitor's report.json snapshots DURATION seconds apart.
 source "$(dirname "$0")/common.sh"
 counts=${COUNTS:-"16 32 64 96 128"}
 duration=${DURATION:-60}
@@ -27,7 +29,9 @@ sum_key() { grep -o "\"$2\": [0-9]*" "$1" | awk '{s += $2} END {print s + 0}'; }
 count_key() { grep -c "\"$2\":" "$1" || true; }
 
 best=0
-printf '%-6s %-8s %-10s %-10s %-10s %-8s %-8s %-16s %-16s %-16s %s\n' variants est_dl_req est_dl_off mon_dlmiss gaps seen lat_p50us "est RSS/peak MB" "mon RSS/peak MB" "plant RSS/peak MB" result
+warmup=3
+printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %s\n' variants est_dl_req est_dl_off mon_dlmiss gaps seen lat_p50_us "est RSS/peak MB" "mon RSS/peak MB" "plant RSS/peak MB" result
+mb() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 for n in $counts; do
   dir=$work/n$n; mkdir -p "$dir"
   {
@@ -36,37 +40,42 @@ for n in $counts; do
       printf 'variant { id: "v%03d" channel: "x1" deriv: 1 order: %d window_s: 0.05 }\n' "$i" $((1 + i % 2))
     done
   } >"$dir/est.textproto"
-  monitor_config >"$dir/monitor.textproto"
-  plant_config "$duration" 0.01 >"$dir/plant.textproto"
+  # The monitor rewrites report.json every second: two snapshots bracket the measured interval.
+  { monitor_config; printf 'report_period_s: 1\n'; } >"$dir/monitor.textproto"
+  plant_config $((warmup + duration + 5)) 0.01 >"$dir/plant.textproto"
   "$bin/derivlab-monitor" --config "$dir/monitor.textproto" --out "$dir/out" >"$dir/monitor.log" 2>&1 & mon=$!; pids+=($mon)
   "$bin/derivlab-estimator" --config "$dir/est.textproto" >"$dir/est.log" 2>&1 & est=$!; pids+=($est)
   sleep 3
   "$bin/derivlab-plant" --config "$dir/plant.textproto" >"$dir/plant.log" 2>&1 & plant=$!; pids+=($plant)
-  # Resident memory in the middle of the run and the peak just before the end.
+  # Start-up (discovery, the first full windows) is left out: measure from warmup s on.
+  sleep $warmup
+  cp "$dir/out/report.json" "$dir/a.json" 2>/dev/null || echo '{}' >"$dir/a.json"
   sleep $((duration / 2))
   est_rss=$(rss_kb $est VmRSS); mon_rss=$(rss_kb $mon VmRSS); plant_rss=$(rss_kb $plant VmRSS)
-  sleep $((duration / 2 - 2))
+  sleep $((duration - duration / 2))
+  cp "$dir/out/report.json" "$dir/b.json" 2>/dev/null || echo '{}' >"$dir/b.json"
   est_hwm=$(rss_kb $est VmHWM); mon_hwm=$(rss_kb $mon VmHWM); plant_hwm=$(rss_kb $plant VmHWM)
-  wait $plant || true
-  sleep 1.5   # one more health sample from the estimator, then stop
-  kill -TERM $mon; wait $mon || true
-  kill -TERM $est; wait $est || true
-  r=$dir/out/report.json
-  if [[ ! -f $r ]]; then echo "n=$n: no report (logs in $dir)"; continue; fi
-  dl_req=$(svc_field "$r" est deadline_missed); dl_off=$(svc_field "$r" est deadline_missed_offered)
-  mon_dl=$(sum_key "$r" deadline_misses); gaps=$(sum_key "$r" sequence_gaps)
-  seen=$(count_key "$r" deadline_misses)
-  p50=$(json_num "$r" latency_p50_s)
+  kill -TERM $plant $mon $est 2>/dev/null || true
+  wait $plant $mon $est 2>/dev/null || true
+  a=$dir/a.json; b=$dir/b.json
+  delta() { echo $(( ${2:-0} - ${1:-0} )); }
+  dl_req=$(delta "$(svc_field "$a" est deadline_missed)" "$(svc_field "$b" est deadline_missed)")
+  dl_off=$(delta "$(svc_field "$a" est deadline_missed_offered)" "$(svc_field "$b" est deadline_missed_offered)")
+  mon_dl=$(delta "$(sum_key "$a" deadline_misses)" "$(sum_key "$b" deadline_misses)")
+  gaps=$(delta "$(sum_key "$a" sequence_gaps)" "$(sum_key "$b" sequence_gaps)")
+  seen=$(count_key "$b" deadline_misses)
+  p50=$(json_num "$b" latency_p50_s); p50=${p50:-nan}
   result=FAIL
-  if [[ ${dl_req:-x} == 0 && ${dl_off:-x} == 0 && $mon_dl == 0 && $gaps == 0 && $seen == "$n" ]]; then
+  if [[ $(svc_field "$b" est deadline_missed) != "" && $dl_req == 0 && $dl_off == 0 && $mon_dl == 0 && $gaps == 0 && $seen == "$n" ]]; then
     result=pass; best=$n
   fi
-  mb() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
-  printf '%-6s %-10s %-10s %-10s %-8s %-8s %-8s %-16s %-16s %-16s %s\n' "$n" "${dl_req:-?}" "${dl_off:-?}" "$mon_dl" "$gaps" "$seen" \
+  printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %s\n' "$n" "$dl_req" "$dl_off" "$mon_dl" "$gaps" "$seen" \
     "$(awk -v p="$p50" 'BEGIN { printf "%.0f", p * 1e6 }')" "$(mb $est_rss)/$(mb $est_hwm)" "$(mb $mon_rss)/$(mb $mon_hwm)" \
     "$(mb $plant_rss)/$(mb $plant_hwm)" "$result"
 done
 echo "largest variant count with zero deadline misses over ${duration} s at 1 kHz: $best (target >= 64)"
-echo "(logs and reports: $work)"
+echo "(columns: deadline misses during the ${duration} s in the estimator's measurement reader (requested) and"
+echo " estimate writer (offered), and per variant at the monitor; estimates missing at the monitor; variants"
+echo " seen; whole-run latency p50 of variant 0; resident memory mid-run / peak. Logs: $work)"
 trap - EXIT
 cleanup

@@ -37,14 +37,22 @@ void LatencyStats::Add(double latency_s) {
   }
   sum_ += latency_s;
   ++count_;
+  const double ns = std::round(latency_s * 1e9);
+  std::uint32_t v = 0;
+  if (ns < 0.0 || ns > 4294967295.0) {
+    ++clamped_;
+    v = ns < 0.0 ? 0u : 4294967295u;
+  } else {
+    v = static_cast<std::uint32_t>(ns);
+  }
   if (kept_.size() < max_exact_) {
-    kept_.push_back(latency_s);
+    kept_.push_back(v);
     return;
   }
   // Reservoir sampling (Algorithm R): value number count_ replaces a random slot with
   // probability max_exact / count_, so the kept values stay a uniform sample of the stream.
   const std::uint64_t slot = Next(rng_) % count_;
-  if (slot < max_exact_) kept_[slot] = latency_s;
+  if (slot < max_exact_) kept_[slot] = v;
 }
 
 double LatencyStats::Percentile(double p) const {
@@ -53,7 +61,7 @@ double LatencyStats::Percentile(double p) const {
                                 " is outside [0, 100]");
   }
   if (kept_.empty()) return kNaN;
-  std::vector<double> v = kept_;
+  std::vector<std::uint32_t> v = kept_;
   const std::size_t n = v.size();
   // p·n/100 in that order, less a hair, so that e.g. p = 99, n = 100 gives rank 99 exactly.
   std::size_t rank =
@@ -61,7 +69,7 @@ double LatencyStats::Percentile(double p) const {
   if (rank < 1) rank = 1;
   if (rank > n) rank = n;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank - 1), v.end());
-  return v[rank - 1];
+  return static_cast<double>(v[rank - 1]) * 1e-9;
 }
 
 double LatencyStats::min_s() const noexcept { return count_ ? min_ : kNaN; }

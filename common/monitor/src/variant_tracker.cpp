@@ -54,7 +54,8 @@ void TrackerConfig::Validate() const {
 VariantTracker::VariantTracker(std::string id, std::string channel, const TrackerConfig& config)
     : id_(std::move(id)), channel_(std::move(channel)), config_(config),
       latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact),
-      estimator_latency_(config.latency_max_exact == 0 ? 1 : config.latency_max_exact) {
+      // The split is informative only: a smaller sample of it is enough.
+      estimator_latency_(std::max<std::size_t>(1, std::min<std::size_t>(config.latency_max_exact, 8192))) {
   config_.Validate();
   counters_.id = id_;
   counters_.channel = channel_;

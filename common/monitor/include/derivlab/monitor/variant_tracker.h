@@ -78,7 +78,9 @@ struct TrackerConfig {
   double delay_search_min_s = -0.1;  ///< delay search range, relative to the evaluation point
   double delay_search_max_s = 0.5;
   double record_s = 30.0;            ///< aligned signals kept for the CSV and plots (≥ 0)
-  std::size_t latency_max_exact = std::size_t{1} << 20;  ///< latencies kept verbatim
+  /// Latencies kept verbatim per variant (4 bytes each; beyond: a uniform reservoir). 2^16 is
+  /// 65 s at 1 kHz in 256 kB, so 64 variants stay well inside a 30 MB monitor.
+  std::size_t latency_max_exact = std::size_t{1} << 16;
   std::size_t max_pending = 20000;   ///< estimates waiting for their truth before dropping
   /// Throws std::invalid_argument naming the field and value.
   void Validate() const;
