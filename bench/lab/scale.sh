@@ -30,7 +30,8 @@ count_key() { grep -c "\"$2\":" "$1" || true; }
 
 best=0
 warmup=3
-printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %s\n' variants est_dl_req est_dl_off mon_dlmiss gaps seen lat_p50_us "est RSS/peak MB" "mon RSS/peak MB" "plant RSS/peak MB" result
+printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %-14s %s\n' variants est_dl_req est_dl_off mon_dlmiss gaps seen lat_p50_us "est RSS/peak MB" "mon RSS/peak MB" "plant RSS/peak MB" "CPU% e/m/p" result
+cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat" 2>/dev/null || echo 0; }
 mb() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 for n in $counts; do
   dir=$work/n$n; mkdir -p "$dir"
@@ -50,10 +51,14 @@ for n in $counts; do
   # Start-up (discovery, the first full windows) is left out: measure from warmup s on.
   sleep $warmup
   cp "$dir/out/report.json" "$dir/a.json" 2>/dev/null || echo '{}' >"$dir/a.json"
+  est_t0=$(cpu_ticks $est); mon_t0=$(cpu_ticks $mon); plant_t0=$(cpu_ticks $plant)
   sleep $((duration / 2))
   est_rss=$(rss_kb $est VmRSS); mon_rss=$(rss_kb $mon VmRSS); plant_rss=$(rss_kb $plant VmRSS)
   sleep $((duration - duration / 2))
   cp "$dir/out/report.json" "$dir/b.json" 2>/dev/null || echo '{}' >"$dir/b.json"
+  hz=$(getconf CLK_TCK)
+  cpu=$(awk -v e=$(( $(cpu_ticks $est) - est_t0 )) -v m=$(( $(cpu_ticks $mon) - mon_t0 )) -v p=$(( $(cpu_ticks $plant) - plant_t0 )) \
+        -v hz="$hz" -v d="$duration" 'BEGIN { printf "%.0f/%.0f/%.0f", 100 * e / hz / d, 100 * m / hz / d, 100 * p / hz / d }')
   est_hwm=$(rss_kb $est VmHWM); mon_hwm=$(rss_kb $mon VmHWM); plant_hwm=$(rss_kb $plant VmHWM)
   kill -TERM $plant $mon $est 2>/dev/null || true
   wait $plant $mon $est 2>/dev/null || true
@@ -69,13 +74,14 @@ for n in $counts; do
   if [[ $(svc_field "$b" est deadline_missed) != "" && $dl_req == 0 && $dl_off == 0 && $mon_dl == 0 && $gaps == 0 && $seen == "$n" ]]; then
     result=pass; best=$n
   fi
-  printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %s\n' "$n" "$dl_req" "$dl_off" "$mon_dl" "$gaps" "$seen" \
+  printf '%-8s %-10s %-10s %-10s %-6s %-6s %-10s %-16s %-16s %-16s %-14s %s\n' "$n" "$dl_req" "$dl_off" "$mon_dl" "$gaps" "$seen" \
     "$(awk -v p="$p50" 'BEGIN { printf "%.0f", p * 1e6 }')" "$(mb $est_rss)/$(mb $est_hwm)" "$(mb $mon_rss)/$(mb $mon_hwm)" \
-    "$(mb $plant_rss)/$(mb $plant_hwm)" "$result"
+    "$(mb $plant_rss)/$(mb $plant_hwm)" "$cpu" "$result"
 done
 echo "largest variant count with zero deadline misses over ${duration} s at 1 kHz: $best (target >= 64)"
 echo "(columns: deadline misses during the ${duration} s in the estimator's measurement reader (requested) and"
 echo " estimate writer (offered), and per variant at the monitor; estimates missing at the monitor; variants"
-echo " seen; whole-run latency p50 of variant 0; resident memory mid-run / peak. Logs: $work)"
+echo " seen; whole-run latency p50 of variant 0; resident memory mid-run / peak; CPU of estimator/monitor/plant
+ during the interval, % of one core. Logs: $work)"
 trap - EXIT
 cleanup
