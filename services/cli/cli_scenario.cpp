@@ -17,7 +17,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_scenario_dds.h"
 #include "command.h"
+#include "derivlab/launch/launcher.h"
+#include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/scenario.h"
 #include "derivlab/plot/plot.h"
 
@@ -38,6 +41,7 @@ struct ScenarioArgs {
   double ab_window_s = 0.2;
   double ab_kick_rad_s = 1.0;
   bool no_plot = false;
+  bool distributed = false;
 };
 
 std::string Fmt(const char* f, double v) {
@@ -181,6 +185,116 @@ std::string StatsLine(const char* label, double measured, double predicted, doub
   return buf;
 }
 
+/// The loopback profile unless the user chose one (hard rule: loopback only).
+void EnsureLoopbackDds() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri != nullptr && *uri != '\0') return;
+  for (std::filesystem::path d = launch::SelfDir(); !d.empty(); d = d.parent_path()) {
+    const auto p = d / "deploy/cyclonedds/loopback.xml";
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) {
+      setenv("CYCLONEDDS_URI", ("file://" + p.string()).c_str(), 1);
+      return;
+    }
+    if (d == d.root_path()) break;
+  }
+#ifdef DERIVLAB_DEFAULT_DDS_URI
+  setenv("CYCLONEDDS_URI", DERIVLAB_DEFAULT_DDS_URI, 1);
+#endif
+}
+
+const char* KindName(int kind) {
+  switch (kind) {
+    case derivlab_msg_FAULT_ACTUATOR: return "actuator";
+    case derivlab_msg_FAULT_X_OFFSET: return "x-offset";
+    case derivlab_msg_FAULT_PHI_OFFSET: return "phi-offset";
+    default: return "none";
+  }
+}
+
+void RunDistributedCommand(const ScenarioArgs& a, const pd::PendulumFaults& faults,
+                           const std::filesystem::path& dir) {
+  EnsureLoopbackDds();
+  DistributedResult d;
+  try {
+    d = RunDistributedScenario(faults, a.seed, !a.no_compensation, dir, launch::SelfDir());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    SetExitCode(1);
+    return;
+  }
+  const bool success = d.completed && !d.rail_hit && d.max_abs_phi_last_2s < 0.05 && d.controller_exit == 0;
+  std::string outcome = success ? "success" :
+                        !d.failure.empty() ? "failure: " + d.failure :
+                        !d.completed ? "failure: the controller did not finish (see controller.log)" :
+                        d.controller_exit != 0 ? "failure: the controller ended in hold/safe stop (see controller.log)" :
+                        "failure: |phi| reached " + Fmt("%.4f", d.max_abs_phi_last_2s) + " rad in the last 2 s";
+  std::vector<std::string> files;
+  std::string plot_note;
+  try {
+    plot::WriteCsv(dir / "fig5_trajectory.csv", {"t_s", "phi_true_rad", "x_true_m", "x_meas_m", "u_cmd_m_s"},
+                   {&d.t_s, &d.phi_true, &d.x_true, &d.x_meas, &d.u_cmd});
+    files.push_back((dir / "fig5_trajectory.csv").string());
+    if (!a.no_plot && plot::GnuplotAvailable()) {
+      plot::Figure fig{"Fig. 5 (distributed run): side-step, swing-up and stabilisation", {}, 1200, 380};
+      plot::Panel ap{"pole angle (from upright)", "t [s]", "phi [rad]", {}};
+      ap.series.push_back({"phi (true)", Thin(d.t_s, 5), Thin(d.phi_true, 5), false});
+      plot::Panel xp{"cart position", "t [s]", "x [m]", {}};
+      xp.series.push_back({"x (true)", Thin(d.t_s, 5), Thin(d.x_true, 5), false});
+      fig.panels = {ap, xp};
+      plot::WritePng(dir / "fig5_trajectory.png", fig);
+      files.push_back((dir / "fig5_trajectory.png").string());
+    }
+  } catch (const std::exception& e) {
+    plot_note = std::string("plots failed: ") + e.what();
+  }
+  json j;
+  j["mode"] = "distributed lockstep: derivlab-diagnosis and derivlab-controller processes over DDS; "
+              "plant and estimator bank inside derivlab scenario";
+  j["seed"] = a.seed;
+  j["fault_injected"] = a.fault;
+  j["compensation"] = !a.no_compensation;
+  j["fault_detected"] = d.have_report ? KindName(d.kind) : "no report";
+  if (d.have_report && d.kind != derivlab_msg_FAULT_NONE) j["fault_estimate"] = d.estimate;
+  j["success"] = success;
+  j["outcome"] = outcome;
+  j["final_angle_rad"] = d.final_angle_rad;
+  j["max_abs_angle_last_2s_rad"] = d.max_abs_phi_last_2s;
+  j["cart_range_m"] = {d.cart_min_m, d.cart_max_m};
+  j["rail_hit"] = d.rail_hit;
+  j["decision_t_s"] = d.decision_t_s;
+  j["residuals"] = {{"r1", {{"mean", d.r1_mean}, {"var", d.r1_var}, {"predicted_var", d.r1_var_predicted}}},
+                    {"r2", {{"mean", d.r2_mean}, {"var", d.r2_var}, {"predicted_var", d.r2_var_predicted}}},
+                    {"x_dev", {{"mean", d.xdev_mean}, {"var", d.xdev_var}, {"predicted_var", d.xdev_var_predicted}}}};
+  j["service_exit_codes"] = {{"diagnosis", d.diagnosis_exit}, {"controller", d.controller_exit}};
+  j["files"] = files;
+  if (!plot_note.empty()) j["plot_note"] = plot_note;
+  std::ofstream(dir / "report.json") << j.dump(2) << "\n";
+  std::ostringstream o;
+  o << "derivlab scenario --distributed (seed " << a.seed << "): derivlab-diagnosis and derivlab-controller as\n"
+    << "separate processes over DDS in lockstep; the plant and the estimator bank run inside this process\n";
+  o << "fault injected: " << FaultText(faults) << "; compensation " << (a.no_compensation ? "OFF" : "on") << "\n";
+  if (d.have_report) {
+    o << "fault report (t = " << Fmt("%.3f", d.decision_t_s) << " s): " << KindName(d.kind);
+    if (d.kind != derivlab_msg_FAULT_NONE) o << ", estimate " << Fmt("%.5g", d.estimate);
+    o << "\n  var r1 " << Fmt("%.3e", d.r1_var) << " (fault-free predicted " << Fmt("%.3e", d.r1_var_predicted)
+      << "), var r2 " << Fmt("%.3e", d.r2_var) << " (predicted " << Fmt("%.3e", d.r2_var_predicted)
+      << "), mean x_m-x* " << Fmt("%.3e", d.xdev_mean) << " m\n";
+  } else {
+    o << "no fault report arrived\n";
+  }
+  o << "outcome: " << (success ? "SUCCESS" : "FAILURE") << " (" << outcome << ")\n";
+  o << "  final angle " << Fmt("%.4f", d.final_angle_rad) << " rad, max |phi| over the last 2 s "
+    << Fmt("%.4f", d.max_abs_phi_last_2s) << " rad, cart range [" << Fmt("%.3f", d.cart_min_m) << ", "
+    << Fmt("%.3f", d.cart_max_m) << "] m; service exit codes: diagnosis " << d.diagnosis_exit << ", controller "
+    << d.controller_exit << "\n";
+  o << "logs and configs: " << dir.string() << "/{diagnosis,controller}.{log,textproto}\n";
+  std::ofstream(dir / "report.txt") << o.str();
+  if (a.json_out) std::cout << j.dump() << "\n";
+  else std::cout << o.str();
+  SetExitCode(success ? 0 : 1);
+}
+
 void RunScenarioCommand(const ScenarioArgs& a) {
   pd::PendulumFaults faults;
   try {
@@ -202,6 +316,10 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw UsageError("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
 
+  if (a.distributed) {
+    RunDistributedCommand(a, faults, dir);
+    return;
+  }
   pd::LabDesigns designs;
   try {
     designs = pd::DesignLab(pd::PendulumParams{});
@@ -421,6 +539,9 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
   sub->add_option("--ab-tap", args->ab_kick_rad_s, "tap on the pole in the A/B run (rad/s)")
       ->capture_default_str();
   sub->add_flag("--no-plot", args->no_plot, "write CSV only");
+  sub->add_flag("--distributed", args->distributed,
+                "run derivlab-diagnosis and derivlab-controller as processes over DDS (lockstep); "
+                "the plant and estimators stay in this process");
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

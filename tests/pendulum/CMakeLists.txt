@@ -5,8 +5,8 @@ derivlab_gtest(pendulum_lqr_test SOURCES lqr_test.cpp LIBS derivlab::pendulum LA
 derivlab_gtest(pendulum_diagnosis_test SOURCES diagnosis_test.cpp LIBS derivlab::pendulum LABELS pendulum)
 derivlab_gtest(pendulum_scenario_test SOURCES scenario_test.cpp LIBS derivlab::pendulum LABELS pendulum TIMEOUT 600)
 # The `derivlab scenario` command end to end (runs the real binary).
-derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
-add_dependencies(pendulum_cli_test derivlab)
+derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600 SERIAL)
+add_dependencies(pendulum_cli_test derivlab derivlab-diagnosis derivlab-controller)
 # derivlab-diagnosis as a separate process over DDS (domains 61-64).
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 300)

@@ -76,6 +76,28 @@ TEST(ScenarioCli, TextReportWritesFiguresAndTheAbComparison) {
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "fig5_trajectory.csv"));
 }
 
+TEST(ScenarioCli, DistributedRunFindsAndCompensatesTheFaultAcrossProcesses) {
+  // derivlab-diagnosis and derivlab-controller as processes over DDS (domain 80), lockstep.
+  const CliRun d = [] {
+    const std::string cmd = "DERIVLAB_DOMAIN=80 " + std::string(DERIVLAB_BIN_DIR) +
+                            "/derivlab scenario --distributed --fault x-offset:0.04 --json --no-plot --out " +
+                            OutDir("dist") + " 2>&1";
+    CliRun out;
+    FILE* p = popen(cmd.c_str(), "r");
+    std::array<char, 4096> buf{};
+    while (p && fgets(buf.data(), buf.size(), p)) out.out += buf.data();
+    const int status = p ? pclose(p) : -1;
+    out.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return out;
+  }();
+  ASSERT_EQ(d.code, 0) << d.out;
+  const auto j = nlohmann::json::parse(d.out);
+  EXPECT_EQ(j["fault_detected"], "x-offset");
+  EXPECT_NEAR(j["fault_estimate"].get<double>(), 0.04, 0.004);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(j["service_exit_codes"]["controller"], 0);
+}
+
 TEST(ScenarioCli, BadFaultFlagNamesTheFlagAndValue) {
   const CliRun r = Derivlab("scenario --fault actuator:abc --no-plot --out " + OutDir("bad"));
   EXPECT_EQ(r.code, 2) << r.out;
