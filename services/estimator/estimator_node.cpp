@@ -113,6 +113,7 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
     svc_.log().info("variant {}", Describe(v));
   }
   svc_.health().variants = static_cast<std::uint32_t>(bank_.size());
+  estimates_.SetBatching(true);  // flushed once per measurement (Handle)
   svc_.WatchReader(measurements_.counters(), true);
   svc_.WatchWriter(estimates_.counters(), true);
 }
@@ -209,6 +210,7 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
     }
   }
   for (const auto& o : outputs_) Publish(m, o);
+  estimates_.Flush();  // one measurement's estimates leave together (batched writes)
 }
 
 void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutput& o) {
@@ -303,6 +305,7 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         msg::SetName(key.channel, spec->channel);
         bank_.Remove(id);
         estimates_.Dispose(key);
+        estimates_.Flush();
         svc_.log().info("control {}: removed variant {}", c.request_id, id);
         break;
       }

@@ -10,7 +10,9 @@ int main(int argc, char** argv) {
       argc, argv, [](const service::CommonFlags& flags) {
         auto settings = estimator_service::LoadEstimatorSettings(flags.config);
         settings.name = flags.Name(settings.name, "estimator");
-        service::Service svc({settings.name, "estimator", settings.health_period_s});
+        // Every measurement gives one estimate per variant: send them as one burst (batched).
+        service::Service svc({settings.name, "estimator", settings.health_period_s,
+                              dds::kWriteBatchConfig});
         estimator_service::EstimatorNode node(svc, settings);
         return node.Run(flags.Duration(settings.duration_s));
       });

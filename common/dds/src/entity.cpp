@@ -49,8 +49,18 @@ void Entity::Reset() noexcept {
   e_ = 0;
 }
 
-Participant::Participant(dds_domainid_t domain)
+namespace {
+Entity MakeDomain(dds_domainid_t domain, const std::string& overlay) {
+  if (overlay.empty()) return Entity();
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  const std::string config = (uri != nullptr && *uri != '\0') ? std::string(uri) + "," + overlay : overlay;
+  return Entity(dds_create_domain(domain, config.c_str()), "dds_create_domain");
+}
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain, const std::string& config_overlay)
     : domain_(domain),
+      domain_entity_(MakeDomain(domain, config_overlay)),
       entity_(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant") {}
 
 GuardCondition::GuardCondition(const Participant& participant)

@@ -69,7 +69,7 @@ Qos& Qos::NoAutoDispose() {
 double StreamDeadlineS(double ts_s) { return std::max(10.0 * ts_s, 0.05); }
 
 namespace {
-Qos StreamQos(double ts_s, Delivery delivery) {
+Qos StreamQos(double ts_s, Delivery delivery, int latest_depth) {
   Qos q;
   q.Volatile().LivelinessAutomatic(1.0);
   // ts_s <= 0: no deadline requested, so a reader matches writers of any rate.
@@ -79,14 +79,16 @@ Qos StreamQos(double ts_s, Delivery delivery) {
     // reader's cache is full.
     q.Reliable(10.0).KeepAll().ResourceLimits(kReaderMaxSamples);
   } else {
-    q.Reliable(0.1).KeepLast(kLatestDepth);
+    q.Reliable(0.1).KeepLast(latest_depth);
   }
   return q;
 }
 }  // namespace
 
-Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery); }
-Qos EstimateQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery); }
+Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery, kLatestDepth); }
+Qos EstimateQos(double ts_s, Delivery delivery) {
+  return StreamQos(ts_s, delivery, kLatestEstimateDepth);
+}
 
 Qos CommandQos(double deadline_s) {
   Qos q;

@@ -51,16 +51,24 @@ class Entity {
   dds_entity_t e_ = 0;
 };
 
+/// Cyclone configuration fragment that batches writes until Writer::Flush() (Internal/WriteBatch):
+/// one packet for a burst of samples instead of one per sample.
+inline constexpr const char* kWriteBatchConfig = "<Internal><WriteBatch>true</WriteBatch></Internal>";
+
 /// A domain participant: the root of every other entity of a process.
 class Participant {
  public:
-  /// Joins `domain` (default: DomainFromEnv()). Throws DdsError.
-  explicit Participant(dds_domainid_t domain = DomainFromEnv());
+  /// Joins `domain` (default: DomainFromEnv()). With a non-empty `config_overlay` (an XML
+  /// fragment such as kWriteBatchConfig) the domain is first created with the configuration of
+  /// CYCLONEDDS_URI followed by the overlay; this must then be the process's first participant
+  /// on that domain. Throws DdsError.
+  explicit Participant(dds_domainid_t domain = DomainFromEnv(), const std::string& config_overlay = "");
   dds_entity_t get() const noexcept { return entity_.get(); }
   dds_domainid_t domain() const noexcept { return domain_; }
 
  private:
   dds_domainid_t domain_;
+  Entity domain_entity_;  // only with an overlay; deleted after the participant
   Entity entity_;
 };
 

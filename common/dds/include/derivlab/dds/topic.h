@@ -80,17 +80,29 @@ class Writer {
 
   /// Publishes `sample` (source timestamp now). Returns false when flow control kept it
   /// blocked past the QoS max_blocking_time (DDS_RETCODE_TIMEOUT); throws DdsError otherwise.
+  /// In a process whose participant has kWriteBatchConfig, a writer not set to batch sends
+  /// at once (it flushes after each write); a batching writer waits for Flush().
   bool Write(const T& sample) {
     const dds_return_t rc = dds_write(writer_.get(), &sample);
+    if (!batch_) dds_write_flush(writer_.get());
     if (rc == DDS_RETCODE_TIMEOUT) return false;
     Check(rc, "dds_write");
     return true;
   }
+  /// Batching: Write() queues, Flush() sends the queue in as few packets as possible. Only has
+  /// an effect when the participant was created with kWriteBatchConfig.
+  void SetBatching(bool on) noexcept { batch_ = on; }
+  /// Sends what batched writes queued; a no-op without batching. Call after a burst of Write()s.
+  void Flush() noexcept { dds_write_flush(writer_.get()); }
   /// Disposes the instance whose key fields are those of `key` (readers see NOT_ALIVE_DISPOSED).
-  void Dispose(const T& key) { Check(dds_dispose(writer_.get(), &key), "dds_dispose"); }
+  void Dispose(const T& key) {
+    Check(dds_dispose(writer_.get(), &key), "dds_dispose");
+    if (!batch_) dds_write_flush(writer_.get());
+  }
   /// Unregisters the instance of `key` (readers see NOT_ALIVE_NO_WRITERS when none is left).
   void Unregister(const T& key) {
     Check(dds_unregister_instance(writer_.get(), &key), "dds_unregister_instance");
+    if (!batch_) dds_write_flush(writer_.get());
   }
   /// Waits up to `timeout_s` for at least `count` matched readers; true when they matched.
   bool WaitForReaders(std::uint32_t count, double timeout_s) const;
@@ -113,6 +125,7 @@ class Writer {
   std::unique_ptr<StatusState> state_;
   Topic<T> topic_;
   Entity writer_;
+  bool batch_ = false;
 };
 
 /// Metadata of one taken sample.

@@ -81,6 +81,9 @@ struct ServiceOptions {
   std::string name;               ///< service name: logger name and health key (<= 31 bytes)
   std::string kind;               ///< "plant", "estimator", "monitor", ...
   double health_period_s = 1.0;   ///< seconds between health samples (> 0)
+  /// Cyclone configuration fragment added to CYCLONEDDS_URI's for this process, e.g.
+  /// dds::kWriteBatchConfig for a service that writes bursts (the estimator).
+  std::string dds_config_overlay;
 };
 
 /// One running service: logger, signal handling, participant, stop guard, health writer.
