@@ -42,6 +42,7 @@ MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
       estimates_(svc.participant(), dds::EstimateQos(settings.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
+      control_(svc.participant(), dds::ControlQos()),
       deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
       liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
@@ -74,6 +75,7 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
       if (!link.removed) svc_.log().info("variant {}: removed", id);
       link.removed = true;
       link.alive = false;
+      if (auto* t = monitor_.Find(id)) t->MarkRemoved();
     } else if (info.instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS && link.alive) {
       MarkLost(id, link, "its writer is gone");
     }
@@ -116,7 +118,11 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   }
 
   if (!link.alive) {
-    if (link.last_rx_ns != 0) svc_.log().info("variant {}: back (estimator {})", id, link.estimator);
+    if (link.last_rx_ns != 0 && !link.removed) {
+      svc_.log().info("variant {}: back (estimator {})", id, link.estimator);
+    } else if (link.removed) {
+      svc_.log().debug("variant {}: an estimate after its removal request", id);
+    }
     link.alive = true;
     link.removed = false;
     link.missed_in_gap = 0;
@@ -165,6 +171,29 @@ void MonitorNode::CheckLiveliness(long long now_ns) {
                now_ns - last_truth_rx_ns_ < liveliness_timeout_ns_ / 2) {
       MarkLost(id, link, "no estimate while the plant runs");
     }
+  }
+}
+
+void MonitorNode::OnControl(const derivlab_msg_EstimatorControl& c) {
+  const std::string id(msg::GetName(c.variant_id));
+  switch (c.action) {
+    case derivlab_msg_CONTROL_REMOVE: {
+      svc_.log().info("variant {}: removal requested", id);
+      auto it = links_.find(id);
+      if (it != links_.end() && !it->second.removed) {
+        it->second.removed = true;
+        it->second.alive = false;
+        if (auto* t = monitor_.Find(id)) t->MarkRemoved();
+      }
+      break;
+    }
+    case derivlab_msg_CONTROL_CHANGE:
+      svc_.log().info("variant {}: change requested (order {}, window {} s, at \"{}\"; -1/0/\"\" keep)",
+                      id, c.order, c.window_s, msg::GetName(c.at));
+      break;
+    case derivlab_msg_CONTROL_ADD:
+      svc_.log().info("variant {}: addition requested on {}", id, msg::GetName(c.estimator));
+      break;
   }
 }
 
@@ -294,6 +323,11 @@ int MonitorNode::Run() {
   ws.Attach(health_.condition(), [this] {
     health_.Take([this](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
       if (info.valid_data) OnHealth(h);
+    });
+  });
+  ws.Attach(control_.condition(), [this] {
+    control_.Take([this](const derivlab_msg_EstimatorControl& c, const dds::SampleInfo& info) {
+      if (info.valid_data) OnControl(c);
     });
   });
   ws.AttachStop(svc_.stop_guard());

@@ -18,6 +18,8 @@
 /// A variant whose estimator never published health is judged by its own silence instead
 /// (no estimate for `liveliness_timeout_s` while ground truth still flows). The estimate
 /// reader's DDS liveliness and deadline totals are logged and go into health and the report.
+/// The estimator-control topic is read too: a variant removed on purpose is "removed", neither
+/// lost nor missing deadlines, and every requested change is logged beside the table.
 
 #include <map>
 #include <string>
@@ -57,6 +59,7 @@ class MonitorNode {
   void OnTruth(const derivlab_msg_GroundTruth& s);
   void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
   void OnHealth(const derivlab_msg_ServiceHealth& h);
+  void OnControl(const derivlab_msg_EstimatorControl& c);
   void CountSilence(long long now_ns);
   void Tick();
   nlohmann::json Extra() const;
@@ -69,13 +72,14 @@ class MonitorNode {
   dds::Reader<derivlab_msg_GroundTruth> truth_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
+  dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
   std::map<std::string, VariantLink> links_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
   std::map<std::string, EstimatorLink> estimators_;
-  long long liveliness_timeout_ns_;
   long long last_truth_rx_ns_ = 0;
   bool plant_stopping_ = false;     // the plant's health said STOPPING
   long long deadline_ns_;
+  long long liveliness_timeout_ns_;
   long long start_ns_;
   long long last_report_ns_ = 0;
   bool warned_no_truth_ = false;

@@ -109,7 +109,7 @@ TEST(MonitorLab, ABDelayAndNoiseMatchTheTheory) {
 
 TEST(MonitorLab, HotSwapDelayFollowsTheNewDesign) {
   Lab lab("monitor-swap", 41);
-  const double plant_s = 21;
+  const double plant_s = 22;
   const auto report =
       RunLab(lab, {{"est-a", EstimatorConfig("est-a", "a", 1)}}, plant_s, [](Lab& l) {
         Lab::Sleep(7.0);
@@ -118,9 +118,14 @@ TEST(MonitorLab, HotSwapDelayFollowsTheNewDesign) {
         Lab::Sleep(7.0);
         EXPECT_EQ(l.RunToEnd("swap-down", "derivlab", {"lab", "set-variant", "--id", "a", "--order", "1"}), 0)
             << l.Logs();
+        Lab::Sleep(6.0);
+        EXPECT_EQ(l.RunToEnd("remove", "derivlab", {"lab", "remove-variant", "--id", "a"}), 0) << l.Logs();
       });
   const auto a = Variant(report, "a");
   ASSERT_FALSE(a.is_null()) << report.dump(1) << lab.Logs();
+  // Removed on purpose at the end: reported as such, not as a lost writer.
+  EXPECT_EQ(a["liveliness"], "removed") << a.dump(1);
+  EXPECT_EQ(a["liveliness_lost"], 0);
   // No missing output and no skipped input across both swaps.
   ExpectInSequence(a);
   EXPECT_EQ(a["source_gaps"], 0);

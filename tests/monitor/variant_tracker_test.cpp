@@ -229,6 +229,14 @@ TEST(VariantTracker, LivelinessLostAndBack) {
   t.SetAlive(false);
   const auto v = t.Summary(truth);
   EXPECT_EQ(v.liveliness_lost, 2u);
+  // Removed on purpose: not a loss; an estimate later makes it alive again.
+  t.SetAlive(true);
+  t.MarkRemoved();
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kRemoved);
+  t.SetAlive(false);
+  EXPECT_EQ(t.Summary(truth).liveliness_lost, 2u);
+  t.SetAlive(true);
+  EXPECT_EQ(t.Summary(truth).liveliness, Liveliness::kAlive);
   t.AddDeadlineMisses(3);
   EXPECT_EQ(t.Summary(truth).deadline_misses, 3u);
 }

@@ -28,6 +28,7 @@ const char* ToString(Liveliness l) {
     case Liveliness::kAlive: return "alive";
     case Liveliness::kLost: return "LOST";
     case Liveliness::kBack: return "back";
+    case Liveliness::kRemoved: return "removed";
   }
   return "?";
 }
@@ -66,12 +67,14 @@ void VariantTracker::SetAlive(bool alive) noexcept {
   const bool was_alive = before == Liveliness::kAlive || before == Liveliness::kBack;
   if (alive) {
     if (before == Liveliness::kLost) counters_.liveliness = Liveliness::kBack;
-    else if (!was_alive) counters_.liveliness = Liveliness::kAlive;
+    else if (!was_alive) counters_.liveliness = Liveliness::kAlive;  // also after kRemoved
   } else if (was_alive) {
     counters_.liveliness = Liveliness::kLost;
     ++counters_.liveliness_lost;
   }
 }
+
+void VariantTracker::MarkRemoved() noexcept { counters_.liveliness = Liveliness::kRemoved; }
 
 void VariantTracker::OnNewWriter() noexcept {
   ++counters_.writer_changes;

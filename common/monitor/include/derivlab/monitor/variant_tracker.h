@@ -105,7 +105,7 @@ struct SegmentSummary {
 };
 
 /// Liveliness of the variant's writer as seen by the monitor.
-enum class Liveliness : std::uint8_t { kUnknown, kAlive, kLost, kBack };
+enum class Liveliness : std::uint8_t { kUnknown, kAlive, kLost, kBack, kRemoved };
 const char* ToString(Liveliness l);
 
 /// Figures of one variant (the current design's measurements plus whole-run counters).
@@ -173,6 +173,9 @@ class VariantTracker {
   void AddDeadlineMisses(std::uint64_t n) noexcept { deadline_misses_ += n; }
   /// Records the writer's liveliness; a change from alive to not alive counts as one loss.
   void SetAlive(bool alive) noexcept;
+  /// The variant was removed on purpose (estimator control): not a liveliness loss. A later
+  /// estimate makes it alive again.
+  void MarkRemoved() noexcept;
   /// Another writer now publishes the variant (its estimator restarted, or the variant moved):
   /// its output counter starts afresh, so the sequence check restarts from its next estimate.
   void OnNewWriter() noexcept;
