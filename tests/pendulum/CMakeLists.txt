@@ -11,7 +11,7 @@ add_dependencies(pendulum_cli_test derivlab derivlab-diagnosis derivlab-controll
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
-# Diagnosis and controller as separate processes, in lockstep with a test-process plant (70-73).
+# Diagnosis and controller as separate processes, in lockstep with a test-process plant (70-79).
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 600 SERIAL)
 add_dependencies(pendulum_closed_loop_test derivlab-diagnosis derivlab-controller)

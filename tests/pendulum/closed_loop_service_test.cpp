@@ -1,4 +1,4 @@
-// The pendulum lab as separate processes in lockstep (DDS domains 70-74): this test process is
+// The pendulum lab as separate processes in lockstep (DDS domains 70-79): this test process is
 // the plant (the pendulum library) and the estimator bank (StreamingEstimators publishing on
 // derivlab/estimate); derivlab-diagnosis and derivlab-controller are real processes. The plant
 // advances one step when the controller's command for that step has arrived.
@@ -26,8 +26,8 @@ time_offset_s: -2.0
 duration_s: 300
 )";
 
-std::string ControllerConfig(bool backup) {
-  std::string c = "x_variant: \"vel-x\"\nphi_variant: \"vel-phi\"\ntime_offset_s: -2.0\n"
+std::string ControllerConfig(bool backup, bool compensate) {
+  std::string c = std::string("compensate: ") + (compensate ? "true" : "false") + "\n" + "x_variant: \"vel-x\"\nphi_variant: \"vel-phi\"\ntime_offset_s: -2.0\n"
                   "estimate_timeout_s: 0.5\nreport_wait_s: 20\nduration_s: 300\n";
   if (backup) c += "backup_x_variant: \"vel-x-slow\"\nbackup_phi_variant: \"vel-phi-slow\"\n";
   return c;
@@ -52,12 +52,12 @@ struct Outcome {
 };
 
 Outcome RunLab(const PendulumFaults& faults, int domain, const std::string& name, bool backup,
-               double primary_lost_at_s) {
+               double primary_lost_at_s, bool compensate = true) {
   const auto dir = std::filesystem::temp_directory_path() / ("derivlab-closed-loop-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "diagnosis.textproto") << kDiagnosisConfig;
-  std::ofstream(dir / "controller.textproto") << ControllerConfig(backup);
+  std::ofstream(dir / "controller.textproto") << ControllerConfig(backup, compensate);
   const std::string bin = DERIVLAB_BIN_DIR;
   Child diagnosis(bin + "/derivlab-diagnosis", (dir / "diagnosis.textproto").string(), domain,
                   (dir / "diagnosis.log").string());
@@ -153,8 +153,9 @@ Outcome RunLab(const PendulumFaults& faults, int domain, const std::string& name
     o.cart_min = std::min(o.cart_min, plant.truth().x_m);
     o.cart_max = std::max(o.cart_max, plant.truth().x_m);
   }
-  o.controller_exit = controller.Wait(30.0);
-  o.diagnosis_exit = diagnosis.Wait(30.0);
+  // A controller whose plant stopped early waits for samples that never come: stop it soon.
+  o.controller_exit = controller.Wait(o.got_stop ? 30.0 : 3.0);
+  o.diagnosis_exit = diagnosis.Wait(o.report ? 30.0 : 3.0);
   return o;
 }
 
@@ -170,6 +171,50 @@ TEST(ClosedLoopServices, ActuatorLossIsCompensatedAcrossProcesses) {
   EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
   EXPECT_EQ(o.controller_exit, 0);
   EXPECT_EQ(o.diagnosis_exit, 0);
+}
+
+struct LabCase {
+  const char* fault;
+  int kind;
+  double size;
+  int domain;
+};
+
+class ClosedLoopFaults : public ::testing::TestWithParam<LabCase> {};
+
+TEST_P(ClosedLoopFaults, RightFaultRightSizeAndASuccessfulSwingUp) {
+  const LabCase c = GetParam();
+  const PendulumFaults f = PendulumFaults::Parse(c.fault);
+  std::string name = std::string("case-") + std::to_string(c.domain);
+  const Outcome o = RunLab(f, c.domain, name, true, NAN);
+  ASSERT_TRUE(o.report.has_value());
+  EXPECT_EQ(o.report->kind, c.kind);
+  if (c.kind != derivlab_msg_FAULT_NONE) {
+    const double ref = c.kind == derivlab_msg_FAULT_ACTUATOR ? std::abs(1.0 - c.size) : std::abs(c.size);
+    EXPECT_NEAR(o.report->estimate, c.size, 0.1 * ref);
+  }
+  EXPECT_TRUE(o.got_stop) << "steps " << o.steps;
+  EXPECT_FALSE(o.rail_hit);
+  EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
+  EXPECT_EQ(o.controller_exit, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    HealthyAndTwoSizesEach, ClosedLoopFaults,
+    ::testing::Values(LabCase{"none", derivlab_msg_FAULT_NONE, 0.0, 74},
+                      LabCase{"actuator:0.9", derivlab_msg_FAULT_ACTUATOR, 0.9, 75},
+                      LabCase{"x-offset:0.03", derivlab_msg_FAULT_X_OFFSET, 0.03, 76},
+                      LabCase{"x-offset:-0.05", derivlab_msg_FAULT_X_OFFSET, -0.05, 77},
+                      LabCase{"phi-offset:0.02", derivlab_msg_FAULT_PHI_OFFSET, 0.02, 78}),
+    [](const auto& info) { return "domain" + std::to_string(info.param.domain); });
+
+TEST(ClosedLoopServices, WithoutCompensationTheActuatorLossWrecksTheSwingUp) {
+  PendulumFaults f;
+  f.actuator_gain = 0.8;
+  const Outcome o = RunLab(f, 79, "nocomp", true, NAN, false);
+  ASSERT_TRUE(o.report.has_value());
+  EXPECT_EQ(o.report->kind, derivlab_msg_FAULT_ACTUATOR);  // found, deliberately not compensated
+  EXPECT_TRUE(o.rail_hit || o.max_abs_phi_last_2s >= 0.05);
 }
 
 TEST(ClosedLoopServices, AngleOffsetIsCompensatedAcrossProcesses) {
