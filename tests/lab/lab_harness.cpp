@@ -99,7 +99,7 @@ Collector::Collector()
     : stop_(participant_),
       estimates_(participant_, dds::EstimateQos(0.0, dds::Delivery::kLossless)),
       truth_(participant_, dds::SensorStreamQos(0.0, dds::Delivery::kLossless)),
-      health_(participant_, dds::HealthQos(1.0)) {
+      health_(participant_, dds::HealthQos(0.0)) {
   thread_ = std::thread([this] { Loop(); });
 }
 

@@ -105,7 +105,8 @@ Qos ControlQos() {
 
 Qos HealthQos(double period_s) {
   Qos q;
-  q.Reliable(0.1).KeepLast(1).TransientLocal().Deadline(3.0 * period_s).LivelinessAutomatic(2.0);
+  q.Reliable(0.1).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);
+  if (period_s > 0) q.Deadline(3.0 * period_s);
   return q;
 }
 

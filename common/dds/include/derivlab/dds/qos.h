@@ -92,7 +92,9 @@ Qos CommandQos(double deadline_s);
 /// so that a late joiner gets the current configuration while the writer lives.
 Qos ControlQos();
 /// Service health published every `period_s`: newest per service, late joiners get it,
-/// deadline 3 x period so that a silent service is noticed.
+/// deadline 3 x period so that a silent service is noticed. A reader requesting period P
+/// matches services publishing at most every P; `period_s` <= 0 requests no deadline (matches
+/// every service).
 Qos HealthQos(double period_s);
 
 }  // namespace derivlab::dds
