@@ -101,7 +101,7 @@ TEST(LabHotSwap, NoMissingSequenceNumbersAndTheNewDesignTakesOver) {
                WriteFile(dir, "m1.textproto", EstimatorConfig("est-m1", "m1", 1, false))},
               dir / "est.log");
   Process plant({Bin("derivlab-plant"), "--config",
-                 WriteFile(dir, "plant.textproto", PlantConfig("REALTIME", 7.0, 1))},
+                 WriteFile(dir, "plant.textproto", PlantConfig("REALTIME", 10.0, 1))},
                 dir / "plant.log");
   auto swap = [&](int order, const std::string& log) {
     auto [code, out] = RunToEnd({Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order",
@@ -117,7 +117,7 @@ TEST(LabHotSwap, NoMissingSequenceNumbersAndTheNewDesignTakesOver) {
   swap(1, "swap2.log");
   ASSERT_TRUE(plant.Wait(40)) << "plant did not finish";
   EXPECT_EQ(plant.exit_code(), 0) << plant.Log();
-  ASSERT_TRUE(col.WaitFor([&] { return col.Count("m1") >= 7001; }, 10));
+  ASSERT_TRUE(col.WaitFor([&] { return col.Count("m1") >= 10001; }, 10));
 
   const auto e = col.Estimates("m1");
   EXPECT_EQ(CheckContiguous(Seqs(e)), "");
