@@ -1,5 +1,5 @@
-# derivlab's container image: one image for every lab service (plant, estimators, diagnosis,
-# controller, monitor) and the `derivlab` CLI.
+# derivlab's container image: one image for every lab service (plant, estimators, monitor; the
+# pendulum lab's diagnosis and controller once it is deployed) and their healthcheck.
 #
 #   docker build -f docker/Dockerfile -t derivlab .        (context: the repository root)
 #
@@ -34,15 +34,19 @@ COPY idl/ /src/idl/
 COPY common/ /src/common/
 COPY services/ /src/services/
 
-# The executables the lab runs (derivlab-health is the containers' healthcheck, the derivlab CLI
-# drives a running lab: hot swap of variants); nothing else is compiled.
-ARG DERIVLAB_TARGETS="derivlab derivlab-health derivlab-plant derivlab-estimator derivlab-monitor"
+# The executables the lab runs (derivlab-health is the containers' healthcheck); nothing else
+# is compiled. DERIVLAB_EXTRA_TARGETS adds more, e.g. "derivlab" for the CLI (hot swap of
+# variants from a container; it roughly doubles the compile time: it holds the pendulum
+# scenario and the offline studies).
+ARG DERIVLAB_TARGETS="derivlab-health derivlab-plant derivlab-estimator derivlab-monitor"
+ARG DERIVLAB_EXTRA_TARGETS=""
 ARG DERIVLAB_JOBS=""
-RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release \
+RUN targets="${DERIVLAB_TARGETS} ${DERIVLAB_EXTRA_TARGETS}" \
+ && cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release \
       -DDERIVLAB_BUILD_TESTS=OFF -DDERIVLAB_BUILD_BENCH=OFF >/dev/null \
- && cmake --build /build -j "${DERIVLAB_JOBS:-$(nproc)}" --target ${DERIVLAB_TARGETS} \
+ && cmake --build /build -j "${DERIVLAB_JOBS:-$(nproc)}" --target ${targets} \
  && mkdir -p /opt/derivlab/bin \
- && for t in ${DERIVLAB_TARGETS}; do install -s -m 0755 "/build/bin/$t" /opt/derivlab/bin/; done
+ && for t in ${targets}; do install -s -m 0755 "/build/bin/$t" /opt/derivlab/bin/; done
 
 # The runtime packages are the Debian packages that own the shared libraries the executables
 # load (libddsc0debian, libprotobuf32, libspdlog1.10, libfmt9, libstdc++6 ...), found with ldd
@@ -58,7 +62,7 @@ RUN set -e; \
       echo "$pkg" >> /tmp/pkgs; \
     done < /tmp/libs; \
     sort -u /tmp/pkgs > /opt/derivlab/runtime-packages.txt; \
-    echo "runtime packages:"; cat /opt/derivlab/runtime-packages.txt
+    echo "runtime packages:" $(cat /opt/derivlab/runtime-packages.txt)
 
 # ---- runtime stage ----------------------------------------------------------------------------
 FROM debian:bookworm
@@ -93,4 +97,4 @@ WORKDIR /var/lib/derivlab
 ENV CYCLONEDDS_URI=file:///etc/derivlab/cyclonedds/loopback.xml \
     DERIVLAB_DOMAIN=0 \
     DERIVLAB_OUT=/var/lib/derivlab/reports
-CMD ["derivlab", "--help"]
+CMD ["derivlab-plant", "--help"]

@@ -19,6 +19,9 @@ x-derivlab: &derivlab
   build:
     context: ..
     dockerfile: docker/Dockerfile
+    args:
+      # More executables in the image, e.g. "derivlab" (the CLI, for hot swap).
+      DERIVLAB_EXTRA_TARGETS: ${DERIVLAB_EXTRA_TARGETS:-}
   # A crashed service (non-zero exit, killed by a signal) is restarted by the engine;
   # `docker-compose stop`/`down` stops it for good.
   restart: unless-stopped
@@ -82,16 +85,21 @@ services:
       DERIVLAB_SERVICE_NAME: chen
     depends_on: [monitor, est-m1, est-m2]
 
-  # The pendulum lab's services (issue 4): enable once derivlab-diagnosis and
-  # derivlab-controller exist as services (add them to DERIVLAB_TARGETS in docker/Dockerfile
-  # and to docker-compose.host.yaml).
+  # The pendulum lab (issue 4), once deploy/lab/pendulum.textproto and its plant and estimator
+  # configs exist (derivlab-diagnosis and derivlab-controller do; their configs are in
+  # deploy/config): add the pendulum plant and estimator containers like the ones above, these
+  # two, their targets to DERIVLAB_TARGETS in docker/Dockerfile and `*host` entries to
+  # docker-compose.host.yaml. Diagnosis and controller end by themselves after one run (exit 0),
+  # so they restart on failure only:
   # diagnosis:
   #   <<: *derivlab
-  #   command: [derivlab-diagnosis, --config, /etc/derivlab/config/diagnosis.textproto]
+  #   restart: on-failure
+  #   command: [derivlab-diagnosis, --config, /etc/derivlab/config/diagnosis-pendulum.textproto]
   #   environment: {<<: *derivlab-env, DERIVLAB_SERVICE_NAME: diagnosis}
   # controller:
   #   <<: *derivlab
-  #   command: [derivlab-controller, --config, /etc/derivlab/config/controller.textproto]
+  #   restart: on-failure
+  #   command: [derivlab-controller, --config, /etc/derivlab/config/controller-pendulum.textproto]
   #   environment: {<<: *derivlab-env, DERIVLAB_SERVICE_NAME: controller}
 
 networks:

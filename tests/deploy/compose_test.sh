@@ -330,10 +330,17 @@ awk '$2 == "Step" { if (step != "") { d = $1 - t; if (d >= 5) printf "    %4d s 
                              step = "" }' "$work/build.log"
 grep -E '^[0-9]+ (build packages|runtime packages)' "$work/build.log" | cut -d' ' -f2- | sort -u |
   cut -c1-200 | sed 's/^/    /' || true
+# Tag the build stage's last layer (the id printed before the runtime stage's FROM), so that
+# pruning dangling images at the end keeps this build's layer cache and drops older builds'.
+build_stage_id=$(awk '$2 == "--->" && NF == 3 && $3 ~ /^[0-9a-f]+$/ { id = $3 }
+  $2 == "Step" && / : FROM debian:bookworm$/ && id != "" { print id; exit }' "$work/build.log")
+[[ -n $build_stage_id ]] && docker tag "$build_stage_id" "derivlab-build:$tag" ||
+  fail "cannot find the build stage's image in the build log"
 
 phase "check image"
 size_mb() { docker image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f", $1 / 1e6}'; }
-log "image sizes: debian:bookworm $(size_mb debian:bookworm) MB, $image $(size_mb "$image") MB"
+log "image sizes: debian:bookworm $(size_mb debian:bookworm) MB, build stage $(size_mb "derivlab-build:$tag") MB," \
+  "$image $(size_mb "$image") MB"
 docker history --format '{{.Size}}\t{{.CreatedBy}}' "$image" | awk -F'\t' '$1 !~ /^0B$/' |
   head -n 6 | cut -c1-110 | sed 's/^/    layer /'
 uid=$(docker run --rm --network none --entrypoint id "$image" -u) || fail "cannot run $image"
@@ -342,9 +349,10 @@ docker run --rm --network none --entrypoint sh "$image" -c '
   for c in cc gcc g++ c++ clang cmake ld as make; do
     if command -v "$c" >/dev/null; then echo "$c"; exit 1; fi
   done' >"$work/compilers" || fail "the runtime image has build tools: $(cat "$work/compilers")"
-docker run --rm --network none "$image" derivlab --help >/dev/null ||
-  fail "derivlab --help fails in $image"
-log "$image: runs as uid $uid, no compiler or build tool, derivlab --help works"
+for exe in derivlab-plant derivlab-estimator derivlab-monitor derivlab-health; do
+  docker run --rm --network none "$image" "$exe" --help >/dev/null || fail "$exe --help fails in $image"
+done
+log "$image: runs as uid $uid, no compiler or build tool, each service's --help works"
 
 # ---- 6. the lab, host network ----------------------------------------------------------------
 phase "lab up"
@@ -355,9 +363,12 @@ lab_up=1
 networks=$(docker network ls --format '{{.Name}}' | sort | tr '\n' ' ')
 [[ $networks == "host none " ]] || fail "the engine has networks '$networks': the host-network lab must create none"
 mapfile -t services < <("${compose[@]}" config --services)
+# Container ids, once (docker-compose is slow to start); a restart keeps the container's id.
+declare -A cids
 for s in "${services[@]}"; do
   cid=$("${compose[@]}" ps -q "$s")
   [[ -n $cid ]] || fail "service $s has no container"
+  cids[$s]=$cid
   mode=$(docker inspect -f '{{.HostConfig.NetworkMode}}' "$cid")
   [[ $mode == host ]] || fail "service $s runs with network mode $mode"
   docker inspect -f '{{range .Config.Env}}{{println .}}{{end}}' "$cid" |
@@ -367,10 +378,9 @@ done
 log "services up, all on the host network with the loopback profile: ${services[*]}"
 
 all_healthy() {
-  local s cid st
+  local s st
   for s in "${services[@]}"; do
-    cid=$("${compose[@]}" ps -q "$s")
-    st=$(docker inspect -f '{{.State.Status}}/{{if .State.Health}}{{.State.Health.Status}}{{end}}' "$cid")
+    st=$(docker inspect -f '{{.State.Status}}/{{if .State.Health}}{{.State.Health.Status}}{{end}}' "${cids[$s]}")
     [[ $st == running/healthy ]] || return 1
   done
 }
@@ -379,12 +389,17 @@ log "every service healthy"
 
 # The monitor prints its table every second (stdout, so `docker logs`): one row per variant,
 #   variant ch j M T[ms] received RMSE ... live
-# The newest row of variant $1 gives "<received> <live>", or "0 none" before the first one.
+# monitor_rows VARIANT [SINCE]: "<received> <live>" of each row of VARIANT printed since SINCE
+# (unix time; default: the whole log), oldest first.
+monitor_rows() {
+  docker logs ${2:+--since "$2"} "${cids[monitor]}" 2>/dev/null |
+    awk -v id="$1" '$1 == id && $6 ~ /^[0-9]+$/ { print $6, $NF }'
+}
+# The newest row of VARIANT: "<received> <live>", or "0 none" before the first one.
 monitor_row() {
-  local cid
-  cid=$("${compose[@]}" ps -q monitor)
-  docker logs --tail 400 "$cid" 2>/dev/null |
-    awk -v id="$1" '$1 == id && $6 ~ /^[0-9]+$/ { row = $6 " " $NF } END { print (row ? row : "0 none") }'
+  local row
+  row=$(monitor_rows "$1" | tail -n 1)
+  echo "${row:-0 none}"
 }
 received() { monitor_row "$1" | cut -d' ' -f1; }
 # Succeeds when the monitor received more than $2 estimates of variant $1 and sees it alive.
@@ -401,7 +416,7 @@ done
 
 # ---- 7. crash one estimator ------------------------------------------------------------------
 phase "crash and restart"
-crash_cid=$("${compose[@]}" ps -q "$crash_service")
+crash_cid=${cids[$crash_service]}
 pid_before=$(docker inspect -f '{{.State.Pid}}' "$crash_cid")
 restarts_before=$(docker inspect -f '{{.RestartCount}}' "$crash_cid")
 [[ $pid_before -gt 0 ]] || fail "$crash_service has no main process"
@@ -417,19 +432,23 @@ restarted() {
 wait_for 60 "the restart policy to bring $crash_service back" restarted
 log "$crash_service restarted by its policy in $(elapsed "$t_crash") s" \
   "(restart count $(docker inspect -f '{{.RestartCount}}' "$crash_cid"))"
-# Count from a table the monitor printed at least 1 s after the crash (it prints one every
-# second), so every estimate of the crashed process is in it: only the restarted process can
-# make the count grow past it.
-sleep "$(awk -v e="$(elapsed "$t_crash")" 'BEGIN { d = 2.5 - e; print (d > 0 ? d : 0) }')"
-n_at_restart=$(received "$crash_variant")
-# What the monitor shows of the crashed variant, second by second, until its estimates are back.
-timeline() {
-  log "   +$(elapsed "$t_crash") s: monitor shows $crash_variant: received/live $(monitor_row "$crash_variant")"
-  receiving "$crash_variant" "$n_at_restart"
+# Every estimate the killed process sent is in the monitor's tables printed 1 s after the crash
+# and later (delivery takes milliseconds; it prints one table a second), so a count growing
+# past the first of those tables can only come from the restarted process.
+since=$(awk -v t="$t_crash" 'BEGIN { printf "%.3f", t + 1.0 }')
+back_again() {
+  local rows first last
+  rows=$(monitor_rows "$crash_variant" "$since")
+  [[ -n $rows ]] || return 1
+  first=$(head -n 1 <<<"$rows")
+  last=$(tail -n 1 <<<"$rows")
+  ((${last% *} > ${first% *})) && [[ ${last#* } == alive ]] || return 1
+  log "monitor receives variant $crash_variant again $(elapsed "$t_crash") s after the crash:" \
+    "${first% *} estimates in its first table 1 s after the crash, now ${last% *}"
+  states=$(cut -d' ' -f2 <<<"$rows" | uniq | tr '\n' ' ')
+  log "monitor's liveliness of $crash_variant since then: $states"
 }
-wait_for 90 "the monitor to receive estimates of variant $crash_variant again" timeline
-log "monitor receives variant $crash_variant again: $n_at_restart -> $(received "$crash_variant")" \
-  "estimates, $(elapsed "$t_crash") s after the crash"
+wait_for 90 "the monitor to receive estimates of variant $crash_variant again" back_again
 wait_for 60 "$crash_service healthy again" all_healthy
 
 # ---- 8. teardown -----------------------------------------------------------------------------
@@ -459,6 +478,7 @@ EOF
 ls "$reports" | sed 's/^/    reports: /'
 
 phase "stop engine"
+# Older builds' untagged layers; this build's stay cached (tagged) for the next run.
 docker image prune -f >/dev/null 2>&1 || true
 stop_engine
 [[ ! -S $engine_sock ]] || log "note: $engine_sock left behind by dockerd"
