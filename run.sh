@@ -62,12 +62,18 @@ demo() {
   build
   export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$here/deploy/cyclonedds/loopback.xml}
   local out=${DERIVLAB_OUT:-$here/out}
+  local bin=$build_dir/bin
   mkdir -p "$out"
-  log "Chen's oscillator, first derivative, M = 1 and M = 2 (the paper's Fig. 1)"
-  "$build_dir/bin/derivlab" chen --out "$out/chen"
-  log "Chen's oscillator, second derivative, M = 2 and M = 3 (the paper's Fig. 2)"
-  "$build_dir/bin/derivlab" chen --deriv 2 --orders 2,3 --ts 0.0005 --window 0.03 --out "$out/chen"
-  log "plots and CSV files are in $out"
+  log "1/3 Chen's oscillator, first derivative, M = 1 and M = 2 (the paper's Fig. 1)"
+  "$bin/derivlab" chen --out "$out/chen"
+  log "    second derivative, M = 2 and M = 3 (the paper's Fig. 2)"
+  "$bin/derivlab" chen --deriv 2 --orders 2,3 --ts 0.0005 --window 0.03 --out "$out/chen"
+  log "2/3 the Chen A/B lab: plant, estimators M = j and M = j+1, monitor, over DDS (${DERIVLAB_LAB_S:-15} s)"
+  "$bin/derivlab" lab up "$here/deploy/lab/chen-ab.textproto" --duration "${DERIVLAB_LAB_S:-15}" \
+    --out "$out/lab"
+  log "3/3 the inverted pendulum with a 20 % actuator loss: side-step, diagnosis, swing-up"
+  "$bin/derivlab" scenario --fault actuator:0.8 --out "$out/scenario"
+  log "done: tables above; CSV files and PNG plots in $out/{chen,lab,scenario}"
 }
 
 case "${1:-}" in
