@@ -9,7 +9,6 @@
 namespace derivlab::diagnosis_service {
 namespace {
 
-constexpr std::uint64_t kStaleSamples = 400;  // an incomplete sample this far behind is lost
 
 std::int64_t NowNs() {
   timespec ts{};
@@ -115,6 +114,7 @@ void DiagnosisNode::OnMeasurements() {
       svc_.health().rejected_other++;
       return;
     }
+    seen_meas_ = std::max(seen_meas_, m.seq + 1);
     Pending& p = pending_[m.seq];
     if (p.have_meas) {
       svc_.health().rejected_duplicate++;
@@ -135,8 +135,15 @@ void DiagnosisNode::OnEstimates() {
     const bool is_x = id == settings_.x_variant, is_phi = id == settings_.phi_variant;
     if (!is_x && !is_phi) return;
     if (msg::GetName(e.source) != settings_.source) return;
-    if (e.status != derivlab_msg_ESTIMATE_READY && e.status != derivlab_msg_ESTIMATE_DEGRADED) return;
     if (e.source_seq < next_seq_) return;  // too late to be used
+    if (e.status != derivlab_msg_ESTIMATE_READY && e.status != derivlab_msg_ESTIMATE_DEGRADED) {
+      // Not ready (start-up) or rejected input: that sample has no estimate, and none will come.
+      Pending& p = pending_[e.source_seq];
+      (is_x ? seen_x_ : seen_phi_) = std::max(is_x ? seen_x_ : seen_phi_, e.source_seq + 1);
+      (is_x ? p.have_x : p.have_phi) = true;
+      (is_x ? p.xd : p.pdd) = std::nan("");
+      return;
+    }
     if (e.order < 2 || std::abs(e.window_s - settings_.diagnosis.window_s) > 1e-9) {
       if (rejected_estimates_++ == 0) {
         svc_.log().warn("variant {} has M = {}, T = {} s; the diagnosis needs M >= 2, T = {} s: ignored",
@@ -146,6 +153,7 @@ void DiagnosisNode::OnEstimates() {
       return;
     }
     Pending& p = pending_[e.source_seq];
+    (is_x ? seen_x_ : seen_phi_) = std::max(is_x ? seen_x_ : seen_phi_, e.source_seq + 1);
     if (is_x) {
       p.have_x = true;
       p.xd = e.d[1];
@@ -159,16 +167,19 @@ void DiagnosisNode::OnEstimates() {
 }
 
 void DiagnosisNode::Flush() {
-  const std::uint64_t newest = pending_.empty() ? 0 : pending_.rbegin()->first;
   while (!pending_.empty() && !reported_) {
     auto it = pending_.begin();
     const Pending& p = it->second;
     const bool complete = p.have_meas && p.have_x && p.have_phi;
     if (!complete) {
-      if (it->first + kStaleSamples >= newest) break;  // may still arrive
+      const std::uint64_t k = it->first;
+      const bool lost = (!p.have_meas && seen_meas_ > k + 1) || (!p.have_x && seen_x_ > k + 1) ||
+                        (!p.have_phi && seen_phi_ > k + 1);
+      if (!lost) break;  // may still arrive
       svc_.health().gaps++;
     } else {
-      if (!diag_->Add(p.t_s, p.x_m, p.phi_m, p.xd, p.pd, p.pdd)) svc_.health().rejected_non_finite++;
+      const bool usable = std::isfinite(p.xd) && std::isfinite(p.pd) && std::isfinite(p.pdd);
+      if (usable && !diag_->Add(p.t_s, p.x_m, p.phi_m, p.xd, p.pd, p.pdd)) svc_.health().rejected_non_finite++;
       if (diag_->ReadyAt(p.t_s)) {
         next_seq_ = it->first + 1;
         pending_.erase(it);

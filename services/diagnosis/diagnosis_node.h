@@ -61,6 +61,9 @@ class DiagnosisNode {
   dds::Writer<derivlab_msg_FaultReport> reports_;
   std::map<std::uint64_t, Pending> pending_;
   std::uint64_t next_seq_ = 0;  // lowest sample not yet flushed
+  // Newest sample index seen on each input (+1; 0 = none). Each stream arrives in order
+  // (reliable, one writer), so a part still missing below its stream's newest is lost.
+  std::uint64_t seen_meas_ = 0, seen_x_ = 0, seen_phi_ = 0;
   bool reported_ = false;
   std::uint64_t rejected_estimates_ = 0;
 };
