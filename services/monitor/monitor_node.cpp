@@ -82,6 +82,7 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
     return;
   }
   if (!settings_.source.empty() && msg::GetName(e.source) != settings_.source) return;
+  const long long stamp_ns = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : rx_ns;
   monitor::EstimateSample s;
   s.seq = e.seq;
   s.source_seq = e.source_seq;
@@ -128,11 +129,13 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
     link.missed_in_gap = 0;
     t->SetAlive(true);
   } else if (link.last_rx_ns != 0 && !link.paused) {
-    // Deadline misses of this instance over the silence that just ended.
-    const auto total = static_cast<std::uint64_t>((rx_ns - link.last_rx_ns) / deadline_ns_);
+    // Deadline misses of this instance over the silence that just ended, judged on the DDS
+    // source timestamps (when the estimator wrote), so time this monitor spent elsewhere before
+    // taking the samples is not blamed on the variant.
+    const auto total = static_cast<std::uint64_t>(std::max(0LL, stamp_ns - link.last_rx_ns) / deadline_ns_);
     if (total > link.missed_in_gap) t->AddDeadlineMisses(total - link.missed_in_gap);
   }
-  link.last_rx_ns = rx_ns;
+  link.last_rx_ns = stamp_ns;
   link.missed_in_gap = 0;
   link.paused = false;
   svc_.health().samples_in++;

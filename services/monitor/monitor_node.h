@@ -4,8 +4,8 @@
 /// live) and health; feeds derivlab::monitor; prints the table every table period; writes
 /// report.json, aligned.csv and the plots at the end.
 ///
-/// Per variant it also counts, from the receipt times, the deadline misses of the variant's
-/// estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
+/// Per variant it also counts, from the estimates' DDS source timestamps, the deadline misses of
+/// the variant's estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
 /// one miss, as DDS counts requested-deadline-missed per instance; not counted once the plant
 /// announced a regular stop in its health, so the end of a run is not a miss, while a stalled
 /// plant still is), and follows the liveliness
@@ -42,7 +42,7 @@ class MonitorNode {
 
  private:
   struct VariantLink {
-    long long last_rx_ns = 0;       // wall time of the newest estimate
+    long long last_rx_ns = 0;       // DDS source timestamp (wall clock) of the newest estimate
     std::uint64_t missed_in_gap = 0;  // deadline misses already counted for the current silence
     bool alive = false;
     bool removed = false;

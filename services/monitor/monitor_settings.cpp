@@ -55,6 +55,12 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
                "is shorter than 20 sampling periods (ts_s " + std::to_string(s.ts_s) + ")");
   }
   if (cfg.has_record_s()) t.record_s = seconds("record_s", cfg.record_s(), true);
+  t.latency_max_exact = 16384;
+  if (cfg.has_latency_exact_samples()) {
+    if (cfg.latency_exact_samples() == 0)
+      FieldError(file, "latency_exact_samples", 0, "must be at least 1");
+    t.latency_max_exact = cfg.latency_exact_samples();
+  }
   return s;
 }
 

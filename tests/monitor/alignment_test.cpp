@@ -85,6 +85,21 @@ TEST(MeasureShift, RefinesASubSampleDelayUnderNoise) {
   EXPECT_NEAR(fit.shift_samples, shift, 0.15);
 }
 
+TEST(MeasureShift, CoarseToFineFindsTheSameShiftAsTheFullSearch) {
+  const int N = 3000;
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::vector<double> truth(N), est(N);
+  for (int k = 0; k < N; ++k) truth[k] = Signal(k * 1e-3);
+  for (int k = 0; k < N; ++k) est[k] = Signal((k - 37.6) * 1e-3) + noise(rng);
+  const ShiftFit full = MeasureShift(est, 0, truth, 0, -100, 500, 100, 1);
+  const ShiftFit coarse = MeasureShift(est, 0, truth, 0, -100, 500, 100, 4);
+  ASSERT_TRUE(full.ok);
+  ASSERT_TRUE(coarse.ok);
+  EXPECT_DOUBLE_EQ(coarse.shift_samples, full.shift_samples);
+  EXPECT_NEAR(coarse.shift_samples, 37.6, 0.3);  // white noise of 0.1 on 2400 pairs
+}
+
 TEST(MeasureShift, ReportsADelayOutsideTheRangeAsNotMeasured) {
   const int N = 3000;
   std::vector<double> truth(N), est(N);

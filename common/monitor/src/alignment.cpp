@@ -63,7 +63,7 @@ std::vector<double> LsFirWeights(int n, double ts_s, int order, int deriv, doubl
 
 ShiftFit MeasureShift(std::span<const double> est, std::int64_t est_first_seq,
                       std::span<const double> truth, std::int64_t truth_first_seq,
-                      int min_shift, int max_shift, int min_pairs) {
+                      int min_shift, int max_shift, int min_pairs, int coarse_step) {
   ShiftFit fit;
   if (min_shift > max_shift || est.empty() || truth.empty()) return fit;
   // est index i has seq e0+i; its partner at shift s has truth index e0+i−s−t0. Keep only the i
@@ -76,8 +76,11 @@ ShiftFit MeasureShift(std::span<const double> est, std::int64_t est_first_seq,
   if (i_hi - i_lo + 1 < min_pairs) return fit;
   const int count = max_shift - min_shift + 1;
   std::vector<double> cost(count, kNaN);
+  std::vector<bool> done(count, false);
   int used_pairs = 0;
-  for (int si = 0; si < count; ++si) {
+  auto eval = [&](int si) {
+    if (si < 0 || si >= count || done[si]) return;
+    done[si] = true;
     const int s = min_shift + si;
     double sum = 0.0;
     int pairs = 0;
@@ -91,14 +94,27 @@ ShiftFit MeasureShift(std::span<const double> est, std::int64_t est_first_seq,
     }
     if (pairs >= min_pairs) cost[si] = sum / pairs;
     used_pairs = std::max(used_pairs, pairs);
-  }
-  int best = -1;
-  for (int si = 0; si < count; ++si) {
-    if (std::isnan(cost[si])) continue;
-    if (best < 0 || cost[si] < cost[best]) best = si;
+  };
+  auto best_of = [&]() {
+    int best = -1;
+    for (int si = 0; si < count; ++si) {
+      if (std::isnan(cost[si])) continue;
+      if (best < 0 || cost[si] < cost[best]) best = si;
+    }
+    return best;
+  };
+  const int step = std::max(1, coarse_step);
+  for (int si = 0; si < count; si += step) eval(si);
+  eval(count - 1);
+  int best = best_of();
+  if (step > 1 && best >= 0) {
+    for (int si = best - step; si <= best + step; ++si) eval(si);
+    best = best_of();
   }
   fit.pairs = used_pairs;
   if (best < 0) return fit;
+  eval(best - 1);
+  eval(best + 1);
   fit.cost_min = cost[best];
   fit.shift_samples = min_shift + best;
   if (best == 0 || best == count - 1 || std::isnan(cost[best - 1]) || std::isnan(cost[best + 1])) {

@@ -259,8 +259,10 @@ void VariantTracker::MeasureDelay(const Segment& seg, const TruthStore& truth,
   }
   const std::vector<double> ev(seg.window.begin(), seg.window.end());
   const int min_pairs = std::max(20, static_cast<int>(ev.size() / 4));
+  // Coarse-to-fine: ~150 coarse shifts over the range, then every shift near the best.
+  const int coarse = std::max(1, (max_shift - min_shift + 1) / 150);
   const ShiftFit fit = MeasureShift(ev, static_cast<std::int64_t>(seg.window_first), tv, first,
-                                    min_shift, max_shift, min_pairs);
+                                    min_shift, max_shift, min_pairs, coarse);
   out.delay_pairs = fit.pairs;
   if (!fit.ok) return;
   out.delay_measured_s = fit.shift_samples * ts - lead_s;

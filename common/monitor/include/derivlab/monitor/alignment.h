@@ -37,9 +37,12 @@ struct ShiftFit {
 /// `truth` the true values of consecutive sequence numbers starting at `truth_first_seq`;
 /// NaN marks a missing value (the pair is skipped at that shift). Needs at least `min_pairs`
 /// common pairs, else ok = false. A positive shift means the estimate lags the truth.
+/// `coarse_step` > 1 first evaluates every coarse_step-th shift, then every shift within
+/// ±coarse_step of the best one (for smooth signals whose cost has one broad minimum per
+/// coarse_step, the same answer at a fraction of the cost).
 ShiftFit MeasureShift(std::span<const double> est, std::int64_t est_first_seq,
                       std::span<const double> truth, std::int64_t truth_first_seq,
-                      int min_shift, int max_shift, int min_pairs = 100);
+                      int min_shift, int max_shift, int min_pairs = 100, int coarse_step = 1);
 
 /// Mean and standard deviation accumulated with Welford's update (numerically stable).
 class RunningStats {
