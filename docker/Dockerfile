@@ -86,7 +86,8 @@ RUN set -e; \
     for c in cc gcc g++ c++ clang cmake ld as; do \
       if command -v "$c" >/dev/null; then echo "compiler $c in the runtime image" >&2; exit 1; fi; \
     done; \
-    useradd --system --uid 10001 --user-group --home-dir /var/lib/derivlab --create-home \
+    groupadd --system --gid 10001 derivlab; \
+    useradd --system --uid 10001 --gid 10001 --home-dir /var/lib/derivlab --create-home \
       --shell /usr/sbin/nologin derivlab; \
     mkdir -p /var/lib/derivlab/reports; \
     chown derivlab:derivlab /var/lib/derivlab/reports
