@@ -113,7 +113,10 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
     svc_.log().info("variant {}", Describe(v));
   }
   svc_.health().variants = static_cast<std::uint32_t>(bank_.size());
-  estimates_.SetBatching(true);  // flushed once per measurement (Handle)
+  // Batched sends (flushed once per measurement, in Handle) for the real-time case. A lossless
+  // writer may block in flow control, and a blocked write must not hold unsent samples back:
+  // it sends each sample at once.
+  estimates_.SetBatching(!settings.lossless);
   svc_.WatchReader(measurements_.counters(), true);
   svc_.WatchWriter(estimates_.counters(), true);
 }
@@ -245,6 +248,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutp
   }
   e.pub_time_ns = dds::WallTimeNs();
   while (!estimates_.Write(e)) {
+    estimates_.Flush();  // nothing queued may wait behind a blocked write
     svc_.health().write_timeouts++;
     if (svc_.stop_requested()) return;
   }

@@ -16,7 +16,13 @@ namespace derivlab::dds {
 namespace {
 
 // Domains 10-39 belong to the lab backbone's tests; these in-process ones use 30-35.
-void UseDomain(int d) { setenv("DERIVLAB_DOMAIN", std::to_string(d).c_str(), 1); }
+void UseDomain(int d) {
+  setenv("DERIVLAB_DOMAIN", std::to_string(d).c_str(), 1);
+  // Hard rule: loopback only. ctest sets the profile; a hand-run test binary gets it here.
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr || *uri == '\0')
+    setenv("CYCLONEDDS_URI", "file://" DERIVLAB_SOURCE_DIR "/deploy/cyclonedds/loopback.xml", 1);
+}
 
 derivlab_msg_Measurement MakeMeasurement(std::uint64_t seq) {
   derivlab_msg_Measurement m{};

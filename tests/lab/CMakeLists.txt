@@ -4,7 +4,7 @@
 add_library(derivlab_lab_harness STATIC lab_harness.cpp)
 target_link_libraries(derivlab_lab_harness PUBLIC derivlab::dds derivlab::msg)
 target_compile_definitions(derivlab_lab_harness PRIVATE
-  DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 derivlab_gtest(derivlab_variant_bank_test SOURCES variant_bank_test.cpp
                LIBS derivlab_variant_bank LABELS lab TIMEOUT 60)

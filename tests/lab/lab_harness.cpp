@@ -33,7 +33,13 @@ fs::path WriteFile(const fs::path& dir, const std::string& name, const std::stri
 
 std::string Bin(const std::string& name) { return std::string(DERIVLAB_BIN_DIR) + "/" + name; }
 
-void UseDomain(int domain) { setenv("DERIVLAB_DOMAIN", std::to_string(domain).c_str(), 1); }
+void UseDomain(int domain) {
+  setenv("DERIVLAB_DOMAIN", std::to_string(domain).c_str(), 1);
+  // Hard rule: loopback only. ctest sets the profile; a hand-run test binary gets it here.
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr || *uri == '\0')
+    setenv("CYCLONEDDS_URI", "file://" DERIVLAB_SOURCE_DIR "/deploy/cyclonedds/loopback.xml", 1);
+}
 
 Process::Process(std::vector<std::string> argv, fs::path log) : log_(std::move(log)) {
   posix_spawn_file_actions_t fa;
