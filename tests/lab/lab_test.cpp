@@ -225,7 +225,9 @@ TEST(LabLiveliness, KilledEstimatorIsLostAndComesBackWhenRestarted) {
   ASSERT_TRUE(col.WaitFor([&] { return col.Count("va") >= va_dead + 500; }, 30)) << a->Log();
   EXPECT_FALSE(col.Gone("va"));
   const auto va = col.Estimates("va");
-  EXPECT_EQ(va[va_dead].seq, 1u) << "the restarted estimator's first estimate";
+  // A new process, a new output counter (its first few estimates may precede discovery).
+  EXPECT_LT(va[va_dead].seq, va[va_dead - 1].seq) << "the restarted estimator's counter did not restart";
+  EXPECT_EQ(CheckContiguous(Seqs(std::vector<Est>(va.begin() + va_dead, va.end()))), "");
   EXPECT_EQ(CheckContiguous(Seqs(col.Estimates("vb"))), "") << "vb was disturbed";
   plant.Signal(SIGTERM);
   a->Signal(SIGTERM);
