@@ -38,6 +38,7 @@ TEST(LabBadInput, NanDuplicateOutOfOrderAndMissingChannelAreRejectedAndCounted) 
   dds::Writer<derivlab_msg_Measurement> w(col.participant(),
                                           dds::SensorStreamQos(0.001, dds::Delivery::kLossless));
   ASSERT_TRUE(w.WaitForReaders(1, 20)) << est.Log();
+  ASSERT_TRUE(col.WaitForEstimators(1, 20)) << est.Log();
   auto x = [](std::uint64_t k) { return std::sin(static_cast<double>(k) * 0.001); };
   std::vector<derivlab_msg_Measurement> in;
   for (std::uint64_t k = 0; k < 100; ++k) in.push_back(Sample(k, x(k)));

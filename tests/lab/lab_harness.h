@@ -83,6 +83,11 @@ class Collector {
     return true;
   }
   std::size_t Count(const std::string& variant) const;
+  /// Waits until `n` estimate writers (estimator processes) matched this reader, so that no
+  /// estimate is written before the test listens.
+  bool WaitForEstimators(std::uint32_t n, double timeout_s) const {
+    return estimates_.WaitForWriters(n, timeout_s);
+  }
   const dds::StatusCounters& estimate_status() const { return estimates_.counters(); }
   /// Estimate instances disposed or without writers, by variant id.
   bool Gone(const std::string& variant) const;

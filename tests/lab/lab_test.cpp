@@ -51,6 +51,7 @@ TEST(LabAB, BothVariantsEstimatesArriveInSequence) {
   Process m2({Bin("derivlab-estimator"), "--config",
               WriteFile(dir, "m2.textproto", EstimatorConfig("est-m2", "m2", 2, true))},
              dir / "m2.log");
+  ASSERT_TRUE(col.WaitForEstimators(2, 30));
   // 2 estimators read measurements; the test reads ground truth.
   Process plant({Bin("derivlab-plant"), "--config",
                  WriteFile(dir, "plant.textproto", PlantConfig("AS_FAST_AS_POSSIBLE", 3.0, 2))},
@@ -100,6 +101,7 @@ TEST(LabHotSwap, NoMissingSequenceNumbersAndTheNewDesignTakesOver) {
   Process est({Bin("derivlab-estimator"), "--config",
                WriteFile(dir, "m1.textproto", EstimatorConfig("est-m1", "m1", 1, false))},
               dir / "est.log");
+  ASSERT_TRUE(col.WaitForEstimators(1, 30));
   Process plant({Bin("derivlab-plant"), "--config",
                  WriteFile(dir, "plant.textproto", PlantConfig("REALTIME", 10.0, 1))},
                 dir / "plant.log");
@@ -156,6 +158,7 @@ TEST(LabStall, PlantStoppedThenContinuedCountsDeadlineMissesAndRecovers) {
   Process est({Bin("derivlab-estimator"), "--config",
                WriteFile(dir, "m1.textproto", EstimatorConfig("est-m1", "m1", 1, false))},
               dir / "est.log");
+  ASSERT_TRUE(col.WaitForEstimators(1, 30));
   Process plant({Bin("derivlab-plant"), "--config",
                  WriteFile(dir, "plant.textproto", PlantConfig("REALTIME", 0, 1))},
                 dir / "plant.log");
@@ -206,6 +209,7 @@ TEST(LabLiveliness, KilledEstimatorIsLostAndComesBackWhenRestarted) {
   Process b({Bin("derivlab-estimator"), "--config",
              WriteFile(dir, "b.textproto", EstimatorConfig("est-b", "vb", 2, false))},
             dir / "b.log");
+  ASSERT_TRUE(col.WaitForEstimators(2, 30));
   Process plant({Bin("derivlab-plant"), "--config",
                  WriteFile(dir, "plant.textproto", PlantConfig("REALTIME", 0, 2))},
                 dir / "plant.log");
