@@ -308,6 +308,15 @@ void StreamingEstimator::ComputeNonUniform() {
   const double newest = FromNewest(0).t;
   const double window_s = config_.n * config_.ts_s;
   const double start = newest - window_s - 0.01 * config_.ts_s;
+  // The history covers the window when a sample lies at (or before) its start. Checked first:
+  // while a stream fills up, nothing else needs computing.
+  const double oldest = FromNewest(static_cast<int>(size_ - 1)).t;
+  const bool covered = oldest <= newest - window_s + 0.01 * config_.ts_s;
+  if (!covered && !warm_) {
+    current_.status = EstimateStatus::kNotReady;
+    current_.samples = static_cast<int>(size_);
+    return;
+  }
   std::vector<double> t, y;
   for (std::size_t k = 0; k < size_; ++k) {
     const Sample& s = FromNewest(static_cast<int>(k));
@@ -317,9 +326,7 @@ void StreamingEstimator::ComputeNonUniform() {
   }
   std::reverse(t.begin(), t.end());
   std::reverse(y.begin(), y.end());
-  // The history covers the window when a sample lies at (or before) its start.
-  const bool covered = FromNewest(static_cast<int>(size_ - 1)).t <= newest - window_s + 0.01 * config_.ts_s;
-  if ((!covered && !warm_) || t.size() < static_cast<std::size_t>(m) + 1) {
+  if (t.size() < static_cast<std::size_t>(m) + 1) {
     current_.status = EstimateStatus::kNotReady;
     current_.samples = static_cast<int>(t.size());
     return;
