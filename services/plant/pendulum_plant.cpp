@@ -1,6 +1,7 @@
 #include "pendulum_plant.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace derivlab::plant {
 
@@ -24,6 +25,21 @@ void PendulumPlantModel::Truth(std::span<TruthValue> out) const {
   out[1].d[0] = s.phi_rad;
   out[1].d[1] = s.omega_rad_s;
   out[1].d[2] = s.alpha_rad_s2;
+}
+
+bool PendulumPlantModel::Measure(std::span<double> out) {
+  const pendulum::Measurement m = plant_.Measure();  // eq. (39)-(40)
+  out[0] = m.x_m;
+  out[1] = m.phi_rad;
+  return true;
+}
+
+std::string PendulumPlantModel::failure() const {
+  if (!plant_.rail_hit()) return {};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "cart hit the rail at t = %.3f s, x = %.4f m (rail half-length %.3g m)",
+                plant_.truth().t_s - t0_s_, plant_.truth().x_m, plant_.config().rail_half_length_m);
+  return buf;
 }
 
 }  // namespace derivlab::plant

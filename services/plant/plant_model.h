@@ -42,6 +42,15 @@ class PlantModel {
   /// Applies a control input (u and its time derivative) from now on; models without input
   /// ignore it.
   virtual void SetInput(double /*u*/, double /*u_dot*/) {}
+  /// True when SetInput means something (the plant node then reads ControlCommands).
+  virtual bool takes_input() const { return false; }
+  /// Reads the model's own sensors at the current time into `out` (channels().size() entries)
+  /// and returns true; the default returns false: the model has no sensors of its own and the
+  /// node applies its generic SensorModel (noise.sigma / noise.quantum) to Truth().
+  virtual bool Measure(std::span<double> /*out*/) { return false; }
+  /// Empty while the experiment may go on; otherwise why it ended (e.g. the pendulum's cart hit
+  /// the rail), in words for the log. Once set it stays set and AdvanceTo() no longer moves.
+  virtual std::string failure() const { return {}; }
 };
 
 /// Creates the model the config's `model` oneof selects; `file` names the config in errors.

@@ -1,5 +1,4 @@
 // The plant model factory: one case per member of PlantConfig's `model` oneof.
-// EXTENSION POINT: the pendulum engineer adds `case PlantConfig::kPendulum:` here.
 #include <cmath>
 
 #include "chen_plant.h"
@@ -26,9 +25,18 @@ std::unique_ptr<PlantModel> MakeChen(const config::ChenModel& m, const std::stri
   return std::make_unique<ChenPlant>(p);
 }
 
-// The pendulum engineer's case: the paper's parameters unless set; faults as configured.
-std::unique_ptr<PlantModel> MakePendulum(const config::PendulumModel& m, double ts_s,
-                                         const std::string& file) {
+// The pendulum: the paper's parameters unless set; faults as configured; its own encoders per
+// channel (pendulum.sensors, seed from noise.seed) instead of the node's generic sensor model.
+std::unique_ptr<PlantModel> MakePendulum(const config::PlantConfig& cfg, const std::string& file) {
+  const config::PendulumModel& m = cfg.pendulum();
+  if (cfg.noise().sigma() != 0.0)
+    config::FieldError(file, "noise.sigma", cfg.noise().sigma(),
+                       "does not apply to the pendulum (it has its own encoders: set "
+                       "pendulum.sensors.angle_noise_std_rad / cart_noise_std_m)");
+  if (cfg.noise().quantum() != 0.0)
+    config::FieldError(file, "noise.quantum", cfg.noise().quantum(),
+                       "does not apply to the pendulum (it has its own encoders: set "
+                       "pendulum.sensors.angle_counts_per_rev / cart_resolution_m)");
   pendulum::PlantConfig c;
   if (m.has_j_over_m_m2()) c.params.j_over_m_m2 = m.j_over_m_m2();
   if (m.has_l_m()) c.params.l_m = m.l_m();
@@ -41,16 +49,21 @@ std::unique_ptr<PlantModel> MakePendulum(const config::PendulumModel& m, double 
   if (m.has_phi0_rad()) c.initial.phi_rad = m.phi0_rad();
   if (m.has_rail_half_length_m()) c.rail_half_length_m = m.rail_half_length_m();
   if (m.has_substeps()) c.substeps = m.substeps();
-  c.ts_s = ts_s;
-  // The node's sensor model applies noise; the model's own is off (truth only).
-  c.sensors.angle_noise_std_rad = 0.0;
-  c.sensors.cart_noise_std_m = 0.0;
-  if (c.faults.x_offset_m != 0.0)
-    config::FieldError(file, "pendulum.x_offset_m", c.faults.x_offset_m,
-                       "needs the plant node's per-channel sensor hook (not wired yet); use derivlab scenario");
-  if (c.faults.phi_offset_rad != 0.0)
-    config::FieldError(file, "pendulum.phi_offset_rad", c.faults.phi_offset_rad,
-                       "needs the plant node's per-channel sensor hook (not wired yet); use derivlab scenario");
+  c.ts_s = cfg.ts_s() > 0 ? cfg.ts_s() : 1e-3;
+  const config::PendulumSensors& ps = m.sensors();
+  pendulum::SensorSpec& sp = c.sensors;
+  if (ps.has_angle_counts_per_rev()) sp.angle_counts_per_rev = ps.angle_counts_per_rev();
+  if (ps.has_cart_resolution_m()) sp.cart_resolution_m = ps.cart_resolution_m();
+  if (ps.has_angle_noise_std_rad()) sp.angle_noise_std_rad = ps.angle_noise_std_rad();
+  if (ps.has_cart_noise_std_m()) sp.cart_noise_std_m = ps.cart_noise_std_m();
+  sp.seed = cfg.noise().seed();
+  if (sp.angle_counts_per_rev < 1)
+    config::FieldError(file, "pendulum.sensors.angle_counts_per_rev", sp.angle_counts_per_rev, "is not >= 1");
+  for (auto [name, v] : {std::pair{"pendulum.sensors.cart_resolution_m", sp.cart_resolution_m},
+                         {"pendulum.sensors.angle_noise_std_rad", sp.angle_noise_std_rad},
+                         {"pendulum.sensors.cart_noise_std_m", sp.cart_noise_std_m}}) {
+    if (!(v >= 0.0) || !std::isfinite(v)) config::FieldError(file, name, v, "is not a finite number >= 0");
+  }
   try {
     return std::make_unique<PendulumPlantModel>(c);
   } catch (const std::invalid_argument& e) {
@@ -65,11 +78,11 @@ std::unique_ptr<PlantModel> MakePlantModel(const config::PlantConfig& cfg,
     case config::PlantConfig::kChen:
       return MakeChen(cfg.chen(), file);
     case config::PlantConfig::kPendulum:
-      return MakePendulum(cfg.pendulum(), cfg.ts_s() > 0 ? cfg.ts_s() : 1e-3, file);
+      return MakePendulum(cfg, file);
     case config::PlantConfig::MODEL_NOT_SET:
       break;
   }
-  config::MissingField(file, "model", "set one of: chen { ... }");
+  config::MissingField(file, "model", "set one of: chen { ... }, pendulum { ... }");
 }
 
 }  // namespace derivlab::plant

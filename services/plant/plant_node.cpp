@@ -1,5 +1,7 @@
 #include "plant_node.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -19,6 +21,8 @@ PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantMo
   s.duration_s = cfg.duration_s();
   if (!(s.duration_s >= 0) || !std::isfinite(s.duration_s))
     FieldError(file, "duration_s", s.duration_s, "is not a non-negative number of seconds");
+  if (!config::Pacing_IsValid(cfg.pacing()))
+    FieldError(file, "pacing", static_cast<int>(cfg.pacing()), "is not REALTIME, AS_FAST_AS_POSSIBLE or LOCKSTEP");
   s.pacing = cfg.pacing();
   s.wait_for_subscribers = cfg.wait_for_subscribers();
   s.wait_for_truth_subscribers = cfg.wait_for_truth_subscribers();
@@ -31,16 +35,37 @@ PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantMo
   s.seed = cfg.noise().seed();
   if (cfg.health_period_s() != 0) s.health_period_s = cfg.health_period_s();
   if (!(s.health_period_s > 0)) FieldError(file, "health_period_s", s.health_period_s, "is not positive");
+  s.controller = cfg.controller();
+  if (s.controller.size() > msg::kMaxNameLength)
+    FieldError(file, "controller", s.controller, "is longer than 31 bytes");
+  if (cfg.command_timeout_s() != 0) s.command_timeout_s = cfg.command_timeout_s();
+  if (!(s.command_timeout_s > 0) || !std::isfinite(s.command_timeout_s))
+    FieldError(file, "command_timeout_s", s.command_timeout_s, "is not a positive number of seconds");
   *model = MakePlantModel(cfg, file);
   if (model->get()->channels().size() > derivlab_msg_MAX_CHANNELS)
     FieldError(file, "model", model->get()->kind(), "has more than 8 channels");
+  if (s.pacing == config::LOCKSTEP && !model->get()->takes_input())
+    FieldError(file, "pacing", "LOCKSTEP",
+               "needs a model that takes a control input (pendulum); the " +
+                   std::string(model->get()->kind()) + " model has none: use REALTIME or AS_FAST_AS_POSSIBLE");
   return s;
 }
 
 namespace {
 dds::Delivery DeliveryFor(config::Pacing p) {
-  return p == config::AS_FAST_AS_POSSIBLE ? dds::Delivery::kLossless : dds::Delivery::kLatest;
+  return p == config::REALTIME ? dds::Delivery::kLatest : dds::Delivery::kLossless;
 }
+const char* PacingName(config::Pacing p) {
+  switch (p) {
+    case config::REALTIME: return "real-time";
+    case config::AS_FAST_AS_POSSIBLE: return "as-fast-as-possible";
+    case config::LOCKSTEP: return "lockstep";
+    default: return "?";
+  }
+}
+// The controller writes its commands with CommandQos(10 s) (services/controller); a reader
+// must request a deadline no shorter than the offered one.
+constexpr double kCommandQosDeadlineS = 10.0;
 }  // namespace
 
 PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
@@ -54,24 +79,33 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
                     svc.LogEvents("measurement writer")),
       truth_(svc.participant(), dds::SensorStreamQos(settings.ts_s, DeliveryFor(settings.pacing)),
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName,
-             svc.LogEvents("ground-truth writer")) {
+             svc.LogEvents("ground-truth writer")),
+      hold_after_s_(dds::StreamDeadlineS(settings.ts_s)) {
   svc_.WatchWriter(measurements_.counters(), true);
   svc_.WatchWriter(truth_.counters());
+  if (model_->takes_input()) {
+    commands_.emplace(svc.participant(), dds::CommandQos(kCommandQosDeadlineS),
+                      dds::TopicTraits<derivlab_msg_ControlCommand>::kName, svc.LogEvents("command reader"));
+    svc_.WatchReader(commands_->counters(), true);
+  }
 }
 
 bool PlantNode::WaitForSubscribers() {
   const unsigned need_m = settings_.wait_for_subscribers;
   const unsigned need_t = settings_.wait_for_truth_subscribers;
-  if (need_m == 0 && need_t == 0) return true;
-  svc_.log().info("waiting up to {} s for {} measurement and {} ground-truth reader(s)",
-                  settings_.start_timeout_s, need_m, need_t);
+  const unsigned need_c = settings_.pacing == config::LOCKSTEP ? 1 : 0;
+  if (need_m == 0 && need_t == 0 && need_c == 0) return true;
+  svc_.log().info("waiting up to {} s for {} measurement and {} ground-truth reader(s){}",
+                  settings_.start_timeout_s, need_m, need_t, need_c ? " and a command writer" : "");
   const double end = svc_.uptime_s() + settings_.start_timeout_s;
   while (!svc_.stop_requested()) {
-    if (measurements_.matched() >= need_m && truth_.matched() >= need_t) return true;
+    const unsigned got_c = commands_ ? commands_->matched() : 0;
+    if (measurements_.matched() >= need_m && truth_.matched() >= need_t && got_c >= need_c) return true;
     if (svc_.uptime_s() > end) {
-      svc_.log().error("only {} of {} measurement and {} of {} ground-truth reader(s) matched "
+      svc_.log().error("only {} of {} measurement and {} of {} ground-truth reader(s){} matched "
                        "after {} s (start_timeout_s)",
                        measurements_.matched(), need_m, truth_.matched(), need_t,
+                       need_c ? fmt::format(" and {} of {} command writer(s)", got_c, need_c) : "",
                        settings_.start_timeout_s);
       svc_.health().startup_timeouts++;
       return false;
@@ -82,10 +116,14 @@ bool PlantNode::WaitForSubscribers() {
   return false;
 }
 
-void PlantNode::Publish(std::uint64_t k, double t_s) {
+void PlantNode::Publish(std::uint64_t k, double t_s, bool with_measurement) {
   const auto names = model_->channels();
   std::array<TruthValue, derivlab_msg_MAX_CHANNELS> truth{};
   model_->Truth(std::span<TruthValue>(truth.data(), names.size()));
+  std::array<double, derivlab_msg_MAX_CHANNELS> values{};
+  if (with_measurement && !model_->Measure(std::span<double>(values.data(), names.size()))) {
+    for (std::size_t i = 0; i < names.size(); ++i) values[i] = sensor_.Measure(truth[i].d[0]);
+  }
 
   derivlab_msg_Measurement m{};
   derivlab_msg_GroundTruth g{};
@@ -97,58 +135,187 @@ void PlantNode::Publish(std::uint64_t k, double t_s) {
   m.count = g.count = static_cast<std::uint8_t>(names.size());
   for (std::size_t i = 0; i < names.size(); ++i) {
     msg::SetName(m.channels[i].name, names[i]);
-    m.channels[i].value = sensor_.Measure(truth[i].d[0]);
+    m.channels[i].value = values[i];
     msg::SetName(g.channels[i].name, names[i]);
     g.channels[i].count = static_cast<std::uint8_t>(truth[i].count);
     for (int j = 0; j < truth[i].count; ++j) g.channels[i].d[j] = truth[i].d[j];
   }
-  // Flow control (as fast as possible): a write that stays blocked is retried until it goes
+  // Flow control (lossless pacing): a write that stays blocked is retried until it goes
   // through or a stop is requested, so nothing is dropped.
-  m.pub_time_ns = dds::WallTimeNs();
-  while (!measurements_.Write(m)) {
-    svc_.health().write_timeouts++;
-    if (svc_.stop_requested()) return;
+  if (with_measurement) {
+    m.pub_time_ns = dds::WallTimeNs();
+    while (!measurements_.Write(m)) {
+      svc_.health().write_timeouts++;
+      if (svc_.stop_requested()) return;
+    }
   }
   g.pub_time_ns = dds::WallTimeNs();
   while (!truth_.Write(g)) {
     svc_.health().write_timeouts++;
     if (svc_.stop_requested()) return;
   }
+  last_published_k_ = k;
   svc_.health().samples_out++;
 }
 
-int PlantNode::Run() {
-  const bool realtime = settings_.pacing != config::AS_FAST_AS_POSSIBLE;
-  std::unique_ptr<Pacer> pacer;
+void PlantNode::TakeCommands() {
+  const bool lockstep = settings_.pacing == config::LOCKSTEP;
+  const auto now = std::chrono::steady_clock::now();
+  commands_->Take([&](const derivlab_msg_ControlCommand& c, const dds::SampleInfo& info) {
+    if (!info.valid_data) return;
+    const std::string source(msg::GetName(c.source));
+    if (msg::GetName(c.plant) != settings_.name) return;  // for another plant
+    if (!settings_.controller.empty() && source != settings_.controller) {
+      svc_.health().rejected_other++;  // another controller's command for this plant
+      return;
+    }
+    svc_.health().samples_in++;
+    Cmd cmd{c.u, c.u_dot, c.mode == derivlab_msg_MODE_STOP, false};
+    if (!std::isfinite(c.u) || !std::isfinite(c.u_dot)) {
+      svc_.health().rejected_non_finite++;
+      if (bad_commands_logged_++ < 5)
+        svc_.log().warn("command {} from {} for step {} is not finite (u = {}, u_dot = {}): {}", c.seq, source,
+                        c.step, c.u, c.u_dot,
+                        lockstep ? "the cart is held still for that step" : "ignored");
+      if (!lockstep && !cmd.stop) return;
+      cmd.u = cmd.u_dot = 0.0;
+      cmd.bad = true;
+    }
+    if (lockstep) {
+      if (c.step < next_step_) {
+        svc_.health().rejected_out_of_order++;
+      } else if (pending_.count(c.step) != 0) {
+        svc_.health().rejected_duplicate++;
+      } else if (pending_.size() >= 4096) {
+        svc_.health().rejected_other++;  // far ahead of the plant; a controller gone wrong
+      } else {
+        pending_.emplace(c.step, cmd);
+      }
+      return;
+    }
+    if (source == latest_source_ && latest_ && c.seq <= latest_seq_) {
+      svc_.health().rejected_out_of_order++;
+      return;
+    }
+    latest_ = cmd;
+    latest_source_ = source;
+    latest_seq_ = c.seq;
+    latest_at_ = now;
+    if (cmd.stop) stop_commanded_ = true;
+  });
+}
+
+PlantNode::Await PlantNode::AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out) {
+  next_step_ = k;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.command_timeout_s);
+  for (;;) {
+    TakeCommands();
+    if (auto it = pending_.find(k); it != pending_.end()) {
+      *out = it->second;
+      pending_.erase(pending_.begin(), std::next(it));
+      return Await::kGot;
+    }
+    if (svc_.stop_requested()) return Await::kStopped;
+    const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+    if (left_s <= 0) return Await::kTimeout;
+    ws.WaitOnce(std::min(left_s, settings_.health_period_s));
+    svc_.MaybePublishHealth();
+  }
+}
+
+void PlantNode::ApplyHeldCommand(std::uint64_t k) {
+  TakeCommands();
+  const auto now = std::chrono::steady_clock::now();
+  if (latest_ && std::chrono::duration<double>(now - latest_at_).count() <= hold_after_s_) {
+    model_->SetInput(latest_->u, latest_->u_dot);  // zero-order hold
+    if (holding_) {
+      holding_ = false;
+      svc_.log().info("commands resumed at step {}", k);
+    }
+    return;
+  }
+  model_->SetInput(0.0, 0.0);
+  if (!latest_) return;  // no controller yet: the cart is at rest anyway
+  ++held_steps_;
+  svc_.health().gaps++;
+  if (!holding_) {
+    holding_ = true;
+    svc_.log().warn("no command for more than {} s at step {} (t = {} s): holding the cart still (u = 0)",
+                    hold_after_s_, k, static_cast<double>(k) * settings_.ts_s);
+  }
+}
+
+int PlantNode::Fail(std::uint64_t k, const std::string& why) {
+  Publish(k, static_cast<double>(k) * settings_.ts_s, /*with_measurement=*/false);  // the last truth
+  svc_.log().error("{}: experiment stopped", why);
+  svc_.health().state = derivlab_msg_SERVICE_DEGRADED;  // the IDL has no FAILED state
+  return Finish(1);
+}
+
+int PlantNode::RunLockstep(std::uint64_t last_k) {
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(commands_->condition(), [this] { TakeCommands(); });
+  ws.AttachStop(svc_.stop_guard());
+  for (std::uint64_t k = 0;; ++k) {
+    const double t_s = static_cast<double>(k) * settings_.ts_s;
+    Publish(k, t_s);
+    svc_.MaybePublishHealth();
+    if (svc_.stop_requested() || k >= last_k) break;
+    Cmd cmd;
+    const Await r = AwaitCommand(k, ws, &cmd);
+    if (r == Await::kStopped) break;
+    if (r == Await::kTimeout) {
+      svc_.log().error("no command for step {} (t = {} s) from {} within {} s (command_timeout_s): stopping",
+                       k, t_s, settings_.controller.empty() ? "any controller" : settings_.controller,
+                       settings_.command_timeout_s);
+      svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
+      return Finish(1);
+    }
+    if (cmd.stop) {
+      svc_.log().info("MODE_STOP received for step {} (t = {} s)", k, t_s);
+      break;
+    }
+    model_->SetInput(cmd.u, cmd.u_dot);
+    model_->AdvanceTo(static_cast<double>(k + 1) * settings_.ts_s);
+    if (auto why = model_->failure(); !why.empty()) return Fail(k + 1, why);
+  }
+  return Finish(0);
+}
+
+int PlantNode::RunPaced(std::uint64_t last_k) {
+  const bool realtime = settings_.pacing == config::REALTIME;
   std::atomic<bool> stop{false};
+  std::unique_ptr<Pacer> pacer;
   if (realtime) {
     pacer = std::make_unique<RealtimePacer>(settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s), stop);
   } else {
     pacer = std::make_unique<FreeRunPacer>(stop);
   }
-  if (!WaitForSubscribers()) return svc_.stop_requested() ? 0 : 1;
-
-  const std::uint64_t last_k =
-      settings_.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))
-                               : UINT64_MAX;
-  svc_.log().info("{} plant, Ts = {} s, sigma = {}, {} pacing, {}", model_->kind(), settings_.ts_s,
-                  settings_.sigma, realtime ? "real-time" : "as-fast-as-possible",
-                  last_k == UINT64_MAX ? std::string("until stopped")
-                                       : "for " + std::to_string(settings_.duration_s) + " s");
-  svc_.health().state = derivlab_msg_SERVICE_RUNNING;
-  svc_.PublishHealth();
-  std::uint64_t k = 0;
-  for (; k <= last_k; ++k) {
+  for (std::uint64_t k = 0; k <= last_k; ++k) {
     stop = svc_.stop_requested();
     if (!pacer->WaitForStep(k)) break;
     const double t_s = static_cast<double>(k) * settings_.ts_s;
+    if (commands_) {
+      ApplyHeldCommand(k);
+      if (stop_commanded_) {
+        svc_.log().info("MODE_STOP received at step {} (t = {} s)", k, t_s);
+        break;
+      }
+    }
     model_->AdvanceTo(t_s);
+    if (auto why = model_->failure(); !why.empty()) return Fail(k, why);
     Publish(k, t_s);
     svc_.MaybePublishHealth();
   }
   if (pacer->overruns() > 0)
     svc_.log().warn("{} step(s) started late by more than the stream deadline; schedule re-anchored",
                     pacer->overruns());
+  if (held_steps_ > 0)
+    svc_.log().warn("{} step(s) held the cart still for lack of a command", held_steps_);
+  return Finish(0);
+}
+
+int PlantNode::Finish(int code) {
   // The stream ended: dispose the instances (readers see NOT_ALIVE_DISPOSED and stop counting
   // deadline misses on them), and let reliable readers get everything before the writers go.
   derivlab_msg_Measurement mkey{};
@@ -157,12 +324,33 @@ int PlantNode::Run() {
   msg::SetName(gkey.source, settings_.name);
   measurements_.Dispose(mkey);
   truth_.Dispose(gkey);
-  const bool acked = measurements_.WaitForAcks(realtime ? 2.0 : 10.0) && truth_.WaitForAcks(2.0);
+  const bool lossless = settings_.pacing != config::REALTIME;
+  const bool acked = measurements_.WaitForAcks(lossless ? 10.0 : 2.0) && truth_.WaitForAcks(2.0);
+  const std::uint64_t last = last_published_k_.value_or(0);
   svc_.log().info("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
-                  static_cast<double>(k == 0 ? 0 : k - 1) * settings_.ts_s,
+                  static_cast<double>(last) * settings_.ts_s,
                   acked ? "" : "; not every reader acknowledged them");
   svc_.PublishHealth();
-  return 0;
+  return code;
+}
+
+int PlantNode::Run() {
+  if (!WaitForSubscribers()) return svc_.stop_requested() ? 0 : 1;
+  const std::uint64_t last_k =
+      settings_.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))
+                               : UINT64_MAX;
+  const std::string noise =
+      model_->kind() == "pendulum" ? "own encoders" : fmt::format("sigma = {}", settings_.sigma);
+  svc_.log().info("{} plant, Ts = {} s, {}, {} pacing{}, {}", model_->kind(), settings_.ts_s, noise,
+                  PacingName(settings_.pacing),
+                  commands_ ? fmt::format(", commands from {}", settings_.controller.empty() ? "any controller"
+                                                                                          : settings_.controller)
+                            : std::string(),
+                  last_k == UINT64_MAX ? std::string("until stopped")
+                                       : "for " + std::to_string(settings_.duration_s) + " s");
+  svc_.health().state = derivlab_msg_SERVICE_RUNNING;
+  svc_.PublishHealth();
+  return settings_.pacing == config::LOCKSTEP ? RunLockstep(last_k) : RunPaced(last_k);
 }
 
 }  // namespace derivlab::plant

@@ -1,9 +1,19 @@
 #pragma once
 /// @file
-/// derivlab-plant's node: steps a PlantModel at period Ts and publishes measurements (with
-/// sensor noise) and ground truth on DDS.
+/// derivlab-plant's node: steps a PlantModel at period Ts and publishes measurements (the
+/// model's own sensors, or the generic sensor noise) and ground truth on DDS. A model that takes
+/// an input (the pendulum) also reads ControlCommands:
+/// - LOCKSTEP: publish measurement k and truth k, wait for the command with step == k (up to
+///   command_timeout_s of wall time, else exit 1), apply it over [t_k, t_k + Ts], advance.
+/// - REALTIME / AS_FAST_AS_POSSIBLE: zero-order hold of the newest command; u = 0 (cart held
+///   still) once none arrived for longer than the command deadline, counted in health `gaps`.
+/// A MODE_STOP command ends the run (exit 0); a model failure (rail hit) ends it with exit 1.
 
+#include <chrono>
+#include <cstdint>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "derivlab/service/service.h"
@@ -27,6 +37,8 @@ struct PlantSettings {
   double quantum = 0.0;
   std::uint64_t seed = 0;
   double health_period_s = 1.0;
+  std::string controller;          ///< ControlCommand source obeyed; empty = any
+  double command_timeout_s = 10.0; ///< LOCKSTEP: wall-clock wait for each step's command
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value.
@@ -35,15 +47,33 @@ PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantMo
 
 class PlantNode {
  public:
-  /// Creates the writers. Throws dds::DdsError.
+  /// Creates the writers (and the command reader for a model that takes an input). Throws
+  /// dds::DdsError.
   PlantNode(service::Service& svc, const PlantSettings& settings,
             std::unique_ptr<PlantModel> model);
-  /// Runs until the simulated duration ends or a stop is requested; returns the exit code.
+  /// Runs until the simulated duration ends, a MODE_STOP command, a stop request (exit 0), or a
+  /// failure: start-up timeout, command timeout (LOCKSTEP), rail hit (exit 1).
   int Run();
 
  private:
+  /// One accepted command.
+  struct Cmd {
+    double u = 0.0, u_dot = 0.0;
+    bool stop = false;   ///< MODE_STOP
+    bool bad = false;    ///< non-finite u or u_dot: applied as u = 0, u_dot = 0
+  };
+  enum class Await { kGot, kTimeout, kStopped };
+
   bool WaitForSubscribers();
-  void Publish(std::uint64_t k, double t_s);
+  void Publish(std::uint64_t k, double t_s, bool with_measurement = true);
+  void TakeCommands();
+  Await AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out);
+  void ApplyHeldCommand(std::uint64_t k);
+  int RunLockstep(std::uint64_t last_k);
+  int RunPaced(std::uint64_t last_k);
+  /// The model failed after stepping to step k: log, publish the last truth, exit code 1.
+  int Fail(std::uint64_t k, const std::string& why);
+  int Finish(int code);
 
   service::Service& svc_;
   PlantSettings settings_;
@@ -51,6 +81,22 @@ class PlantNode {
   SensorModel sensor_;
   dds::Writer<derivlab_msg_Measurement> measurements_;
   dds::Writer<derivlab_msg_GroundTruth> truth_;
+  std::optional<dds::Reader<derivlab_msg_ControlCommand>> commands_;
+  std::optional<std::uint64_t> last_published_k_;
+
+  // LOCKSTEP: commands by step, the step awaited (older ones are rejected).
+  std::map<std::uint64_t, Cmd> pending_;
+  std::uint64_t next_step_ = 0;
+  // Paced: the newest command and when it arrived; held steps.
+  std::optional<Cmd> latest_;
+  std::string latest_source_;
+  std::uint64_t latest_seq_ = 0;
+  std::chrono::steady_clock::time_point latest_at_;
+  double hold_after_s_ = 0.05;
+  bool holding_ = false;
+  std::uint64_t held_steps_ = 0;
+  bool stop_commanded_ = false;
+  std::uint64_t bad_commands_logged_ = 0;
 };
 
 }  // namespace derivlab::plant

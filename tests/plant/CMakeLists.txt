@@ -1,3 +1,8 @@
 # derivlab-plant's plain library: models, sensor, pacing (no DDS).
 derivlab_gtest(derivlab_plant_test SOURCES plant_test.cpp LIBS derivlab_plant_models
                LABELS plant TIMEOUT 60)
+# derivlab-plant as a real process in closed loop with a test-side controller (DDS domains
+# 86-89, one per test so that they may run in parallel).
+derivlab_gtest(derivlab_plant_node_test SOURCES plant_node_test.cpp LIBS derivlab::dds derivlab::msg
+               LABELS plant integration TIMEOUT 120)
+add_dependencies(derivlab_plant_node_test derivlab-plant)

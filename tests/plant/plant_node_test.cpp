@@ -1,0 +1,403 @@
+// derivlab-plant as a real process in closed loop with a test-side controller over loopback DDS
+// (domains 86-89, one per TEST so that ctest may run them in parallel).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "derivlab/dds/qos.h"
+#include "derivlab/dds/topic.h"
+#include "derivlab/dds/waitset.h"
+#include "derivlab/msg/topics.h"
+
+namespace derivlab::plant {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kTs = 0.001;
+
+fs::path Scratch(const std::string& test) {
+  const fs::path d = fs::path(DERIVLAB_BIN_DIR) / ".." / "test-out" / "plant" / test;
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path Write(const fs::path& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// A lockstep pendulum plant obeying controller "ctl", with `extra` appended (text format).
+std::string PlantConfig(const std::string& extra, const std::string& pendulum = "") {
+  return "name: \"plant\"\nts_s: 0.001\npacing: LOCKSTEP\ncontroller: \"ctl\"\n"
+         "wait_for_subscribers: 1\nwait_for_truth_subscribers: 1\nstart_timeout_s: 30\n"
+         "health_period_s: 0.5\n" + extra + "\npendulum { " + pendulum + " }\n";
+}
+
+/// derivlab-plant started by this test, on `domain`; stopped only by its own pid.
+class PlantProcess {
+ public:
+  PlantProcess(const fs::path& config, int domain, fs::path log) : log_(std::move(log)) {
+    const std::string exe = std::string(DERIVLAB_BIN_DIR) + "/derivlab-plant";
+    pid_ = fork();
+    if (pid_ == 0) {
+      setenv("DERIVLAB_DOMAIN", std::to_string(domain).c_str(), 1);
+      if (!freopen(log_.c_str(), "w", stdout)) _exit(126);
+      dup2(fileno(stdout), fileno(stderr));
+      execl(exe.c_str(), exe.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  ~PlantProcess() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  /// The exit code, -1 for a signal, -2 when it still runs after `timeout_s`.
+  int Wait(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -2;
+  }
+  std::string Log() const { return ReadAll(log_); }
+
+ private:
+  pid_t pid_ = -1;
+  fs::path log_;
+};
+
+struct Meas {
+  std::uint64_t seq;
+  double t_s, x_m, phi_rad;
+};
+struct Truth {
+  std::uint64_t seq;
+  double t_s, x_m, v_m_s, phi_rad;
+};
+
+/// The test's side of the loop: reads measurements and truth of plant "plant", writes commands.
+class TestController {
+ public:
+  explicit TestController(int domain)
+      : participant_(domain),
+        meas_reader_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
+        truth_reader_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
+        writer_(participant_, dds::CommandQos(10.0)),
+        ws_(participant_) {
+    ws_.Attach(meas_reader_.condition(), [this] { Poll(); });
+    ws_.Attach(truth_reader_.condition(), [this] { Poll(); });
+  }
+
+  void Poll() {
+    meas_reader_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
+      if (!info.valid_data || msg::GetName(m.source) != "plant") return;
+      ASSERT_EQ(m.count, 2);
+      ASSERT_EQ(msg::GetName(m.channels[0].name), "x");
+      ASSERT_EQ(msg::GetName(m.channels[1].name), "phi");
+      meas.push_back({m.seq, m.t_s, m.channels[0].value, m.channels[1].value});
+    });
+    truth_reader_.Take([&](const derivlab_msg_GroundTruth& g, const dds::SampleInfo& info) {
+      if (!info.valid_data || msg::GetName(g.source) != "plant") return;
+      truth.push_back({g.seq, g.t_s, g.channels[0].d[0], g.channels[0].d[1], g.channels[1].d[0]});
+    });
+  }
+  /// Waits until at least `n` measurements arrived (or `timeout_s`); true when they did.
+  bool WaitMeasurements(std::size_t n, double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    Poll();
+    while (meas.size() < n) {
+      const double left = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return false;
+      ws_.WaitOnce(std::min(left, 0.1));
+    }
+    return true;
+  }
+  /// Collects for `seconds` of wall time.
+  void Idle(double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) ws_.WaitOnce(0.02);
+    Poll();
+  }
+  void Send(std::uint64_t step, double u, double u_dot, derivlab_msg_ControlMode mode = derivlab_msg_MODE_STABILIZE,
+            const std::string& source = "ctl") {
+    derivlab_msg_ControlCommand c{};
+    msg::SetName(c.source, source);
+    msg::SetName(c.plant, "plant");
+    c.seq = ++seq_;
+    c.step = step;
+    c.t_s = static_cast<double>(step) * kTs;
+    c.u = u;
+    c.u_dot = u_dot;
+    c.mode = mode;
+    c.pub_time_ns = dds::WallTimeNs();
+    ASSERT_TRUE(writer_.Write(c));
+  }
+  /// Lockstep: answers measurement k with input(k) for k = from .. to-1 (waiting up to
+  /// `timeout_s` for each); returns the number of commands sent.
+  std::uint64_t Drive(std::uint64_t from, std::uint64_t to,
+                      const std::function<std::pair<double, double>(std::uint64_t)>& input,
+                      double timeout_s = 30.0) {
+    std::uint64_t k = from;
+    for (; k < to; ++k) {
+      if (!WaitMeasurements(k + 1, timeout_s)) break;
+      const auto [u, u_dot] = input(k);
+      Send(k, u, u_dot);
+    }
+    return k - from;
+  }
+  bool WaitForPlant(double timeout_s) { return meas_reader_.WaitForWriters(1, timeout_s); }
+
+  std::vector<Meas> meas;
+  std::vector<Truth> truth;
+
+ private:
+  dds::Participant participant_;
+  dds::Reader<derivlab_msg_Measurement> meas_reader_;
+  dds::Reader<derivlab_msg_GroundTruth> truth_reader_;
+  dds::Writer<derivlab_msg_ControlCommand> writer_;
+  dds::WaitSet ws_;
+  std::uint64_t seq_ = 0;
+};
+
+void ExpectContiguous(const std::vector<Meas>& m) {
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    ASSERT_EQ(m[i].seq, i);
+    ASSERT_DOUBLE_EQ(m[i].t_s, static_cast<double>(i) * kTs);  // t = k Ts from 0
+  }
+}
+
+TEST(PlantLockstep, AdvancesExactlyOneStepPerCommandAndStopsOnModeStop) {
+  const fs::path dir = Scratch("lockstep_advance");
+  TestController ctl(86);
+  PlantProcess plant(Write(dir, "plant.textproto", PlantConfig("command_timeout_s: 30\nnoise { seed: 3 }")), 86,
+                     dir / "plant.log");
+  ASSERT_TRUE(ctl.WaitMeasurements(1, 30)) << plant.Log();
+  // Without a command the plant does not advance.
+  ctl.Idle(0.5);
+  ASSERT_EQ(ctl.meas.size(), 1u) << plant.Log();
+  ASSERT_EQ(ctl.truth.size(), 1u);
+  EXPECT_DOUBLE_EQ(ctl.truth[0].x_m, 0.6);
+  // One command, one step.
+  ctl.Send(0, -0.1, 0.0);
+  ASSERT_TRUE(ctl.WaitMeasurements(2, 30)) << plant.Log();
+  ctl.Idle(0.3);
+  ASSERT_EQ(ctl.meas.size(), 2u);
+  // A command from another controller, and one for a step already done, do not move it.
+  ctl.Send(1, 5.0, 0.0, derivlab_msg_MODE_STABILIZE, "intruder");
+  ctl.Send(0, 5.0, 0.0);
+  ctl.Idle(0.3);
+  ASSERT_EQ(ctl.meas.size(), 2u);
+  // 99 more commands, 99 more steps, every one applied over its own interval.
+  ASSERT_EQ(ctl.Drive(1, 100, [](std::uint64_t) { return std::pair{-0.1, 0.0}; }), 99u);
+  ASSERT_TRUE(ctl.WaitMeasurements(101, 30));
+  ctl.Idle(0.3);
+  ASSERT_EQ(ctl.meas.size(), 101u);
+  ExpectContiguous(ctl.meas);
+  ASSERT_EQ(ctl.truth.size(), 101u);
+  for (std::uint64_t k = 0; k <= 100; ++k) {
+    EXPECT_NEAR(ctl.truth[k].x_m, 0.6 - 0.1 * static_cast<double>(k) * kTs, 1e-12) << k;  // ẋ = u, eq. (38)
+  }
+  EXPECT_DOUBLE_EQ(ctl.truth[100].v_m_s, -0.1);
+  // The measurements are the encoders' readings of that truth (0.1 mm, noise 1e-4 m).
+  for (std::uint64_t k = 0; k <= 100; ++k) EXPECT_NEAR(ctl.meas[k].x_m, ctl.truth[k].x_m, 1e-3);
+  // MODE_STOP ends the run with exit 0, nothing more published.
+  ctl.Send(100, 0.0, 0.0, derivlab_msg_MODE_STOP);
+  EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
+  ctl.Idle(0.2);
+  EXPECT_EQ(ctl.meas.size(), 101u);
+  EXPECT_NE(plant.Log().find("MODE_STOP received for step 100"), std::string::npos) << plant.Log();
+}
+
+std::vector<Meas> RunDeterministic(const fs::path& dir, const std::string& name, int seed) {
+  TestController ctl(87);
+  PlantProcess plant(
+      Write(dir, name + ".textproto", PlantConfig("noise { seed: " + std::to_string(seed) + " }")), 87,
+      dir / (name + ".log"));
+  // A smooth velocity ramp u = 0.2 sin(5 t) with its derivative (the cart moves, the pole swings).
+  const auto input = [](std::uint64_t k) {
+    const double t = static_cast<double>(k) * kTs;
+    return std::pair{0.2 * std::sin(5.0 * t), std::cos(5.0 * t)};
+  };
+  EXPECT_EQ(ctl.Drive(0, 500, input), 500u) << plant.Log();
+  EXPECT_TRUE(ctl.WaitMeasurements(501, 30));
+  ctl.Send(500, 0.0, 0.0, derivlab_msg_MODE_STOP);
+  EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
+  ctl.Poll();
+  ExpectContiguous(ctl.meas);
+  return ctl.meas;
+}
+
+TEST(PlantLockstep, SameConfigAndSeedGiveBitIdenticalMeasurements) {
+  const fs::path dir = Scratch("lockstep_deterministic");
+  const auto a = RunDeterministic(dir, "run1", 11);
+  const auto b = RunDeterministic(dir, "run2", 11);
+  const auto c = RunDeterministic(dir, "run3", 12);
+  ASSERT_EQ(a.size(), 501u);
+  ASSERT_EQ(b.size(), 501u);
+  ASSERT_EQ(c.size(), 501u);
+  int differ_c = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(std::memcmp(&a[k].x_m, &b[k].x_m, sizeof(double)), 0) << k;
+    EXPECT_EQ(std::memcmp(&a[k].phi_rad, &b[k].phi_rad, sizeof(double)), 0) << k;
+    differ_c += a[k].phi_rad != c[k].phi_rad;
+  }
+  // The noise is real: another seed gives other readings (σ = 1e-3 rad is ~0.65 counts).
+  EXPECT_GT(differ_c, 100);
+  // The input moved the cart: x(0.5 s) = 0.6 + 0.04 (1 - cos 2.5) ≈ 0.672.
+  EXPECT_NEAR(a.back().x_m, 0.6 + 0.04 * (1 - std::cos(2.5)), 1e-3);
+}
+
+TEST(PlantCommandLoss, LockstepTimesOutNamingTheStepAndRealTimeHoldsTheCart) {
+  const fs::path dir = Scratch("command_loss");
+  {
+    TestController ctl(88);
+    PlantProcess plant(Write(dir, "lockstep.textproto", PlantConfig("command_timeout_s: 0.5")), 88,
+                       dir / "lockstep.log");
+    ASSERT_EQ(ctl.Drive(0, 10, [](std::uint64_t) { return std::pair{0.0, 0.0}; }), 10u) << plant.Log();
+    EXPECT_EQ(plant.Wait(20), 1) << plant.Log();
+    const std::string log = plant.Log();
+    EXPECT_NE(log.find("no command for step 10 (t = 0.01 s) from ctl within 0.5 s (command_timeout_s)"),
+              std::string::npos) << log;
+    ctl.Idle(0.2);
+    EXPECT_EQ(ctl.meas.size(), 11u);
+  }
+  {
+    // REALTIME: zero-order hold of the newest command; when commands stop, the cart stops.
+    TestController ctl(88);
+    const std::string cfg = "name: \"plant\"\nts_s: 0.001\npacing: REALTIME\ncontroller: \"ctl\"\n"
+                            "wait_for_subscribers: 1\nwait_for_truth_subscribers: 1\nnoise { seed: 1 }\n"
+                            "pendulum { }\n";
+    PlantProcess plant(Write(dir, "realtime.textproto", cfg), 88, dir / "realtime.log");
+    ASSERT_TRUE(ctl.WaitMeasurements(1, 30)) << plant.Log();
+    // 0.4 s of commands u = 0.2 m/s (one per measurement received), then silence.
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
+    std::size_t answered = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      ctl.Idle(0.005);
+      for (; answered < ctl.meas.size(); ++answered) ctl.Send(ctl.meas[answered].seq, 0.2, 0.0);
+    }
+    const double x_commanded = ctl.truth.back().x_m;
+    ctl.Idle(0.8);
+    ASSERT_GT(ctl.truth.size(), 2u);
+    // It moved while commanded, then held still: the last 0.5 s of truth show one position.
+    EXPECT_GT(x_commanded, 0.6 + 0.2 * 0.2) << "the cart should have moved ~0.08 m in 0.4 s";
+    const double x_end = ctl.truth.back().x_m;
+    EXPECT_LT(x_end - x_commanded, 0.2 * 0.3) << "the hold must come within the 50 ms command deadline";
+    std::size_t still = 0;
+    for (const auto& t : ctl.truth) {
+      if (t.seq + 500 >= ctl.truth.back().seq) {
+        EXPECT_EQ(t.x_m, x_end) << t.seq;
+        EXPECT_EQ(t.v_m_s, 0.0) << t.seq;
+        ++still;
+      }
+    }
+    EXPECT_GT(still, 100u);
+    ctl.Send(ctl.meas.back().seq, 0.0, 0.0, derivlab_msg_MODE_STOP);
+    EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
+    EXPECT_NE(plant.Log().find("holding the cart still (u = 0)"), std::string::npos) << plant.Log();
+  }
+}
+
+TEST(PlantRail, HittingTheRailStopsTheExperimentWithExitOne) {
+  const fs::path dir = Scratch("rail_hit");
+  TestController ctl(89);
+  PlantProcess plant(Write(dir, "plant.textproto", PlantConfig("")), 89, dir / "plant.log");
+  // u = 1 m/s from x = 0.6 m: the cart reaches the end of the 0.8 m rail at t = 0.2 s.
+  ctl.Drive(0, 1000, [](std::uint64_t) { return std::pair{1.0, 0.0}; }, 3.0);
+  EXPECT_EQ(plant.Wait(20), 1) << plant.Log();
+  ctl.Idle(0.2);
+  const std::string log = plant.Log();
+  EXPECT_NE(log.find("cart hit the rail at t = 0.2"), std::string::npos) << log;
+  ASSERT_FALSE(ctl.truth.empty());
+  // The last truth is published: the cart at the rail's end, one sample after the last measurement.
+  EXPECT_GE(ctl.truth.back().x_m, 0.8 - 1e-9);
+  EXPECT_NEAR(ctl.truth.back().t_s, 0.2, 1.5e-3);
+  EXPECT_EQ(ctl.truth.back().seq, ctl.meas.back().seq + 1);
+  for (const auto& m : ctl.meas) EXPECT_LT(m.x_m, 0.8 + 1e-3);
+}
+
+std::pair<int, std::string> RunBadConfig(const std::string& name, const std::string& text) {
+  const fs::path dir = Scratch("bad_config");
+  const fs::path cfg = Write(dir, name, text);
+  PlantProcess p(cfg, 89, dir / (name + ".log"));
+  const int code = p.Wait(20);
+  return {code, p.Log()};
+}
+
+TEST(PlantConfig, BadValuesNameFileFieldAndValueAndExitTwo) {
+  struct Case {
+    std::string file, text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"lockstep-chen.textproto", "pacing: LOCKSTEP\nchen { }\n",
+       "lockstep-chen.textproto: field \"pacing\": value \"LOCKSTEP\" needs a model that takes a control input"},
+      {"timeout.textproto", PlantConfig("command_timeout_s: -1"),
+       "timeout.textproto: field \"command_timeout_s\": value -1 is not a positive number of seconds"},
+      {"sigma.textproto", PlantConfig("noise { sigma: 1 }"),
+       "sigma.textproto: field \"noise.sigma\": value 1 does not apply to the pendulum"},
+      {"quantum.textproto", PlantConfig("noise { quantum: 0.01 }"),
+       "quantum.textproto: field \"noise.quantum\": value 0.01 does not apply to the pendulum"},
+      {"counts.textproto", PlantConfig("", "sensors { angle_counts_per_rev: 0 }"),
+       "counts.textproto: field \"pendulum.sensors.angle_counts_per_rev\": value 0 is not >= 1"},
+      {"cartnoise.textproto", PlantConfig("", "sensors { cart_noise_std_m: -0.5 }"),
+       "cartnoise.textproto: field \"pendulum.sensors.cart_noise_std_m\": value -0.5 is not a finite number >= 0"},
+      {"twofaults.textproto", PlantConfig("", "x_offset_m: 0.02 phi_offset_rad: 0.01"),
+       "twofaults.textproto: pendulum: faults: at most one fault at a time"},
+  };
+  for (const auto& c : cases) {
+    const auto [code, log] = RunBadConfig(c.file, c.text);
+    EXPECT_EQ(code, 2) << c.file << ": " << log;
+    // "error: <path>/<file>: field ...": the file (with its path), the field and the value.
+    EXPECT_NE(log.find("error: "), std::string::npos) << c.file << ": " << log;
+    EXPECT_NE(log.find("/" + c.expect), std::string::npos) << c.file << ": " << log;
+  }
+}
+
+// Not a test (speed is no test here): `derivlab_plant_node_test --gtest_also_run_disabled_tests
+// --gtest_filter='*Lockstep7100*'` times a 7100-step lockstep run (the scenario's length) with a
+// trivial controller on domain 86.
+TEST(PlantBench, DISABLED_Lockstep7100Steps) {
+  const fs::path dir = Scratch("bench");
+  TestController ctl(86);
+  PlantProcess plant(Write(dir, "plant.textproto", PlantConfig("")), 86, dir / "plant.log");
+  ASSERT_TRUE(ctl.WaitMeasurements(1, 30));
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(ctl.Drive(0, 7100, [](std::uint64_t) { return std::pair{0.0, 0.0}; }), 7100u);
+  ASSERT_TRUE(ctl.WaitMeasurements(7101, 30));
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ctl.Send(7100, 0.0, 0.0, derivlab_msg_MODE_STOP);
+  EXPECT_EQ(plant.Wait(20), 0);
+  std::printf("lockstep: 7100 steps in %.2f s = %.0f steps/s (%.0f us per round trip)\n", s, 7100 / s,
+              1e6 * s / 7100);
+}
+
+}  // namespace
+}  // namespace derivlab::plant
