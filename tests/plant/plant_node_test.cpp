@@ -236,12 +236,16 @@ TEST(PlantLockstep, AdvancesExactlyOneStepPerCommandAndStopsOnModeStop) {
   EXPECT_NE(plant.Log().find("MODE_STOP received for step 100"), std::string::npos) << plant.Log();
 }
 
-std::vector<Meas> RunDeterministic(const fs::path& dir, const std::string& name, int seed) {
+struct RampRun {
+  std::vector<Meas> meas;
+  std::vector<Truth> truth;
+};
+
+/// One lockstep run of 500 steps on domain 87 under a smooth velocity ramp u = 0.2 sin(5 t)
+/// (with its derivative: the cart moves, the pole swings), ended by MODE_STOP.
+RampRun RunRamp(const fs::path& dir, const std::string& name, const std::string& extra, const std::string& pendulum = "") {
   TestController ctl(87);
-  PlantProcess plant(
-      Write(dir, name + ".textproto", PlantConfig("noise { seed: " + std::to_string(seed) + " }")), 87,
-      dir / (name + ".log"));
-  // A smooth velocity ramp u = 0.2 sin(5 t) with its derivative (the cart moves, the pole swings).
+  PlantProcess plant(Write(dir, name + ".textproto", PlantConfig(extra, pendulum)), 87, dir / (name + ".log"));
   const auto input = [](std::uint64_t k) {
     const double t = static_cast<double>(k) * kTs;
     return std::pair{0.2 * std::sin(5.0 * t), std::cos(5.0 * t)};
@@ -252,14 +256,15 @@ std::vector<Meas> RunDeterministic(const fs::path& dir, const std::string& name,
   EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
   ctl.Poll();
   ExpectContiguous(ctl.meas);
-  return ctl.meas;
+  EXPECT_EQ(ctl.truth.size(), ctl.meas.size());
+  return {ctl.meas, ctl.truth};
 }
 
-TEST(PlantLockstep, SameConfigAndSeedGiveBitIdenticalMeasurements) {
-  const fs::path dir = Scratch("lockstep_deterministic");
-  const auto a = RunDeterministic(dir, "run1", 11);
-  const auto b = RunDeterministic(dir, "run2", 11);
-  const auto c = RunDeterministic(dir, "run3", 12);
+TEST(PlantMeasurements, AreBitIdenticalPerSeedAndShowTheEncodersAndOffsets) {
+  const fs::path dir = Scratch("measurements");
+  const auto a = RunRamp(dir, "seed11-a", "noise { seed: 11 }").meas;
+  const auto b = RunRamp(dir, "seed11-b", "noise { seed: 11 }").meas;
+  const auto c = RunRamp(dir, "seed12", "noise { seed: 12 }").meas;
   ASSERT_EQ(a.size(), 501u);
   ASSERT_EQ(b.size(), 501u);
   ASSERT_EQ(c.size(), 501u);
@@ -273,6 +278,25 @@ TEST(PlantLockstep, SameConfigAndSeedGiveBitIdenticalMeasurements) {
   EXPECT_GT(differ_c, 100);
   // The input moved the cart: x(0.5 s) = 0.6 + 0.04 (1 - cos 2.5) ≈ 0.672.
   EXPECT_NEAR(a.back().x_m, 0.6 + 0.04 * (1 - std::cos(2.5)), 1e-3);
+
+  // Angle offset, noiseless encoders: φ_m − f_φ is a whole number of 2π/4096 counts, within
+  // half a count of the true φ (eq. 40).
+  const double q = 2 * M_PI / 4096;
+  const RampRun d = RunRamp(dir, "phi-offset", "",
+                        "phi_offset_rad: 0.03 sensors { angle_noise_std_rad: 0 cart_noise_std_m: 0 }");
+  ASSERT_EQ(d.meas.size(), 501u);
+  for (std::size_t k = 0; k < d.meas.size(); ++k) {
+    const double counts = (d.meas[k].phi_rad - 0.03) / q;
+    EXPECT_NEAR(counts, std::nearbyint(counts), 1e-6) << k;
+    EXPECT_LE(std::abs(d.meas[k].phi_rad - 0.03 - d.truth[k].phi_rad), q / 2 + 1e-12) << k;
+    EXPECT_LE(std::abs(d.meas[k].x_m - d.truth[k].x_m), 0.5e-4 + 1e-12) << k;
+  }
+  // Cart offset with the default encoders: the mean of x_m − x is f_x (eq. 39).
+  const RampRun e = RunRamp(dir, "x-offset", "noise { seed: 2 }", "x_offset_m: 0.02");
+  ASSERT_EQ(e.meas.size(), 501u);
+  double sum = 0;
+  for (std::size_t k = 0; k < e.meas.size(); ++k) sum += e.meas[k].x_m - e.truth[k].x_m;
+  EXPECT_NEAR(sum / static_cast<double>(e.meas.size()), 0.02, 2e-5);  // σ 1e-4 m: 5 standard errors ≈ 2e-5
 }
 
 TEST(PlantCommandLoss, LockstepTimesOutNamingTheStepAndRealTimeHoldsTheCart) {
