@@ -226,6 +226,7 @@ PlantNode::Await PlantNode::AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd*
 void PlantNode::ApplyHeldCommand(std::uint64_t k) {
   TakeCommands();
   const auto now = std::chrono::steady_clock::now();
+  if (stop_commanded_) return;  // the run ends here (RunPaced)
   if (latest_ && std::chrono::duration<double>(now - latest_at_).count() <= hold_after_s_) {
     model_->SetInput(latest_->u, latest_->u_dot);  // zero-order hold
     if (holding_) {

@@ -228,12 +228,20 @@ TEST(PlantLockstep, AdvancesExactlyOneStepPerCommandAndStopsOnModeStop) {
   EXPECT_DOUBLE_EQ(ctl.truth[100].v_m_s, -0.1);
   // The measurements are the encoders' readings of that truth (0.1 mm, noise 1e-4 m).
   for (std::uint64_t k = 0; k <= 100; ++k) EXPECT_NEAR(ctl.meas[k].x_m, ctl.truth[k].x_m, 1e-3);
+  // A non-finite command is a bad sample: counted, logged, and that step holds the cart still.
+  ctl.Send(100, std::nan(""), 0.0);
+  ASSERT_TRUE(ctl.WaitMeasurements(102, 30)) << plant.Log();
+  EXPECT_EQ(ctl.truth[101].x_m, ctl.truth[100].x_m);
+  EXPECT_EQ(ctl.truth[101].v_m_s, 0.0);
   // MODE_STOP ends the run with exit 0, nothing more published.
-  ctl.Send(100, 0.0, 0.0, derivlab_msg_MODE_STOP);
+  ctl.Send(101, 0.0, 0.0, derivlab_msg_MODE_STOP);
   EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
   ctl.Idle(0.2);
-  EXPECT_EQ(ctl.meas.size(), 101u);
-  EXPECT_NE(plant.Log().find("MODE_STOP received for step 100"), std::string::npos) << plant.Log();
+  EXPECT_EQ(ctl.meas.size(), 102u);
+  const std::string log = plant.Log();
+  EXPECT_NE(log.find("for step 100 is not finite (u = nan, u_dot = 0): the cart is held still"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("MODE_STOP received for step 101"), std::string::npos) << log;
 }
 
 struct RampRun {
