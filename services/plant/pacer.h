@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// How the plant paces its steps, each policy its own class (a lockstep pacer that waits for
-/// the control command of step k is added with the pendulum).
+/// How the plant paces its steps, each policy its own class (no DDS here). LOCKSTEP is not a
+/// pacer: it waits on the ControlCommand reader, so it lives in PlantNode::RunLockstep.
 
 #include <atomic>
 #include <cstdint>
