@@ -130,10 +130,14 @@ class TestController {
     });
   }
   /// Waits until at least `n` measurements arrived (or `timeout_s`); true when they did.
-  bool WaitMeasurements(std::size_t n, double timeout_s) {
+  bool WaitMeasurements(std::size_t n, double timeout_s) { return WaitCount(meas, n, timeout_s); }
+  /// The same for ground truth (a separate topic: it may arrive after the measurement).
+  bool WaitTruth(std::size_t n, double timeout_s) { return WaitCount(truth, n, timeout_s); }
+  template <class V>
+  bool WaitCount(const V& v, std::size_t n, double timeout_s) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     Poll();
-    while (meas.size() < n) {
+    while (v.size() < n) {
       const double left = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
       if (left <= 0) return false;
       ws_.WaitOnce(std::min(left, 0.1));
@@ -231,6 +235,7 @@ TEST(PlantLockstep, AdvancesExactlyOneStepPerCommandAndStopsOnModeStop) {
   // A non-finite command is a bad sample: counted, logged, and that step holds the cart still.
   ctl.Send(100, std::nan(""), 0.0);
   ASSERT_TRUE(ctl.WaitMeasurements(102, 30)) << plant.Log();
+  ASSERT_TRUE(ctl.WaitTruth(102, 30));
   EXPECT_EQ(ctl.truth[101].x_m, ctl.truth[100].x_m);
   EXPECT_EQ(ctl.truth[101].v_m_s, 0.0);
   // MODE_STOP ends the run with exit 0, nothing more published.
@@ -260,6 +265,7 @@ RampRun RunRamp(const fs::path& dir, const std::string& name, const std::string&
   };
   EXPECT_EQ(ctl.Drive(0, 500, input), 500u) << plant.Log();
   EXPECT_TRUE(ctl.WaitMeasurements(501, 30));
+  EXPECT_TRUE(ctl.WaitTruth(501, 30));
   ctl.Send(500, 0.0, 0.0, derivlab_msg_MODE_STOP);
   EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
   ctl.Poll();
@@ -293,6 +299,7 @@ TEST(PlantMeasurements, AreBitIdenticalPerSeedAndShowTheEncodersAndOffsets) {
   const RampRun d = RunRamp(dir, "phi-offset", "",
                         "phi_offset_rad: 0.03 sensors { angle_noise_std_rad: 0 cart_noise_std_m: 0 }");
   ASSERT_EQ(d.meas.size(), 501u);
+  ASSERT_EQ(d.truth.size(), 501u);
   for (std::size_t k = 0; k < d.meas.size(); ++k) {
     const double counts = (d.meas[k].phi_rad - 0.03) / q;
     EXPECT_NEAR(counts, std::nearbyint(counts), 1e-6) << k;
@@ -302,6 +309,7 @@ TEST(PlantMeasurements, AreBitIdenticalPerSeedAndShowTheEncodersAndOffsets) {
   // Cart offset with the default encoders: the mean of x_m − x is f_x (eq. 39).
   const RampRun e = RunRamp(dir, "x-offset", "noise { seed: 2 }", "x_offset_m: 0.02");
   ASSERT_EQ(e.meas.size(), 501u);
+  ASSERT_EQ(e.truth.size(), 501u);
   double sum = 0;
   for (std::size_t k = 0; k < e.meas.size(); ++k) sum += e.meas[k].x_m - e.truth[k].x_m;
   EXPECT_NEAR(sum / static_cast<double>(e.meas.size()), 0.02, 2e-5);  // σ 1e-4 m: 5 standard errors ≈ 2e-5
