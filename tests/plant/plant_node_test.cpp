@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -111,6 +112,7 @@ class TestController {
         meas_reader_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
         truth_reader_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
         writer_(participant_, dds::CommandQos(10.0)),
+        health_reader_(participant_, dds::HealthQos(0.0)),
         ws_(participant_) {
     ws_.Attach(meas_reader_.condition(), [this] { Poll(); });
     ws_.Attach(truth_reader_.condition(), [this] { Poll(); });
@@ -127,6 +129,9 @@ class TestController {
     truth_reader_.Take([&](const derivlab_msg_GroundTruth& g, const dds::SampleInfo& info) {
       if (!info.valid_data || msg::GetName(g.source) != "plant") return;
       truth.push_back({g.seq, g.t_s, g.channels[0].d[0], g.channels[0].d[1], g.channels[1].d[0]});
+    });
+    health_reader_.Take([&](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
+      if (info.valid_data && msg::GetName(h.service) == "plant") health = h;
     });
   }
   /// Waits until at least `n` measurements arrived (or `timeout_s`); true when they did.
@@ -185,12 +190,14 @@ class TestController {
 
   std::vector<Meas> meas;
   std::vector<Truth> truth;
+  std::optional<derivlab_msg_ServiceHealth> health;  ///< the plant's newest health sample
 
  private:
   dds::Participant participant_;
   dds::Reader<derivlab_msg_Measurement> meas_reader_;
   dds::Reader<derivlab_msg_GroundTruth> truth_reader_;
   dds::Writer<derivlab_msg_ControlCommand> writer_;
+  dds::Reader<derivlab_msg_ServiceHealth> health_reader_;
   dds::WaitSet ws_;
   std::uint64_t seq_ = 0;
 };
@@ -251,6 +258,13 @@ TEST(PlantLockstep, AdvancesExactlyOneStepPerCommandAndStopsOnModeStop) {
   EXPECT_NE(log.find("for step 100 is not finite (u = nan, u_dot = 0): the cart is held still"), std::string::npos)
       << log;
   EXPECT_NE(log.find("MODE_STOP received for step 101"), std::string::npos) << log;
+  // The rejected commands are counted in the plant's health (its last sample, at exit).
+  ASSERT_TRUE(ctl.health.has_value());
+  EXPECT_EQ(ctl.health->rejected_other, 1u);         // the intruder's
+  EXPECT_EQ(ctl.health->rejected_out_of_order, 1u);  // step 0 again
+  EXPECT_EQ(ctl.health->rejected_non_finite, 1u);    // the NaN
+  EXPECT_EQ(ctl.health->samples_in, 103u);  // ctl's commands: steps 0-99, step 0 again, the NaN, the stop
+  EXPECT_EQ(ctl.health->samples_out, 102u);
 }
 
 struct RampRun {
