@@ -2,14 +2,18 @@
 // fault isolation and sizing, compensated swing-up and LQR stabilisation, with a report,
 // Fig. 3/4/5-style plots and an optional M = j vs M = j+1 closed-loop A/B run.
 //
-// This runs the in-process lockstep simulation (derivlab::pendulum::RunScenario): plant,
-// streaming estimators, diagnosis and controller in one process, deterministic per seed.
+// By default every part runs as its own process over DDS (cli_scenario_dds.h): derivlab-plant
+// (lockstep, or --realtime), two derivlab-estimator processes, derivlab-diagnosis and
+// derivlab-controller; this process listens and reports. --in-process runs the same lab in one
+// process (derivlab::pendulum::RunScenario, deterministic per seed). Both go through Report().
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -41,7 +45,22 @@ struct ScenarioArgs {
   double ab_window_s = 0.2;
   double ab_kick_rad_s = 1.0;
   bool no_plot = false;
-  bool distributed = false;
+  bool distributed = false;  ///< accepted for old scripts: the distributed run is the default
+  bool in_process = false;
+  std::optional<int> domain;
+  double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
+  bool no_backup = false;
+};
+
+/// What differs between the report of the in-process and the distributed run.
+struct ReportExtras {
+  std::string mode;           ///< JSON "mode"
+  std::string header;         ///< first line of the text report
+  std::string healthy_label;  ///< where the fault-free variances come from
+  bool ab_tap = false;        ///< the A/B runs had a tap on the pole
+  json extra = json::object(); ///< extra JSON members
+  std::string text;           ///< extra text lines (before the file list)
+  bool ok = true;             ///< false: exit 1 even if the swing-up succeeded (a service failed)
 };
 
 std::string Fmt(const char* f, double v) {
@@ -203,96 +222,110 @@ void EnsureLoopbackDds() {
 #endif
 }
 
-const char* KindName(int kind) {
-  switch (kind) {
-    case derivlab_msg_FAULT_ACTUATOR: return "actuator";
-    case derivlab_msg_FAULT_X_OFFSET: return "x-offset";
-    case derivlab_msg_FAULT_PHI_OFFSET: return "phi-offset";
-    default: return "none";
+void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
+            const pd::ScenarioResult& r, const pd::ScenarioResult& healthy_run, const pd::ScenarioResult* ab_m1,
+            const pd::ScenarioResult* ab_m2, const ReportExtras& x, const std::filesystem::path& dir);
+
+int DomainFor(const ScenarioArgs& a) {
+  if (a.domain) return *a.domain;
+  const char* e = std::getenv("DERIVLAB_DOMAIN");
+  if (e == nullptr || *e == '\0') return 0;
+  char* end = nullptr;
+  const long d = std::strtol(e, &end, 10);
+  if (*end != '\0' || d < 0 || d > 232) {
+    throw UsageError(std::string("DERIVLAB_DOMAIN: value \"") + e + "\" is not a domain id 0..232");
   }
+  return static_cast<int>(d);
 }
 
-void RunDistributedCommand(const ScenarioArgs& a, const pd::PendulumFaults& faults,
-                           const std::filesystem::path& dir) {
+json ServicesJson(const DistributedResult& d) {
+  json s = json::object();
+  for (const auto& o : d.services) {
+    s[o.name] = {{"exit_code", o.exit_code}, {"signal", o.term_signal}, {"failed", o.failed}, {"how", o.description}};
+  }
+  return s;
+}
+
+/// Runs one distributed scenario, with progress on stderr; says which process failed.
+DistributedResult RunOne(const DistributedSpec& spec, const pd::LabDesigns& designs) {
+  DistributedResult d = RunDistributedScenario(spec, designs);
+  if (!d.failed_service.empty()) {
+    std::fprintf(stderr, "[%s] FAILED: %s\n", spec.label.c_str(), d.failed_service.c_str());
+    for (const auto& s : d.services) {
+      if (!s.failed && s.name != d.failed_service.substr(0, s.name.size())) continue;
+      std::fprintf(stderr, "[%s] last lines of %s.log (%s):\n", spec.label.c_str(), s.name.c_str(), s.description.c_str());
+      for (const auto& l : s.last_log_lines) std::fprintf(stderr, "  %s | %s\n", s.name.c_str(), l.c_str());
+    }
+  }
+  return d;
+}
+
+void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
+                    const pd::ScenarioConfig& cfg, int ab_n, const std::filesystem::path& dir) {
   EnsureLoopbackDds();
+  DistributedSpec spec;
+  spec.faults = faults;
+  spec.seed = a.seed;
+  spec.compensate = !a.no_compensation;
+  spec.realtime = a.realtime;
+  spec.domain = DomainFor(a);
+  spec.dir = std::filesystem::absolute(dir);
+  spec.bin_dir = launch::SelfDir();
+  spec.backup = !a.no_backup;
+  spec.kill_primary_at_s = a.kill_primary_at_s;
+  spec.label = "scenario";
   DistributedResult d;
+  std::unique_ptr<DistributedResult> ab1, ab2;
   try {
-    d = RunDistributedScenario(faults, a.seed, !a.no_compensation, dir, launch::SelfDir());
+    d = RunOne(spec, designs);
+    if (a.ab) {
+      // The same closed loop twice more, LQR velocities from M = j = 1 and M = j + 1 = 2 of
+      // one window, each in its own folder; one report.
+      for (int m : {1, 2}) {
+        DistributedSpec s = spec;
+        s.velocity_order = m;
+        s.velocity_window_s = ab_n * 1e-3;
+        s.kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
+        s.dir = spec.dir / (m == 1 ? "ab-M1" : "ab-M2");
+        s.label = m == 1 ? "ab M=1" : "ab M=2";
+        std::filesystem::create_directories(s.dir);
+        (m == 1 ? ab1 : ab2) = std::make_unique<DistributedResult>(RunOne(s, designs));
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     SetExitCode(1);
     return;
   }
-  const bool success = d.completed && !d.rail_hit && d.max_abs_phi_last_2s < 0.05 && d.controller_exit == 0;
-  std::string outcome = success ? "success" :
-                        !d.failure.empty() ? "failure: " + d.failure :
-                        !d.completed ? "failure: the controller did not finish (see controller.log)" :
-                        d.controller_exit != 0 ? "failure: the controller ended in hold/safe stop (see controller.log)" :
-                        "failure: |phi| reached " + Fmt("%.4f", d.max_abs_phi_last_2s) + " rad in the last 2 s";
-  std::vector<std::string> files;
-  std::string plot_note;
-  try {
-    plot::WriteCsv(dir / "fig5_trajectory.csv", {"t_s", "phi_true_rad", "x_true_m", "x_meas_m", "u_cmd_m_s"},
-                   {&d.t_s, &d.phi_true, &d.x_true, &d.x_meas, &d.u_cmd});
-    files.push_back((dir / "fig5_trajectory.csv").string());
-    if (!a.no_plot && plot::GnuplotAvailable()) {
-      plot::Figure fig{"Fig. 5 (distributed run): side-step, swing-up and stabilisation", {}, 1200, 380};
-      plot::Panel ap{"pole angle (from upright)", "t [s]", "phi [rad]", {}};
-      ap.series.push_back({"phi (true)", Thin(d.t_s, 5), Thin(d.phi_true, 5), false});
-      plot::Panel xp{"cart position", "t [s]", "x [m]", {}};
-      xp.series.push_back({"x (true)", Thin(d.t_s, 5), Thin(d.x_true, 5), false});
-      fig.panels = {ap, xp};
-      plot::WritePng(dir / "fig5_trajectory.png", fig);
-      files.push_back((dir / "fig5_trajectory.png").string());
-    }
-  } catch (const std::exception& e) {
-    plot_note = std::string("plots failed: ") + e.what();
-  }
-  json j;
-  j["mode"] = "distributed lockstep: derivlab-diagnosis and derivlab-controller processes over DDS; "
-              "plant and estimator bank inside derivlab scenario";
-  j["seed"] = a.seed;
-  j["fault_injected"] = a.fault;
-  j["compensation"] = !a.no_compensation;
-  j["fault_detected"] = d.have_report ? KindName(d.kind) : "no report";
-  if (d.have_report && d.kind != derivlab_msg_FAULT_NONE) j["fault_estimate"] = d.estimate;
-  j["success"] = success;
-  j["outcome"] = outcome;
-  j["final_angle_rad"] = d.final_angle_rad;
-  j["max_abs_angle_last_2s_rad"] = d.max_abs_phi_last_2s;
-  j["cart_range_m"] = {d.cart_min_m, d.cart_max_m};
-  j["rail_hit"] = d.rail_hit;
-  j["decision_t_s"] = d.decision_t_s;
-  j["residuals"] = {{"r1", {{"mean", d.r1_mean}, {"var", d.r1_var}, {"predicted_var", d.r1_var_predicted}}},
-                    {"r2", {{"mean", d.r2_mean}, {"var", d.r2_var}, {"predicted_var", d.r2_var_predicted}}},
-                    {"x_dev", {{"mean", d.xdev_mean}, {"var", d.xdev_var}, {"predicted_var", d.xdev_var_predicted}}}};
-  j["service_exit_codes"] = {{"diagnosis", d.diagnosis_exit}, {"controller", d.controller_exit}};
-  j["files"] = files;
-  if (!plot_note.empty()) j["plot_note"] = plot_note;
-  std::ofstream(dir / "report.json") << j.dump(2) << "\n";
-  std::ostringstream o;
-  o << "derivlab scenario --distributed (seed " << a.seed << "): derivlab-diagnosis and derivlab-controller as\n"
-    << "separate processes over DDS in lockstep; the plant and the estimator bank run inside this process\n";
-  o << "fault injected: " << FaultText(faults) << "; compensation " << (a.no_compensation ? "OFF" : "on") << "\n";
-  if (d.have_report) {
-    o << "fault report (t = " << Fmt("%.3f", d.decision_t_s) << " s): " << KindName(d.kind);
-    if (d.kind != derivlab_msg_FAULT_NONE) o << ", estimate " << Fmt("%.5g", d.estimate);
-    o << "\n  var r1 " << Fmt("%.3e", d.r1_var) << " (fault-free predicted " << Fmt("%.3e", d.r1_var_predicted)
-      << "), var r2 " << Fmt("%.3e", d.r2_var) << " (predicted " << Fmt("%.3e", d.r2_var_predicted)
-      << "), mean x_m-x* " << Fmt("%.3e", d.xdev_mean) << " m\n";
-  } else {
-    o << "no fault report arrived\n";
-  }
-  o << "outcome: " << (success ? "SUCCESS" : "FAILURE") << " (" << outcome << ")\n";
-  o << "  final angle " << Fmt("%.4f", d.final_angle_rad) << " rad, max |phi| over the last 2 s "
-    << Fmt("%.4f", d.max_abs_phi_last_2s) << " rad, cart range [" << Fmt("%.3f", d.cart_min_m) << ", "
-    << Fmt("%.3f", d.cart_max_m) << "] m; service exit codes: diagnosis " << d.diagnosis_exit << ", controller "
-    << d.controller_exit << "\n";
-  o << "logs and configs: " << dir.string() << "/{diagnosis,controller}.{log,textproto}\n";
-  std::ofstream(dir / "report.txt") << o.str();
-  if (a.json_out) std::cout << j.dump() << "\n";
-  else std::cout << o.str();
-  SetExitCode(success ? 0 : 1);
+  // Fig. 3's fault-free curve and the fault-free variances: the in-process simulation with the
+  // same seed (fast; the distributed run's own statistics are in the table).
+  pd::ScenarioConfig h = cfg;
+  h.plant.faults = pd::PendulumFaults{};
+  const pd::ScenarioResult healthy = faults.kind() == pd::FaultKind::kNone ? d.result : pd::RunScenario(h, designs);
+  ReportExtras x;
+  x.mode = std::string("distributed ") + (a.realtime ? "real time" : "lockstep") +
+           ": derivlab-plant, derivlab-estimator x" + (spec.backup ? "2" : "1") +
+           ", derivlab-diagnosis, derivlab-controller as processes over DDS domain " + std::to_string(spec.domain);
+  x.header = "derivlab scenario (seed " + std::to_string(a.seed) + "): " + x.mode;
+  x.healthy_label = faults.kind() == pd::FaultKind::kNone ? "this run"
+                                                          : "in-process fault-free companion run, same seed";
+  x.ab_tap = false;
+  x.ok = d.failed_service.empty() && (!ab1 || ab1->failed_service.empty()) && (!ab2 || ab2->failed_service.empty());
+  x.extra["services"] = ServicesJson(d);
+  x.extra["wall_s"] = d.wall_s;
+  x.extra["plant_steps"] = d.steps;
+  x.extra["domain"] = spec.domain;
+  x.extra["fault_report_received"] = d.have_report;
+  if (!d.failed_service.empty()) x.extra["failed_service"] = d.failed_service;
+  if (!d.have_report) x.extra["fault_detected"] = "no report";
+  std::ostringstream t;
+  t << "processes (logs and configs in " << spec.dir.string() << "):\n";
+  for (const auto& s : d.services) t << "  " << s.description << "\n";
+  t << "  " << d.steps << " plant steps in " << Fmt("%.1f", d.wall_s) << " s wall time\n";
+  if (!d.failed_service.empty()) t << "FAILED: " << d.failed_service << "\n";
+  x.text = t.str();
+  Report(a, faults, designs, d.result, healthy, ab1 ? &ab1->result : nullptr, ab2 ? &ab2->result : nullptr, x, dir);
+  if (!d.have_report && !a.json_out) std::cout << "note: no fault report arrived from derivlab-diagnosis\n";
 }
 
 void RunScenarioCommand(const ScenarioArgs& a) {
@@ -311,15 +344,21 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError("--ab-window " + Fmt("%g", a.ab_window_s) + ": " + e.what());
   }
+  if (a.in_process && a.distributed) throw UsageError("--in-process and --distributed: choose one");
+  if (a.domain && (*a.domain < 0 || *a.domain > 232)) {
+    throw UsageError("--domain " + std::to_string(*a.domain) + " is not a DDS domain id 0..232");
+  }
+  if (!std::isnan(a.kill_primary_at_s)) {
+    if (a.in_process) throw UsageError("--kill-primary-at needs the distributed run (not --in-process)");
+    if (!(a.kill_primary_at_s >= 0.0) || !std::isfinite(a.kill_primary_at_s)) {
+      throw UsageError("--kill-primary-at " + Fmt("%g", a.kill_primary_at_s) + " is not a plant time >= 0 s");
+    }
+  }
   const std::filesystem::path dir(a.out);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw UsageError("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
 
-  if (a.distributed) {
-    RunDistributedCommand(a, faults, dir);
-    return;
-  }
   pd::LabDesigns designs;
   try {
     designs = pd::DesignLab(pd::PendulumParams{});
@@ -332,6 +371,10 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   cfg.plant.faults = faults;
   cfg.plant.sensors.seed = a.seed;
   cfg.controller.compensate = !a.no_compensation;
+  if (!a.in_process) {
+    RunDistributed(a, faults, designs, cfg, ab_n, dir);
+    return;
+  }
   if (a.realtime) {
     auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     const double t0 = cfg.plant.initial.t_s;
@@ -364,11 +407,23 @@ void RunScenarioCommand(const ScenarioArgs& a) {
     ab_m2 = std::make_unique<pd::ScenarioResult>(pd::RunScenario(c, designs));
   }
 
+  ReportExtras x;
+  x.mode = "in-process lockstep";
+  x.header = "derivlab scenario: inverted pendulum lab, in-process lockstep simulation (seed " + std::to_string(a.seed) + ")";
+  x.healthy_label = faults.kind() == pd::FaultKind::kNone ? "this run" : "fault-free companion run, same seed";
+  x.ab_tap = true;
+  Report(a, faults, designs, r, *healthy, ab_m1.get(), ab_m2.get(), x, dir);
+}
+
+void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
+            const pd::ScenarioResult& r, const pd::ScenarioResult& healthy_run, const pd::ScenarioResult* ab_m1,
+            const pd::ScenarioResult* ab_m2, const ReportExtras& x, const std::filesystem::path& dir) {
+  const pd::ScenarioResult* healthy = &healthy_run;
   const bool png = !a.no_plot && plot::GnuplotAvailable();
   std::vector<std::string> files;
   std::string plot_note;
   try {
-    files = WriteFigures(dir, r, faults.kind() == pd::FaultKind::kNone ? nullptr : healthy.get(), png);
+    files = WriteFigures(dir, r, faults.kind() == pd::FaultKind::kNone ? nullptr : healthy, png);
     if (!png) plot_note = a.no_plot ? "plots skipped (--no-plot)" : "gnuplot not available: CSV only";
   } catch (const std::exception& e) {
     plot_note = std::string("plots failed: ") + e.what();
@@ -376,7 +431,9 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   if (ab_m1 && png) {
     try {
       plot::Figure fig{"A/B: LQR velocities from M = 1 vs M = 2, window " + Fmt("%g", a.ab_window_s) + " s", {}, 1200, 380};
-      plot::Panel p{"pole angle after a tap at t = " + Fmt("%.1f", designs.swing_up.end_s() + 1.0) + " s", "t [s]", "phi [rad]", {}};
+      plot::Panel p{x.ab_tap ? "pole angle after a tap at t = " + Fmt("%.1f", designs.swing_up.end_s() + 1.0) + " s" :
+                               "pole angle after the swing-up (" + x.mode + ")",
+                    "t [s]", "phi [rad]", {}};
       std::vector<double> t1, p1, p2;
       for (std::size_t i = 0; i < ab_m1->t_s.size(); i += 5) {
         if (ab_m1->t_s[i] < designs.swing_up.end_s()) continue;
@@ -397,7 +454,7 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   const pd::FaultReport& rep = r.report;
   const bool detected_any = r.report_received || rep.valid;
   json j;
-  j["mode"] = "in-process lockstep";
+  j["mode"] = x.mode;
   j["seed"] = a.seed;
   j["fault_injected"] = a.fault;
   j["compensation"] = !a.no_compensation;
@@ -431,18 +488,20 @@ void RunScenarioCommand(const ScenarioArgs& a) {
                   {"max_abs_angle_after_lqr_rad", s.max_abs_angle_stabilise_rad},
                   {"rms_angle_last_2s_rad", s.rms_angle_last_s_rad},
                   {"recovery_after_tap_s", std::isfinite(s.kick_recovery_s) ? json(s.kick_recovery_s) : json(nullptr)},
+                  {"settle_time_after_lqr_start_s", std::isfinite(s.settle_time_s) ? json(s.settle_time_s) : json(nullptr)},
                   {"rms_cart_m", s.rms_cart_stabilise_m}};
     };
-    j["ab"] = {{"window_s", a.ab_window_s}, {"tap_rad_s", a.ab_kick_rad_s},
+    j["ab"] = {{"window_s", a.ab_window_s}, {"tap_rad_s", x.ab_tap ? json(a.ab_kick_rad_s) : json(nullptr)},
                {"M_j", abj(*ab_m1)}, {"M_j_plus_1", abj(*ab_m2)}};
   }
+  for (const auto& [k, v] : x.extra.items()) j[k] = v;
   {
     std::ofstream f(dir / "report.json");
     f << j.dump(2) << "\n";
   }
 
   std::ostringstream o;
-  o << "derivlab scenario: inverted pendulum lab, in-process lockstep simulation (seed " << a.seed << ")\n";
+  o << x.header << "\n";
   o << "fault injected: " << FaultText(faults) << "; compensation " << (a.no_compensation ? "OFF" : "on") << "\n";
   o << "trajectory designs (BVP of eq. 37 by shooting):\n  " << r.side_step_summary << "\n  "
     << r.swing_up_summary << "\n";
@@ -466,7 +525,7 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   mean_line("phi_m-phi* mean", rep.ephi);
   o << "  thresholds: variance " << r.diagnosis.var_multiple << " x predicted; mean " << r.diagnosis.mean_multiple
     << " x predicted std of the mean + " << r.diagnosis.mean_floor_fraction << " x predicted std of the residual\n";
-  o << "  fault-free variances, predicted vs measured (" << (faults.kind() == pd::FaultKind::kNone ? "this run" : "fault-free companion run, same seed") << "):\n"
+  o << "  fault-free variances, predicted vs measured (" << x.healthy_label << "):\n"
     << "    var r1: predicted " << Fmt("%.3e", healthy->report.r1.predicted_var) << "  measured " << Fmt("%.3e", healthy->report.r1.var) << "\n"
     << "    var r2: predicted " << Fmt("%.3e", healthy->report.r2.predicted_var) << "  measured " << Fmt("%.3e", healthy->report.r2.var)
     << "   (paper: 6.4e-4 fault-free, 0.024 at 20 % actuator loss, threshold 0.001)\n"
@@ -491,19 +550,22 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   o << "events:\n";
   for (const auto& e : r.events) o << "  " << e << "\n";
   if (ab_m1) {
-    o << "A/B closed loop, LQR velocities from a window of " << a.ab_window_s << " s, tap of "
-      << a.ab_kick_rad_s << " rad/s on the pole 1 s after the LQR starts:\n";
-    o << "  variant          outcome   max|phi| after LQR   rms phi last 2 s   recovery(|phi|<0.01)   rms cart\n";
-    for (auto [name, s] : {std::pair{"M = j = 1  ", ab_m1.get()}, {"M = j+1 = 2", ab_m2.get()}}) {
+    o << "A/B closed loop, LQR velocities from a window of " << a.ab_window_s << " s";
+    if (x.ab_tap) o << ", tap of " << a.ab_kick_rad_s << " rad/s on the pole 1 s after the LQR starts";
+    o << (x.ab_tap ? "" : " (" + x.mode + ")") << ":\n";
+    o << "  variant          outcome   max|phi| after LQR   rms phi last 2 s   "
+      << (x.ab_tap ? "recovery(|phi|<0.01)" : "settled(|phi|<0.05)") << "   rms cart\n";
+    for (auto [name, s] : {std::pair{"M = j = 1  ", ab_m1}, {"M = j+1 = 2", ab_m2}}) {
       char buf[256];
+      const double t_rec = x.ab_tap ? s->kick_recovery_s : s->settle_time_s;
       std::snprintf(buf, sizeof buf, "  %s      %-8s  %10.4f rad       %10.5f rad     %8s s          %.4f m\n", name,
                     s->success ? "success" : "FAILURE", s->max_abs_angle_stabilise_rad, s->rms_angle_last_s_rad,
-                    std::isfinite(s->kick_recovery_s) ? Fmt("%.3f", s->kick_recovery_s).c_str() : "never",
-                    s->rms_cart_stabilise_m);
+                    std::isfinite(t_rec) ? Fmt("%.3f", t_rec).c_str() : "never", s->rms_cart_stabilise_m);
       o << buf;
     }
     o << "  (" << ab_m1->outcome << " / " << ab_m2->outcome << ")\n";
   }
+  o << x.text;
   o << "files:";
   for (const auto& f : files) o << " " << f;
   o << " " << (dir / "report.json").string() << "\n";
@@ -517,7 +579,7 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   } else {
     std::cout << o.str();
   }
-  SetExitCode(r.success ? 0 : 1);
+  SetExitCode(r.success && x.ok ? 0 : 1);
 }
 
 const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
@@ -532,7 +594,8 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
   sub->add_option("--seed", args->seed, "sensor noise seed")->capture_default_str();
   sub->add_option("--out", args->out, "output directory (report, CSV, PNG)")->capture_default_str();
   sub->add_flag("--json", args->json_out, "print one JSON object instead of the text report");
-  sub->add_flag("--realtime", args->realtime, "pace the simulation at the lab's real time (1 ms steps)");
+  sub->add_flag("--realtime", args->realtime, "the plant at the lab's real time (REALTIME pacing, 1 ms steps) "
+                "instead of lockstep");
   sub->add_flag("--ab", args->ab, "also run the M = j vs M = j+1 velocity-feedback A/B");
   sub->add_option("--ab-window", args->ab_window_s, "window T (s) of the A/B velocity variants")
       ->capture_default_str();
@@ -540,8 +603,14 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--no-plot", args->no_plot, "write CSV only");
   sub->add_flag("--distributed", args->distributed,
-                "run derivlab-diagnosis and derivlab-controller as processes over DDS (lockstep); "
-                "the plant and estimators stay in this process");
+                "(the default) plant, estimators, diagnosis and controller as processes over DDS");
+  sub->add_flag("--in-process", args->in_process,
+                "run the whole lab in this process (the plain libraries, no DDS; fast, same report)");
+  sub->add_option("--domain", args->domain, "DDS domain of the processes (default: $DERIVLAB_DOMAIN or 0)");
+  sub->add_option("--kill-primary-at", args->kill_primary_at_s,
+                  "SIGKILL the primary estimator process at this plant time (s from 0): the controller "
+                  "must switch to the backup (or stop safely with --no-backup)");
+  sub->add_flag("--no-backup", args->no_backup, "no backup velocity variants (no second estimator process)");
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

@@ -1,39 +1,81 @@
 #pragma once
 /// @file
-/// `derivlab scenario --distributed`: derivlab-diagnosis and derivlab-controller run as their own
-/// processes and talk over DDS; this process is the plant (derivlab::pendulum::PendulumPlant)
-/// and the estimator bank (StreamingEstimators publishing derivlab/estimate) and steps the
-/// plant in lockstep, when the controller's command for that step arrived.
+/// The distributed run of `derivlab scenario` (the default): every part of the pendulum lab is
+/// its own process, started here with launch::ChildProcess on a DDS domain of the caller's
+/// choosing:
+///   derivlab-plant       LOCKSTEP (or REALTIME) pendulum with the injected fault and seed
+///   derivlab-estimator   "est": the diagnosis' diag-x/diag-phi (T = 0.16 s, M = 2), the LQR's
+///                        velocity variants and the Fig. 4 variant
+///   derivlab-estimator   "est-backup": the controller's backup velocity variants
+///   derivlab-diagnosis   residuals, decision table, fault report
+///   derivlab-controller  side-step, compensation, swing-up, LQR; MODE_STOP at the end
+/// This process only listens (measurements, ground truth, estimates, commands, fault report)
+/// and turns what it heard into a pendulum::ScenarioResult, so that the report, the figures
+/// and the JSON are made by the same code as for the in-process simulation.
 
 #include <cstdint>
 #include <filesystem>
-#include <optional>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "derivlab/pendulum/model.h"
+#include "derivlab/pendulum/scenario.h"
 
 namespace derivlab::cli {
 
-struct DistributedResult {
-  bool completed = false;          ///< the controller sent MODE_STOP at the end
-  bool rail_hit = false;
-  bool timed_out = false;          ///< a command did not arrive in time
-  std::string failure;             ///< "" or why the run stopped early
-  bool have_report = false;
-  int kind = 0;                    ///< derivlab_msg_FaultKind
-  double estimate = 0.0;
-  double r1_mean = 0, r1_var = 0, r2_mean = 0, r2_var = 0, xdev_mean = 0, xdev_var = 0;
-  double r1_var_predicted = 0, r2_var_predicted = 0, xdev_var_predicted = 0, decision_t_s = 0;
-  double max_abs_phi_last_2s = 0.0, final_angle_rad = 0.0, cart_min_m = 0, cart_max_m = 0;
-  int diagnosis_exit = -1, controller_exit = -1;
-  std::vector<double> t_s, x_true, phi_true, x_meas, u_cmd;
+/// What one distributed run does.
+struct DistributedSpec {
+  pendulum::PendulumFaults faults;
+  std::uint64_t seed = 1;
+  bool compensate = true;
+  bool realtime = false;          ///< plant REALTIME (the lab pace) instead of LOCKSTEP
+  int domain = 0;                 ///< DERIVLAB_DOMAIN of every process
+  std::filesystem::path dir;      ///< configs and <name>.log of every process
+  std::filesystem::path bin_dir;  ///< where the derivlab-* executables are
+  /// LQR velocity variants: M and T (s) of the primary, and whether a backup (M = 2,
+  /// T = 0.08 s, in a second estimator process) exists.
+  int velocity_order = 2;
+  double velocity_window_s = 0.05;
+  bool backup = true;
+  /// Plant time (s, from 0) at which the primary estimator process is killed with SIGKILL
+  /// (a crashed service: the controller must switch to the backup or stop safely); NaN = never.
+  double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
+  std::string label = "run";      ///< progress-line prefix
+  bool progress = true;           ///< progress lines on stderr
 };
 
-/// Runs the scenario across processes; logs and configs go to `dir`. Throws std::runtime_error
-/// when a service cannot be started.
-DistributedResult RunDistributedScenario(const pendulum::PendulumFaults& faults, std::uint64_t seed,
-                                         bool compensate, const std::filesystem::path& dir,
-                                         const std::filesystem::path& bin_dir);
+/// How one child process ended.
+struct ServiceOutcome {
+  std::string name;
+  int exit_code = -1;             ///< -1 when killed by a signal
+  int term_signal = 0;
+  bool failed = false;            ///< crashed, non-zero exit, or had to be killed
+  std::string description;        ///< launch::ProcessResult::Describe()
+  std::vector<std::string> last_log_lines;
+};
+
+/// What the run produced.
+struct DistributedResult {
+  pendulum::ScenarioResult result;   ///< traces, outcome and (local) residuals
+  bool have_report = false;          ///< the diagnosis process published a fault report
+  pendulum::FaultReport service_report;  ///< kind/estimate/decision time of that report
+  std::vector<ServiceOutcome> services;
+  std::string failed_service;        ///< "" or the first process that failed and why
+  double wall_s = 0.0;               ///< from the first start to the last exit
+  std::uint64_t steps = 0;           ///< plant steps observed
+};
+
+/// Runs the scenario across processes; throws std::runtime_error when a process cannot be
+/// started at all. `designs` are the side-step and swing-up (for the nominal traces).
+DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pendulum::LabDesigns& designs);
+
+/// The config files RunDistributedScenario writes (also used by the tests).
+std::string PlantConfigText(const DistributedSpec& spec, int measurement_readers, int truth_readers);
+std::string EstimatorConfigText(const DistributedSpec& spec);
+std::string BackupEstimatorConfigText(const DistributedSpec& spec);
+std::string DiagnosisConfigText(const DistributedSpec& spec);
+std::string ControllerConfigText(const DistributedSpec& spec);
 
 }  // namespace derivlab::cli

@@ -4,8 +4,10 @@
 #include <ctime>
 #include <limits>
 #include <thread>
+#include <vector>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/dds/qos.h"
 #include "pendulum.pb.h"
 
 namespace derivlab::controller_service {
@@ -78,6 +80,15 @@ ControllerSettings LoadControllerSettings(const std::string& file) {
   if (!(s.estimate_timeout_s > 0.0)) {
     config::FieldError(file, "estimate_timeout_s", s.estimate_timeout_s, "must be > 0");
   }
+  if (c.has_estimate_deadline_s()) s.estimate_deadline_s = c.estimate_deadline_s();
+  if (!(s.estimate_deadline_s >= dds::StreamDeadlineS(s.controller.ts_s)) || !std::isfinite(s.estimate_deadline_s)) {
+    config::FieldError(file, "estimate_deadline_s", s.estimate_deadline_s,
+                       "must be at least the estimators' offered deadline of " +
+                           std::to_string(dds::StreamDeadlineS(s.controller.ts_s)) + " s (else the reader does not match)");
+  }
+  if (c.has_wait_for_estimate_writers()) s.wait_for_estimate_writers = c.wait_for_estimate_writers();
+  if (c.has_start_timeout_s()) s.start_timeout_s = c.start_timeout_s();
+  if (!(s.start_timeout_s > 0.0)) config::FieldError(file, "start_timeout_s", s.start_timeout_s, "must be > 0");
   if (c.has_report_wait_s()) s.report_wait_s = c.report_wait_s();
   if (!(s.report_wait_s >= 0.0)) config::FieldError(file, "report_wait_s", s.report_wait_s, "must be >= 0");
   s.duration_s = c.duration_s();
@@ -93,15 +104,15 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       up_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SwingUpSpec())),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.controller.ts_s, dds::Delivery::kLossless),
                     dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
-      estimates_(svc.participant(), dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless),
+      estimates_(svc.participant(),
+                 dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless)
+                     .Deadline(settings.estimate_deadline_s),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
-      reports_(svc.participant(), dds::ControlQos()),
-      commands_(svc.participant(), dds::CommandQos(10.0)) {
+      reports_(svc.participant(), dds::ControlQos()) {
   ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
                                                           settings_.controller);
   svc_.WatchReader(measurements_.counters(), true);
   svc_.WatchReader(estimates_.counters());
-  svc_.WatchWriter(commands_.counters(), true);
   svc_.log().info("{}", side_.report().Summary("side-step"));
   svc_.log().info("{}", up_.report().Summary("swing-up"));
   svc_.log().info("LQR gain K = [{:.3f}, {:.3f}, {:.3f}, {:.3f}]; velocities from {}/{} (backup: {})",
@@ -144,17 +155,31 @@ void ControllerNode::OnMeasurements() {
 }
 
 void ControllerNode::OnEstimates() {
+  std::string gone;
   estimates_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
-    if (!info.valid_data || msg::GetName(e.source) != settings_.source) return;
+    if (!info.valid_data) {
+      // Only the key is set: the variant's instance was disposed or has no writer left.
+      const auto id = std::string(msg::GetName(e.variant_id));
+      if (info.instance_gone() && IsPrimary(id) && !finished_) gone = id;
+      return;
+    }
+    if (msg::GetName(e.source) != settings_.source) return;
     if (e.source_seq < next_k_) return;
     const auto id = msg::GetName(e.variant_id);
     const bool ok = e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED;
     const double v = ok && e.order >= 1 ? e.d[1] : kNaN;
+    if (id == settings_.x_variant || id == settings_.phi_variant) {
+      primary_writer_ = info.publication_handle;
+      last_primary_sample_[std::string(id)] = std::chrono::steady_clock::now();
+    }
     if (id == settings_.x_variant) steps_[e.source_seq].xd = v;
     else if (id == settings_.phi_variant) steps_[e.source_seq].pd = v;
     else if (!settings_.backup_x_variant.empty() && id == settings_.backup_x_variant) steps_[e.source_seq].bxd = v;
     else if (!settings_.backup_phi_variant.empty() && id == settings_.backup_phi_variant) steps_[e.source_seq].bpd = v;
   });
+  if (!gone.empty() && !use_backup_ && !safe_stopped_) {
+    Switch("estimate instance \"" + gone + "\" has no live writer any more (its estimator stopped or lost liveliness)");
+  }
   Advance();
 }
 
@@ -188,6 +213,64 @@ void ControllerNode::Switch(const std::string& why) {
   }
 }
 
+bool ControllerNode::IsPrimary(const std::string& v) const {
+  return !use_backup_ && (v == settings_.x_variant || v == settings_.phi_variant);
+}
+
+bool ControllerNode::WaitingFor(const std::string& v) const {
+  auto it = steps_.find(next_k_);
+  if (it == steps_.end() || !it->second.have_meas || finished_) return false;
+  if (v == settings_.x_variant) return !it->second.xd.has_value();
+  if (v == settings_.phi_variant) return !it->second.pd.has_value();
+  return false;
+}
+
+void ControllerNode::CheckDdsStatus() {
+  if (finished_ || safe_stopped_ || use_backup_) return;
+  const auto& c = estimates_.counters();
+  const std::uint64_t missed = c.deadline_missed.load();
+  if (missed != seen_deadline_missed_) {
+    seen_deadline_missed_ = missed;
+    // The status names the instance that missed last; several may have missed together (a
+    // stopped estimator hosts several variants), so every primary instance the controller is
+    // waiting for and that has been silent for the deadline counts too.
+    std::vector<std::string> candidates;
+    dds_requested_deadline_missed_status_t st{};
+    derivlab_msg_Estimate key{};
+    if (dds_get_requested_deadline_missed_status(estimates_.get(), &st) == DDS_RETCODE_OK &&
+        st.last_instance_handle != 0 &&
+        dds_instance_get_key(estimates_.get(), st.last_instance_handle, &key) == DDS_RETCODE_OK) {
+      candidates.emplace_back(msg::GetName(key.variant_id));
+    }
+    const auto now = std::chrono::steady_clock::now();
+    for (const auto& [id, t] : last_primary_sample_) {
+      if (std::chrono::duration<double>(now - t).count() >= settings_.estimate_deadline_s) candidates.push_back(id);
+    }
+    for (const auto& id : candidates) {
+      // The whole loop also stalls when the plant or this controller is slow (lockstep): only a
+      // primary instance the controller is waiting for right now is to blame.
+      if (IsPrimary(id) && WaitingFor(id)) {
+        Switch("requested deadline (" + std::to_string(settings_.estimate_deadline_s) +
+               " s) missed on estimate instance \"" + id + "\" while step " + std::to_string(next_k_) +
+               " waits for it");
+        Advance();
+        return;
+      }
+    }
+  }
+  const std::uint64_t lost = c.liveliness_lost.load();
+  if (lost != seen_liveliness_lost_) {
+    seen_liveliness_lost_ = lost;
+    dds_liveliness_changed_status_t st{};
+    if (dds_get_liveliness_changed_status(estimates_.get(), &st) == DDS_RETCODE_OK && primary_writer_ != 0 &&
+        st.last_publication_handle == primary_writer_) {
+      Switch("liveliness lost of the primary variants' estimate writer (alive writers now " +
+             std::to_string(st.alive_count) + ")");
+      Advance();
+    }
+  }
+}
+
 void ControllerNode::CheckTimeouts() {
   auto it = steps_.find(next_k_);
   if (it == steps_.end() || !it->second.have_meas || finished_) return;
@@ -211,7 +294,7 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   m.u_dot = c.u_dot_m_s2;
   m.mode = finished_ ? derivlab_msg_MODE_STOP : ToMode(ctrl_->phase());
   m.pub_time_ns = NowNs();
-  if (!commands_.Write(m)) svc_.health().write_timeouts++;
+  if (!commands_->Write(m)) svc_.health().write_timeouts++;
   svc_.health().samples_out++;
 }
 
@@ -223,7 +306,20 @@ void ControllerNode::Advance() {
     Step& s = it->second;
     const bool primary = s.xd.has_value() && s.pd.has_value();
     const bool backup = s.bxd.has_value() && s.bpd.has_value();
-    if (!safe_stopped_ && !(use_backup_ ? backup : primary)) return;  // wait (CheckTimeouts)
+    bool bridge = false;
+    if (!safe_stopped_ && !(use_backup_ ? backup : primary)) {
+      // A free-running plant does not wait: once a later step is complete, this one's missing
+      // estimates will not come in time; bridge it with the last ones (a lockstep plant never
+      // has a later measurement before this step's command).
+      bool later_complete = false;
+      for (auto j = std::next(it); j != steps_.end() && !later_complete; ++j) {
+        const Step& n = j->second;
+        later_complete = n.have_meas && (use_backup_ ? n.bxd && n.bpd : n.xd && n.pd);
+      }
+      if (!later_complete || !have_last_) return;  // wait (DDS status, CheckTimeouts)
+      bridge = true;
+      svc_.health().gaps++;
+    }
     const double t = s.t_s + settings_.time_offset_s;
     OnReports();
     if (!report_ && t >= up_.t0_s() - 1e-9 && settings_.report_wait_s > 0) {
@@ -242,8 +338,16 @@ void ControllerNode::Advance() {
     in.t_s = t;
     in.x_m = s.x_m;
     in.phi_m = s.phi_m;
-    const double xd = use_backup_ ? s.bxd.value_or(kNaN) : s.xd.value_or(kNaN);
-    const double pd = use_backup_ ? s.bpd.value_or(kNaN) : s.pd.value_or(kNaN);
+    double xd = use_backup_ ? s.bxd.value_or(kNaN) : s.xd.value_or(kNaN);
+    double pd = use_backup_ ? s.bpd.value_or(kNaN) : s.pd.value_or(kNaN);
+    if (bridge) {
+      xd = last_xd_;
+      pd = last_pd_;
+    } else if (std::isfinite(xd) && std::isfinite(pd)) {
+      last_xd_ = xd;
+      last_pd_ = pd;
+      have_last_ = true;
+    }
     in.xdot_hat = xd;
     in.phidot_hat = pd;
     in.estimates_ok = std::isfinite(xd) && std::isfinite(pd);
@@ -256,11 +360,32 @@ void ControllerNode::Advance() {
     steps_.erase(it);
     ++next_k_;
   }
-  commands_.WaitForAcks(2.0);
+  commands_->WaitForAcks(2.0);
   svc_.RequestStop();
 }
 
 int ControllerNode::Run(double duration_s) {
+  // The command writer is what a lockstep plant waits for: offer it only once the estimators'
+  // writers matched, so that no estimate of the first steps is sent before we listen.
+  if (settings_.wait_for_estimate_writers > 0) {
+    svc_.log().info("waiting for {} estimate writer(s) (start_timeout_s {})", settings_.wait_for_estimate_writers,
+                    settings_.start_timeout_s);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.start_timeout_s);
+    while (estimates_.matched() < settings_.wait_for_estimate_writers) {
+      if (svc_.stop_requested()) return 0;
+      if (std::chrono::steady_clock::now() >= end) {
+        svc_.log().error("only {} of {} estimate writers matched within start_timeout_s = {} s (are the estimators "
+                         "running on DDS domain {}?)",
+                         estimates_.matched(), settings_.wait_for_estimate_writers, settings_.start_timeout_s,
+                         svc_.participant().domain());
+        svc_.health().startup_timeouts++;
+        return 1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  commands_.emplace(svc_.participant(), dds::CommandQos(10.0));
+  svc_.WatchWriter(commands_->counters(), true);
   dds::WaitSet ws(svc_.participant());
   ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
   ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
@@ -268,6 +393,7 @@ int ControllerNode::Run(double duration_s) {
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
   ws.Run(duration_s, 0.02, [this] {
+    CheckDdsStatus();
     CheckTimeouts();
     svc_.MaybePublishHealth();
   });

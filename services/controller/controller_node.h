@@ -3,8 +3,14 @@
 /// derivlab-controller's node: for every plant measurement k it waits for the velocity
 /// estimates of sample k from the configured variant, runs PendulumController::Step and
 /// publishes the ControlCommand for step k (the plant steps when it arrives: lockstep).
-/// A variant whose estimate is later than estimate_timeout_s (wall clock), or whose writer
-/// lost liveliness, is replaced by the backup variant, or the controller stops safely.
+/// A primary variant that misses its DDS deadline while the controller waits for it
+/// (requested-deadline-missed on its instance, the instance key naming the variant), or whose
+/// writer loses liveliness (liveliness-changed naming that writer, or the instance left
+/// without writers), is replaced by the backup variant, or the controller stops safely; the
+/// wall-clock estimate_timeout_s stays the fallback for a variant that never published.
+/// With a free-running (REALTIME) plant, a step whose estimates never come is bridged with the
+/// last estimates once a later step is complete (counted as a gap), so the controller always
+/// answers the newest measurement.
 
 #include <chrono>
 #include <cstdint>
@@ -29,6 +35,9 @@ struct ControllerSettings {
   pendulum::ControllerConfig controller;
   double stabilise_s = 5.0;
   double estimate_timeout_s = 1.0;
+  double estimate_deadline_s = 0.5;
+  unsigned wait_for_estimate_writers = 1;
+  double start_timeout_s = 60.0;
   double report_wait_s = 5.0;
   double duration_s = 0.0;
   double health_period_s = 1.0;
@@ -56,6 +65,9 @@ class ControllerNode {
   void OnReports();
   void Advance();
   void CheckTimeouts();
+  void CheckDdsStatus();
+  bool WaitingFor(const std::string& variant) const;
+  bool IsPrimary(const std::string& variant) const;
   void Switch(const std::string& why);
   void Send(std::uint64_t k, double t_plant, const pendulum::Command& c);
 
@@ -66,7 +78,13 @@ class ControllerNode {
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
-  dds::Writer<derivlab_msg_ControlCommand> commands_;
+  std::optional<dds::Writer<derivlab_msg_ControlCommand>> commands_;  // made in Run()
+  dds_instance_handle_t primary_writer_ = 0;  // publication handle of the primary's estimates
+  std::map<std::string, std::chrono::steady_clock::time_point> last_primary_sample_;
+  std::uint64_t seen_deadline_missed_ = 0;
+  std::uint64_t seen_liveliness_lost_ = 0;
+  double last_xd_ = 0.0, last_pd_ = 0.0;  // bridging a missing step (free-running plant)
+  bool have_last_ = false;
   std::map<std::uint64_t, Step> steps_;
   std::uint64_t next_k_ = 0;
   std::uint64_t cmd_seq_ = 0;

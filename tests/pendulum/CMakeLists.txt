@@ -5,16 +5,20 @@ derivlab_gtest(pendulum_lqr_test SOURCES lqr_test.cpp LIBS derivlab::pendulum LA
 derivlab_gtest(pendulum_diagnosis_test SOURCES diagnosis_test.cpp LIBS derivlab::pendulum LABELS pendulum)
 derivlab_gtest(pendulum_scenario_test SOURCES scenario_test.cpp LIBS derivlab::pendulum LABELS pendulum TIMEOUT 600)
 # The `derivlab scenario` command end to end (runs the real binary).
-derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600 SERIAL)
-add_dependencies(pendulum_cli_test derivlab derivlab-diagnosis derivlab-controller)
+derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
+add_dependencies(pendulum_cli_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis derivlab-controller)
 # derivlab-diagnosis as a separate process over DDS (domains 61-64).
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
-               LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 300)
+               LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::launch LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
-# Diagnosis and controller as separate processes, in lockstep with a test-process plant (70-79).
+# The whole lab as processes (real derivlab-plant in lockstep, estimators, diagnosis,
+# controller) through `derivlab scenario`; one ctest test per case, domains 66-76, in parallel.
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
-               LIBS derivlab::pendulum derivlab::msg derivlab::dds LABELS pendulum TIMEOUT 600 SERIAL)
-add_dependencies(pendulum_closed_loop_test derivlab-diagnosis derivlab-controller)
+               LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
+add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
+                 derivlab-controller)
 # The pendulum model behind derivlab-plant's model factory.
 derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
                LIBS derivlab_plant_models LABELS pendulum)
+# launch::ChildProcess: how the scenario and these tests start and stop service processes.
+derivlab_gtest(pendulum_launch_child_test SOURCES launch_child_test.cpp LIBS derivlab::launch LABELS pendulum)

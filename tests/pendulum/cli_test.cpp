@@ -1,11 +1,15 @@
 // Runs `derivlab scenario` as a user would and checks the report it prints.
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "scenario_run.h"
 
 namespace {
 
@@ -33,7 +37,7 @@ std::string OutDir(const std::string& name) {
 }
 
 TEST(ScenarioCli, ActuatorLossIsFoundSizedAndCompensated) {
-  const CliRun r = Derivlab("scenario --fault actuator:0.8 --json --no-plot --out " + OutDir("a08"));
+  const CliRun r = Derivlab("scenario --in-process --fault actuator:0.8 --json --no-plot --out " + OutDir("a08"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["fault_detected"], "actuator");
@@ -47,7 +51,7 @@ TEST(ScenarioCli, ActuatorLossIsFoundSizedAndCompensated) {
 }
 
 TEST(ScenarioCli, HealthyPlantReportsNoFaultAndNoEstimate) {
-  const CliRun r = Derivlab("scenario --json --no-plot --seed 3 --out " + OutDir("none"));
+  const CliRun r = Derivlab("scenario --in-process --json --no-plot --seed 3 --out " + OutDir("none"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["fault_detected"], "none");
@@ -56,7 +60,7 @@ TEST(ScenarioCli, HealthyPlantReportsNoFaultAndNoEstimate) {
 }
 
 TEST(ScenarioCli, WithoutCompensationTheSwingUpFailsAndTheExitCodeSaysSo) {
-  const CliRun r = Derivlab("scenario --fault actuator:0.8 --no-compensation --json --no-plot --out " +
+  const CliRun r = Derivlab("scenario --in-process --fault actuator:0.8 --no-compensation --json --no-plot --out " +
                          OutDir("nocomp"));
   EXPECT_EQ(r.code, 1) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -66,7 +70,7 @@ TEST(ScenarioCli, WithoutCompensationTheSwingUpFailsAndTheExitCodeSaysSo) {
 
 TEST(ScenarioCli, TextReportWritesFiguresAndTheAbComparison) {
   const std::string dir = OutDir("text");
-  const CliRun r = Derivlab("scenario --fault phi-offset:0.03 --ab --out " + dir);
+  const CliRun r = Derivlab("scenario --in-process --fault phi-offset:0.03 --ab --out " + dir);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("phi-offset"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("var r2: predicted"), std::string::npos);
@@ -76,26 +80,61 @@ TEST(ScenarioCli, TextReportWritesFiguresAndTheAbComparison) {
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "fig5_trajectory.csv"));
 }
 
-TEST(ScenarioCli, DistributedRunFindsAndCompensatesTheFaultAcrossProcesses) {
-  // derivlab-diagnosis and derivlab-controller as processes over DDS (domain 80), lockstep.
-  const CliRun d = [] {
-    const std::string cmd = "DERIVLAB_DOMAIN=80 " + std::string(DERIVLAB_BIN_DIR) +
-                            "/derivlab scenario --distributed --fault x-offset:0.04 --json --no-plot --out " +
-                            OutDir("dist") + " 2>&1";
-    CliRun out;
-    FILE* p = popen(cmd.c_str(), "r");
-    std::array<char, 4096> buf{};
-    while (p && fgets(buf.data(), buf.size(), p)) out.out += buf.data();
-    const int status = p ? pclose(p) : -1;
-    out.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return out;
-  }();
-  ASSERT_EQ(d.code, 0) << d.out;
-  const auto j = nlohmann::json::parse(d.out);
+TEST(ScenarioCli, DefaultRunIsDistributedAndFindsAndCompensatesTheFault) {
+  // No --in-process: plant, estimators, diagnosis, controller as processes (domain 80, lockstep).
+  const auto r = derivlab::pendulum::RunScenarioBinary("pendulum-cli-dist",
+                                                       "--fault x-offset:0.04 --json --no-plot --domain 80");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j["mode"].get<std::string>().find("distributed lockstep"), std::string::npos) << j["mode"];
   EXPECT_EQ(j["fault_detected"], "x-offset");
   EXPECT_NEAR(j["fault_estimate"].get<double>(), 0.04, 0.004);
   EXPECT_TRUE(j["success"].get<bool>());
-  EXPECT_EQ(j["service_exit_codes"]["controller"], 0);
+  EXPECT_EQ(j["services"]["controller"]["exit_code"], 0);
+  EXPECT_EQ(j["services"]["plant"]["exit_code"], 0);
+  // Residual statistics with their fault-free predictions (x-offset: r2's variance stays put).
+  EXPECT_GT(j["residuals"]["r2"]["predicted_var"].get<double>(), 0.0);
+  EXPECT_FALSE(j["residuals"]["r2"]["var_deviates"].get<bool>());
+  EXPECT_TRUE(j["residuals"]["x_dev"]["mean_deviates"].get<bool>());
+  // Progress went to stderr, with the phases.
+  EXPECT_NE(r.err.find("phase swing-up"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("phase stabilise"), std::string::npos) << r.err;
+  for (const char* f : {"plant.log", "est.log", "est-backup.log", "diagnosis.log", "controller.log",
+                        "plant.textproto", "report.json", "fig3_residuals.csv", "fig4_phi_ddot.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(r.dir / f)) << f;
+  }
+}
+
+TEST(ScenarioCli, DistributedTextReportWithFiguresAndTheDistributedAb) {
+  const auto r = derivlab::pendulum::RunScenarioBinary("pendulum-cli-dist-ab", "--fault actuator:0.8 --ab --domain 81");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("derivlab-plant"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("decision: actuator"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("var r2: predicted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("M = j+1 = 2"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(r.dir / "report.json"));
+  ASSERT_TRUE(j.contains("ab"));
+  // The A/B runs are distributed runs of their own, each with all its processes' logs.
+  EXPECT_TRUE(std::filesystem::exists(r.dir / "ab-M1" / "controller.log"));
+  EXPECT_TRUE(std::filesystem::exists(r.dir / "ab-M2" / "controller.log"));
+  EXPECT_TRUE(j["ab"]["M_j_plus_1"]["success"].get<bool>()) << j["ab"];
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    for (const char* f : {"fig3_residuals.png", "fig4_phi_ddot.png", "fig5_trajectory.png", "ab_velocity_order.png"}) {
+      EXPECT_TRUE(std::filesystem::exists(r.dir / f)) << f;
+    }
+  }
+}
+
+TEST(ScenarioCli, BadDistributedFlagsNameTheFlagAndValue) {
+  const CliRun r = Derivlab("scenario --domain 300 --no-plot --out " + OutDir("baddomain"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--domain 300"), std::string::npos) << r.out;
+  const CliRun r2 = Derivlab("scenario --in-process --kill-primary-at 3 --no-plot --out " + OutDir("badkill"));
+  EXPECT_EQ(r2.code, 2) << r2.out;
+  EXPECT_NE(r2.out.find("--kill-primary-at"), std::string::npos) << r2.out;
+  const CliRun r3 = Derivlab("scenario --kill-primary-at -1 --no-plot --out " + OutDir("badkill2"));
+  EXPECT_EQ(r3.code, 2) << r3.out;
+  EXPECT_NE(r3.out.find("-1"), std::string::npos) << r3.out;
 }
 
 TEST(ScenarioCli, BadFaultFlagNamesTheFlagAndValue) {

@@ -1,181 +1,44 @@
-// The pendulum lab as separate processes in lockstep (DDS domains 70-79): this test process is
-// the plant (the pendulum library) and the estimator bank (StreamingEstimators publishing on
-// derivlab/estimate); derivlab-diagnosis and derivlab-controller are real processes. The plant
-// advances one step when the controller's command for that step has arrived.
+// The pendulum lab as separate processes in lockstep (DDS domains 66-79), through the real
+// `derivlab scenario` binary: derivlab-plant (LOCKSTEP, the fault and the seed), two
+// derivlab-estimator processes, derivlab-diagnosis and derivlab-controller; the CLI only
+// listens. Each case is its own ctest test on its own domain, so they run in parallel.
+#include <sys/wait.h>
+
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <string>
-#include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
-#include "child_process.h"
-#include "derivlab/dds/qos.h"
-#include "derivlab/estimator/streaming.h"
-#include "derivlab/msg/topics.h"
-#include "derivlab/pendulum/model.h"
+#include "scenario_run.h"
 
 namespace derivlab::pendulum {
 namespace {
 
-const char* kDiagnosisConfig = R"(x_variant: "diag-x"
-phi_variant: "diag-phi"
-time_offset_s: -2.0
-duration_s: 300
-)";
+using nlohmann::json;
 
-std::string ControllerConfig(bool backup, bool compensate) {
-  std::string c = std::string("compensate: ") + (compensate ? "true" : "false") + "\n" + "x_variant: \"vel-x\"\nphi_variant: \"vel-phi\"\ntime_offset_s: -2.0\n"
-                  "estimate_timeout_s: 0.5\nreport_wait_s: 20\nduration_s: 300\n";
-  if (backup) c += "backup_x_variant: \"vel-x-slow\"\nbackup_phi_variant: \"vel-phi-slow\"\n";
-  return c;
-}
-
-struct Variant {
-  const char* id;
-  const char* channel;
-  int deriv;
-  StreamConfig stream;
-};
-
-struct Outcome {
-  bool got_stop = false;
-  bool rail_hit = false;
-  bool timed_out = false;
-  double max_abs_phi_last_2s = 0.0;
-  double cart_min = 0.0, cart_max = 0.0;
-  std::optional<derivlab_msg_FaultReport> report;
-  int diagnosis_exit = -1, controller_exit = -1;
-  std::uint64_t steps = 0;
-};
-
-Outcome RunLab(const PendulumFaults& faults, int domain, const std::string& name, bool backup,
-               double primary_lost_at_s, bool compensate = true) {
-  const auto dir = std::filesystem::temp_directory_path() / ("derivlab-closed-loop-" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "diagnosis.textproto") << kDiagnosisConfig;
-  std::ofstream(dir / "controller.textproto") << ControllerConfig(backup, compensate);
-  const std::string bin = DERIVLAB_BIN_DIR;
-  Child diagnosis(bin + "/derivlab-diagnosis", (dir / "diagnosis.textproto").string(), domain,
-                  (dir / "diagnosis.log").string());
-  Child controller(bin + "/derivlab-controller", (dir / "controller.textproto").string(), domain,
-                   (dir / "controller.log").string());
-
-  dds::Participant p(domain);
-  dds::Writer<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(1e-3, dds::Delivery::kLossless));
-  dds::Writer<derivlab_msg_Estimate> est(p, dds::EstimateQos(1e-3, dds::Delivery::kLossless));
-  dds::Reader<derivlab_msg_ControlCommand> commands(p, dds::CommandQos(10.0));
-  dds::Reader<derivlab_msg_FaultReport> reports(p, dds::ControlQos());
-  Outcome o;
-  EXPECT_TRUE(meas.WaitForReaders(2, 60.0)) << "diagnosis and controller did not subscribe";
-  EXPECT_TRUE(est.WaitForReaders(2, 60.0));
-  EXPECT_TRUE(commands.WaitForWriters(1, 60.0));
-
-  PlantConfig pc;
-  pc.faults = faults;
-  pc.sensors.seed = 31;
-  pc.initial.t_s = -2.0;
-  pc.initial.x_m = 0.6;
-  PendulumPlant plant(pc);
-  std::vector<Variant> variants{
-      {"diag-x", "x", 1, {2, 160, 1e-3, EvalPoint::End()}},   {"diag-phi", "phi", 2, {2, 160, 1e-3, EvalPoint::End()}},
-      {"vel-x", "x", 1, {2, 50, 1e-3, EvalPoint::End()}},     {"vel-phi", "phi", 1, {2, 50, 1e-3, EvalPoint::End()}},
-      {"vel-x-slow", "x", 1, {2, 80, 1e-3, EvalPoint::End()}}, {"vel-phi-slow", "phi", 1, {2, 80, 1e-3, EvalPoint::End()}}};
-  std::vector<StreamingEstimator> bank;
-  for (const auto& v : variants) bank.emplace_back(v.stream);
-  const double t_end = 2.1 + 5.0;
-  o.cart_min = o.cart_max = plant.truth().x_m;
-  for (std::uint64_t k = 0;; ++k) {
-    const Measurement m = plant.Measure();
-    const double t_plant = static_cast<double>(k) * 1e-3;
-    derivlab_msg_Measurement mm{};
-    msg::SetName(mm.source, "plant");
-    mm.seq = k;
-    mm.t_s = t_plant;
-    mm.ts_s = 1e-3;
-    mm.count = 2;
-    msg::SetName(mm.channels[0].name, "x");
-    mm.channels[0].value = m.x_m;
-    msg::SetName(mm.channels[1].name, "phi");
-    mm.channels[1].value = m.phi_rad;
-    meas.Write(mm);
-    for (std::size_t i = 0; i < variants.size(); ++i) {
-      const Estimate& e = bank[i].Update(m.t_s, variants[i].channel[0] == 'x' ? m.x_m : m.phi_rad);
-      const bool primary = i == 2 || i == 3;
-      if (primary && std::isfinite(primary_lost_at_s) && m.t_s >= primary_lost_at_s) continue;  // lost
-      derivlab_msg_Estimate s{};
-      msg::SetName(s.variant_id, variants[i].id);
-      msg::SetName(s.channel, variants[i].channel);
-      msg::SetName(s.source, "plant");
-      s.seq = k + 1;
-      s.source_seq = k;
-      s.sample_t_s = t_plant;
-      s.eval_t_s = t_plant;
-      s.deriv = static_cast<std::uint8_t>(variants[i].deriv);
-      s.order = 2;
-      s.window_s = variants[i].stream.n * 1e-3;
-      for (int j = 0; j <= 2; ++j) s.d[j] = e.d[j];
-      s.value = e.d[variants[i].deriv];
-      s.status = e.ready() ? derivlab_msg_ESTIMATE_READY : derivlab_msg_ESTIMATE_NOT_READY;
-      est.Write(s);
-    }
-    // Lockstep: wait for the command of step k.
-    std::optional<derivlab_msg_ControlCommand> cmd;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!cmd && std::chrono::steady_clock::now() < deadline) {
-      commands.Take([&](const derivlab_msg_ControlCommand& c, const dds::SampleInfo& info) {
-        if (info.valid_data && c.step == k) cmd = c;
-      });
-      if (!cmd) std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    reports.Take([&](const derivlab_msg_FaultReport& r, const dds::SampleInfo& info) {
-      if (info.valid_data) o.report = r;
-    });
-    if (!cmd) {
-      o.timed_out = true;
-      break;
-    }
-    o.steps = k + 1;
-    if (m.t_s >= t_end - 2.0 - 1e-9) {
-      o.max_abs_phi_last_2s = std::max(o.max_abs_phi_last_2s, std::abs(WrapAngle(plant.truth().phi_rad)));
-    }
-    if (cmd->mode == derivlab_msg_MODE_STOP) {
-      o.got_stop = true;
-      break;
-    }
-    if (plant.Step({cmd->u, cmd->u_dot}) == StepStatus::kRailHit) {
-      o.rail_hit = true;
-      break;
-    }
-    o.cart_min = std::min(o.cart_min, plant.truth().x_m);
-    o.cart_max = std::max(o.cart_max, plant.truth().x_m);
+/// Runs the scenario, asserts it printed one JSON object, returns it.
+json RunJson(const std::string& name, int domain, const std::string& args, int expect_code, ScenarioRun* run = nullptr) {
+  ScenarioRun r = RunScenarioBinary("closed-loop-" + name, args + " --json --no-plot --seed 31 --domain " +
+                                                               std::to_string(domain));
+  EXPECT_EQ(r.code, expect_code) << r.out << "\n--- stderr ---\n" << r.err;
+  json j;
+  try {
+    j = json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not one JSON object on stdout: " << e.what() << "\n" << r.out << "\n--- stderr ---\n" << r.err;
   }
-  // A controller whose plant stopped early waits for samples that never come: stop it soon.
-  o.controller_exit = controller.Wait(o.got_stop ? 30.0 : 3.0);
-  o.diagnosis_exit = diagnosis.Wait(o.report ? 30.0 : 3.0);
-  return o;
-}
-
-TEST(ClosedLoopServices, ActuatorLossIsCompensatedAcrossProcesses) {
-  PendulumFaults f;
-  f.actuator_gain = 0.8;
-  const Outcome o = RunLab(f, 70, "actuator", true, NAN);
-  ASSERT_TRUE(o.report.has_value());
-  EXPECT_EQ(o.report->kind, derivlab_msg_FAULT_ACTUATOR);
-  EXPECT_NEAR(o.report->estimate, 0.8, 0.02);
-  EXPECT_TRUE(o.got_stop) << "steps " << o.steps << (o.timed_out ? " (timed out)" : "");
-  EXPECT_FALSE(o.rail_hit);
-  EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
-  EXPECT_EQ(o.controller_exit, 0);
-  EXPECT_EQ(o.diagnosis_exit, 0);
+  if (run != nullptr) *run = r;
+  return j;
 }
 
 struct LabCase {
   const char* fault;
-  int kind;
+  const char* kind;
   double size;
   int domain;
 };
@@ -184,67 +47,108 @@ class ClosedLoopFaults : public ::testing::TestWithParam<LabCase> {};
 
 TEST_P(ClosedLoopFaults, RightFaultRightSizeAndASuccessfulSwingUp) {
   const LabCase c = GetParam();
-  const PendulumFaults f = PendulumFaults::Parse(c.fault);
-  std::string name = std::string("case-") + std::to_string(c.domain);
-  const Outcome o = RunLab(f, c.domain, name, true, NAN);
-  ASSERT_TRUE(o.report.has_value());
-  EXPECT_EQ(o.report->kind, c.kind);
-  if (c.kind != derivlab_msg_FAULT_NONE) {
-    const double ref = c.kind == derivlab_msg_FAULT_ACTUATOR ? std::abs(1.0 - c.size) : std::abs(c.size);
-    EXPECT_NEAR(o.report->estimate, c.size, 0.1 * ref);
+  const json j = RunJson("case-" + std::to_string(c.domain), c.domain, std::string("--fault ") + c.fault, 0);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["fault_detected"], c.kind);
+  if (std::string(c.kind) == "none") {
+    EXPECT_FALSE(j.contains("fault_estimate"));
+  } else {
+    const double ref = std::string(c.kind) == "actuator" ? std::abs(1.0 - c.size) : std::abs(c.size);
+    ASSERT_TRUE(j.contains("fault_estimate"));
+    EXPECT_NEAR(j["fault_estimate"].get<double>(), c.size, 0.1 * ref);
   }
-  EXPECT_TRUE(o.got_stop) << "steps " << o.steps;
-  EXPECT_FALSE(o.rail_hit);
-  EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
-  EXPECT_EQ(o.controller_exit, 0);
+  EXPECT_TRUE(j["success"].get<bool>()) << j["outcome"];
+  EXPECT_FALSE(j["rail_hit"].get<bool>());
+  EXPECT_LT(std::abs(j["final_angle_rad"].get<double>()), 0.05);
+  EXPECT_LT(j["max_abs_angle_last_2s_rad"].get<double>(), 0.05);
+  EXPECT_GT(j["cart_range_m"][0].get<double>(), -0.8);
+  EXPECT_LT(j["cart_range_m"][1].get<double>(), 0.8);
+  // Every process ended by itself (plant on MODE_STOP, diagnosis after its report, controller
+  // after the stabilisation) or, the estimators, when stopped at the end.
+  for (const char* s : {"plant", "est", "est-backup", "diagnosis", "controller"}) {
+    EXPECT_FALSE(j["services"][s]["failed"].get<bool>()) << s << ": " << j["services"][s]["how"];
+  }
+  EXPECT_EQ(j["plant_steps"], 9101);  // t = -2 .. 7.1 s at Ts = 1 ms, nothing lost
 }
 
 INSTANTIATE_TEST_SUITE_P(
     HealthyAndTwoSizesEach, ClosedLoopFaults,
-    ::testing::Values(LabCase{"none", derivlab_msg_FAULT_NONE, 0.0, 74},
-                      LabCase{"actuator:0.9", derivlab_msg_FAULT_ACTUATOR, 0.9, 75},
-                      LabCase{"x-offset:0.03", derivlab_msg_FAULT_X_OFFSET, 0.03, 76},
-                      LabCase{"x-offset:-0.05", derivlab_msg_FAULT_X_OFFSET, -0.05, 77},
-                      LabCase{"phi-offset:0.02", derivlab_msg_FAULT_PHI_OFFSET, 0.02, 78}),
+    ::testing::Values(LabCase{"none", "none", 0.0, 66},
+                      LabCase{"actuator:0.8", "actuator", 0.8, 67},
+                      LabCase{"actuator:0.9", "actuator", 0.9, 68},
+                      LabCase{"x-offset:0.03", "x-offset", 0.03, 69},
+                      LabCase{"x-offset:-0.05", "x-offset", -0.05, 70},
+                      LabCase{"phi-offset:0.02", "phi-offset", 0.02, 71},
+                      LabCase{"phi-offset:-0.03", "phi-offset", -0.03, 72}),
     [](const auto& info) { return "domain" + std::to_string(info.param.domain); });
 
 TEST(ClosedLoopServices, WithoutCompensationTheActuatorLossWrecksTheSwingUp) {
-  PendulumFaults f;
-  f.actuator_gain = 0.8;
-  const Outcome o = RunLab(f, 79, "nocomp", true, NAN, false);
-  ASSERT_TRUE(o.report.has_value());
-  EXPECT_EQ(o.report->kind, derivlab_msg_FAULT_ACTUATOR);  // found, deliberately not compensated
-  EXPECT_TRUE(o.rail_hit || o.max_abs_phi_last_2s >= 0.05);
+  const json j = RunJson("nocomp", 73, "--fault actuator:0.8 --no-compensation", 1);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["fault_detected"], "actuator");  // found, deliberately not compensated
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_TRUE(j["rail_hit"].get<bool>() || j["max_abs_angle_last_2s_rad"].get<double>() >= 0.05);
 }
 
-TEST(ClosedLoopServices, AngleOffsetIsCompensatedAcrossProcesses) {
-  PendulumFaults f;
-  f.phi_offset_rad = -0.03;
-  const Outcome o = RunLab(f, 71, "phi", true, NAN);
-  ASSERT_TRUE(o.report.has_value());
-  EXPECT_EQ(o.report->kind, derivlab_msg_FAULT_PHI_OFFSET);
-  EXPECT_NEAR(o.report->estimate, -0.03, 0.003);
-  EXPECT_TRUE(o.got_stop);
-  EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
+TEST(ClosedLoopServices, KilledPrimaryEstimatorProcessSwitchesToTheBackupProcess) {
+  // kill -9 of the estimator process hosting vel-x/vel-phi at plant time 3 s (scenario t = 1 s,
+  // swing-up): the controller sees the DDS deadline miss (or lost liveliness) of the primary
+  // instances and continues on vel-x-slow/vel-phi-slow from est-backup.
+  ScenarioRun r;
+  const json j = RunJson("backup", 74, "--kill-primary-at 3.0", 0, &r);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j["success"].get<bool>()) << j["outcome"];
+  EXPECT_EQ(j["services"]["est"]["signal"], 9);
+  EXPECT_FALSE(j["services"]["est-backup"]["failed"].get<bool>());
+  const std::string log = r.Log("controller");
+  EXPECT_NE(log.find("switching to the backup variants vel-x-slow/vel-phi-slow"), std::string::npos) << log;
+  EXPECT_TRUE(log.find("requested deadline") != std::string::npos || log.find("liveliness") != std::string::npos)
+      << log;
 }
 
-TEST(ClosedLoopServices, LostPrimaryVariantSwitchesToTheBackup) {
-  const Outcome o = RunLab(PendulumFaults{}, 72, "backup", true, 3.0);
-  EXPECT_TRUE(o.got_stop) << "steps " << o.steps;
-  EXPECT_LT(o.max_abs_phi_last_2s, 0.05);
-  EXPECT_EQ(o.controller_exit, 0);
-  std::ifstream in(std::filesystem::temp_directory_path() / "derivlab-closed-loop-backup" / "controller.log");
-  const std::string log((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(log.find("switching to the backup"), std::string::npos) << log;
+TEST(ClosedLoopServices, KilledPrimaryWithoutBackupStopsSafely) {
+  ScenarioRun r;
+  const json j = RunJson("safestop", 75, "--kill-primary-at 3.0 --no-backup", 1, &r);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_FALSE(j["rail_hit"].get<bool>());  // held still, not crashed into the rail
+  EXPECT_EQ(j["services"]["controller"]["exit_code"], 1);
+  EXPECT_EQ(j["services"]["plant"]["exit_code"], 0);  // the controller still ended the run
+  const std::string log = r.Log("controller");
+  EXPECT_NE(log.find("no backup left, safe stop"), std::string::npos) << log;
 }
 
-TEST(ClosedLoopServices, LostPrimaryWithoutBackupStopsSafely) {
-  const Outcome o = RunLab(PendulumFaults{}, 73, "safestop", false, 3.0);
-  EXPECT_FALSE(o.rail_hit);
-  EXPECT_EQ(o.controller_exit, 1);  // did not finish the stabilisation
-  std::ifstream in(std::filesystem::temp_directory_path() / "derivlab-closed-loop-safestop" / "controller.log");
-  const std::string log((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(log.find("safe stop"), std::string::npos) << log;
+TEST(ClosedLoopServices, AFailingServiceIsNamedWithItsExitCodeAndLastLogLines) {
+  // A copy of derivlab next to the real services, except for a derivlab-diagnosis that fails at
+  // once: the scenario must say which process failed, how, and show its last log lines.
+  namespace fs = std::filesystem;
+  const fs::path bin = fs::temp_directory_path() / "derivlab-closed-loop-failbin";
+  fs::remove_all(bin);
+  fs::create_directories(bin);
+  const fs::path real = DERIVLAB_BIN_DIR;
+  fs::copy_file(real / "derivlab", bin / "derivlab");
+  for (const char* s : {"derivlab-plant", "derivlab-estimator", "derivlab-controller"}) {
+    fs::create_symlink(real / s, bin / s);
+  }
+  {
+    std::ofstream f(bin / "derivlab-diagnosis");
+    f << "#!/bin/sh\necho \"simulated diagnosis failure: cannot open the residual file\"\nexit 3\n";
+  }
+  fs::permissions(bin / "derivlab-diagnosis", fs::perms::owner_all);
+  const fs::path out = fs::temp_directory_path() / "derivlab-closed-loop-fail";
+  fs::remove_all(out);
+  const std::string cmd = "DERIVLAB_DOMAIN=76 " + (bin / "derivlab").string() + " scenario --no-plot --out " +
+                          out.string() + " 2>&1";
+  std::string text;
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) text += buf.data();
+  const int status = pclose(p);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << text;
+  EXPECT_NE(text.find("diagnosis ended during start-up"), std::string::npos) << text;
+  EXPECT_NE(text.find("exited with code 3"), std::string::npos) << text;
+  EXPECT_NE(text.find("simulated diagnosis failure"), std::string::npos) << text;  // its last log line
 }
 
 }  // namespace

@@ -22,7 +22,7 @@
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/model.h"
 #include "derivlab/pendulum/trajectory.h"
-#include "child_process.h"
+#include "derivlab/launch/child.h"
 
 namespace derivlab::pendulum {
 namespace {
@@ -41,6 +41,16 @@ std::filesystem::path TempDir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+/// derivlab-diagnosis on `domain` with `config`, output to `log` (stopped by its pid only).
+launch::ChildProcess Diagnosis(const std::filesystem::path& config, int domain, const std::string& log) {
+  launch::ProcessSpec spec;
+  spec.name = "diagnosis";
+  spec.executable = std::string(DERIVLAB_BIN_DIR) + "/derivlab-diagnosis";
+  spec.args = {"--config", config.string()};
+  spec.env = {"DERIVLAB_DOMAIN=" + std::to_string(domain)};
+  return launch::ChildProcess(spec, log);
 }
 
 void FillEstimate(derivlab_msg_Estimate& e, const char* variant, const char* channel, int deriv,
@@ -70,7 +80,7 @@ std::optional<derivlab_msg_FaultReport> RunDistributed(const PendulumFaults& fau
   const auto dir = TempDir(name);
   const auto cfg = dir / "diagnosis.textproto";
   std::ofstream(cfg) << kConfig;
-  Child child(std::string(DERIVLAB_BIN_DIR) + "/derivlab-diagnosis", cfg.string(), domain,
+  launch::ChildProcess child = Diagnosis(cfg, domain,
               (dir / "diagnosis.log").string());
 
   dds::Participant p(domain);
@@ -123,7 +133,7 @@ std::optional<derivlab_msg_FaultReport> RunDistributed(const PendulumFaults& fau
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  *exit_code = child.Wait(30.0);
+  *exit_code = child.Wait(30.0).exit_code;
   return got;
 }
 
@@ -165,9 +175,9 @@ TEST(DiagnosisService, BadConfigNamesFileFieldAndValue) {
   const auto dir = TempDir("badcfg");
   const auto cfg = dir / "bad.textproto";
   std::ofstream(cfg) << "x_variant: \"a\"\nphi_variant: \"b\"\nvar_multiple: 0.5\n";
-  Child child(std::string(DERIVLAB_BIN_DIR) + "/derivlab-diagnosis", cfg.string(), 64,
+  launch::ChildProcess child = Diagnosis(cfg, 64,
               (dir / "log").string());
-  EXPECT_EQ(child.Wait(30.0), 2);
+  EXPECT_EQ(child.Wait(30.0).exit_code, 2);
   std::ifstream in(dir / "log");
   const std::string log((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(log.find("bad.textproto"), std::string::npos) << log;

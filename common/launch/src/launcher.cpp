@@ -1,5 +1,7 @@
 #include "derivlab/launch/launcher.h"
 
+#include "derivlab/launch/child.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -238,21 +240,7 @@ class Lab {
     if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0)
       throw std::runtime_error(std::string("pipe: ") + strerror(errno));
     // Build argv/envp before fork (no allocation in the child).
-    std::vector<std::string> env_strings;
-    std::map<std::string, std::string> env;
-    for (char** e = environ; *e; ++e) {
-      std::string kv(*e);
-      const auto eq = kv.find('=');
-      if (eq != std::string::npos) env[kv.substr(0, eq)] = kv.substr(eq + 1);
-    }
-    if (env["CYCLONEDDS_URI"].empty() && !o_.default_dds_uri.empty())
-      env["CYCLONEDDS_URI"] = o_.default_dds_uri;
-    if (!o_.out_dir.empty()) env["DERIVLAB_OUT"] = o_.out_dir;
-    for (const auto& kv : spec.env) {
-      const auto eq = kv.find('=');
-      env[kv.substr(0, eq)] = kv.substr(eq + 1);
-    }
-    for (const auto& [k, v] : env) env_strings.push_back(k + "=" + v);
+    std::vector<std::string> env_strings = ChildEnvironment(spec.env, o_.default_dds_uri, o_.out_dir);
     std::vector<char*> envp, argv;
     for (auto& s : env_strings) envp.push_back(s.data());
     envp.push_back(nullptr);
