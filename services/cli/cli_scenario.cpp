@@ -50,6 +50,7 @@ struct ScenarioArgs {
   std::optional<int> domain;
   double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
   bool no_backup = false;
+  bool no_monitor = false;
 };
 
 /// What differs between the report of the in-process and the distributed run.
@@ -274,6 +275,8 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
   spec.backup = !a.no_backup;
   spec.kill_primary_at_s = a.kill_primary_at_s;
   spec.label = "scenario";
+  spec.monitor = !a.no_monitor;
+  spec.monitor_plots = !a.no_plot && plot::GnuplotAvailable();
   DistributedResult d;
   std::unique_ptr<DistributedResult> ab1, ab2;
   try {
@@ -288,6 +291,7 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
         s.kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
         s.dir = spec.dir / (m == 1 ? "ab-M1" : "ab-M2");
         s.label = m == 1 ? "ab M=1" : "ab M=2";
+        s.monitor = false;
         std::filesystem::create_directories(s.dir);
         (m == 1 ? ab1 : ab2) = std::make_unique<DistributedResult>(RunOne(s, designs));
       }
@@ -323,6 +327,26 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
   for (const auto& s : d.services) t << "  " << s.description << "\n";
   t << "  " << d.steps << " plant steps in " << Fmt("%.1f", d.wall_s) << " s wall time\n";
   if (!d.failed_service.empty()) t << "FAILED: " << d.failed_service << "\n";
+  if (!d.monitored.empty()) {
+    t << "estimates against the ground truth (derivlab-monitor; delay = least-squares shift over the run,\n"
+         "predicted by Theorem 1: T/2 for M = j, 0 for M = j + 1):\n"
+         "  variant       ch   j M  T [ms]   delay meas / pred [ms]      RMSE     noise std\n";
+    json mj = json::array();
+    for (const auto& m : d.monitored) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "  %-12s  %-3s  %d %d  %6.1f   %8.2f / %6.2f          %9.4g  %9.4g\n", m.id.c_str(),
+                    m.channel.c_str(), m.deriv, m.order, m.window_s * 1e3, m.delay_measured_s * 1e3,
+                    m.delay_predicted_s * 1e3, m.rmse, m.noise_std_measured);
+      t << buf;
+      mj.push_back({{"id", m.id}, {"channel", m.channel}, {"deriv", m.deriv}, {"order", m.order},
+                    {"window_s", m.window_s}, {"delay_measured_s", m.delay_measured_s},
+                    {"delay_predicted_s", m.delay_predicted_s}, {"rmse", m.rmse},
+                    {"noise_std_measured", m.noise_std_measured}, {"received", m.received}});
+    }
+    x.extra["monitor"] = mj;
+  } else if (!d.monitor_note.empty()) {
+    t << d.monitor_note << "\n";
+  }
   x.text = t.str();
   Report(a, faults, designs, d.result, healthy, ab1 ? &ab1->result : nullptr, ab2 ? &ab2->result : nullptr, x, dir);
   if (!d.have_report && !a.json_out) std::cout << "note: no fault report arrived from derivlab-diagnosis\n";
@@ -611,6 +635,7 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
                   "SIGKILL the primary estimator process at this plant time (s from 0): the controller "
                   "must switch to the backup (or stop safely with --no-backup)");
   sub->add_flag("--no-backup", args->no_backup, "no backup velocity variants (no second estimator process)");
+  sub->add_flag("--no-monitor", args->no_monitor, "do not run derivlab-monitor (the estimates' delay/noise table)");
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

@@ -20,6 +20,8 @@
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/diagnosis.h"
 
+#include <nlohmann/json.hpp>
+
 namespace derivlab::cli {
 namespace {
 
@@ -151,6 +153,16 @@ std::string ControllerConfigText(const DistributedSpec& s) {
   return o.str();
 }
 
+std::string MonitorConfigText(const DistributedSpec& s) {
+  std::ostringstream o;
+  // The delay is fitted over the whole run (the stabilisation alone is too quiet to show one).
+  o << "# written by derivlab scenario\nname: \"monitor\"\nts_s: 0.001\nsource: \"plant\"\n"
+    << "out: \"" << (s.dir / "monitor").string() << "\"\n"
+    << "delay_window_s: 9\ndelay_search_min_s: -0.1\ndelay_search_max_s: 0.3\nrecord_s: 10\nplot_last_s: 2\n"
+    << "plots: " << (s.monitor_plots ? "true" : "false") << "\nprint_table: false\nstartup_timeout_s: 60\n";
+  return o.str();
+}
+
 DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::LabDesigns& designs) {
   const auto& dir = spec.dir;
   const std::string uri = [] {
@@ -169,7 +181,8 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   write("diagnosis.textproto", DiagnosisConfigText(spec));
   write("controller.textproto", ControllerConfigText(spec));
   // Measurement readers: estimators, diagnosis, controller and this process; truth: this process.
-  write("plant.textproto", PlantConfigText(spec, estimators + 3, 1));
+  if (spec.monitor) write("monitor.textproto", MonitorConfigText(spec));
+  write("plant.textproto", PlantConfigText(spec, estimators + 3, spec.monitor ? 2 : 1));
 
   dds::Participant p(static_cast<dds_domainid_t>(spec.domain));
   dds::Reader<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(kTs, dds::Delivery::kLossless));
@@ -213,6 +226,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     return nullptr;
   };
 
+  if (spec.monitor) start("monitor", "derivlab-monitor", "monitor.textproto");
   start("est", "derivlab-estimator", "est.textproto");
   if (spec.backup) start("est-backup", "derivlab-estimator", "est-backup.textproto");
   start("diagnosis", "derivlab-diagnosis", "diagnosis.textproto");
@@ -345,7 +359,9 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     if (it != by_name.end()) it->second->Wait(failed_early ? 1.0 : 10.0, 3.0);
   }
   for (auto& c : children) {
-    c->Stop(5.0);  // estimators run until stopped; anything else left is stopped here
+    // Estimators and the monitor run until stopped (the monitor writes its report then);
+    // anything else left is stopped here.
+    c->Stop(c->name() == "monitor" ? 20.0 : 5.0);
   }
   pump();
   out.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -361,6 +377,33 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
         out.failed_service = s.name + ": " + s.description;
         break;
       }
+    }
+  }
+
+  if (spec.monitor) {
+    try {
+      std::ifstream in(dir / "monitor" / "report.json");
+      if (!in) throw std::runtime_error("no " + (dir / "monitor" / "report.json").string());
+      const auto j = nlohmann::json::parse(in);
+      for (const auto& v : j.at("variants")) {
+        MonitoredVariant m;
+        m.id = v.value("id", "");
+        m.channel = v.value("channel", "");
+        m.deriv = v.value("deriv", 0);
+        m.order = v.value("order", 0);
+        m.window_s = v.value("window_s", 0.0);
+        auto num = [&](const char* k) { return v.contains(k) && v[k].is_number() ? v[k].get<double>() : kNaN; };
+        m.delay_measured_s = num("delay_measured_s");
+        m.delay_predicted_s = num("delay_predicted_s");
+        m.rmse = num("rmse");
+        m.noise_std_measured = num("noise_std_measured");
+        m.received = v.value("received", 0ull);
+        out.monitored.push_back(m);
+      }
+      std::sort(out.monitored.begin(), out.monitored.end(),
+                [](const auto& a, const auto& b) { return a.id < b.id; });
+    } catch (const std::exception& e) {
+      out.monitor_note = std::string("no monitor table: ") + e.what();
     }
   }
 

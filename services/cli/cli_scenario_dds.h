@@ -9,6 +9,7 @@
 ///   derivlab-estimator   "est-backup": the controller's backup velocity variants
 ///   derivlab-diagnosis   residuals, decision table, fault report
 ///   derivlab-controller  side-step, compensation, swing-up, LQR; MODE_STOP at the end
+///   derivlab-monitor     every variant against the ground truth: measured delay and noise
 /// This process only listens (measurements, ground truth, estimates, commands, fault report)
 /// and turns what it heard into a pendulum::ScenarioResult, so that the report, the figures
 /// and the JSON are made by the same code as for the in-process simulation.
@@ -42,6 +43,8 @@ struct DistributedSpec {
   /// Plant time (s, from 0) at which the primary estimator process is killed with SIGKILL
   /// (a crashed service: the controller must switch to the backup or stop safely); NaN = never.
   double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
+  bool monitor = true;            ///< also derivlab-monitor: each variant against the ground truth
+  bool monitor_plots = false;     ///< the monitor's own PNGs (into <dir>/monitor)
   std::string label = "run";      ///< progress-line prefix
   bool progress = true;           ///< progress lines on stderr
 };
@@ -56,6 +59,16 @@ struct ServiceOutcome {
   std::vector<std::string> last_log_lines;
 };
 
+/// One estimator variant as derivlab-monitor measured it against the ground truth.
+struct MonitoredVariant {
+  std::string id, channel;
+  int deriv = 0, order = 0;
+  double window_s = 0.0;
+  double delay_measured_s = 0.0, delay_predicted_s = 0.0;  ///< least-squares shift vs Theorem 1
+  double rmse = 0.0, noise_std_measured = 0.0;
+  std::uint64_t received = 0;
+};
+
 /// What the run produced.
 struct DistributedResult {
   pendulum::ScenarioResult result;   ///< traces, outcome and (local) residuals
@@ -65,6 +78,8 @@ struct DistributedResult {
   std::string failed_service;        ///< "" or the first process that failed and why
   double wall_s = 0.0;               ///< from the first start to the last exit
   std::uint64_t steps = 0;           ///< plant steps observed
+  std::vector<MonitoredVariant> monitored;  ///< from <dir>/monitor/report.json (empty without)
+  std::string monitor_note;          ///< why there is no monitor table, if there is none
 };
 
 /// Runs the scenario across processes; throws std::runtime_error when a process cannot be
@@ -77,5 +92,6 @@ std::string EstimatorConfigText(const DistributedSpec& spec);
 std::string BackupEstimatorConfigText(const DistributedSpec& spec);
 std::string DiagnosisConfigText(const DistributedSpec& spec);
 std::string ControllerConfigText(const DistributedSpec& spec);
+std::string MonitorConfigText(const DistributedSpec& spec);
 
 }  // namespace derivlab::cli

@@ -6,7 +6,8 @@ derivlab_gtest(pendulum_diagnosis_test SOURCES diagnosis_test.cpp LIBS derivlab:
 derivlab_gtest(pendulum_scenario_test SOURCES scenario_test.cpp LIBS derivlab::pendulum LABELS pendulum TIMEOUT 600)
 # The `derivlab scenario` command end to end (runs the real binary).
 derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
-add_dependencies(pendulum_cli_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis derivlab-controller)
+add_dependencies(pendulum_cli_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis derivlab-controller
+                 derivlab-monitor)
 # derivlab-diagnosis as a separate process over DDS (domains 61-64).
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::launch LABELS pendulum TIMEOUT 300)
@@ -16,7 +17,7 @@ add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
                LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
 add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
-                 derivlab-controller)
+                 derivlab-controller derivlab-monitor)
 # The pendulum model behind derivlab-plant's model factory.
 derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
                LIBS derivlab_plant_models LABELS pendulum)

@@ -96,10 +96,25 @@ TEST(ScenarioCli, DefaultRunIsDistributedAndFindsAndCompensatesTheFault) {
   EXPECT_GT(j["residuals"]["r2"]["predicted_var"].get<double>(), 0.0);
   EXPECT_FALSE(j["residuals"]["r2"]["var_deviates"].get<bool>());
   EXPECT_TRUE(j["residuals"]["x_dev"]["mean_deviates"].get<bool>());
+  // derivlab-monitor measured each variant against the ground truth: Theorem 1's delay of
+  // T/2 = 80 ms for the diagnosis' phi'' (M = j = 2, T = 0.16 s), none for the M = 2 velocities.
+  ASSERT_TRUE(j.contains("monitor")) << j.dump();
+  bool saw_phi = false, saw_vel = false;
+  for (const auto& v : j["monitor"]) {
+    if (v["id"] == "diag-phi") {
+      saw_phi = true;
+      EXPECT_NEAR(v["delay_measured_s"].get<double>(), 0.08, 0.008) << v;
+    }
+    if (v["id"] == "vel-x") {
+      saw_vel = true;
+      EXPECT_LT(std::abs(v["delay_measured_s"].get<double>()), 0.005) << v;
+    }
+  }
+  EXPECT_TRUE(saw_phi && saw_vel) << j["monitor"];
   // Progress went to stderr, with the phases.
   EXPECT_NE(r.err.find("phase swing-up"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("phase stabilise"), std::string::npos) << r.err;
-  for (const char* f : {"plant.log", "est.log", "est-backup.log", "diagnosis.log", "controller.log",
+  for (const char* f : {"plant.log", "est.log", "est-backup.log", "diagnosis.log", "controller.log", "monitor.log",
                         "plant.textproto", "report.json", "fig3_residuals.csv", "fig4_phi_ddot.csv"}) {
     EXPECT_TRUE(std::filesystem::exists(r.dir / f)) << f;
   }

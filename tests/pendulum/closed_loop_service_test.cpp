@@ -65,7 +65,7 @@ TEST_P(ClosedLoopFaults, RightFaultRightSizeAndASuccessfulSwingUp) {
   EXPECT_LT(j["cart_range_m"][1].get<double>(), 0.8);
   // Every process ended by itself (plant on MODE_STOP, diagnosis after its report, controller
   // after the stabilisation) or, the estimators, when stopped at the end.
-  for (const char* s : {"plant", "est", "est-backup", "diagnosis", "controller"}) {
+  for (const char* s : {"plant", "est", "est-backup", "diagnosis", "controller", "monitor"}) {
     EXPECT_FALSE(j["services"][s]["failed"].get<bool>()) << s << ": " << j["services"][s]["how"];
   }
   EXPECT_EQ(j["plant_steps"], 9101);  // t = -2 .. 7.1 s at Ts = 1 ms, nothing lost
@@ -127,7 +127,7 @@ TEST(ClosedLoopServices, AFailingServiceIsNamedWithItsExitCodeAndLastLogLines) {
   fs::create_directories(bin);
   const fs::path real = DERIVLAB_BIN_DIR;
   fs::copy_file(real / "derivlab", bin / "derivlab");
-  for (const char* s : {"derivlab-plant", "derivlab-estimator", "derivlab-controller"}) {
+  for (const char* s : {"derivlab-plant", "derivlab-estimator", "derivlab-controller", "derivlab-monitor"}) {
     fs::create_symlink(real / s, bin / s);
   }
   {

@@ -53,12 +53,14 @@ TEST(PendulumPlantModel, BadValuesNameFileAndField) {
     EXPECT_NE(std::string(e.what()).find("plant-pendulum.textproto"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("l_m"), std::string::npos) << e.what();
   }
+  // The encoders are the pendulum's own (the sensor offsets of eq. (39)-(40) are accepted now).
   try {
-    Make("pendulum { x_offset_m: 0.03 }\n");
+    Make("pendulum { sensors { angle_counts_per_rev: 0 } }\n");
     FAIL();
   } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("pendulum.x_offset_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pendulum.sensors.angle_counts_per_rev"), std::string::npos) << e.what();
   }
+  EXPECT_NO_THROW(Make("pendulum { x_offset_m: 0.03 }\n"));
 }
 
 }  // namespace
