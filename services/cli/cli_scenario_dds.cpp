@@ -353,7 +353,10 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   while (Clock::now() < drain_until) {
     if (pump() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const bool failed_early = !out.failed_service.empty();
+  // A plant that stopped with an error (rail hit, command timeout) leaves the controller waiting
+  // for samples that will not come: do not wait long for it.
+  const bool failed_early = !out.failed_service.empty() || (plant != nullptr && plant->result() &&
+                                                            plant->result()->exit_code != 0);
   for (const char* name : {"controller", "diagnosis"}) {
     auto it = by_name.find(name);
     if (it != by_name.end()) it->second->Wait(failed_early ? 1.0 : 10.0, 3.0);
@@ -521,9 +524,16 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     if (s.name == "plant") plant_out = &s;
     if (s.name == "controller") ctrl_out = &s;
   }
-  r.rail_hit = plant_out != nullptr && plant_out->exit_code == 1 &&
-               std::any_of(plant_out->last_log_lines.begin(), plant_out->last_log_lines.end(),
-                           [](const std::string& l) { return l.find("rail") != std::string::npos; });
+  if (plant_out != nullptr && plant_out->exit_code == 1) {
+    std::ifstream in(dir / "plant.log");
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find("hit the rail") == std::string::npos) continue;
+      r.rail_hit = true;
+      const auto b = line.find("cart hit");
+      r.events.push_back("plant: " + (b != std::string::npos ? line.substr(b) : line));
+    }
+  }
   r.final_phase = final_mode == derivlab_msg_MODE_STOP || final_mode == derivlab_msg_MODE_STABILIZE ?
                       pd::Phase::kStabilise :
                   final_mode == derivlab_msg_MODE_SWING_UP ? pd::Phase::kSwingUp :

@@ -13,7 +13,7 @@ derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::launch LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
 # The whole lab as processes (real derivlab-plant in lockstep, estimators, diagnosis,
-# controller) through `derivlab scenario`; one ctest test per case, domains 66-76, in parallel.
+# controller) through `derivlab scenario`; one ctest test per case, domains 66-77, in parallel.
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
                LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
 add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis

@@ -1,4 +1,4 @@
-// The pendulum lab as separate processes in lockstep (DDS domains 66-79), through the real
+// The pendulum lab as separate processes in lockstep (DDS domains 66-77), through the real
 // `derivlab scenario` binary: derivlab-plant (LOCKSTEP, the fault and the seed), two
 // derivlab-estimator processes, derivlab-diagnosis and derivlab-controller; the CLI only
 // listens. Each case is its own ctest test on its own domain, so they run in parallel.
@@ -22,10 +22,12 @@ namespace {
 using nlohmann::json;
 
 /// Runs the scenario, asserts it printed one JSON object, returns it.
+constexpr int j_any = -100;  ///< any exit code (the outcome is checked from the JSON)
+
 json RunJson(const std::string& name, int domain, const std::string& args, int expect_code, ScenarioRun* run = nullptr) {
   ScenarioRun r = RunScenarioBinary("closed-loop-" + name, args + " --json --no-plot --seed 31 --domain " +
                                                                std::to_string(domain));
-  EXPECT_EQ(r.code, expect_code) << r.out << "\n--- stderr ---\n" << r.err;
+  if (expect_code != j_any) EXPECT_EQ(r.code, expect_code) << r.out << "\n--- stderr ---\n" << r.err;
   json j;
   try {
     j = json::parse(r.out);
@@ -88,6 +90,19 @@ TEST(ClosedLoopServices, WithoutCompensationTheActuatorLossWrecksTheSwingUp) {
   EXPECT_EQ(j["fault_detected"], "actuator");  // found, deliberately not compensated
   EXPECT_FALSE(j["success"].get<bool>());
   EXPECT_TRUE(j["rail_hit"].get<bool>() || j["max_abs_angle_last_2s_rad"].get<double>() >= 0.05);
+}
+
+TEST(ClosedLoopServices, RealtimePlantAtTheLabPaceIsDiagnosedAndRunsToTheEnd) {
+  // --realtime: the plant free-runs at 1 ms per step (zero-order hold of the newest command), so
+  // only what does not depend on the machine's speed is asserted: the fault found and sized
+  // from the side-step, every step published, and the controller's MODE_STOP ending the plant.
+  const json j = RunJson("realtime", 77, "--realtime --fault actuator:0.8", j_any);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_NE(j["mode"].get<std::string>().find("real time"), std::string::npos) << j["mode"];
+  EXPECT_EQ(j["fault_detected"], "actuator");
+  EXPECT_NEAR(j["fault_estimate"].get<double>(), 0.8, 0.02);
+  EXPECT_EQ(j["services"]["plant"]["exit_code"], 0) << j["services"];
+  EXPECT_EQ(j["plant_steps"], 9101);
 }
 
 TEST(ClosedLoopServices, KilledPrimaryEstimatorProcessSwitchesToTheBackupProcess) {
