@@ -1,6 +1,7 @@
 // Runs `derivlab scenario` as a user would and checks the report it prints.
 #include <array>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,30 @@ TEST(ScenarioCli, DistributedTextReportWithFiguresAndTheDistributedAb) {
       EXPECT_TRUE(std::filesystem::exists(r.dir / f)) << f;
     }
   }
+}
+
+TEST(ScenarioCli, DistributedLockstepIsTheSameExperimentAsTheInProcessOne) {
+  // Lockstep makes the multi-process run deterministic: up to the diagnosis (the open-loop
+  // side-step) the same seed gives the same measurements, estimates and residuals as the
+  // in-process simulation (domain 82).
+  const auto d = derivlab::pendulum::RunScenarioBinary("pendulum-cli-same-d",
+                                                       "--fault phi-offset:0.02 --seed 5 --json --no-plot --domain 82");
+  const auto p = derivlab::pendulum::RunScenarioBinary("pendulum-cli-same-p",
+                                                       "--fault phi-offset:0.02 --seed 5 --json --no-plot --in-process");
+  ASSERT_EQ(d.code, 0) << d.out << d.err;
+  ASSERT_EQ(p.code, 0) << p.out << p.err;
+  const auto jd = nlohmann::json::parse(d.out);
+  const auto jp = nlohmann::json::parse(p.out);
+  for (const char* r : {"r1", "r2", "x_dev", "phi_dev"}) {
+    for (const char* s : {"mean", "var"}) {
+      const double a = jd["residuals"][r][s].get<double>(), b = jp["residuals"][r][s].get<double>();
+      EXPECT_NEAR(a, b, 1e-9 * (std::abs(b) + 1e-12)) << r << "." << s;
+    }
+  }
+  EXPECT_DOUBLE_EQ(jd["fault_estimate"].get<double>(), jp["fault_estimate"].get<double>());
+  // After the decision the loops differ slightly: the report reaches the controller process one
+  // step later than in-process (t = -0.219 instead of -0.220), so only the outcome is compared.
+  EXPECT_EQ(jd["success"], jp["success"]);
 }
 
 TEST(ScenarioCli, BadDistributedFlagsNameTheFlagAndValue) {
