@@ -149,6 +149,9 @@ std::string ControllerConfigText(const DistributedSpec& s) {
   o << "time_offset_s: -2.0\ncompensate: " << (s.compensate ? "true" : "false") << "\n"
     << "estimate_timeout_s: 1.0\nestimate_deadline_s: 0.5\n"
     << "report_wait_s: " << (s.realtime ? 0 : 5) << "\n"
+    // Lockstep: the step of the diagnosis' decision (t = -0.22 s) waits for its report, so the
+    // compensation starts at the same step in every run.
+    << (s.realtime ? "" : "report_due_t_s: -0.22\n")
     << "wait_for_estimate_writers: " << (s.backup ? 2 : 1) << "\nstart_timeout_s: 60\nduration_s: 600\n";
   return o.str();
 }

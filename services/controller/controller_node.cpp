@@ -91,6 +91,11 @@ ControllerSettings LoadControllerSettings(const std::string& file) {
   if (!(s.start_timeout_s > 0.0)) config::FieldError(file, "start_timeout_s", s.start_timeout_s, "must be > 0");
   if (c.has_report_wait_s()) s.report_wait_s = c.report_wait_s();
   if (!(s.report_wait_s >= 0.0)) config::FieldError(file, "report_wait_s", s.report_wait_s, "must be >= 0");
+  if (c.has_report_due_t_s()) s.report_due_t_s = c.report_due_t_s();
+  if (!std::isfinite(s.report_due_t_s) || s.report_due_t_s > 0.0) {
+    config::FieldError(file, "report_due_t_s", s.report_due_t_s,
+                       "must be a finite time <= 0 s (the report is needed by the swing-up at t = 0)");
+  }
   s.duration_s = c.duration_s();
   if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
   if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
@@ -322,7 +327,7 @@ void ControllerNode::Advance() {
     }
     const double t = s.t_s + settings_.time_offset_s;
     OnReports();
-    if (!report_ && t >= up_.t0_s() - 1e-9 && settings_.report_wait_s > 0) {
+    if (!report_ && t >= std::min(settings_.report_due_t_s, up_.t0_s()) - 1e-9 && settings_.report_wait_s > 0) {
       // Lockstep: simulated time may outrun the diagnosis' wall time; give it a bounded wait.
       const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.report_wait_s);
       while (!report_ && std::chrono::steady_clock::now() < end && !svc_.stop_requested()) {

@@ -39,6 +39,7 @@ struct ControllerSettings {
   unsigned wait_for_estimate_writers = 1;
   double start_timeout_s = 60.0;
   double report_wait_s = 5.0;
+  double report_due_t_s = 0.0;
   double duration_s = 0.0;
   double health_period_s = 1.0;
 };

@@ -160,9 +160,27 @@ TEST(ScenarioCli, DistributedLockstepIsTheSameExperimentAsTheInProcessOne) {
     }
   }
   EXPECT_DOUBLE_EQ(jd["fault_estimate"].get<double>(), jp["fault_estimate"].get<double>());
-  // After the decision the loops differ slightly: the report reaches the controller process one
-  // step later than in-process (t = -0.219 instead of -0.220), so only the outcome is compared.
+  // The closed loop after the decision is not bit-identical (the final angles differ by ~5e-5
+  // rad: plant process and estimator service are not the library's loop), so only the
+  // outcome is compared; the distributed run itself repeats exactly (see the next test).
   EXPECT_EQ(jd["success"], jp["success"]);
+}
+
+TEST(ScenarioCli, DistributedLockstepRunRepeatsExactly) {
+  // Same seed, two runs across processes (domain 83): the controller answers the decision step
+  // only with the report in hand, so even the closed loop after it is the same in both runs.
+  auto run = [](const char* name) {
+    const auto r = derivlab::pendulum::RunScenarioBinary(name, "--fault actuator:0.9 --seed 7 --json --no-plot "
+                                                               "--no-monitor --domain 83");
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto a = run("pendulum-cli-rep-a");
+  const auto b = run("pendulum-cli-rep-b");
+  EXPECT_EQ(a["final_angle_rad"].get<double>(), b["final_angle_rad"].get<double>());
+  EXPECT_EQ(a["cart_range_m"], b["cart_range_m"]);
+  EXPECT_EQ(a["fault_estimate"].get<double>(), b["fault_estimate"].get<double>());
+  EXPECT_EQ(a["residuals"]["r2"]["var"].get<double>(), b["residuals"]["r2"]["var"].get<double>());
 }
 
 TEST(ScenarioCli, BadDistributedFlagsNameTheFlagAndValue) {
