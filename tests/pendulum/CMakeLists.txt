@@ -23,3 +23,7 @@ derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
                LIBS derivlab_plant_models LABELS pendulum)
 # launch::ChildProcess: how the scenario and these tests start and stop service processes.
 derivlab_gtest(pendulum_launch_child_test SOURCES launch_child_test.cpp LIBS derivlab::launch LABELS pendulum)
+# deploy/lab/pendulum.textproto with `derivlab lab up` (REALTIME, domain 78).
+derivlab_gtest(pendulum_lab_up_test SOURCES lab_up_test.cpp LABELS pendulum TIMEOUT 300)
+add_dependencies(pendulum_lab_up_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
+                 derivlab-controller derivlab-monitor)
