@@ -23,6 +23,7 @@
 
 #include "cli_scenario_dds.h"
 #include "command.h"
+#include "derivlab/launch/child.h"
 #include "derivlab/launch/launcher.h"
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/scenario.h"
@@ -209,18 +210,11 @@ std::string StatsLine(const char* label, double measured, double predicted, doub
 void EnsureLoopbackDds() {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (uri != nullptr && *uri != '\0') return;
-  for (std::filesystem::path d = launch::SelfDir(); !d.empty(); d = d.parent_path()) {
-    const auto p = d / "deploy/cyclonedds/loopback.xml";
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(p, ec)) {
-      setenv("CYCLONEDDS_URI", ("file://" + p.string()).c_str(), 1);
-      return;
-    }
-    if (d == d.root_path()) break;
-  }
+  std::string def = launch::FindLoopbackDdsUri(launch::SelfDir());
 #ifdef DERIVLAB_DEFAULT_DDS_URI
-  setenv("CYCLONEDDS_URI", DERIVLAB_DEFAULT_DDS_URI, 1);
+  if (def.empty()) def = DERIVLAB_DEFAULT_DDS_URI;
 #endif
+  if (!def.empty()) setenv("CYCLONEDDS_URI", def.c_str(), 1);
 }
 
 void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,

@@ -166,5 +166,34 @@ TEST(ClosedLoopServices, AFailingServiceIsNamedWithItsExitCodeAndLastLogLines) {
   EXPECT_NE(text.find("simulated diagnosis failure"), std::string::npos) << text;  // its last log line
 }
 
+TEST(ControllerService, BadDdsSettingsNameFileFieldAndValue) {
+  // A requested deadline below the estimators' offered one would never match: refused at load.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "derivlab-controller-badcfg";
+  fs::create_directories(dir);
+  struct Case {
+    const char* text;
+    const char* field;
+    const char* value;
+  };
+  for (const Case& c : {Case{"estimate_deadline_s: 0.01\n", "estimate_deadline_s", "0.01"},
+                        Case{"report_due_t_s: 0.5\n", "report_due_t_s", "0.5"},
+                        Case{"start_timeout_s: 0\n", "start_timeout_s", "0"}}) {
+    const fs::path cfg = dir / (std::string(c.field) + ".textproto");
+    std::ofstream(cfg) << "x_variant: \"vel-x\"\nphi_variant: \"vel-phi\"\n" << c.text;
+    const std::string cmd = std::string(DERIVLAB_BIN_DIR) + "/derivlab-controller --config " + cfg.string() + " 2>&1";
+    std::string text;
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::array<char, 4096> buf{};
+    while (fgets(buf.data(), buf.size(), p)) text += buf.data();
+    const int status = pclose(p);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << text;
+    EXPECT_NE(text.find(cfg.filename().string()), std::string::npos) << text;
+    EXPECT_NE(text.find(c.field), std::string::npos) << text;
+    EXPECT_NE(text.find(c.value), std::string::npos) << text;
+  }
+}
+
 }  // namespace
 }  // namespace derivlab::pendulum
