@@ -247,7 +247,7 @@ DistributedResult RunOne(const DistributedSpec& spec, const pd::LabDesigns& desi
   if (!d.failed_service.empty()) {
     std::fprintf(stderr, "[%s] FAILED: %s\n", spec.label.c_str(), d.failed_service.c_str());
     for (const auto& s : d.services) {
-      if (!s.failed && s.name != d.failed_service.substr(0, s.name.size())) continue;
+      if (!s.failed && s.name != d.failed_name) continue;
       std::fprintf(stderr, "[%s] last lines of %s.log (%s):\n", spec.label.c_str(), s.name.c_str(), s.description.c_str());
       for (const auto& l : s.last_log_lines) std::fprintf(stderr, "  %s | %s\n", s.name.c_str(), l.c_str());
     }

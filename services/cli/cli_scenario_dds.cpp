@@ -215,10 +215,11 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   };
   bool killed_primary = false;
   // The one that failed first, and why (its exit and its last log lines).
-  auto first_failure = [&]() -> launch::ChildProcess* {
+  auto first_failure = [&](bool startup = false) -> launch::ChildProcess* {
     for (auto& c : children) {
       if (c->Running()) continue;
       const auto& r = c->result();
+      if (startup) return c.get();  // nothing may end before the plant even started
       // Expected ends: diagnosis after its report, controller after MODE_STOP (0) or a
       // hold/safe stop (1: an outcome, not a crash), the plant with 0 (stop) or 1 (rail hit).
       if (c->name() == "controller" && r->exit_code == 1) continue;
@@ -241,7 +242,8 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   const auto ready_by = Clock::now() + std::chrono::seconds(60);
   while (commands.matched() < 1 || est.matched() < static_cast<std::uint32_t>(estimators) ||
          reports.matched() < 1) {
-    if (launch::ChildProcess* f = first_failure()) {
+    if (launch::ChildProcess* f = first_failure(true)) {
+      out.failed_name = f->name();
       out.failed_service = f->name() + " ended during start-up: " + f->result()->Describe();
       break;
     }
@@ -329,6 +331,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     const bool plant_running = plant->Running();
     if (!plant_running) break;
     if (launch::ChildProcess* f = first_failure()) {
+      out.failed_name = f->name();
       out.failed_service = f->name() + " failed while the plant ran: " + f->result()->Describe();
       break;
     }
@@ -380,6 +383,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     for (auto& s : out.services) {
       const bool outcome_exit = (s.name == "controller" || s.name == "plant") && s.exit_code == 1;
       if (s.failed && !outcome_exit) {
+        out.failed_name = s.name;
         out.failed_service = s.name + ": " + s.description;
         break;
       }

@@ -76,6 +76,7 @@ struct DistributedResult {
   pendulum::FaultReport service_report;  ///< kind/estimate/decision time of that report
   std::vector<ServiceOutcome> services;
   std::string failed_service;        ///< "" or the first process that failed and why
+  std::string failed_name;           ///< "" or that process's name
   double wall_s = 0.0;               ///< from the first start to the last exit
   std::uint64_t steps = 0;           ///< plant steps observed
   std::vector<MonitoredVariant> monitored;  ///< from <dir>/monitor/report.json (empty without)
