@@ -605,7 +605,8 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "scenario",
       "inverted pendulum lab (Section V-B): diagnostic side-step, fault isolation, compensated "
-      "swing-up and LQR stabilisation; exit 1 when the swing-up/stabilisation fails");
+      "swing-up and LQR stabilisation, every part a process over DDS (or --in-process); exit 1 when "
+      "the swing-up/stabilisation or a process fails");
   sub->add_option("--fault", args->fault, "none | actuator:F | x-offset:M | phi-offset:RAD")
       ->capture_default_str();
   sub->add_flag("--no-compensation", args->no_compensation, "diagnose but do not compensate");
@@ -617,7 +618,8 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
   sub->add_flag("--ab", args->ab, "also run the M = j vs M = j+1 velocity-feedback A/B");
   sub->add_option("--ab-window", args->ab_window_s, "window T (s) of the A/B velocity variants")
       ->capture_default_str();
-  sub->add_option("--ab-tap", args->ab_kick_rad_s, "tap on the pole in the A/B run (rad/s)")
+  sub->add_option("--ab-tap", args->ab_kick_rad_s,
+                  "tap on the pole in the A/B run (rad/s; --in-process only: the plant process has no tap input)")
       ->capture_default_str();
   sub->add_flag("--no-plot", args->no_plot, "write CSV only");
   sub->add_flag("--distributed", args->distributed,
