@@ -83,9 +83,13 @@ void OnSubscriptionMatched(dds_entity_t, const dds_subscription_matched_status_t
   s->counters.matched_total = st.total_count;
   Emit(s, StatusEvent::kMatched, st.current_count);
 }
+void OnDataAvailable(dds_entity_t, void* arg) {
+  auto* s = S(arg);
+  if (s->on_data) s->on_data();
+}
 }  // namespace
 
-dds_listener_t* MakeStatusListener(StatusState* state) {
+dds_listener_t* MakeStatusListener(StatusState* state, bool data_available) {
   dds_listener_t* l = dds_create_listener(state);
   if (l == nullptr) throw std::bad_alloc();
   dds_lset_requested_deadline_missed(l, OnRequestedDeadline);
@@ -96,6 +100,7 @@ dds_listener_t* MakeStatusListener(StatusState* state) {
   dds_lset_sample_rejected(l, OnSampleRejected);
   dds_lset_publication_matched(l, OnPublicationMatched);
   dds_lset_subscription_matched(l, OnSubscriptionMatched);
+  if (data_available) dds_lset_data_available(l, OnDataAvailable);
   return l;
 }
 

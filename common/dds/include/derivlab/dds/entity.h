@@ -51,15 +51,21 @@ class Entity {
   dds_entity_t e_ = 0;
 };
 
-/// Cyclone configuration fragment that batches writes until Writer::Flush() (Internal/WriteBatch):
-/// one packet for a burst of samples instead of one per sample.
-inline constexpr const char* kWriteBatchConfig = "<Internal><WriteBatch>true</WriteBatch></Internal>";
+/// Cyclone configuration fragment for a service that writes bursts, possibly from the DDS
+/// receive thread (the estimator): writes are batched until Writer::Flush() (Internal/WriteBatch),
+/// one packet for a burst of samples instead of one per sample; and the writer-history
+/// watermarks (Internal/Watermarks) start and stay at 4 MB, so a keep-last writer, whose history
+/// is bounded by depth x instances anyway, never throttles: a throttled write on the receive
+/// thread would wait for acknowledgements that the same thread has to process.
+inline constexpr const char* kBurstWriterConfig =
+    "<Internal><WriteBatch>true</WriteBatch>"
+    "<Watermarks><WhcHighInit>4MB</WhcHighInit><WhcHigh>4MB</WhcHigh></Watermarks></Internal>";
 
 /// A domain participant: the root of every other entity of a process.
 class Participant {
  public:
   /// Joins `domain` (default: DomainFromEnv()). With a non-empty `config_overlay` (an XML
-  /// fragment such as kWriteBatchConfig) the domain is first created with the configuration of
+  /// fragment such as kBurstWriterConfig) the domain is first created with the configuration of
   /// CYCLONEDDS_URI followed by the overlay; this must then be the process's first participant
   /// on that domain. Throws DdsError.
   explicit Participant(dds_domainid_t domain = DomainFromEnv(), const std::string& config_overlay = "");

@@ -8,12 +8,12 @@
 /// | preset                      | reliability | durability      | history          | deadline          | liveliness lease |
 /// |-----------------------------|-------------|-----------------|------------------|-------------------|------------------|
 /// | SensorStreamQos(Ts, d)      | reliable    | volatile        | last 1000 / all  | StreamDeadline(Ts)| 1 s automatic    |
-/// | EstimateQos(Ts, d)          | reliable    | volatile        | last 200 / all   | StreamDeadline(Ts)| 1 s automatic    |
+/// | EstimateQos(Ts, d)          | reliable    | volatile        | last 32 / all    | StreamDeadline(Ts)| 1 s automatic    |
 /// | CommandQos(deadline)        | reliable    | volatile        | keep all         | `deadline`        | 1 s automatic    |
 /// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 /// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
 ///
-/// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples (200 per
+/// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples (32 per
 /// variant for estimates) behind loses the oldest); kLossless is keep-all with flow control (the writer blocks while a
 /// reader's cache is full, up to 10 s), for as-fast-as-possible runs where nothing may drop.
 /// Stream READERS pass kLossless (keep-all with a bounded cache of kReaderMaxSamples) whatever
@@ -71,8 +71,10 @@ inline constexpr int kReaderMaxSamples = 4096;
 /// History depth per instance of a kLatest sensor-stream writer (one instance per plant).
 inline constexpr int kLatestDepth = 1000;
 /// History depth per instance of a kLatest estimate writer: one instance per variant, and an
-/// estimator may host dozens, so a reader may lag 200 samples before it loses the oldest.
-inline constexpr int kLatestEstimateDepth = 64;
+/// estimator may host dozens, so the depth is what a reader may lag (32 ms at 1 kHz) before it
+/// loses the oldest. It is also the estimator's memory: Cyclone keeps `depth` samples per
+/// instance in the writer history, about 2 kB each (64 variants: 64 x 32 x 2 kB = 4.5 MB).
+inline constexpr int kLatestEstimateDepth = 32;
 
 /// The deadline of a sensor/estimate stream with sampling period `ts_s`: 10 x Ts, at least
 /// 50 ms. A "small multiple of Ts" with room for scheduling jitter on a loaded 2-core machine,

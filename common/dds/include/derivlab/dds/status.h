@@ -56,10 +56,14 @@ struct StatusState {
   StatusCounters counters;
   StatusCallback callback;
   std::string topic;
+  /// Reader only: called on Cyclone's receive thread when data arrived (see
+  /// Reader::SetDataListener); empty = no data-available listener.
+  std::function<void()> on_data;
 };
 
-/// Creates a listener that updates `state` for every status above. Caller owns the listener
-/// (dds_delete_listener after the entity is created).
-dds_listener_t* MakeStatusListener(StatusState* state);
+/// Creates a listener that updates `state` for every status above and, with `data_available`,
+/// calls `state->on_data` when data arrived. Caller owns the listener (dds_delete_listener
+/// after the entity is created or the listener set).
+dds_listener_t* MakeStatusListener(StatusState* state, bool data_available = false);
 
 }  // namespace derivlab::dds

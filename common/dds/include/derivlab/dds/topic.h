@@ -9,6 +9,7 @@
 #include <dds/dds.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -80,7 +81,7 @@ class Writer {
 
   /// Publishes `sample` (source timestamp now). Returns false when flow control kept it
   /// blocked past the QoS max_blocking_time (DDS_RETCODE_TIMEOUT); throws DdsError otherwise.
-  /// In a process whose participant has kWriteBatchConfig, a writer not set to batch sends
+  /// In a process whose participant has kBurstWriterConfig, a writer not set to batch sends
   /// at once (it flushes after each write); a batching writer waits for Flush().
   bool Write(const T& sample) {
     const dds_return_t rc = dds_write(writer_.get(), &sample);
@@ -90,7 +91,7 @@ class Writer {
     return true;
   }
   /// Batching: Write() queues, Flush() sends the queue in as few packets as possible. Only has
-  /// an effect when the participant was created with kWriteBatchConfig.
+  /// an effect when the participant was created with kBurstWriterConfig.
   void SetBatching(bool on) noexcept { batch_ = on; }
   /// Sends what batched writes queued; a no-op without batching. Call after a burst of Write()s.
   void Flush() noexcept { dds_write_flush(writer_.get()); }
@@ -188,6 +189,23 @@ class Reader {
     }
     return total;
   }
+  /// Calls `fn()` on Cyclone's receive thread as soon as data arrived, instead of waking a
+  /// waitset thread: one thread hand-off less between the writer and the handler (the
+  /// low-latency path of real-time nodes). `fn` typically calls Take(); it runs concurrently
+  /// with the owner's other threads (guard shared state) and must not block: a reliable write
+  /// that blocks in flow control there would stall the acknowledgements it waits for.
+  /// `fn` is also called once here, for what arrived before. An empty `fn` removes the
+  /// listener; either call waits until a callback in progress has returned, so after
+  /// SetDataListener({}) nothing of the old `fn` runs any more. Do not
+  /// attach condition() to a waitset as well: the listener takes the samples first.
+  /// Not to be called from inside `fn`. Throws DdsError.
+  void SetDataListener(std::function<void()> fn) {
+    Install(false);  // waits for a callback in progress: nothing reads on_data after this
+    state_->on_data = std::move(fn);
+    if (!state_->on_data) return;
+    Install(true);
+    state_->on_data();  // what arrived before the listener was in place
+  }
   /// Waits up to `timeout_s` for at least `count` matched writers; true when they matched.
   bool WaitForWriters(std::uint32_t count, double timeout_s) const;
   /// Writers matched now.
@@ -203,6 +221,12 @@ class Reader {
   const std::string& topic_name() const noexcept { return topic_.name(); }
 
  private:
+  // Replaces the reader's listener: the status callbacks, plus data-available when `data`.
+  void Install(bool data) {
+    detail::ListenerPtr l(MakeStatusListener(state_.get(), data));
+    Check(dds_set_listener(reader_.get(), l.get()), "dds_set_listener");
+  }
+
   std::unique_ptr<StatusState> state_;
   Topic<T> topic_;
   Entity reader_;

@@ -82,7 +82,7 @@ struct ServiceOptions {
   std::string kind;               ///< "plant", "estimator", "monitor", ...
   double health_period_s = 1.0;   ///< seconds between health samples (> 0)
   /// Cyclone configuration fragment added to CYCLONEDDS_URI's for this process, e.g.
-  /// dds::kWriteBatchConfig for a service that writes bursts (the estimator).
+  /// dds::kBurstWriterConfig for a service that writes bursts (the estimator).
   std::string dds_config_overlay;
 };
 
