@@ -107,7 +107,8 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
       estimates_(svc.participant(),
                  dds::EstimateQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
                                                                    : dds::Delivery::kLatest),
-                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate writer")) {
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate writer")),
+      on_receive_thread_(!settings.lossless) {
   for (const auto& v : settings.variants) {
     bank_.Add(v);
     svc_.log().info("variant {}", Describe(v));
@@ -123,15 +124,28 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
 
 int EstimatorNode::Run(double duration_s) {
   dds::WaitSet ws(svc_.participant());
-  ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
-  ws.Attach(control_.condition(), [this] { OnControl(); });
+  const auto locked = [this](void (EstimatorNode::*fn)()) {
+    return [this, fn] {
+      std::lock_guard lock(mu_);
+      (this->*fn)();
+    };
+  };
+  ws.Attach(control_.condition(), locked(&EstimatorNode::OnControl));
   // Health is published by the service's tick; the start-up timeout is checked there too.
-  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{}",
+  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{} ({})",
                   bank_.size(), settings_.ts_s, settings_.sigma,
-                  settings_.source.empty() ? "" : " from " + settings_.source);
+                  settings_.source.empty() ? "" : " from " + settings_.source,
+                  on_receive_thread_ ? "real time: handled on the DDS receive thread"
+                                     : "lossless: handled on the waitset thread");
+  if (on_receive_thread_) {
+    measurements_.SetDataListener(locked(&EstimatorNode::OnMeasurements));
+  } else {
+    ws.Attach(measurements_.condition(), locked(&EstimatorNode::OnMeasurements));
+  }
   ws.AttachStop(svc_.stop_guard());
   svc_.PublishHealth();
-  const bool timed_out = ws.Run(duration_s, settings_.health_period_s, [this] { Tick(); });
+  const bool timed_out = ws.Run(duration_s, settings_.health_period_s, locked(&EstimatorNode::Tick));
+  measurements_.SetDataListener({});  // returns once a handler in progress is done
   estimates_.WaitForAcks(1.0);
   svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
                   timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),
@@ -249,7 +263,15 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutp
   e.pub_time_ns = dds::WallTimeNs();
   while (!estimates_.Write(e)) {
     estimates_.Flush();  // nothing queued may wait behind a blocked write
-    svc_.health().write_timeouts++;
+    const auto timeouts = ++svc_.health().write_timeouts;
+    if (on_receive_thread_) {
+      // Never retry on the receive thread (see the header): this estimate is lost, counted in
+      // health, and the reader sees the gap in its sequence numbers.
+      if (timeouts == 1 || timeouts % 1000 == 0)
+        svc_.log().warn("estimate writer blocked by a slow reader: {} estimate(s) dropped so far",
+                        timeouts);
+      return;
+    }
     if (svc_.stop_requested()) return;
   }
   svc_.health().samples_out++;

@@ -2,7 +2,16 @@
 /// @file
 /// derivlab-estimator's node: measurements in, one estimate per variant and measurement out,
 /// variants added/changed/removed through the estimator-control topic, health published.
+///
+/// Threads: in the real-time case (`lossless: false`) measurements are handled on Cyclone's
+/// receive thread (a data-available listener): the estimates leave without waking another
+/// thread first, which is the estimator hop's latency. A lossless estimator's writer may block
+/// in flow control, which must not happen on the receive thread (it would hold up the
+/// acknowledgements the writer waits for), so it handles measurements on its waitset thread.
+/// Control requests and the health tick always run on the waitset thread; `mu_` serialises them
+/// with the measurement handler.
 
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -51,6 +60,8 @@ class EstimatorNode {
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;
   dds::Writer<derivlab_msg_Estimate> estimates_;
+  std::mutex mu_;                       // guards everything below and bank_
+  const bool on_receive_thread_;        // measurements handled in the data-available listener
   std::vector<VariantOutput> outputs_;  // scratch, reused
   bool got_data_ = false;
   bool warned_ts_ = false;
