@@ -313,22 +313,30 @@ void MonitorNode::Tick() {
 
 int MonitorNode::Run() {
   dds::WaitSet ws(svc_.participant());
-  ws.Attach(truth_.condition(), [this] {
+  // Ground truth and estimates are taken on Cyclone's receive thread (data-available
+  // listeners): the receipt time of an estimate is stamped where it arrives, without waiting
+  // for this thread to wake up, and no cache fills up between two wake-ups at high rates.
+  // Health, control and the tick run on this waitset thread; mu_ serialises them all.
+  truth_.SetDataListener([this] {
+    std::lock_guard lock(mu_);
     truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
       if (info.valid_data) OnTruth(s);
     });
   });
-  ws.Attach(estimates_.condition(), [this] {
+  estimates_.SetDataListener([this] {
+    std::lock_guard lock(mu_);
     estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       OnEstimate(e, info, dds::WallTimeNs());
     });
   });
   ws.Attach(health_.condition(), [this] {
+    std::lock_guard lock(mu_);
     health_.Take([this](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
       if (info.valid_data) OnHealth(h);
     });
   });
   ws.Attach(control_.condition(), [this] {
+    std::lock_guard lock(mu_);
     control_.Take([this](const derivlab_msg_EstimatorControl& c, const dds::SampleInfo& info) {
       if (info.valid_data) OnControl(c);
     });
@@ -340,9 +348,22 @@ int MonitorNode::Run() {
                   settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s),
                   settings_.monitor.tracker.delay_window_s, out_dir_);
   const double tick_s = std::min(settings_.table_period_s, settings_.health_period_s);
-  ws.Run(settings_.duration_s, tick_s, [this] { Tick(); });
-  // Drain what already arrived, then report.
-  ws.WaitOnce(0.0);
+  ws.Run(settings_.duration_s, tick_s, [this] {
+    std::lock_guard lock(mu_);
+    Tick();
+  });
+  // Stop the listeners (each returns once a handler in progress is done), drain what already
+  // arrived, then report.
+  truth_.SetDataListener({});
+  estimates_.SetDataListener({});
+  ws.WaitOnce(0.0);  // health and control (their handlers lock mu_ themselves)
+  std::lock_guard lock(mu_);
+  truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
+    if (info.valid_data) OnTruth(s);
+  });
+  estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+    OnEstimate(e, info, dds::WallTimeNs());
+  });
   CountSilence(dds::WallTimeNs());
   const bool ok = WriteReport(true);
   std::printf("monitor final table (%zu variant(s), %.1f s)\n%s", monitor_.trackers().size(),

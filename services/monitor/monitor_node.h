@@ -22,6 +22,7 @@
 /// lost nor missing deadlines, and every requested change is logged beside the table.
 
 #include <map>
+#include <mutex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -73,6 +74,7 @@ class MonitorNode {
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
+  std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
   std::map<std::string, VariantLink> links_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
   std::map<std::string, EstimatorLink> estimators_;
