@@ -324,9 +324,12 @@ int MonitorNode::Run() {
     });
   });
   estimates_.SetDataListener([this] {
+    // Receipt is now, not when this thread gets the lock: the tick (summaries, reports) may
+    // hold it for a while, which delays the bookkeeping but is no latency of the estimates.
+    const long long rx_ns = dds::WallTimeNs();
     std::lock_guard lock(mu_);
-    estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
-      OnEstimate(e, info, dds::WallTimeNs());
+    estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+      OnEstimate(e, info, rx_ns);
     });
   });
   ws.Attach(health_.condition(), [this] {
