@@ -185,7 +185,7 @@ std::vector<std::string> WriteFigures(const std::filesystem::path& dir, const pd
     files.push_back((dir / "fig5_trajectory.csv").string());
     if (png) {
       plot::Figure fig{"Fig. 5: side-step, swing-up and stabilisation", {}, 1200, 380};
-      plot::Panel a{"pole angle (from upright)", "t [s]", "phi [rad]", {}};
+      plot::Panel a{"pole angle (0 = upright, pi = hanging; the swing-up ends at 2 pi, upright)", "t [s]", "phi [rad]", {}};
       a.series.push_back({"phi (true)", Thin(r.t_s, 5), Thin(r.phi_true, 5), false});
       plot::Panel x{"cart position", "t [s]", "x [m]", {}};
       x.series.push_back({"x (true)", Thin(r.t_s, 5), Thin(r.x_m_true, 5), false});
