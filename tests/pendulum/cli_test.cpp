@@ -1,5 +1,4 @@
 // Runs `derivlab scenario` as a user would and checks the report it prints.
-#include <array>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
@@ -14,21 +13,10 @@
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
+using CliRun = derivlab::pendulum::CommandRun;
 
 CliRun Derivlab(const std::string& args) {
-  const std::string cmd = std::string(DERIVLAB_BIN_DIR) + "/derivlab " + args + " 2>&1";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return derivlab::pendulum::RunCommand(std::string(DERIVLAB_BIN_DIR) + "/derivlab " + args + " 2>&1");
 }
 
 std::string OutDir(const std::string& name) {

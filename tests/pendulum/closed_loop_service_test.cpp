@@ -2,11 +2,8 @@
 // `derivlab scenario` binary: derivlab-plant (LOCKSTEP, the fault and the seed), two
 // derivlab-estimator processes, derivlab-diagnosis and derivlab-controller; the CLI only
 // listens. Each case is its own ctest test on its own domain, so they run in parallel.
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -27,7 +24,9 @@ constexpr int j_any = -100;  ///< any exit code (the outcome is checked from the
 json RunJson(const std::string& name, int domain, const std::string& args, int expect_code, ScenarioRun* run = nullptr) {
   ScenarioRun r = RunScenarioBinary("closed-loop-" + name, args + " --json --no-plot --seed 31 --domain " +
                                                                std::to_string(domain));
-  if (expect_code != j_any) EXPECT_EQ(r.code, expect_code) << r.out << "\n--- stderr ---\n" << r.err;
+  if (expect_code != j_any) {
+    EXPECT_EQ(r.code, expect_code) << r.out << "\n--- stderr ---\n" << r.err;
+  }
   json j;
   try {
     j = json::parse(r.out);
@@ -154,13 +153,9 @@ TEST(ClosedLoopServices, AFailingServiceIsNamedWithItsExitCodeAndLastLogLines) {
   fs::remove_all(out);
   const std::string cmd = "DERIVLAB_DOMAIN=76 " + (bin / "derivlab").string() + " scenario --no-plot --out " +
                           out.string() + " 2>&1";
-  std::string text;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) text += buf.data();
-  const int status = pclose(p);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << text;
+  const CommandRun run = RunCommand(cmd);
+  const std::string& text = run.out;
+  EXPECT_EQ(run.code, 1) << text;
   EXPECT_NE(text.find("diagnosis ended during start-up"), std::string::npos) << text;
   EXPECT_NE(text.find("exited with code 3"), std::string::npos) << text;
   EXPECT_NE(text.find("simulated diagnosis failure"), std::string::npos) << text;  // its last log line
@@ -182,13 +177,9 @@ TEST(ControllerService, BadDdsSettingsNameFileFieldAndValue) {
     const fs::path cfg = dir / (std::string(c.field) + ".textproto");
     std::ofstream(cfg) << "x_variant: \"vel-x\"\nphi_variant: \"vel-phi\"\n" << c.text;
     const std::string cmd = std::string(DERIVLAB_BIN_DIR) + "/derivlab-controller --config " + cfg.string() + " 2>&1";
-    std::string text;
-    FILE* p = popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::array<char, 4096> buf{};
-    while (fgets(buf.data(), buf.size(), p)) text += buf.data();
-    const int status = pclose(p);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << text;
+    const CommandRun run = RunCommand(cmd);
+    const std::string& text = run.out;
+    EXPECT_EQ(run.code, 2) << text;
     EXPECT_NE(text.find(cfg.filename().string()), std::string::npos) << text;
     EXPECT_NE(text.find(c.field), std::string::npos) << text;
     EXPECT_NE(text.find(c.value), std::string::npos) << text;

@@ -2,14 +2,13 @@
 // 20 % actuator loss. Real time, so nothing about speed is asserted: every process ends cleanly,
 // the diagnosis isolates and sizes the loss, the controller finishes its stabilisation and the
 // monitor measured every variant.
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "scenario_run.h"
 
 namespace {
 
@@ -19,13 +18,9 @@ TEST(PendulumLab, DeploymentRunsDiagnosesAndStabilisesAtTheLabPace) {
   const std::string cmd = "DERIVLAB_DOMAIN=78 " + std::string(DERIVLAB_BIN_DIR) + "/derivlab lab up " +
                           DERIVLAB_SOURCE_DIR + "/deploy/lab/pendulum.textproto --duration 20 --out " + out.string() +
                           " 2>&1";
-  std::string text;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) text += buf.data();
-  const int status = pclose(p);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << text;
+  const derivlab::pendulum::CommandRun run = derivlab::pendulum::RunCommand(cmd);
+  const std::string& text = run.out;
+  EXPECT_EQ(run.code, 0) << text;
   EXPECT_NE(text.find("all processes ended cleanly"), std::string::npos) << text;
   // Real time: the commands are held, not stepped, so the estimate varies a little run to run.
   const std::string key = "fault report at t = -0.220 s: actuator (estimate ";

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <utility>
 #include <map>
 #include <stdexcept>
 #include <thread>
@@ -44,6 +45,15 @@ std::vector<std::string> ChildEnvironment(const std::vector<std::string>& extra,
   return out;
 }
 
+ExecArgs::ExecArgs(const ProcessSpec& spec, std::vector<std::string> env)
+    : exe_(spec.executable), args_(spec.args), env_(std::move(env)) {
+  argv_.push_back(exe_.data());
+  for (auto& a : args_) argv_.push_back(a.data());
+  argv_.push_back(nullptr);
+  for (auto& e : env_) envp_.push_back(e.data());
+  envp_.push_back(nullptr);
+}
+
 std::string FindLoopbackDdsUri(const fs::path& from) {
   for (fs::path dir = from; !dir.empty(); dir = dir.parent_path()) {
     const fs::path p = dir / "deploy/cyclonedds/loopback.xml";
@@ -60,21 +70,12 @@ ChildProcess::ChildProcess(const ProcessSpec& spec, const fs::path& log, const s
   if (fd < 0) {
     throw std::runtime_error("cannot start " + spec.name + ": log file " + log.string() + ": " + strerror(errno));
   }
-  // Everything the child needs is built before fork (no allocation in the child).
-  std::vector<std::string> env = ChildEnvironment(spec.env, default_dds_uri);
-  std::vector<char*> envp, argv;
-  for (auto& s : env) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  std::string exe = spec.executable;
-  std::vector<std::string> args = spec.args;
-  argv.push_back(exe.data());
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  ExecArgs exec(spec, ChildEnvironment(spec.env, default_dds_uri));
   const pid_t pid = fork();
   if (pid < 0) {
     const int e = errno;
     close(fd);
-    throw std::runtime_error("cannot start " + spec.name + " (" + exe + "): fork: " + strerror(e));
+    throw std::runtime_error("cannot start " + spec.name + " (" + spec.executable + "): fork: " + strerror(e));
   }
   if (pid == 0) {
     // Same process group as the caller: a Ctrl-C on the terminal reaches the children too.
@@ -83,7 +84,7 @@ ChildProcess::ChildProcess(const ProcessSpec& spec, const fs::path& log, const s
     sigprocmask(SIG_SETMASK, &none, nullptr);
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
-    execve(exe.c_str(), argv.data(), envp.data());
+    execve(exec.path(), exec.argv(), exec.envp());
     const char* msg = "exec failed: ";
     (void)!write(STDERR_FILENO, msg, strlen(msg));
     const char* why = strerror(errno);

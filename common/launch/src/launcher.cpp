@@ -239,16 +239,7 @@ class Lab {
     int out[2], err[2];
     if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0)
       throw std::runtime_error(std::string("pipe: ") + strerror(errno));
-    // Build argv/envp before fork (no allocation in the child).
-    std::vector<std::string> env_strings = ChildEnvironment(spec.env, o_.default_dds_uri, o_.out_dir);
-    std::vector<char*> envp, argv;
-    for (auto& s : env_strings) envp.push_back(s.data());
-    envp.push_back(nullptr);
-    std::string exe = spec.executable;
-    std::vector<std::string> args = spec.args;
-    argv.push_back(exe.data());
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
+    ExecArgs exec(spec, ChildEnvironment(spec.env, o_.default_dds_uri, o_.out_dir));
 
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error(std::string("fork: ") + strerror(errno));
@@ -260,7 +251,7 @@ class Lab {
       sigprocmask(SIG_SETMASK, &none, nullptr);
       dup2(out[1], STDOUT_FILENO);
       dup2(err[1], STDERR_FILENO);
-      execve(exe.c_str(), argv.data(), envp.data());
+      execve(exec.path(), exec.argv(), exec.envp());
       const char* msg = "derivlab lab: exec failed\n";
       (void)!write(STDERR_FILENO, msg, strlen(msg));
       _exit(127);

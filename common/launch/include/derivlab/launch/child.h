@@ -21,6 +21,23 @@ std::vector<std::string> ChildEnvironment(const std::vector<std::string>& extra,
                                           const std::string& default_dds_uri,
                                           const std::string& out_dir = "");
 
+/// What execve() needs to start `spec`, built before fork (the child must not allocate):
+/// argv = executable + args, envp = `env` ("NAME=value"), both null-terminated.
+class ExecArgs {
+ public:
+  ExecArgs(const ProcessSpec& spec, std::vector<std::string> env);
+  ExecArgs(const ExecArgs&) = delete;
+  ExecArgs& operator=(const ExecArgs&) = delete;
+  const char* path() const noexcept { return exe_.c_str(); }
+  char* const* argv() noexcept { return argv_.data(); }
+  char* const* envp() noexcept { return envp_.data(); }
+
+ private:
+  std::string exe_;
+  std::vector<std::string> args_, env_;
+  std::vector<char*> argv_, envp_;
+};
+
 /// The loopback Cyclone DDS profile of this checkout: deploy/cyclonedds/loopback.xml in a
 /// folder above `from` (build/bin -> repo) as a file:// URI; "" when there is none.
 std::string FindLoopbackDdsUri(const std::filesystem::path& from);
