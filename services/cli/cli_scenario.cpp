@@ -71,6 +71,9 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
+/// A number, or null when it is not finite (a figure the run has none of).
+json Finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
 json StatsJson(const pd::ResidualStats& s) {
   return json{{"mean", s.mean},
               {"var", s.var},
@@ -486,7 +489,7 @@ void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::L
   j["success"] = r.success;
   j["outcome"] = r.outcome;
   j["final_angle_rad"] = r.final_angle_rad;
-  j["max_abs_angle_last_2s_rad"] = r.max_abs_angle_last_s_rad;
+  j["max_abs_angle_last_2s_rad"] = Finite(r.max_abs_angle_last_s_rad);
   j["cart_range_m"] = {r.cart_min_m, r.cart_max_m};
   j["rail_hit"] = r.rail_hit;
   j["residuals"] = {{"r1", StatsJson(rep.r1)}, {"r2", StatsJson(rep.r2)},
@@ -504,9 +507,9 @@ void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::L
       return json{{"success", s.success},
                   {"outcome", s.outcome},
                   {"max_abs_angle_after_lqr_rad", s.max_abs_angle_stabilise_rad},
-                  {"rms_angle_last_2s_rad", s.rms_angle_last_s_rad},
+                  {"rms_angle_last_2s_rad", Finite(s.rms_angle_last_s_rad)},
                   {"recovery_after_tap_s", std::isfinite(s.kick_recovery_s) ? json(s.kick_recovery_s) : json(nullptr)},
-                  {"settle_time_after_lqr_start_s", std::isfinite(s.settle_time_s) ? json(s.settle_time_s) : json(nullptr)},
+                  {"settle_time_after_lqr_start_s", Finite(s.settle_time_s)},
                   {"rms_cart_m", s.rms_cart_stabilise_m}};
     };
     j["ab"] = {{"window_s", a.ab_window_s}, {"tap_rad_s", x.ab_tap ? json(a.ab_kick_rad_s) : json(nullptr)},
@@ -563,7 +566,9 @@ void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::L
   if (!detected_any) o << "  (no report)\n";
   o << "outcome: " << (r.success ? "SUCCESS" : "FAILURE") << " (" << r.outcome << ")\n";
   o << "  final angle " << Fmt("%.4f", r.final_angle_rad) << " rad, max |phi| over the last 2 s "
-    << Fmt("%.4f", r.max_abs_angle_last_s_rad) << " rad, cart range [" << Fmt("%.3f", r.cart_min_m) << ", "
+    << (std::isnan(r.max_abs_angle_last_s_rad) ? std::string("n/a (the run ended before them)")
+                                                : Fmt("%.4f", r.max_abs_angle_last_s_rad) + " rad")
+    << ", cart range [" << Fmt("%.3f", r.cart_min_m) << ", "
     << Fmt("%.3f", r.cart_max_m) << "] m (rail +-0.8 m)\n";
   o << "events:\n";
   for (const auto& e : r.events) o << "  " << e << "\n";

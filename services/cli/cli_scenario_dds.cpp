@@ -475,8 +475,9 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     }
   }
   r.settle_time_s = settle;
-  r.max_abs_angle_last_s_rad = mx;
-  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : 0.0;
+  // A run that ended (rail hit) before the last 2 s has no figures for them.
+  r.max_abs_angle_last_s_rad = nq > 0 ? mx : kNaN;
+  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : kNaN;
   r.rms_cart_stabilise_m = cart_n > 0 ? std::sqrt(cart_sq / cart_n) : 0.0;
   r.final_angle_rad = n > 0 ? pd::WrapAngle(steps[n - 1].phi) : 0.0;
   r.residuals = diag.Residuals();

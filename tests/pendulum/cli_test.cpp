@@ -57,6 +57,20 @@ TEST(ScenarioCli, WithoutCompensationTheSwingUpFailsAndTheExitCodeSaysSo) {
   EXPECT_FALSE(j["success"].get<bool>());
 }
 
+TEST(ScenarioCli, ARailHitIsAFailureWithNoFiguresForTheMissingLastSeconds) {
+  // A 50 % over-gain is found and sized, but the swing-up still drives the cart into the rail
+  // at t = 4.3 s: the report has no "last 2 s" to speak of, and says so (null, not 0).
+  const CliRun r = Derivlab("scenario --in-process --fault actuator:1.5 --json --no-plot --out " + OutDir("rail"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["fault_detected"], "actuator");
+  EXPECT_NEAR(j["fault_estimate"].get<double>(), 1.5, 0.05);
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_TRUE(j["rail_hit"].get<bool>());
+  EXPECT_NE(j["outcome"].get<std::string>().find("rail"), std::string::npos) << j["outcome"];
+  EXPECT_TRUE(j["max_abs_angle_last_2s_rad"].is_null()) << j["max_abs_angle_last_2s_rad"];
+}
+
 TEST(ScenarioCli, TextReportWritesFiguresAndTheAbComparison) {
   const std::string dir = OutDir("text");
   const CliRun r = Derivlab("scenario --in-process --fault phi-offset:0.03 --ab --out " + dir);

@@ -167,8 +167,9 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   r.settle_time_s = settle;
   r.kick_recovery_s = recover;
   r.rms_cart_stabilise_m = cart_n > 0 ? std::sqrt(cart_sq / cart_n) : 0.0;
-  r.max_abs_angle_last_s_rad = mx;
-  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : 0.0;
+  // A run that ended (rail hit) before the success window has no figures for it.
+  r.max_abs_angle_last_s_rad = nq > 0 ? mx : std::numeric_limits<double>::quiet_NaN();
+  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : std::numeric_limits<double>::quiet_NaN();
   std::ostringstream why;
   if (r.rail_hit) {
     why << "failure: the cart hit the rail";

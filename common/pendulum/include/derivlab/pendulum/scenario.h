@@ -62,8 +62,8 @@ struct ScenarioResult {
   FaultReport report;
   DiagnosisConfig diagnosis;
   double final_angle_rad = 0.0;    ///< wrapped true φ at the end
-  double max_abs_angle_last_s_rad = 0.0;  ///< max |φ| over the success window
-  double rms_angle_last_s_rad = 0.0;
+  double max_abs_angle_last_s_rad = 0.0;  ///< max |φ| over the success window (NaN: the run ended before it)
+  double rms_angle_last_s_rad = 0.0;  ///< rms φ over the success window (NaN: the run ended before it)
   double cart_min_m = 0.0, cart_max_m = 0.0;
   double settle_time_s = std::numeric_limits<double>::quiet_NaN();  ///< after the LQR starts, |φ| < 0.05 from then on
   double max_abs_angle_stabilise_rad = 0.0;  ///< max |φ| after the LQR took over
