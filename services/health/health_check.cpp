@@ -15,21 +15,11 @@
 namespace derivlab::health {
 namespace {
 
-const char* StateName(int state) {
-  switch (state) {
-    case derivlab_msg_SERVICE_STARTING: return "starting";
-    case derivlab_msg_SERVICE_RUNNING: return "running";
-    case derivlab_msg_SERVICE_DEGRADED: return "degraded";
-    case derivlab_msg_SERVICE_STOPPING: return "stopping";
-    default: return "unknown";
-  }
-}
-
 std::string Describe(const derivlab_msg_ServiceHealth& h, double age_s) {
   return fmt::format(
       "{} ({}): {}, uptime {:.1f} s, samples in {} out {}, rejected {}, deadline misses {}, "
       "liveliness lost {}, health {:.1f} s old",
-      msg::GetName(h.service), msg::GetName(h.kind), StateName(h.state), h.uptime_s,
+      msg::GetName(h.service), msg::GetName(h.kind), msg::ServiceStateName(h.state), h.uptime_s,
       h.samples_in, h.samples_out,
       h.rejected_non_finite + h.rejected_duplicate + h.rejected_out_of_order + h.rejected_other,
       h.deadline_missed, h.liveliness_lost, age_s);

@@ -20,15 +20,6 @@ monitor::EstimateQuality Quality(derivlab_msg_EstimateStatus s) {
   return monitor::EstimateQuality::kNotReady;
 }
 
-const char* StateName(int s) {
-  switch (s) {
-    case derivlab_msg_SERVICE_STARTING: return "starting";
-    case derivlab_msg_SERVICE_RUNNING: return "running";
-    case derivlab_msg_SERVICE_DEGRADED: return "degraded";
-    case derivlab_msg_SERVICE_STOPPING: return "stopping";
-  }
-  return "?";
-}
 }  // namespace
 
 MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
@@ -214,7 +205,7 @@ void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
   services_[name] = {{"service", name},
                      {"kind", msg::GetName(h.kind)},
                      {"pid", h.pid},
-                     {"state", StateName(h.state)},
+                     {"state", msg::ServiceStateName(h.state)},
                      {"uptime_s", h.uptime_s},
                      {"samples_in", h.samples_in},
                      {"samples_out", h.samples_out},

@@ -47,4 +47,16 @@ std::string_view GetName(const char (&field)[N]) {
 /// Longest name a Name field holds (bytes).
 inline constexpr std::size_t kMaxNameLength = 31;
 
+/// The word for a ServiceHealth state ("starting", "running", "degraded", "stopping";
+/// "unknown" for a value this build does not know).
+inline const char* ServiceStateName(int state) noexcept {
+  switch (state) {
+    case derivlab_msg_SERVICE_STARTING: return "starting";
+    case derivlab_msg_SERVICE_RUNNING: return "running";
+    case derivlab_msg_SERVICE_DEGRADED: return "degraded";
+    case derivlab_msg_SERVICE_STOPPING: return "stopping";
+    default: return "unknown";
+  }
+}
+
 }  // namespace derivlab::msg
