@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -43,6 +44,9 @@ struct LabCase {
   double size;
   int domain;
 };
+
+// Shown in test listings as the fault, not as the struct's bytes.
+void PrintTo(const LabCase& c, std::ostream* os) { *os << c.fault; }
 
 class ClosedLoopFaults : public ::testing::TestWithParam<LabCase> {};
 

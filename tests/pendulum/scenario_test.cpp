@@ -1,6 +1,7 @@
 #include "derivlab/pendulum/scenario.h"
 
 #include <cmath>
+#include <ostream>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +18,9 @@ struct Case {
   FaultKind expect;
   double size;  // the true f_a, f_x or f_φ
 };
+
+// Shown in test listings as the fault, not as the struct's bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.fault; }
 
 class ScenarioFaults : public ::testing::TestWithParam<Case> {};
 
