@@ -22,5 +22,10 @@ services:
   est-m1: *host
   est-m2: *host
   plant: *host
-  # diagnosis: *host
-  # controller: *host
+  # The pendulum lab (profile "pendulum").
+  pendulum-monitor: *host
+  pendulum-est: *host
+  pendulum-est-backup: *host
+  pendulum-diagnosis: *host
+  pendulum-controller: *host
+  pendulum-plant: *host
