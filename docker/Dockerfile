@@ -1,5 +1,5 @@
-# derivlab's container image: one image for every lab service (plant, estimators, monitor; the
-# pendulum lab's diagnosis and controller once it is deployed) and their healthcheck.
+# derivlab's container image: one image for every lab service (plant, estimators, monitor, and
+# the pendulum lab's diagnosis and controller) and their healthcheck.
 #
 #   docker build -f docker/Dockerfile -t derivlab .        (context: the repository root)
 #
@@ -34,11 +34,11 @@ COPY idl/ /src/idl/
 COPY common/ /src/common/
 COPY services/ /src/services/
 
-# The executables the lab runs (derivlab-health is the containers' healthcheck); nothing else
-# is compiled. DERIVLAB_EXTRA_TARGETS adds more, e.g. "derivlab" for the CLI (hot swap of
+# The executables the labs run (derivlab-health is the containers' healthcheck; diagnosis and
+# controller are the pendulum lab's); nothing else is compiled. DERIVLAB_EXTRA_TARGETS adds more, e.g. "derivlab" for the CLI (hot swap of
 # variants from a container; it roughly doubles the compile time: it holds the pendulum
 # scenario and the offline studies).
-ARG DERIVLAB_TARGETS="derivlab-health derivlab-plant derivlab-estimator derivlab-monitor"
+ARG DERIVLAB_TARGETS="derivlab-health derivlab-plant derivlab-estimator derivlab-monitor derivlab-diagnosis derivlab-controller"
 ARG DERIVLAB_EXTRA_TARGETS=""
 ARG DERIVLAB_JOBS=""
 RUN targets="${DERIVLAB_TARGETS} ${DERIVLAB_EXTRA_TARGETS}" \
