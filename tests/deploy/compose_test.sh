@@ -16,13 +16,20 @@
 #   7. crashes one estimator (SIGKILL of the container's main process from the host, as a crash
 #      would) and checks that the restart policy brings it back and that the monitor receives
 #      its estimates again;
-#   8. tears the lab down, checks the monitor's final report on the volume, and stops the engine
-#      by its pid file.
+#   8. tears the lab down and checks the monitor's final report on the volume;
+#   9. brings the pendulum lab (compose profile "pendulum": REALTIME plant with a 20 % actuator
+#      loss, two estimators, diagnosis, controller, monitor) up on its own domain (domain + 1),
+#      waits for its one experiment to end and checks that controller and plant exited 0, that
+#      the diagnosis found the actuator loss and sized it near f_a = 0.8, that the controller
+#      finished its stabilisation, then stops the lab and checks the monitor's report of the
+#      pendulum variants;
+#  10. stops the engine by its pid file.
 # It cleans up on every exit path. A step that cannot run fails the test with a plain message:
 # a deployment that did not run is never reported as passed. It prints each phase's time and
 # the image sizes.
 #
-# Environment: DERIVLAB_CACHE_DIR (rootfs cache), DERIVLAB_COMPOSE_DOMAIN (default 100),
+# Environment: DERIVLAB_CACHE_DIR (rootfs cache), DERIVLAB_COMPOSE_DOMAIN (default 100; the
+# pendulum lab runs on the next domain),
 # DERIVLAB_KEEP_WORK=1 (keep the work folder with logs and reports),
 # DERIVLAB_COMPOSE_SOURCE: what to build and run: "worktree" (default: the checkout this script
 # is in), "head" (the committed tree, `git archive HEAD`, for a checkout where others have
@@ -49,6 +56,16 @@ image_uid=10001
 variants=(m1 m2)
 crash_service=est-m2
 crash_variant=m2
+# The lab of deploy/lab/pendulum.textproto (profile "pendulum", project $project-pendulum): its
+# own DDS domain, its services, the one-shot ones whose clean end (exit 0) the test waits for,
+# the variants its monitor compares and the actuator gain of its plant's fault.
+pendulum_domain=$((domain + 1))
+pendulum_project=$project-pendulum
+pendulum_services=(pendulum-monitor pendulum-est pendulum-est-backup pendulum-diagnosis
+                   pendulum-controller pendulum-plant)
+pendulum_oneshots=(pendulum-diagnosis pendulum-controller pendulum-plant)
+pendulum_variants=(diag-x diag-phi vel-x vel-phi fig4-phi vel-x-slow vel-phi-slow)
+pendulum_fault_gain=0.8
 
 work=$(mktemp -d /tmp/derivlab-compose-test.XXXXXX)
 case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
@@ -65,6 +82,7 @@ case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
 esac
 compose_files=(-f "$src/docker/docker-compose.yaml" -f "$src/docker/docker-compose.host.yaml")
 reports=$work/reports
+pendulum_reports=$work/pendulum-reports
 
 log() { printf '[compose-test] %s\n' "$*"; }
 fail() {
@@ -106,6 +124,7 @@ print_timings() {
 # ---- cleanup, on every exit path -------------------------------------------------------------
 engine_started=0
 lab_up=0
+pendulum_up=0
 cleanup() {
   local rc=$?
   set +e
@@ -116,6 +135,14 @@ cleanup() {
     fi
     log "tearing the lab down"
     "${compose[@]}" down --remove-orphans >/dev/null 2>&1
+  fi
+  if ((pendulum_up)); then
+    if ((rc != 0)); then
+      log "pendulum lab logs (last 40 lines per service):"
+      "${compose_pendulum[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
+    fi
+    log "tearing the pendulum lab down"
+    "${compose_pendulum[@]}" down --remove-orphans >/dev/null 2>&1
   fi
   if ((engine_started)); then
     stop_engine
@@ -201,35 +228,69 @@ command -v docker-compose >/dev/null || fail "docker-compose is missing"
 export DOCKER_HOST=unix://$engine_sock
 export DOCKER_BUILDKIT=0 COMPOSE_DOCKER_CLI_BUILD=0
 export DERIVLAB_TAG=$tag DERIVLAB_DOMAIN=$domain DERIVLAB_REPORTS_DIR=$reports
+export DERIVLAB_PENDULUM_DOMAIN=$pendulum_domain DERIVLAB_PENDULUM_REPORTS_DIR=$pendulum_reports
 docker() { "$docker_cli" "$@"; }
 compose=(docker-compose -p "$project" "${compose_files[@]}")
+compose_pendulum=(docker-compose -p "$pendulum_project" "${compose_files[@]}" --profile pendulum)
 
 # ---- 2. validate the compose files -----------------------------------------------------------
 phase "validate compose files"
 for files in "-f $src/docker/docker-compose.yaml" "${compose_files[*]}"; do
-  # shellcheck disable=SC2086
-  DOCKER_HOST=unix:///nonexistent docker-compose $files config -q ||
-    fail "docker-compose config -q rejects $files"
+  for profile in "" "--profile pendulum"; do
+    # shellcheck disable=SC2086
+    DOCKER_HOST=unix:///nonexistent docker-compose $files $profile config -q ||
+      fail "docker-compose config -q rejects $files $profile"
+  done
 done
 DOCKER_HOST=unix:///nonexistent "${compose[@]}" config >"$work/host-config.yaml" ||
   fail "docker-compose config failed for the host-network lab"
 DOCKER_HOST=unix:///nonexistent docker-compose -f "$src/docker/docker-compose.yaml" config \
   >"$work/lab-config.yaml" || fail "docker-compose config failed for the lab network"
-# The schema check accepts nonsense such as `restart: sometimes`: check what this lab relies on.
-python3 - "$work/host-config.yaml" "$work/lab-config.yaml" <<'EOF' || fail "compose files do not hold what the lab relies on"
-import sys, yaml
+# The schema check accepts nonsense such as `restart: sometimes`: check what the labs rely on.
+# `config` lists every service, whatever its profile. It also writes the Chen lab's services
+# (those in no profile: what a plain `up` starts) to chen-services.
+python3 - "$work/host-config.yaml" "$work/lab-config.yaml" "$src/deploy" "$domain" "$pendulum_domain" \
+  "$work/chen-services" "${pendulum_oneshots[*]}" "${pendulum_services[*]}" <<'EOF' ||
+import re, sys, yaml
 host = yaml.safe_load(open(sys.argv[1]))
 lab = yaml.safe_load(open(sys.argv[2]))
+deploy, domain, pendulum_domain, chen_out = sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]
+oneshots, pendulum = set(sys.argv[7].split()), set(sys.argv[8].split())
 errors = []
-need = {"plant", "est-m1", "est-m2", "monitor"}
+need = {"plant", "est-m1", "est-m2", "monitor"} | pendulum
 for name, cfg in (("host-network", host), ("lab-network", lab)):
     services = cfg.get("services", {})
     missing = need - set(services)
     if missing:
         errors.append(f"{name}: services {sorted(missing)} missing")
     for s, c in services.items():
-        if c.get("restart") not in ("unless-stopped", "on-failure", "always"):
+        env = c.get("environment", {})
+        if s in pendulum:
+            if c.get("profiles") != ["pendulum"]:
+                errors.append(f"{name}: {s}: profiles {c.get('profiles')!r}, not [pendulum]")
+            if str(env.get("DERIVLAB_DOMAIN")) != pendulum_domain:
+                errors.append(f"{name}: {s}: DDS domain {env.get('DERIVLAB_DOMAIN')!r}, not the pendulum lab's {pendulum_domain}")
+        elif c.get("profiles"):
+            errors.append(f"{name}: {s}: in profiles {c['profiles']}: a plain `up` would not start it")
+        elif str(env.get("DERIVLAB_DOMAIN")) != domain:
+            errors.append(f"{name}: {s}: DDS domain {env.get('DERIVLAB_DOMAIN')!r}, not the Chen lab's {domain}")
+        if s in oneshots:
+            # One experiment, ended by the service itself: a restart would start another.
+            if c.get("restart") != "no":
+                errors.append(f"{name}: {s}: restart policy {c.get('restart')!r}: a one-shot service must not restart")
+        elif c.get("restart") not in ("unless-stopped", "on-failure", "always"):
             errors.append(f"{name}: {s}: restart policy {c.get('restart')!r} does not restart a crash")
+        # The DDS service name (DERIVLAB_SERVICE_NAME overrides the config's) must be the name
+        # the other configs use for it (source, controller, variant owners) and the healthcheck's.
+        cmd = c.get("command", [])
+        if "--config" in cmd:
+            path = cmd[cmd.index("--config") + 1].replace("/etc/derivlab", deploy, 1)
+            m = re.search(r'^name: "([^"]*)"', open(path).read(), re.M)
+            if not m or m.group(1) != env.get("DERIVLAB_SERVICE_NAME"):
+                errors.append(f"{name}: {s}: DERIVLAB_SERVICE_NAME {env.get('DERIVLAB_SERVICE_NAME')!r}"
+                              f" is not the name {m.group(1) if m else None!r} in {path}")
+        else:
+            errors.append(f"{name}: {s}: no --config in its command")
         if not c.get("healthcheck", {}).get("test"):
             errors.append(f"{name}: {s}: no healthcheck")
         if not any(str(v).endswith(":/etc/derivlab:ro") for v in c.get("volumes", [])):
@@ -248,14 +309,19 @@ for s, c in lab["services"].items():
     uri = c.get("environment", {}).get("CYCLONEDDS_URI", "")
     if c.get("network_mode") == "host" or not uri.endswith("/cyclonedds/lab-network.xml"):
         errors.append(f"lab-network: {s}: not on the lab network profile ({uri!r})")
-if "monitor" in host["services"] and not any(
-        str(v).split(":")[1:2] == ["/var/lib/derivlab/reports"] for v in host["services"]["monitor"].get("volumes", [])):
-    errors.append("host-network: monitor: reports folder not on a mounted volume")
+for m in ("monitor", "pendulum-monitor"):
+    if m in host["services"] and not any(
+            str(v).split(":")[1:2] == ["/var/lib/derivlab/reports"] for v in host["services"][m].get("volumes", [])):
+        errors.append(f"host-network: {m}: reports folder not on a mounted volume")
+with open(chen_out, "w") as f:
+    f.writelines(s + "\n" for s, c in host["services"].items() if not c.get("profiles"))
 for e in errors:
     print("  " + e, file=sys.stderr)
 sys.exit(1 if errors else 0)
 EOF
-log "both compose files valid; every host-network service: network_mode host, loopback profile"
+  fail "compose files do not hold what the labs rely on"
+log "both compose files valid, with and without profile pendulum; every host-network service:" \
+  "network_mode host, loopback profile; pendulum lab on domain $pendulum_domain"
 
 # ---- 3. the engine ---------------------------------------------------------------------------
 phase "start engine"
@@ -349,7 +415,8 @@ docker run --rm --network none --entrypoint sh "$image" -c '
   for c in cc gcc g++ c++ clang cmake ld as make; do
     if command -v "$c" >/dev/null; then echo "$c"; exit 1; fi
   done' >"$work/compilers" || fail "the runtime image has build tools: $(cat "$work/compilers")"
-for exe in derivlab-plant derivlab-estimator derivlab-monitor derivlab-health; do
+for exe in derivlab-plant derivlab-estimator derivlab-monitor derivlab-health derivlab-diagnosis \
+  derivlab-controller; do
   docker run --rm --network none "$image" "$exe" --help >/dev/null || fail "$exe --help fails in $image"
 done
 log "$image: runs as uid $uid, no compiler or build tool, each service's --help works"
@@ -362,7 +429,8 @@ lab_up=1
 "${compose[@]}" up -d --no-build >"$work/up.log" 2>&1 || fail "docker-compose up failed: $(tail -n 10 "$work/up.log")"
 networks=$(docker network ls --format '{{.Name}}' | sort | tr '\n' ' ')
 [[ $networks == "host none " ]] || fail "the engine has networks '$networks': the host-network lab must create none"
-mapfile -t services < <("${compose[@]}" config --services)
+# The Chen lab's services: those a plain `up` starts (`config --services` lists every profile's).
+mapfile -t services <"$work/chen-services"
 # Container ids, once (docker-compose is slow to start); a restart keeps the container's id.
 declare -A cids
 for s in "${services[@]}"; do
@@ -375,6 +443,8 @@ for s in "${services[@]}"; do
     grep -qx "CYCLONEDDS_URI=file:///etc/derivlab/cyclonedds/loopback.xml" ||
     fail "service $s does not run with the loopback Cyclone DDS profile"
 done
+n=$(docker ps -q --filter "label=com.docker.compose.project=$project" | wc -l)
+((n == ${#services[@]})) || fail "a plain up started $n containers, not the Chen lab's ${#services[@]}"
 log "services up, all on the host network with the loopback profile: ${services[*]}"
 
 all_healthy() {
@@ -477,6 +547,103 @@ sys.exit(0 if ok else 1)
 EOF
 ls "$reports" | sed 's/^/    reports: /'
 
+# ---- 9. the pendulum lab ---------------------------------------------------------------------
+# deploy/lab/pendulum.textproto as containers: profile "pendulum", its own compose project and
+# DDS domain. Naming its services starts them only (not the Chen lab's).
+phase "pendulum lab"
+mkdir -p "$pendulum_reports"
+chown "$image_uid:$image_uid" "$pendulum_reports"
+pendulum_up=1
+t_pendulum=$(now)
+"${compose_pendulum[@]}" up -d --no-build "${pendulum_services[@]}" >"$work/pendulum-up.log" 2>&1 ||
+  fail "docker-compose --profile pendulum up failed: $(tail -n 10 "$work/pendulum-up.log")"
+declare -A pcids
+for s in "${pendulum_services[@]}"; do
+  cid=$("${compose_pendulum[@]}" ps -q "$s")
+  [[ -n $cid ]] || fail "pendulum service $s has no container"
+  pcids[$s]=$cid
+  mode=$(docker inspect -f '{{.HostConfig.NetworkMode}}' "$cid")
+  [[ $mode == host ]] || fail "pendulum service $s runs with network mode $mode"
+  env=$(docker inspect -f '{{range .Config.Env}}{{println .}}{{end}}' "$cid")
+  grep -qx "CYCLONEDDS_URI=file:///etc/derivlab/cyclonedds/loopback.xml" <<<"$env" ||
+    fail "pendulum service $s does not run with the loopback Cyclone DDS profile"
+  grep -qx "DERIVLAB_DOMAIN=$pendulum_domain" <<<"$env" ||
+    fail "pendulum service $s is not on the pendulum lab's DDS domain $pendulum_domain"
+done
+left=$(docker ps -q --filter "label=com.docker.compose.project=$pendulum_project" \
+  --filter "label=com.docker.compose.service=plant")
+[[ -z $left ]] || fail "the pendulum profile started the Chen lab's plant too"
+networks=$(docker network ls --format '{{.Name}}' | sort | tr '\n' ' ')
+[[ $networks == "host none " ]] || fail "the engine has networks '$networks': the host-network lab must create none"
+log "pendulum lab up on domain $pendulum_domain: ${pendulum_services[*]}"
+
+# The plant runs one experiment (side-step, swing-up, 5 s of stabilisation: 9.6 s of plant
+# time, real time) and ends on the controller's MODE_STOP; the controller ends after it.
+experiment_over() {
+  local s
+  for s in pendulum-controller pendulum-plant; do
+    [[ $(docker inspect -f '{{.State.Status}}' "${pcids[$s]}") == exited ]] || return 1
+  done
+}
+wait_for 120 "the pendulum controller and plant to end their experiment" experiment_over
+log "pendulum controller and plant ended $(elapsed "$t_pendulum") s after up"
+for s in "${pendulum_oneshots[@]}"; do
+  read -r st code restarts <<<"$(docker inspect -f '{{.State.Status}} {{.State.ExitCode}} {{.RestartCount}}' "${pcids[$s]}")"
+  [[ $st == exited ]] || fail "$s is still $st after the experiment ended"
+  ((code == 0)) || fail "$s exited with code $code: $(docker logs --tail 5 "${pcids[$s]}" 2>&1 | tr '\n' ' ')"
+  ((restarts == 0)) || fail "$s was restarted $restarts time(s): a one-shot service must not restart"
+done
+log "diagnosis, controller and plant exited 0, none restarted"
+docker logs "${pcids[pendulum-diagnosis]}" >"$work/pendulum-diagnosis.log" 2>&1
+docker logs "${pcids[pendulum-controller]}" >"$work/pendulum-controller.log" 2>&1
+docker logs "${pcids[pendulum-plant]}" >"$work/pendulum-plant.log" 2>&1
+# services/diagnosis: "fault report at t = -0.220 s: actuator (estimate 0.80123): ..."
+report=$(grep -o 'fault report at t = [-0-9.]* s: [^(]*(estimate [^)]*)' "$work/pendulum-diagnosis.log" | head -n 1)
+[[ -n $report ]] || fail "the pendulum diagnosis logged no fault report: $(tail -n 3 "$work/pendulum-diagnosis.log")"
+log "diagnosis: $report"
+read -r kind estimate <<<"$(sed -E 's/.* s: (.*) \(estimate (.*)\)$/\1 \2/' <<<"$report")"
+[[ $kind == actuator ]] || fail "the diagnosis found '$kind', not the plant's actuator loss: $report"
+awk -v e="$estimate" -v f="$pendulum_fault_gain" 'BEGIN { d = e - f; if (d < 0) d = -d; exit !(d <= 0.1 * f) }' ||
+  fail "the diagnosis sized the actuator loss at f_a = $estimate, not within 10 % of $pendulum_fault_gain"
+# services/controller: "finished in phase stabilise after N commands" (exit 0 only then).
+finished=$(grep -o 'finished in phase .*' "$work/pendulum-controller.log" | tail -n 1)
+[[ $finished == "finished in phase stabilise after "*" commands"* ]] ||
+  fail "the pendulum controller did not finish its stabilisation: ${finished:-no 'finished in phase' line}"
+log "controller: $finished"
+grep -q 'MODE_STOP received' "$work/pendulum-plant.log" ||
+  fail "the pendulum plant did not end on the controller's MODE_STOP: $(tail -n 3 "$work/pendulum-plant.log")"
+log "plant: $(grep -o 'MODE_STOP received.*' "$work/pendulum-plant.log" | head -n 1)"
+
+# The monitor and the estimators run until stopped; the monitor writes its report then.
+"${compose_pendulum[@]}" stop >"$work/pendulum-stop.log" 2>&1 || fail "docker-compose stop of the pendulum lab failed"
+"${compose_pendulum[@]}" logs --no-color >"$work/pendulum-lab.log" 2>&1 || true
+"${compose_pendulum[@]}" down --remove-orphans >"$work/pendulum-down.log" 2>&1 ||
+  fail "docker-compose down of the pendulum lab failed"
+pendulum_up=0
+left=$(docker ps -aq --filter "label=com.docker.compose.project=$pendulum_project")
+[[ -z $left ]] || fail "pendulum containers left after down: $left"
+left=$(docker ps -aq)
+[[ -z $left ]] || fail "containers left in the engine after both labs went down: $left"
+[[ -s $pendulum_reports/report.json ]] || fail "no report.json in the pendulum monitor's reports folder"
+python3 - "$pendulum_reports/report.json" "${pendulum_variants[@]}" <<'EOF' ||
+import json, sys
+report = json.load(open(sys.argv[1]))
+by_id = {v.get("id"): v for v in report.get("variants", [])}
+ok = True
+for vid in sys.argv[2:]:
+    v = by_id.get(vid)
+    if not v or not v.get("received"):
+        print(f"  variant {vid}: no estimates in the pendulum report", file=sys.stderr)
+        ok = False
+        continue
+    print(f"[compose-test] pendulum report: variant {vid} (M = {v.get('order')}): received {v['received']},"
+          f" delay measured {v.get('delay_measured_s')} s / predicted {v.get('delay_predicted_s')} s")
+sys.exit(0 if ok else 1)
+EOF
+  fail "the pendulum monitor's report.json lacks estimates of a pendulum variant"
+ls "$pendulum_reports" | sed 's/^/    pendulum reports: /'
+
+# ---- 10. the engine --------------------------------------------------------------------------
 phase "stop engine"
 # Older builds' untagged layers; this build's stay cached (tagged) for the next run.
 docker image prune -f >/dev/null 2>&1 || true
