@@ -1,8 +1,11 @@
 # The docker-compose lab deployment, exercised for real: builds the image, runs the host-network
-# lab in a Docker engine started by hand, crashes an estimator and checks the restart policy.
-# Needs root and Debian's archive (it installs docker.io, docker-compose, debootstrap). Measured
-# on the loaded 2-core dev machine: about 1 min with every layer cached, 9.5 min when the
-# sources changed (the compile), 8 min from a cold cache (23 min while the machine was busy).
+# Chen lab in a Docker engine started by hand (domain 100), crashes an estimator and checks the
+# restart policy, then runs the pendulum lab (profile "pendulum", domain 101) through its one
+# experiment and checks the diagnosis and the controller's outcome. Needs root and Debian's
+# archive (it installs docker.io, docker-compose, debootstrap). Measured on the 2-core dev
+# machine: about 1 min with every layer cached (62 s, of which the pendulum phase 18 s), 7.5 min
+# when the sources changed (441 s: the compile, 373 s), 10 min from a cold cache at load 1-3
+# (616 s before the pendulum lab; 23 min while the machine was busy).
 # It runs alone (it starts its own engine).
 add_test(NAME deploy.compose
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compose_test.sh)
