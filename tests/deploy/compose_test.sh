@@ -183,6 +183,27 @@ stop_engine() {
   engine_started=0
 }
 
+# report_has_variants LABEL REPORT VARIANT...: succeeds when every VARIANT has estimates in the
+# monitor's REPORT (its report.json); prints one line per variant.
+report_has_variants() {
+  python3 - "$@" <<'EOF'
+import json, sys
+label, path, ids = sys.argv[1], sys.argv[2], sys.argv[3:]
+by_id = {v.get("id"): v for v in json.load(open(path)).get("variants", [])}
+ok = True
+for vid in ids:
+    v = by_id.get(vid)
+    if not v or not v.get("received"):
+        print(f"  variant {vid}: no estimates in the {label}", file=sys.stderr)
+        ok = False
+        continue
+    print(f"[compose-test] {label}: variant {vid} (M = {v.get('order')}): received {v['received']},"
+          f" rmse {v.get('rmse')}, delay measured {v.get('delay_measured_s')} s"
+          f" / predicted {v.get('delay_predicted_s')} s")
+sys.exit(0 if ok else 1)
+EOF
+}
+
 # Waits until "$@" succeeds, polling every 1 s for at most $timeout_s seconds.
 wait_for() {
   local timeout_s=$1 what=$2
@@ -529,22 +550,8 @@ lab_up=0
 left=$(docker ps -aq --filter "label=com.docker.compose.project=$project")
 [[ -z $left ]] || fail "containers left after down: $left"
 [[ -s $reports/report.json ]] || fail "no report.json on the monitor's volume after the run"
-python3 - "$reports/report.json" "${variants[@]}" <<'EOF' || fail "the final report.json lacks estimates of a variant"
-import json, sys
-report = json.load(open(sys.argv[1]))
-by_id = {v.get("id"): v for v in report.get("variants", [])}
-ok = True
-for vid in sys.argv[2:]:
-    v = by_id.get(vid)
-    if not v or not v.get("received"):
-        print(f"  variant {vid}: no estimates in the final report", file=sys.stderr)
-        ok = False
-        continue
-    print(f"[compose-test] final report: variant {vid} (M = {v.get('order')}): received {v['received']},"
-          f" rmse {v.get('rmse')}, delay measured {v.get('delay_measured_s')} s"
-          f" / predicted {v.get('delay_predicted_s')} s")
-sys.exit(0 if ok else 1)
-EOF
+report_has_variants "final report" "$reports/report.json" "${variants[@]}" ||
+  fail "the final report.json lacks estimates of a variant"
 ls "$reports" | sed 's/^/    reports: /'
 
 # ---- 9. the pendulum lab ---------------------------------------------------------------------
@@ -625,21 +632,7 @@ left=$(docker ps -aq --filter "label=com.docker.compose.project=$pendulum_projec
 left=$(docker ps -aq)
 [[ -z $left ]] || fail "containers left in the engine after both labs went down: $left"
 [[ -s $pendulum_reports/report.json ]] || fail "no report.json in the pendulum monitor's reports folder"
-python3 - "$pendulum_reports/report.json" "${pendulum_variants[@]}" <<'EOF' ||
-import json, sys
-report = json.load(open(sys.argv[1]))
-by_id = {v.get("id"): v for v in report.get("variants", [])}
-ok = True
-for vid in sys.argv[2:]:
-    v = by_id.get(vid)
-    if not v or not v.get("received"):
-        print(f"  variant {vid}: no estimates in the pendulum report", file=sys.stderr)
-        ok = False
-        continue
-    print(f"[compose-test] pendulum report: variant {vid} (M = {v.get('order')}): received {v['received']},"
-          f" delay measured {v.get('delay_measured_s')} s / predicted {v.get('delay_predicted_s')} s")
-sys.exit(0 if ok else 1)
-EOF
+report_has_variants "pendulum report" "$pendulum_reports/report.json" "${pendulum_variants[@]}" ||
   fail "the pendulum monitor's report.json lacks estimates of a pendulum variant"
 ls "$pendulum_reports" | sed 's/^/    pendulum reports: /'
 
