@@ -1,5 +1,6 @@
 #include "controller_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -307,7 +308,21 @@ void ControllerNode::Advance() {
   const double t_end = up_.end_s() + settings_.stabilise_s;
   while (!finished_) {
     auto it = steps_.find(next_k_);
-    if (it == steps_.end() || !it->second.have_meas) return;
+    if (it == steps_.end() || !it->second.have_meas) {
+      // A free-running plant does not send a measurement again that was lost, rejected or
+      // published before this reader matched: once a later one is here, go on from it rather
+      // than wait forever (a lockstep plant never has a later measurement before this step's
+      // command, so there this only waits).
+      const auto later = std::find_if(steps_.upper_bound(next_k_), steps_.end(),
+                                      [](const auto& kv) { return kv.second.have_meas; });
+      if (later == steps_.end()) return;
+      svc_.log().warn("no measurement of step(s) {}..{} (lost, rejected, or published before this controller "
+                      "listened): going on at step {}",
+                      next_k_, later->first - 1, later->first);
+      svc_.health().gaps += later->first - next_k_;
+      next_k_ = later->first;
+      it = steps_.erase(steps_.begin(), later);
+    }
     Step& s = it->second;
     const bool primary = s.xd.has_value() && s.pd.has_value();
     const bool backup = s.bxd.has_value() && s.bpd.has_value();
