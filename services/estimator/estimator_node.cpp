@@ -137,8 +137,10 @@ int EstimatorNode::Run(double duration_s) {
                   settings_.source.empty() ? "" : " from " + settings_.source,
                   on_receive_thread_ ? "real time: handled on the DDS receive thread"
                                      : "lossless: handled on the waitset thread");
+  // The listener is removed on every way out of Run (it uses this node's state).
+  const dds::Reader<derivlab_msg_Measurement>::ListenerScope listener_scope(measurements_);
   if (on_receive_thread_) {
-    measurements_.SetDataListener(locked(&EstimatorNode::OnMeasurements));
+    measurements_.SetDataListener(locked(&EstimatorNode::OnMeasurements), [this] { svc_.RequestStop(); });
   } else {
     ws.Attach(measurements_.condition(), locked(&EstimatorNode::OnMeasurements));
   }
@@ -146,6 +148,7 @@ int EstimatorNode::Run(double duration_s) {
   svc_.PublishHealth();
   const bool timed_out = ws.Run(duration_s, settings_.health_period_s, locked(&EstimatorNode::Tick));
   measurements_.SetDataListener({});  // returns once a handler in progress is done
+  measurements_.RethrowListenerError();  // a failed handler stopped the loop: say why, exit 1
   estimates_.WaitForAcks(1.0);
   svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
                   timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),

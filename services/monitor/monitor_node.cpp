@@ -308,12 +308,17 @@ int MonitorNode::Run() {
   // listeners): the receipt time of an estimate is stamped where it arrives, without waiting
   // for this thread to wake up, and no cache fills up between two wake-ups at high rates.
   // Health, control and the tick run on this waitset thread; mu_ serialises them all.
+  // The listeners are removed on every way out of Run (they use this node's state); a handler
+  // that throws stops the loop, and its error is raised after the final report.
+  const dds::Reader<derivlab_msg_GroundTruth>::ListenerScope truth_scope(truth_);
+  const dds::Reader<derivlab_msg_Estimate>::ListenerScope estimates_scope(estimates_);
+  const auto stop = [this] { svc_.RequestStop(); };
   truth_.SetDataListener([this] {
     std::lock_guard lock(mu_);
     truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
       if (info.valid_data) OnTruth(s);
     });
-  });
+  }, stop);
   estimates_.SetDataListener([this] {
     // Receipt is now, not when this thread gets the lock: the tick (summaries, reports) may
     // hold it for a while, which delays the bookkeeping but is no latency of the estimates.
@@ -322,7 +327,7 @@ int MonitorNode::Run() {
     estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       OnEstimate(e, info, rx_ns);
     });
-  });
+  }, stop);
   ws.Attach(health_.condition(), [this] {
     std::lock_guard lock(mu_);
     health_.Take([this](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
@@ -363,6 +368,8 @@ int MonitorNode::Run() {
   std::printf("monitor final table (%zu variant(s), %.1f s)\n%s", monitor_.trackers().size(),
               svc_.uptime_s(), monitor::FormatTable(monitor_.Summaries()).c_str());
   std::fflush(stdout);
+  truth_.RethrowListenerError();  // the report holds what came in before; the error says why
+  estimates_.RethrowListenerError();
   return ok ? 0 : 1;
 }
 

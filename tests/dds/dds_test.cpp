@@ -2,8 +2,11 @@
 // each test on its own domain so tests can run in parallel.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -93,6 +96,64 @@ TEST(Dds, WriteReadRoundTripThroughAWaitSet) {
   ASSERT_EQ(seqs.size(), static_cast<std::size_t>(kCount));
   for (int k = 0; k < kCount; ++k) EXPECT_EQ(seqs[k], static_cast<std::uint64_t>(k));
   EXPECT_EQ(reader.counters().samples_lost.load(), 0u);
+}
+
+TEST(Dds, DataListenerTakesEverySampleAndStopsWhenItsScopeEnds) {
+  UseDomain(34);
+  Participant p;
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.001, Delivery::kLossless));
+  Reader<derivlab_msg_Measurement> reader(p, SensorStreamQos(0.001, Delivery::kLossless));
+  ASSERT_TRUE(writer.WaitForReaders(1, 10.0));
+  ASSERT_TRUE(writer.Write(MakeMeasurement(0)));  // before the listener: handed over at once
+  std::atomic<int> taken{0};
+  {
+    const Reader<derivlab_msg_Measurement>::ListenerScope scope(reader);
+    reader.SetDataListener([&] {
+      reader.Take([&](const derivlab_msg_Measurement&, const SampleInfo& info) {
+        if (info.valid_data) ++taken;
+      });
+    });
+    for (int k = 1; k < 50; ++k) ASSERT_TRUE(writer.Write(MakeMeasurement(k)));
+    for (int i = 0; i < 1000 && taken.load() < 50; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_EQ(taken.load(), 50);
+  }  // the scope removed the listener: later samples stay in the reader
+  ASSERT_TRUE(writer.Write(MakeMeasurement(50)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(taken.load(), 50);
+  int left = 0;
+  reader.Take([&](const derivlab_msg_Measurement& m, const SampleInfo& info) {
+    if (info.valid_data && m.seq == 50) ++left;
+  });
+  EXPECT_EQ(left, 1);
+}
+
+TEST(Dds, AThrowingDataListenerIsReportedNotFatal) {
+  // An exception must not unwind through Cyclone's C code (that would abort the process): the
+  // first one is kept for the owner and its error hook runs.
+  UseDomain(35);
+  Participant p;
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.001, Delivery::kLossless));
+  Reader<derivlab_msg_Measurement> reader(p, SensorStreamQos(0.001, Delivery::kLossless));
+  ASSERT_TRUE(writer.WaitForReaders(1, 10.0));
+  std::atomic<int> errors{0};
+  reader.SetDataListener(
+      [&] {
+        reader.Take([](const derivlab_msg_Measurement& m, const SampleInfo&) {
+          throw std::runtime_error("bad sample " + std::to_string(m.seq));
+        });
+      },
+      [&] { ++errors; });
+  ASSERT_TRUE(writer.Write(MakeMeasurement(7)));
+  for (int i = 0; i < 500 && errors.load() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  reader.SetDataListener({});
+  EXPECT_GE(errors.load(), 1);
+  try {
+    reader.RethrowListenerError();
+    ADD_FAILURE() << "no error kept";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "bad sample 7");
+  }
+  EXPECT_NO_THROW(reader.RethrowListenerError());  // once
 }
 
 TEST(Dds, DeadlineMissIsCountedOnBothSides) {

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 
@@ -59,6 +60,9 @@ struct StatusState {
   /// Reader only: called on Cyclone's receive thread when data arrived (see
   /// Reader::SetDataListener); empty = no data-available listener.
   std::function<void()> on_data;
+  /// Reader only: the first exception a data listener threw (it must not unwind through
+  /// Cyclone's C frames); see Reader::RethrowListenerError.
+  std::exception_ptr listener_error;
 };
 
 /// Creates a listener that updates `state` for every status above and, with `data_available`,

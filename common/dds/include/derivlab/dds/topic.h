@@ -9,6 +9,7 @@
 #include <dds/dds.h>
 
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
@@ -194,18 +195,49 @@ class Reader {
   /// low-latency path of real-time nodes). `fn` typically calls Take(); it runs concurrently
   /// with the owner's other threads (guard shared state) and must not block: a reliable write
   /// that blocks in flow control there would stall the acknowledgements it waits for.
-  /// `fn` is also called once here, for what arrived before. An empty `fn` removes the
-  /// listener; either call waits until a callback in progress has returned, so after
-  /// SetDataListener({}) nothing of the old `fn` runs any more. Do not
+  /// `fn` is also called once here, for what arrived before. An exception from `fn` is caught
+  /// (it must not unwind through Cyclone's C code): the first one is kept for
+  /// RethrowListenerError() and `on_error` (e.g. Service::RequestStop) is called.
+  /// An empty `fn` removes the listener; either call waits until a callback in progress has
+  /// returned, so after SetDataListener({}) nothing of the old `fn` runs any more. Do not
   /// attach condition() to a waitset as well: the listener takes the samples first.
   /// Not to be called from inside `fn`. Throws DdsError.
-  void SetDataListener(std::function<void()> fn) {
+  void SetDataListener(std::function<void()> fn, std::function<void()> on_error = {}) {
     Install(false);  // waits for a callback in progress: nothing reads on_data after this
-    state_->on_data = std::move(fn);
-    if (!state_->on_data) return;
+    state_->on_data = nullptr;
+    if (!fn) return;
+    state_->on_data = [s = state_.get(), fn = std::move(fn), on_error = std::move(on_error)] {
+      try {
+        fn();
+      } catch (...) {
+        if (!s->listener_error) s->listener_error = std::current_exception();
+        if (on_error) on_error();
+      }
+    };
     Install(true);
     state_->on_data();  // what arrived before the listener was in place
   }
+  /// Rethrows (once) what a data listener threw. Call after SetDataListener({}).
+  void RethrowListenerError() {
+    if (auto e = std::exchange(state_->listener_error, nullptr)) std::rethrow_exception(e);
+  }
+  /// Removes `reader`'s data listener when it goes out of scope, also when an exception leaves
+  /// the owner's loop: the listener's handler uses state the owner destroys after it.
+  class ListenerScope {
+   public:
+    explicit ListenerScope(Reader& reader) noexcept : reader_(&reader) {}
+    ListenerScope(const ListenerScope&) = delete;
+    ListenerScope& operator=(const ListenerScope&) = delete;
+    ~ListenerScope() {
+      try {
+        reader_->SetDataListener({});
+      } catch (...) {  // the reader's own destructor removes it at the latest
+      }
+    }
+
+   private:
+    Reader* reader_;
+  };
   /// Waits up to `timeout_s` for at least `count` matched writers; true when they matched.
   bool WaitForWriters(std::uint32_t count, double timeout_s) const;
   /// Writers matched now.
