@@ -125,25 +125,22 @@ print_timings() {
 engine_started=0
 lab_up=0
 pendulum_up=0
+# teardown LABEL COMPOSE_ARRAY RC: a lab's last log lines when the test failed (RC != 0), then
+# `down` (COMPOSE_ARRAY: the name of the array holding its docker-compose command).
+teardown() {
+  local -n cmd=$2
+  if (($3 != 0)); then
+    log "$1 logs (last 40 lines per service):"
+    "${cmd[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
+  fi
+  log "tearing the $1 down"
+  "${cmd[@]}" down --remove-orphans >/dev/null 2>&1
+}
 cleanup() {
   local rc=$?
   set +e
-  if ((lab_up)); then
-    if ((rc != 0)); then
-      log "lab logs (last 40 lines per service):"
-      "${compose[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
-    fi
-    log "tearing the lab down"
-    "${compose[@]}" down --remove-orphans >/dev/null 2>&1
-  fi
-  if ((pendulum_up)); then
-    if ((rc != 0)); then
-      log "pendulum lab logs (last 40 lines per service):"
-      "${compose_pendulum[@]}" logs --no-color --tail 40 2>&1 | sed 's/^/    /'
-    fi
-    log "tearing the pendulum lab down"
-    "${compose_pendulum[@]}" down --remove-orphans >/dev/null 2>&1
-  fi
+  ((lab_up)) && teardown lab compose "$rc"
+  ((pendulum_up)) && teardown "pendulum lab" compose_pendulum "$rc"
   if ((engine_started)); then
     stop_engine
   fi
