@@ -160,21 +160,32 @@ void Service::WatchWriter(const dds::StatusCounters& counters, bool main) {
 dds::StatusCallback Service::LogEvents(const std::string& what) {
   auto logger = logger_;
   auto* last = &last_deadline_log_ns_;
-  return [logger, what, last](dds::StatusEvent e, std::uint64_t total) {
+  const auto* stopping = &stop_requested_;
+  // Once this service stops, its peers stop too (a lab ends all at once): deadlines missed and
+  // writers lost then are the stop itself, not a fault. They are still counted in health and
+  // logged, at info level, so that a clean stop leaves no warning behind.
+  const auto level = [stopping] {
+    return stopping->load() ? spdlog::level::info : spdlog::level::warn;
+  };
+  const auto suffix = [stopping] { return stopping->load() ? ", while stopping" : ""; };
+  return [logger, what, last, level, suffix](dds::StatusEvent e, std::uint64_t total) {
     switch (e) {
       case dds::StatusEvent::kRequestedDeadlineMissed:
       case dds::StatusEvent::kOfferedDeadlineMissed: {
         const std::int64_t now = dds_time();
         std::int64_t prev = last->load();
         if (now - prev < DDS_SECS(1) || !last->compare_exchange_strong(prev, now)) return;
-        logger->warn("{}: {} (total {})", what, dds::ToString(e), total);
+        logger->log(level(), "{}: {} (total {}{})", what, dds::ToString(e), total, suffix());
         return;
       }
       case dds::StatusEvent::kMatched:
         logger->debug("{}: {} peers now", what, total);
         return;
+      case dds::StatusEvent::kLivelinessRegained:  // good news, whenever it comes
+        logger->info("{}: {} (total {})", what, dds::ToString(e), total);
+        return;
       default:
-        logger->warn("{}: {} (total {})", what, dds::ToString(e), total);
+        logger->log(level(), "{}: {} (total {}{})", what, dds::ToString(e), total, suffix());
     }
   };
 }

@@ -115,7 +115,8 @@ class Service {
   /// Adds a writer's counters (offered deadline misses); `main` -> matched_readers.
   void WatchWriter(const dds::StatusCounters& counters, bool main = false);
   /// A StatusCallback that logs each event of `what` (e.g. "measurement reader") with this
-  /// service's logger (deadline misses rate-limited to one line per second).
+  /// service's logger (deadline misses rate-limited to one line per second): warnings while the
+  /// service runs, info once a stop was requested (the lab's peers stop with it).
   dds::StatusCallback LogEvents(const std::string& what);
 
   /// Publishes one health sample now (loop thread).
