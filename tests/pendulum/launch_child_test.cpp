@@ -42,6 +42,24 @@ TEST(ChildProcess, ExitCodeAndOutputGoToTheResultAndTheLog) {
   EXPECT_NE(r.Describe().find("exited with code 3"), std::string::npos) << r.Describe();
 }
 
+TEST(ChildProcess, AnExitStatusReapedElsewhereIsReportedAsLostNotWaitedForUntilTheTimeout) {
+  // With SIGCHLD ignored the kernel reaps children itself: waitpid() then fails with ECHILD.
+  struct sigaction ignore {}, old {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  ASSERT_EQ(sigaction(SIGCHLD, &ignore, &old), 0);
+  ChildProcess c(Shell("exit 0"), Log("lost"));
+  const auto start = std::chrono::steady_clock::now();
+  const ProcessResult r = c.Wait(60.0, 1.0);
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sigaction(SIGCHLD, &old, nullptr);
+  EXPECT_TRUE(r.status_lost);
+  EXPECT_TRUE(r.failed);  // nothing says it succeeded
+  EXPECT_FALSE(r.killed_after_grace);
+  EXPECT_LT(waited_s, 30.0);  // not the 60 s timeout: the launcher would hang a whole lab on it
+  EXPECT_NE(r.Describe().find("exit status is lost"), std::string::npos) << r.Describe();
+}
+
 TEST(ChildProcess, StopIsSigtermAndNotAFailureKillIsAFailure) {
   ChildProcess a(Shell("exec sleep 60"), Log("stop"));
   EXPECT_TRUE(a.Running());

@@ -115,12 +115,29 @@ void ChildProcess::Reaped(int status) {
   result_ = r;
 }
 
+void ChildProcess::Lost() {
+  ProcessResult r;
+  r.name = spec_.name;
+  r.pid = pid_;
+  r.killed_after_grace = killed_;
+  r.status_lost = true;
+  r.failed = true;  // nothing says it succeeded
+  result_ = r;
+}
+
 bool ChildProcess::Running() {
   if (result_) return false;
   int status = 0;
-  const pid_t r = waitpid(pid_, &status, WNOHANG);
+  pid_t r;
+  do {
+    r = waitpid(pid_, &status, WNOHANG);
+  } while (r == -1 && errno == EINTR);
   if (r == pid_) {
     Reaped(status);
+    return false;
+  }
+  if (r == -1) {  // ECHILD: reaped by someone else (SIGCHLD ignored, another waitpid)
+    Lost();
     return false;
   }
   return true;
@@ -145,7 +162,15 @@ ProcessResult ChildProcess::Stop(double grace_s) {
       killed_ = true;
       kill(pid_, SIGKILL);
       int status = 0;
-      if (waitpid(pid_, &status, 0) == pid_) Reaped(status);
+      pid_t r;
+      do {
+        r = waitpid(pid_, &status, 0);
+      } while (r == -1 && errno == EINTR);
+      if (r == pid_) {
+        Reaped(status);
+      } else {
+        Lost();
+      }
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

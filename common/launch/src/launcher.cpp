@@ -123,6 +123,8 @@ LabPlan LoadDeployment(const fs::path& file, const fs::path& bin_dir) {
 std::string ProcessResult::Describe() const {
   std::string s = name + " (pid " + std::to_string(pid) + "): ";
   if (killed_after_grace) return s + "did not stop within the grace period; killed";
+  if (status_lost)
+    return s + "ended, but its exit status is lost (reaped elsewhere: is SIGCHLD ignored?)";
   if (term_signal != 0) return s + "killed by signal " + std::to_string(term_signal) + " (" + strsignal(term_signal) + ")";
   return s + "exited with code " + std::to_string(exit_code);
 }

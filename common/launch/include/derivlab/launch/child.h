@@ -76,6 +76,7 @@ class ChildProcess {
 
  private:
   void Reaped(int status);
+  void Lost();  // it ended, but another waitpid took its status
   ProcessSpec spec_;
   std::filesystem::path log_;
   int pid_ = -1;

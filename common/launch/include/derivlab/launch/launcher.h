@@ -55,6 +55,7 @@ struct ProcessResult {
   int exit_code = -1;        ///< exit status, or -1 when killed by a signal
   int term_signal = 0;       ///< the signal that killed it, 0 when it exited
   bool killed_after_grace = false;  ///< did not stop within the grace period after SIGTERM
+  bool status_lost = false;  ///< it ended, but its exit status was reaped elsewhere (a failure)
   bool failed = false;       ///< non-zero exit, killed by an unexpected signal, or by SIGKILL
   std::string Describe() const;
 };
