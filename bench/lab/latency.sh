@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# Latency benchmark (by hand, not a test): Cyclone's own ddsperf ping/pong on loopback, then
-# derivlab's plant -> estimator -> monitor path, in the same run on the same machine.
+# Latency benchmark (by hand, not a test): Cyclone's own ddsperf ping/pong on loopback, then the
+# bare three-process relay (derivlab_dds_relay), then derivlab's plant -> estimator -> monitor
+# path, in the same run on the same machine.
 #   bench/lab/latency.sh            (DURATION=20 seconds each, DERIVLAB_BIN=build/bin)
-# Prints ddsperf's one-way median (half its round trip; waitset and listener mode, as fast as it
-# goes and at 1 kHz) and derivlab's estimator hop (measurement published -> estimate received by
-# the monitor) p50/p99/max, and their ratios to the fastest one-way median (targets: p50 <= 1.5x,
-# p99 <= 3x). The hop is two DDS deliveries (plant -> estimator, estimator -> monitor) plus the
-# estimator's work, at 1 kHz; "measurement published -> estimate published" is the first of them.
+# Prints ddsperf's one-way median (half its round trip) in its default mode (listener) as fast
+# as it goes -- the issue's reference: targets p50 <= 1.5x, p99 <= 3x of it -- and, for reading
+# the result, in waitset mode and at the lab's 1 kHz; then the relay's hop and derivlab's
+# estimator hop (measurement published -> estimate received by the monitor) p50/p99/max.
+# The hop is two DDS deliveries (plant -> estimator, estimator -> monitor) across three
+# processes at 1 kHz; the relay is that path with the lab's types and QoS and no service work,
+# so "derivlab / relay" is what derivlab adds and "relay / ddsperf" is what the path costs.
 source "$(dirname "$0")/common.sh"
 duration=${DURATION:-20}
 size=${SIZE:-256}   # bytes per ping: about a derivlab Estimate sample
@@ -37,23 +40,35 @@ ddsperf_rt() {
 }
 half() { awk -v r="$1" 'BEGIN { printf "%.1f", r / 2 }'; }
 
+[[ -x $bin/derivlab_dds_relay ]] || { echo "error: $bin/derivlab_dds_relay not built" >&2; exit 2; }
+
 echo "== ddsperf ping/pong, loopback profile, ${size} B samples, ${duration} s per run"
-# waitset, as fast as it goes: the reference of the targets (the lowest one-way median).
-read -r rt50 rt99 rtcnt _ < <(ddsperf_rt waitset)
-one_way=$(half "$rt50")
-echo "ddsperf waitset:     ${rtcnt} round trips, round trip p50 ${rt50} us, p99 ${rt99} us -> one-way ${one_way} us"
 # ddsperf's default mode (listener: handled on the receive thread, like derivlab's real-time
-# estimator and monitor), and both at the lab's rate (a ping every 1 ms, so the threads sleep
-# between samples as in the lab and every sample pays a wake-up).
+# estimator and monitor), as fast as it goes: the reference of the targets.
 read -r l50 l99 lcnt _ < <(ddsperf_rt listener)
-echo "ddsperf listener:    ${lcnt} round trips, round trip p50 ${l50} us, p99 ${l99} us -> one-way $(half "$l50") us"
+one_way=$(half "$l50")
+echo "ddsperf listener:    ${lcnt} round trips, round trip p50 ${l50} us, p99 ${l99} us -> one-way ${one_way} us (the reference)"
+read -r rt50 rt99 rtcnt _ < <(ddsperf_rt waitset)
+echo "ddsperf waitset:     ${rtcnt} round trips, round trip p50 ${rt50} us, p99 ${rt99} us -> one-way $(half "$rt50") us"
+# Both at the lab's rate: a ping every 1 ms, so the threads sleep between samples as in the
+# lab and every sample pays a wake-up.
 read -r w1k50 w1k99 _ w1kworst < <(ddsperf_rt waitset 1kHz)
 echo "ddsperf waitset 1kHz:  round trip p50 ${w1k50} us, p99 ${w1k99} us (worst second ${w1kworst} us) -> one-way $(half "$w1k50") us"
 read -r l1k50 l1k99 _ l1kworst < <(ddsperf_rt listener 1kHz)
 echo "ddsperf listener 1kHz: round trip p50 ${l1k50} us, p99 ${l1k99} us (worst second ${l1kworst} us) -> one-way $(half "$l1k50") us"
 
-echo "== derivlab plant (1 kHz, real time) -> estimator (M = 1, T = 50 ms) -> monitor, ${duration} s"
+echo "== relay: source (1 kHz) -> relay -> sink, three processes, the lab's types and QoS, no service work, ${duration} s"
 export DERIVLAB_DOMAIN=56
+"$bin/derivlab_dds_relay" sink --duration $((duration + 4)) >"$work/sink.log" 2>&1 & sink=$!; pids+=($sink)
+"$bin/derivlab_dds_relay" relay --duration $((duration + 4)) >"$work/relay.log" 2>&1 & relay=$!; pids+=($relay)
+sleep 1
+"$bin/derivlab_dds_relay" source --duration "$duration" >"$work/source.log" 2>&1 || { echo "error: relay source failed; logs in $work" >&2; trap - EXIT; exit 1; }
+wait "$sink" || { echo "error: relay sink failed; logs in $work" >&2; trap - EXIT; exit 1; }
+wait "$relay" || true
+cat "$work/sink.log"
+read -r r50 r99 < <(awk '/^relay hop/ { for (i = 1; i <= NF; i++) { if ($i == "p50" && !a) a = $(i+1); else if ($i == "p99" && !b) b = $(i+1) } print a, b; exit }' "$work/sink.log")
+
+echo "== derivlab plant (1 kHz, real time) -> estimator (M = 1, T = 50 ms) -> monitor, ${duration} s"
 monitor_config >"$work/monitor.textproto"
 plant_config "$duration" 0.01 >"$work/plant.textproto"
 printf 'name: "est"\nts_s: 0.001\nsigma: 0.01\nsource: "chen"\nvariant { id: "m1" channel: "x1" deriv: 1 order: 1 window_s: 0.05 }\n' >"$work/est.textproto"
@@ -72,11 +87,12 @@ p99=$(json_num "$report" latency_p99_s)
 pmax=$(json_num "$report" latency_max_s)
 e50=$(json_num "$report" estimator_latency_p50_s)
 e99=$(json_num "$report" estimator_latency_p99_s)
-awk -v n="$count" -v a="$p50" -v b="$p99" -v c="$pmax" -v o="$one_way" -v e="$e50" -v f="$e99" -v l="$l1k50" 'BEGIN {
+awk -v n="$count" -v a="$p50" -v b="$p99" -v c="$pmax" -v o="$one_way" -v e="$e50" -v f="$e99" -v l="$l1k50" -v r="$r50" -v rq="$r99" 'BEGIN {
   printf "derivlab: %d estimates, estimator hop p50 %.1f us, p99 %.1f us, max %.1f us\n", n, a * 1e6, b * 1e6, c * 1e6
   printf "derivlab: of which measurement published -> estimate published p50 %.1f us, p99 %.1f us\n", e * 1e6, f * 1e6
   printf "ratio to ddsperf one-way median: p50 %.2fx (target <= 1.5x), p99 %.2fx (target <= 3x)\n", a * 1e6 / o, b * 1e6 / o
-  printf "for scale: two listener deliveries at 1 kHz (one ddsperf round trip) %.1f us; hop p50 / that %.2fx\n", l, a * 1e6 / l }'
+  printf "for reading it: relay (the same path, no service work) p50 %.2fx, p99 %.2fx of the one-way median;\n", r / o, rq / o
+  printf "  derivlab / relay: p50 %.2fx, p99 %.2fx; ddsperf listener round trip at 1 kHz (two deliveries, two processes) %.1f us\n", a * 1e6 / r, b * 1e6 / rq, l }'
 echo "(logs and report: $work)"
 trap - EXIT
 cleanup

@@ -1,0 +1,4 @@
+# The floor of the lab's estimator hop: the lab's types and QoS, three processes, no service
+# work (run by latency.sh; a benchmark tool, never a test).
+add_executable(derivlab_dds_relay relay.cpp)
+target_link_libraries(derivlab_dds_relay PRIVATE derivlab::dds derivlab::msg CLI11::CLI11)
