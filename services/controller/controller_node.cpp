@@ -331,12 +331,23 @@ void ControllerNode::Advance() {
       // A free-running plant does not wait: once a later step is complete, this one's missing
       // estimates will not come in time; bridge it with the last ones (a lockstep plant never
       // has a later measurement before this step's command).
-      bool later_complete = false;
-      for (auto j = std::next(it); j != steps_.end() && !later_complete; ++j) {
-        const Step& n = j->second;
-        later_complete = n.have_meas && (use_backup_ ? n.bxd && n.bpd : n.xd && n.pd);
+      const auto later = std::find_if(std::next(it), steps_.end(), [this](const auto& kv) {
+        const Step& n = kv.second;
+        return n.have_meas && (use_backup_ ? n.bxd && n.bpd : n.xd && n.pd);
+      });
+      if (later == steps_.end()) return;  // wait (DDS status, CheckTimeouts)
+      if (!have_last_) {
+        // Nothing to bridge with yet: the first estimates went out before the estimators'
+        // writers had matched this controller's reader (discovery is not symmetric). Start at
+        // the first complete step instead of timing out on step 0 and stopping safely.
+        svc_.log().warn("no estimates of step(s) {}..{} (published before this controller's reader was "
+                        "matched by the estimators): going on at step {}",
+                        next_k_, later->first - 1, later->first);
+        svc_.health().gaps += later->first - next_k_;
+        next_k_ = later->first;
+        steps_.erase(steps_.begin(), later);
+        continue;
       }
-      if (!later_complete || !have_last_) return;  // wait (DDS status, CheckTimeouts)
       bridge = true;
       svc_.health().gaps++;
     }
