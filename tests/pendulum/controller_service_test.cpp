@@ -51,10 +51,11 @@ derivlab_msg_Measurement AtRest(std::uint64_t k) {
   return m;
 }
 
-// A real controller process on `domain` with `config`; the test plays plant and estimators.
+// A real controller process on `domain` with `config`; the test plays the free-running plant
+// and the estimators on the same domain.
 struct ControllerUnderTest {
   ControllerUnderTest(int domain, const std::string& name, const std::string& config)
-      : dir(std::filesystem::temp_directory_path() / name) {
+      : dir(std::filesystem::temp_directory_path() / name), p(domain) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "controller.textproto") << config;
@@ -65,8 +66,24 @@ struct ControllerUnderTest {
     spec.env = {"DERIVLAB_DOMAIN=" + std::to_string(domain)};
     process.emplace(spec, dir / "controller.log");
   }
+  // Its readers matched our writers and its command writer our reader.
+  ::testing::AssertionResult Connected() {
+    if (!meas.WaitForReaders(1, 60.0)) return ::testing::AssertionFailure() << "controller did not subscribe";
+    if (!est.WaitForReaders(1, 60.0)) return ::testing::AssertionFailure() << "no estimate reader";
+    if (!commands.WaitForWriters(1, 60.0)) return ::testing::AssertionFailure() << "no command writer";
+    return ::testing::AssertionSuccess();
+  }
+  // Step k of a cart at rest: its measurement, and the velocity estimates when `estimates`.
+  ::testing::AssertionResult Publish(std::uint64_t k, bool estimates) {
+    for (const char* v : {"vel-x", "vel-phi"}) {
+      if (estimates && !est.Write(Velocity(v, k))) return ::testing::AssertionFailure() << "estimate write timed out";
+    }
+    if (!meas.Write(AtRest(k))) return ::testing::AssertionFailure() << "measurement write timed out";
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return ::testing::AssertionSuccess();
+  }
   // The steps of the commands it sent, in order, once `count` arrived (or 30 s passed).
-  std::vector<std::uint64_t> CommandSteps(dds::Reader<derivlab_msg_ControlCommand>& commands, std::size_t count) {
+  std::vector<std::uint64_t> CommandSteps(std::size_t count) {
     std::vector<std::uint64_t> steps;
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (steps.size() < count && std::chrono::steady_clock::now() < end) {
@@ -84,6 +101,10 @@ struct ControllerUnderTest {
   }
   std::filesystem::path dir;
   std::optional<launch::ChildProcess> process;
+  dds::Participant p;
+  dds::Writer<derivlab_msg_Measurement> meas{p, dds::SensorStreamQos(1e-3, dds::Delivery::kLatest)};
+  dds::Writer<derivlab_msg_Estimate> est{p, dds::EstimateQos(1e-3, dds::Delivery::kLatest)};
+  dds::Reader<derivlab_msg_ControlCommand> commands{p, dds::CommandQos(10.0)};
 };
 
 constexpr const char* kConfig =
@@ -95,23 +116,11 @@ TEST(ControllerService, AFreeRunningPlantThatStartedEarlierIsJoinedNotWaitedOnFo
   // The first measurements a controller sees may be later than step 0 (published before its
   // reader matched, or lost on the way): it must go on from the first one it has, count the
   // gap and say so, not wait for step 0 for ever while the plant holds the cart.
-  constexpr int kDomain = 65;
-  ControllerUnderTest controller(kDomain, "derivlab-controller-late-join", kConfig);
-  dds::Participant p(kDomain);
-  dds::Writer<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(1e-3, dds::Delivery::kLatest));
-  dds::Writer<derivlab_msg_Estimate> est(p, dds::EstimateQos(1e-3, dds::Delivery::kLatest));
-  dds::Reader<derivlab_msg_ControlCommand> commands(p, dds::CommandQos(10.0));
-  ASSERT_TRUE(meas.WaitForReaders(1, 60.0)) << "controller did not subscribe";
-  ASSERT_TRUE(est.WaitForReaders(1, 60.0));
-  ASSERT_TRUE(commands.WaitForWriters(1, 60.0)) << "controller offered no command writer";
-
+  ControllerUnderTest controller(65, "derivlab-controller-late-join", kConfig);
+  ASSERT_TRUE(controller.Connected());
   constexpr std::uint64_t kFirst = 5, kLast = 30;  // steps 0..4 "published before it listened"
-  for (std::uint64_t k = kFirst; k <= kLast; ++k) {
-    for (const char* v : {"vel-x", "vel-phi"}) ASSERT_TRUE(est.Write(Velocity(v, k)));
-    ASSERT_TRUE(meas.Write(AtRest(k)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  const auto steps = controller.CommandSteps(commands, kLast - kFirst + 1);
+  for (std::uint64_t k = kFirst; k <= kLast; ++k) ASSERT_TRUE(controller.Publish(k, true));
+  const auto steps = controller.CommandSteps(kLast - kFirst + 1);
   ASSERT_EQ(steps.size(), kLast - kFirst + 1) << "commands answered: " << steps.size();
   for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_EQ(steps[i], kFirst + i);
   const std::string log = controller.StopAndLog();
@@ -124,25 +133,11 @@ TEST(ControllerService, EstimatesOfTheFirstStepsThatNeverCameAreSkippedNotASafeS
   // those writers have matched it, so the estimates of the first steps of a free-running plant
   // never reach it (seen in the compose lab). With nothing to bridge them with, it must start at
   // the first complete step, not time out on step 0, switch to the backup and stop safely.
-  constexpr int kDomain = 64;
-  ControllerUnderTest controller(kDomain, "derivlab-controller-late-estimates", kConfig);
-  dds::Participant p(kDomain);
-  dds::Writer<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(1e-3, dds::Delivery::kLatest));
-  dds::Writer<derivlab_msg_Estimate> est(p, dds::EstimateQos(1e-3, dds::Delivery::kLatest));
-  dds::Reader<derivlab_msg_ControlCommand> commands(p, dds::CommandQos(10.0));
-  ASSERT_TRUE(meas.WaitForReaders(1, 60.0)) << "controller did not subscribe";
-  ASSERT_TRUE(est.WaitForReaders(1, 60.0));
-  ASSERT_TRUE(commands.WaitForWriters(1, 60.0)) << "controller offered no command writer";
-
+  ControllerUnderTest controller(64, "derivlab-controller-late-estimates", kConfig);
+  ASSERT_TRUE(controller.Connected());
   constexpr std::uint64_t kFirstEstimate = 5, kLast = 30;  // measurements from step 0
-  for (std::uint64_t k = 0; k <= kLast; ++k) {
-    if (k >= kFirstEstimate) {
-      for (const char* v : {"vel-x", "vel-phi"}) ASSERT_TRUE(est.Write(Velocity(v, k)));
-    }
-    ASSERT_TRUE(meas.Write(AtRest(k)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  const auto steps = controller.CommandSteps(commands, kLast - kFirstEstimate + 1);
+  for (std::uint64_t k = 0; k <= kLast; ++k) ASSERT_TRUE(controller.Publish(k, k >= kFirstEstimate));
+  const auto steps = controller.CommandSteps(kLast - kFirstEstimate + 1);
   ASSERT_EQ(steps.size(), kLast - kFirstEstimate + 1) << "commands answered: " << steps.size();
   for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_EQ(steps[i], kFirstEstimate + i);
   const std::string log = controller.StopAndLog();
