@@ -164,18 +164,17 @@ dds::StatusCallback Service::LogEvents(const std::string& what) {
   // Once this service stops, its peers stop too (a lab ends all at once): deadlines missed and
   // writers lost then are the stop itself, not a fault. They are still counted in health and
   // logged, at info level, so that a clean stop leaves no warning behind.
-  const auto level = [stopping] {
-    return stopping->load() ? spdlog::level::info : spdlog::level::warn;
-  };
-  const auto suffix = [stopping] { return stopping->load() ? ", while stopping" : ""; };
-  return [logger, what, last, level, suffix](dds::StatusEvent e, std::uint64_t total) {
+  return [logger, what, last, stopping](dds::StatusEvent e, std::uint64_t total) {
+    const bool stop = stopping->load();  // once, so that level and wording agree
+    const auto level = stop ? spdlog::level::info : spdlog::level::warn;
+    const char* suffix = stop ? ", while stopping" : "";
     switch (e) {
       case dds::StatusEvent::kRequestedDeadlineMissed:
       case dds::StatusEvent::kOfferedDeadlineMissed: {
         const std::int64_t now = dds_time();
         std::int64_t prev = last->load();
         if (now - prev < DDS_SECS(1) || !last->compare_exchange_strong(prev, now)) return;
-        logger->log(level(), "{}: {} (total {}{})", what, dds::ToString(e), total, suffix());
+        logger->log(level, "{}: {} (total {}{})", what, dds::ToString(e), total, suffix);
         return;
       }
       case dds::StatusEvent::kMatched:
@@ -185,7 +184,7 @@ dds::StatusCallback Service::LogEvents(const std::string& what) {
         logger->info("{}: {} (total {})", what, dds::ToString(e), total);
         return;
       default:
-        logger->log(level(), "{}: {} (total {}{})", what, dds::ToString(e), total, suffix());
+        logger->log(level, "{}: {} (total {}{})", what, dds::ToString(e), total, suffix);
     }
   };
 }
