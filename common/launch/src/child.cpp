@@ -115,6 +115,17 @@ void ChildProcess::Reaped(int status) {
   result_ = r;
 }
 
+namespace {
+// waitpid, retried when a signal interrupted it.
+pid_t WaitPid(pid_t pid, int* status, int flags) {
+  pid_t r;
+  do {
+    r = waitpid(pid, status, flags);
+  } while (r == -1 && errno == EINTR);
+  return r;
+}
+}  // namespace
+
 void ChildProcess::Lost() {
   ProcessResult r;
   r.name = spec_.name;
@@ -128,10 +139,7 @@ void ChildProcess::Lost() {
 bool ChildProcess::Running() {
   if (result_) return false;
   int status = 0;
-  pid_t r;
-  do {
-    r = waitpid(pid_, &status, WNOHANG);
-  } while (r == -1 && errno == EINTR);
+  const pid_t r = WaitPid(pid_, &status, WNOHANG);
   if (r == pid_) {
     Reaped(status);
     return false;
@@ -162,11 +170,7 @@ ProcessResult ChildProcess::Stop(double grace_s) {
       killed_ = true;
       kill(pid_, SIGKILL);
       int status = 0;
-      pid_t r;
-      do {
-        r = waitpid(pid_, &status, 0);
-      } while (r == -1 && errno == EINTR);
-      if (r == pid_) {
+      if (WaitPid(pid_, &status, 0) == pid_) {
         Reaped(status);
       } else {
         Lost();
