@@ -7,13 +7,13 @@ idlc_generate(TARGET derivlab_msg_gen FILES ${derivlab_idl_files}
               INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/dds DEFAULT_EXTENSIBILITY final)
 # idlc_generate's INTERFACE library would compile the generated .c into every consumer: wrap it.
 get_target_property(derivlab_msg_sources derivlab_msg_gen INTERFACE_SOURCES)
-add_library(derivlab_msg STATIC ${derivlab_msg_sources})
-add_dependencies(derivlab_msg derivlab_msg_gen_generate)
-target_include_directories(derivlab_msg PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
-                           ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(derivlab_msg PUBLIC CycloneDDS::ddsc derivlab::dds)
-set_target_properties(derivlab_msg PROPERTIES POSITION_INDEPENDENT_CODE ON)
-add_library(derivlab::msg ALIAS derivlab_msg)
+# The topic traits (derivlab::msg, common/msg) put these types to use.
+add_library(derivlab_msg_types STATIC ${derivlab_msg_sources})
+add_dependencies(derivlab_msg_types derivlab_msg_gen_generate)
+target_include_directories(derivlab_msg_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(derivlab_msg_types PUBLIC CycloneDDS::ddsc)
+set_target_properties(derivlab_msg_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(derivlab::msg_types ALIAS derivlab_msg_types)
 
 # --- Config schemas: protoc -> C++ ------------------------------------------------------------
 file(GLOB derivlab_proto_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.proto)

@@ -45,17 +45,17 @@ void PerSample(benchmark::State& state, std::int64_t samples) {
 
 void BM_Stream(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
-  derivlab::StreamConfig cfg;
+  derivlab::estimator::StreamConfig cfg;
   cfg.order = static_cast<int>(state.range(1));
   cfg.n = window - 1;
   cfg.ts_s = kTs;
-  derivlab::StreamingEstimator stream(cfg);
+  derivlab::estimator::StreamingEstimator stream(cfg);
   const auto& y = Signal();
   std::int64_t k = 0;
   for (; k < window; ++k) stream.Update(k * kTs, y[k]);  // fill the window first
   std::int64_t samples = 0;
   for (auto _ : state) {
-    const derivlab::Estimate& e = stream.Update(static_cast<double>(k) * kTs, y[k & (kSignal - 1)]);
+    const derivlab::estimator::Estimate& e = stream.Update(static_cast<double>(k) * kTs, y[k & (kSignal - 1)]);
     benchmark::DoNotOptimize(e.d[1]);
     ++k;
     ++samples;
@@ -68,7 +68,7 @@ void BM_Stream(benchmark::State& state) {
 
 void BM_Batch(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
-  derivlab::StreamConfig cfg;
+  derivlab::estimator::StreamConfig cfg;
   cfg.order = static_cast<int>(state.range(1));
   cfg.n = window - 1;
   cfg.ts_s = kTs;
@@ -77,7 +77,7 @@ void BM_Batch(benchmark::State& state) {
   for (std::size_t k = 0; k < kSignal; ++k) t[k] = k * kTs;
   std::int64_t samples = 0;
   for (auto _ : state) {
-    const auto r = derivlab::EstimateBatch(t, y, cfg, 1, derivlab::BatchMode::kCausal);
+    const auto r = derivlab::estimator::EstimateBatch(t, y, cfg, 1, derivlab::estimator::BatchMode::kCausal);
     benchmark::DoNotOptimize(r.value.back());
     samples += static_cast<std::int64_t>(kSignal);
   }
@@ -86,11 +86,11 @@ void BM_Batch(benchmark::State& state) {
 
 void BM_FilterUniform(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
-  const derivlab::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
+  const derivlab::estimator::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
   const auto& y = Signal();
   std::int64_t samples = 0;
   for (auto _ : state) {
-    const auto out = derivlab::FilterUniform(design, y);
+    const auto out = derivlab::estimator::FilterUniform(design, y);
     benchmark::DoNotOptimize(out.back());
     samples += static_cast<std::int64_t>(kSignal - window + 1);
   }
@@ -99,7 +99,7 @@ void BM_FilterUniform(benchmark::State& state) {
 
 void BM_DirectFir(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
-  const derivlab::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
+  const derivlab::estimator::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
   const std::vector<double>& h = design.weights();
   const auto& y = Signal();
   std::size_t k = window;

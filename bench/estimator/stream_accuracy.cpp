@@ -35,8 +35,8 @@ namespace {
 struct Case {
   int window = 0;  // n + 1
   int order = 0;
-  std::unique_ptr<derivlab::StreamingEstimator> stream;
-  std::vector<derivlab::Design> designs;  // j = 0..M
+  std::unique_ptr<derivlab::estimator::StreamingEstimator> stream;
+  std::vector<derivlab::estimator::Design> designs;  // j = 0..M
   std::vector<double> max_rel;            // per j
   std::vector<double> max_abs;            // per j
   std::int64_t checks = 0;
@@ -89,12 +89,12 @@ int main(int argc, char** argv) {
         Case c;
         c.window = w;
         c.order = m;
-        derivlab::StreamConfig cfg;
+        derivlab::estimator::StreamConfig cfg;
         cfg.order = m;
         cfg.n = w - 1;
         cfg.ts_s = kTs;
         cfg.resync_interval = resync;
-        c.stream = std::make_unique<derivlab::StreamingEstimator>(cfg);
+        c.stream = std::make_unique<derivlab::estimator::StreamingEstimator>(cfg);
         for (int j = 0; j <= m; ++j) c.designs.emplace_back(cfg.AsDesign(j));
         c.max_rel.assign(m + 1, 0.0);
         c.max_abs.assign(m + 1, 0.0);
@@ -122,16 +122,16 @@ int main(int argc, char** argv) {
     ring[k & (ring_size - 1)] = y;
     const bool check = (k % check_every == 0) || k >= total - tail;
     for (Case& c : cases) {
-      const derivlab::Estimate& e = c.stream->Update(t, y);
+      const derivlab::estimator::Estimate& e = c.stream->Update(t, y);
       if (k + 1 < c.window || !check) continue;
-      if (e.status != derivlab::EstimateStatus::kReady) {
+      if (e.status != derivlab::estimator::EstimateStatus::kReady) {
         ++c.not_uniform;
         continue;
       }
       for (int i = 0; i < c.window; ++i) window[i] = ring[(k - c.window + 1 + i) & (ring_size - 1)];
       const std::span<const double> win(window.data(), c.window);
       for (int j = 0; j <= c.order; ++j) {
-        const derivlab::Design& d = c.designs[j];
+        const derivlab::estimator::Design& d = c.designs[j];
         const double fir = d.Apply(win);
         double scale = 0.0;
         const auto& h = d.weights();

@@ -11,3 +11,10 @@ target_include_directories(derivlab_monitor PUBLIC include)
 target_link_libraries(derivlab_monitor PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE derivlab::plot)
 add_library(derivlab::monitor ALIAS derivlab_monitor)
+
+# The monitor service's settings from its protobuf config, validated (no DDS).
+add_library(derivlab_monitor_settings STATIC src/settings.cpp)
+target_include_directories(derivlab_monitor_settings PUBLIC include)
+target_link_libraries(derivlab_monitor_settings PUBLIC derivlab::monitor derivlab::config
+                      derivlab::config_proto)
+add_library(derivlab::monitor_settings ALIAS derivlab_monitor_settings)

@@ -89,16 +89,16 @@ void RunChen(const ChenArgs& a) {
   for (int m : orders) {
     OrderResult r;
     r.order = m;
-    StreamConfig cfg;
+    estimator::StreamConfig cfg;
     cfg.order = m;
     cfg.n = n;
     cfg.ts_s = a.ts_s;
-    r.predicted_delay_s = Design(cfg.AsDesign(a.deriv)).DelayS();
+    r.predicted_delay_s = estimator::Design(cfg.AsDesign(a.deriv)).DelayS();
     // The online estimator, one sample at a time, as a controller would run it.
-    StreamingEstimator stream(cfg);
+    estimator::StreamingEstimator stream(cfg);
     r.estimate.assign(count, NAN);
     for (std::size_t k = 0; k < count; ++k) {
-      const Estimate& e = stream.Update(t[k], measured[k]);
+      const estimator::Estimate& e = stream.Update(t[k], measured[k]);
       if (e.ready()) r.estimate[k] = e.d[a.deriv];
     }
     r.measured = analysis::MeasureDelay(truth, r.estimate, a.ts_s, max_shift);

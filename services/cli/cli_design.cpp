@@ -29,7 +29,7 @@ void RunDesign(const DesignArgs& a, bool window_given, bool sigma_given) {
   flags::RequirePositive("--ts", a.ts_s, "seconds");
   const int order = a.order < 0 ? a.deriv : a.order;
   flags::RequireDerivOrder(a.deriv, order);
-  DesignSpec spec;
+  estimator::DesignSpec spec;
   spec.deriv = a.deriv;
   spec.order = order;
   spec.ts_s = a.ts_s;
@@ -44,7 +44,7 @@ void RunDesign(const DesignArgs& a, bool window_given, bool sigma_given) {
   if (sigma_given && (!std::isfinite(a.sigma) || a.sigma < 0.0)) {
     throw UsageError("--sigma " + flags::Num(a.sigma) + " must be a noise std >= 0");
   }
-  const Design design = flags::Refused("design refused", [&] { return Design(spec); });
+  const estimator::Design design = flags::Refused("design refused", [&] { return estimator::Design(spec); });
 
   if (a.json) {
     nlohmann::json j;

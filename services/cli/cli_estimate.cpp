@@ -43,11 +43,11 @@ const char* FateName(RowFate f) {
   return "?";
 }
 
-const char* StatusName(EstimateStatus s) {
+const char* StatusName(estimator::EstimateStatus s) {
   switch (s) {
-    case EstimateStatus::kNotReady: return "not-ready";
-    case EstimateStatus::kReady: return "ready";
-    case EstimateStatus::kDegraded: return "degraded";
+    case estimator::EstimateStatus::kNotReady: return "not-ready";
+    case estimator::EstimateStatus::kReady: return "ready";
+    case estimator::EstimateStatus::kDegraded: return "degraded";
   }
   return "?";
 }
@@ -66,11 +66,11 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
   flags::RequireDerivOrder(a.deriv, order);
   flags::RequirePositive("--window", a.window_s, "seconds");
   if (ts_given) flags::RequirePositive("--ts", a.ts_s, "seconds");
-  BatchMode mode;
+  estimator::BatchMode mode;
   if (a.mode == "causal") {
-    mode = BatchMode::kCausal;
+    mode = estimator::BatchMode::kCausal;
   } else if (a.mode == "offline") {
-    mode = BatchMode::kOffline;
+    mode = estimator::BatchMode::kOffline;
     if (at_given) throw UsageError("--at " + a.at + " cannot be used with --mode offline "
                                    "(offline estimates refer to their own sample)");
   } else {
@@ -137,7 +137,7 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
                        flags::Num(ratio) + "); pass --ts");
     }
   }
-  StreamConfig config;
+  estimator::StreamConfig config;
   config.order = order;
   config.n = n;
   config.ts_s = ts_s;
@@ -146,7 +146,7 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
     config.Validate();
     return 0;
   });
-  const BatchResult result = EstimateBatch(t, y, config, a.deriv, mode);
+  const estimator::BatchResult result = estimator::EstimateBatch(t, y, config, a.deriv, mode);
 
   // Write one output row per input row.
   std::ofstream file;
@@ -174,12 +174,12 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
       *out << ",," << FateName(fate[r]) << "\n";
       continue;
     }
-    const EstimateStatus s = result.status[k];
-    if (s == EstimateStatus::kNotReady) {
+    const estimator::EstimateStatus s = result.status[k];
+    if (s == estimator::EstimateStatus::kNotReady) {
       ++not_ready;
       *out << ",," << StatusName(s) << "\n";
     } else {
-      (s == EstimateStatus::kDegraded ? degraded : ready)++;
+      (s == estimator::EstimateStatus::kDegraded ? degraded : ready)++;
       *out << num(result.t_s[k]) << "," << num(result.value[k]) << "," << StatusName(s) << "\n";
     }
     ++k;

@@ -37,9 +37,9 @@ inline void RequireDerivOrder(int deriv, int order, const std::string& order_fla
     throw UsageError(order_flag + " " + std::to_string(order) + " is below --deriv " +
                      std::to_string(deriv) + " (the fit must have order M >= j)");
   }
-  if (order > kMaxOrder) {
+  if (order > estimator::kMaxOrder) {
     throw UsageError(order_flag + " " + std::to_string(order) + " is above the maximum order " +
-                     std::to_string(kMaxOrder));
+                     std::to_string(estimator::kMaxOrder));
   }
 }
 
@@ -47,7 +47,7 @@ inline void RequireDerivOrder(int deriv, int order, const std::string& order_fla
 inline int WindowSamples(double window_s, double ts_s) {
   RequirePositive("--window", window_s, "seconds");
   try {
-    return DesignSpec::SamplesForWindow(window_s, ts_s);
+    return estimator::DesignSpec::SamplesForWindow(window_s, ts_s);
   } catch (const std::invalid_argument& e) {
     throw UsageError("--window " + Num(window_s) + ": " + e.what());
   }
@@ -55,15 +55,15 @@ inline int WindowSamples(double window_s, double ts_s) {
 
 /// Parses --at (end, center or seconds after the oldest sample) and checks it lies in the
 /// window of `window_s` seconds.
-inline EvalPoint ParseAt(const std::string& text, double window_s) {
-  EvalPoint at;
+inline estimator::EvalPoint ParseAt(const std::string& text, double window_s) {
+  estimator::EvalPoint at;
   try {
-    at = EvalPoint::Parse(text);
+    at = estimator::EvalPoint::Parse(text);
   } catch (const std::invalid_argument&) {
     throw UsageError("--at " + text +
                      " is not end, center or a time in seconds after the oldest sample");
   }
-  if (at.kind == EvalPoint::Kind::kTime && (at.offset_s < 0.0 || at.offset_s > window_s)) {
+  if (at.kind == estimator::EvalPoint::Kind::kTime && (at.offset_s < 0.0 || at.offset_s > window_s)) {
     throw UsageError("--at " + text + " is outside the window [0, " + Num(window_s) + "] s");
   }
   return at;

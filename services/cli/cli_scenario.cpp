@@ -361,7 +361,7 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   }
   int ab_n = 0;
   try {
-    ab_n = DesignSpec::SamplesForWindow(a.ab_window_s, 1e-3);
+    ab_n = estimator::DesignSpec::SamplesForWindow(a.ab_window_s, 1e-3);
   } catch (const std::invalid_argument& e) {
     throw UsageError("--ab-window " + Fmt("%g", a.ab_window_s) + ": " + e.what());
   }
@@ -421,10 +421,10 @@ void RunScenarioCommand(const ScenarioArgs& a) {
     c.kick_at_s = designs.swing_up.end_s() + 1.0;
     c.kick_omega_rad_s = a.ab_kick_rad_s;
     c.velocity.name = "M1";
-    c.velocity.stream = StreamConfig{1, ab_n, 1e-3, EvalPoint::End()};
+    c.velocity.stream = estimator::StreamConfig{1, ab_n, 1e-3, estimator::EvalPoint::End()};
     ab_m1 = std::make_unique<pd::ScenarioResult>(pd::RunScenario(c, designs));
     c.velocity.name = "M2";
-    c.velocity.stream = StreamConfig{2, ab_n, 1e-3, EvalPoint::End()};
+    c.velocity.stream = estimator::StreamConfig{2, ab_n, 1e-3, estimator::EvalPoint::End()};
     ab_m2 = std::make_unique<pd::ScenarioResult>(pd::RunScenario(c, designs));
   }
 

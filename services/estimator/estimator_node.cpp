@@ -9,10 +9,10 @@ namespace derivlab::estimator_service {
 using config::FieldError;
 
 namespace {
-EvalPoint ParseAt(const std::string& file, const std::string& field, const std::string& text) {
-  if (text.empty()) return EvalPoint::End();
+estimator::EvalPoint ParseAt(const std::string& file, const std::string& field, const std::string& text) {
+  if (text.empty()) return estimator::EvalPoint::End();
   try {
-    return EvalPoint::Parse(text);
+    return estimator::EvalPoint::Parse(text);
   } catch (const std::invalid_argument&) {
     FieldError(file, field, text, "is not \"end\", \"center\" or a number of seconds");
   }
@@ -40,11 +40,11 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
   if (!(s.startup_timeout_s > 0)) FieldError(file, "startup_timeout_s", s.startup_timeout_s, "is not positive");
 
   // Check every variant as the bank will, so a bad one is reported with its field.
-  VariantBank check(s.ts_s, s.sigma, s.history_s);
+  estimator::VariantBank check(s.ts_s, s.sigma, s.history_s);
   for (int i = 0; i < cfg.variant_size(); ++i) {
     const auto& v = cfg.variant(i);
     const std::string f = "variant[" + std::to_string(i) + "]";
-    VariantSpec spec;
+    estimator::VariantSpec spec;
     spec.id = v.id();
     if (spec.id.empty()) config::MissingField(file, f + ".id");
     if (spec.id.size() > msg::kMaxNameLength) FieldError(file, f + ".id", spec.id, "is longer than 31 bytes");
@@ -53,8 +53,8 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
     if (spec.channel.empty()) config::MissingField(file, f + ".channel");
     spec.deriv = static_cast<int>(v.deriv());
     spec.order = static_cast<int>(v.order());
-    if (spec.deriv > kMaxOrder) FieldError(file, f + ".deriv", spec.deriv, "is above " + std::to_string(kMaxOrder));
-    if (spec.order > kMaxOrder) FieldError(file, f + ".order", spec.order, "is above " + std::to_string(kMaxOrder));
+    if (spec.deriv > estimator::kMaxOrder) FieldError(file, f + ".deriv", spec.deriv, "is above " + std::to_string(estimator::kMaxOrder));
+    if (spec.order > estimator::kMaxOrder) FieldError(file, f + ".order", spec.order, "is above " + std::to_string(estimator::kMaxOrder));
     if (spec.order < spec.deriv)
       FieldError(file, f + ".order", spec.order, "is below deriv " + std::to_string(spec.deriv));
     spec.window_s = v.window_s();
@@ -71,25 +71,25 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
 }
 
 namespace {
-derivlab_msg_RejectReason ToMsg(Reject r) {
+derivlab_msg_RejectReason ToMsg(estimator::Reject r) {
   switch (r) {
-    case Reject::kNone: return derivlab_msg_REJECT_NONE;
-    case Reject::kNonFinite: return derivlab_msg_REJECT_NON_FINITE;
-    case Reject::kDuplicate: return derivlab_msg_REJECT_DUPLICATE;
-    case Reject::kOutOfOrder: return derivlab_msg_REJECT_OUT_OF_ORDER;
-    case Reject::kNoChannel: return derivlab_msg_REJECT_NO_CHANNEL;
+    case estimator::Reject::kNone: return derivlab_msg_REJECT_NONE;
+    case estimator::Reject::kNonFinite: return derivlab_msg_REJECT_NON_FINITE;
+    case estimator::Reject::kDuplicate: return derivlab_msg_REJECT_DUPLICATE;
+    case estimator::Reject::kOutOfOrder: return derivlab_msg_REJECT_OUT_OF_ORDER;
+    case estimator::Reject::kNoChannel: return derivlab_msg_REJECT_NO_CHANNEL;
   }
   return derivlab_msg_REJECT_NONE;
 }
-derivlab_msg_EstimateStatus ToMsg(EstimateStatus s) {
+derivlab_msg_EstimateStatus ToMsg(estimator::EstimateStatus s) {
   switch (s) {
-    case EstimateStatus::kNotReady: return derivlab_msg_ESTIMATE_NOT_READY;
-    case EstimateStatus::kReady: return derivlab_msg_ESTIMATE_READY;
-    case EstimateStatus::kDegraded: return derivlab_msg_ESTIMATE_DEGRADED;
+    case estimator::EstimateStatus::kNotReady: return derivlab_msg_ESTIMATE_NOT_READY;
+    case estimator::EstimateStatus::kReady: return derivlab_msg_ESTIMATE_READY;
+    case estimator::EstimateStatus::kDegraded: return derivlab_msg_ESTIMATE_DEGRADED;
   }
   return derivlab_msg_ESTIMATE_NOT_READY;
 }
-std::string Describe(const VariantSpec& s) {
+std::string Describe(const estimator::VariantSpec& s) {
   return fmt::format("{} on {}: j={} M={} T={} s at {}", s.id, s.channel, s.deriv, s.order,
                      s.window_s, s.at.ToString());
 }
@@ -197,9 +197,9 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
                     source, m.ts_s, settings_.ts_s);
   }
   outputs_.clear();
-  const SequenceCheck seq = bank_.CheckSequence(std::string(source), m.seq);
-  if (seq.reject != Reject::kNone) {
-    (seq.reject == Reject::kDuplicate ? h.rejected_duplicate : h.rejected_out_of_order)++;
+  const estimator::SequenceCheck seq = bank_.CheckSequence(std::string(source), m.seq);
+  if (seq.reject != estimator::Reject::kNone) {
+    (seq.reject == estimator::Reject::kDuplicate ? h.rejected_duplicate : h.rejected_out_of_order)++;
     svc_.log().warn("measurement {} from {} rejected: {}", m.seq, source, ToString(seq.reject));
     bank_.RejectAll(seq.reject, outputs_);
   } else {
@@ -218,9 +218,9 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
         outputs_);
     bool non_finite = false, other = false;
     for (const auto& o : outputs_) {
-      non_finite |= o.reject == Reject::kNonFinite;
-      other |= o.reject == Reject::kNoChannel || o.reject == Reject::kDuplicate ||
-               o.reject == Reject::kOutOfOrder;
+      non_finite |= o.reject == estimator::Reject::kNonFinite;
+      other |= o.reject == estimator::Reject::kNoChannel || o.reject == estimator::Reject::kDuplicate ||
+               o.reject == estimator::Reject::kOutOfOrder;
     }
     if (non_finite) {
       h.rejected_non_finite++;
@@ -233,7 +233,7 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
   estimates_.Flush();  // one measurement's estimates leave together (batched writes)
 }
 
-void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutput& o) {
+void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o) {
   derivlab_msg_Estimate e{};
   msg::SetName(e.variant_id, o.spec->id);
   msg::SetName(e.channel, o.spec->channel);
@@ -251,7 +251,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutp
   e.predicted_std = o.predicted_std;
   e.config_revision = o.revision;
   e.reject_reason = ToMsg(o.reject);
-  if (o.reject != Reject::kNone) {
+  if (o.reject != estimator::Reject::kNone) {
     e.status = derivlab_msg_ESTIMATE_REJECTED;
     e.eval_t_s = m.t_s;
     e.value = std::nan("");
@@ -259,7 +259,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const VariantOutp
   } else {
     e.status = ToMsg(o.estimate.status);
     e.eval_t_s = o.estimate.t_s;
-    for (int k = 0; k <= kMaxOrder; ++k)
+    for (int k = 0; k <= estimator::kMaxOrder; ++k)
       e.d[k] = (o.estimate.ready() && k <= o.estimate.order) ? o.estimate.d[k] : std::nan("");
     e.value = e.d[o.spec->deriv];
   }
@@ -295,17 +295,17 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
   try {
     switch (c.action) {
       case derivlab_msg_CONTROL_ADD: {
-        VariantSpec spec;
+        estimator::VariantSpec spec;
         spec.id = id;
         spec.channel = std::string(msg::GetName(c.channel));
         spec.deriv = c.deriv >= 0 ? c.deriv : 1;
         spec.order = c.order >= 0 ? c.order : spec.deriv;
         spec.window_s = c.window_s;
         const std::string at(msg::GetName(c.at));
-        spec.at = at.empty() ? EvalPoint::End() : EvalPoint::Parse(at);
+        spec.at = at.empty() ? estimator::EvalPoint::End() : estimator::EvalPoint::Parse(at);
         if (bank_.Has(id)) {
           // A repeated request (e.g. transient-local history): identical means nothing to do.
-          const VariantSpec* cur = bank_.Find(id);
+          const estimator::VariantSpec* cur = bank_.Find(id);
           if (cur->channel == spec.channel && cur->deriv == spec.deriv &&
               cur->order == spec.order && std::abs(cur->window_s - spec.window_s) < 1e-12 &&
               cur->at.ToString() == spec.at.ToString())
@@ -316,18 +316,18 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         break;
       }
       case derivlab_msg_CONTROL_CHANGE: {
-        VariantChange ch;
+        estimator::VariantChange ch;
         if (c.channel[0] != '\0') ch.channel = std::string(msg::GetName(c.channel));
         if (c.deriv >= 0) ch.deriv = c.deriv;
         if (c.order >= 0) ch.order = c.order;
         if (c.window_s > 0) ch.window_s = c.window_s;
-        if (c.at[0] != '\0') ch.at = EvalPoint::Parse(std::string(msg::GetName(c.at)));
+        if (c.at[0] != '\0') ch.at = estimator::EvalPoint::Parse(std::string(msg::GetName(c.at)));
         bank_.Change(id, ch);
         svc_.log().info("control {}: changed variant {}", c.request_id, Describe(*bank_.Find(id)));
         break;
       }
       case derivlab_msg_CONTROL_REMOVE: {
-        const VariantSpec* spec = bank_.Find(id);
+        const estimator::VariantSpec* spec = bank_.Find(id);
         if (spec == nullptr) return;
         derivlab_msg_Estimate key{};
         msg::SetName(key.variant_id, id);

@@ -17,7 +17,7 @@
 
 #include "derivlab/service/service.h"
 #include "estimator.pb.h"
-#include "variant_bank.h"
+#include "derivlab/estimator/variant_bank.h"
 
 namespace derivlab::estimator_service {
 
@@ -32,7 +32,7 @@ struct EstimatorSettings {
   double duration_s = 0.0;
   double health_period_s = 1.0;
   double startup_timeout_s = 5.0;
-  std::vector<VariantSpec> variants;
+  std::vector<estimator::VariantSpec> variants;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value
@@ -51,18 +51,18 @@ class EstimatorNode {
   void OnControl();
   void Handle(const derivlab_msg_Measurement& m);
   void Apply(const derivlab_msg_EstimatorControl& c);
-  void Publish(const derivlab_msg_Measurement& m, const VariantOutput& o);
+  void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
   void Tick();
 
   service::Service& svc_;
   EstimatorSettings settings_;
-  VariantBank bank_;
+  estimator::VariantBank bank_;
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;
   dds::Writer<derivlab_msg_Estimate> estimates_;
   std::mutex mu_;                       // guards everything below and bank_
   const bool on_receive_thread_;        // measurements handled in the data-available listener
-  std::vector<VariantOutput> outputs_;  // scratch, reused
+  std::vector<estimator::VariantOutput> outputs_;  // scratch, reused
   bool got_data_ = false;
   bool warned_ts_ = false;
   bool startup_timeout_reported_ = false;

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
       "write report.json, aligned.csv and plots at the end",
       argc, argv,
       [&](const service::CommonFlags& flags) {
-        auto settings = monitor_service::LoadMonitorSettings(flags.config);
+        auto settings = monitor::LoadMonitorSettings(flags.config);
         settings.duration_s = flags.Duration(settings.duration_s);
         settings.name = flags.Name(settings.name, "monitor");
         const std::string out = !out_flag.empty()      ? out_flag

@@ -22,7 +22,7 @@ monitor::EstimateQuality Quality(derivlab_msg_EstimateStatus s) {
 
 }  // namespace
 
-MonitorNode::MonitorNode(service::Service& svc, const MonitorSettings& settings,
+MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& settings,
                          std::string out_dir)
     : svc_(svc),
       settings_(settings),

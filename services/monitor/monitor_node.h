@@ -29,14 +29,14 @@
 
 #include "derivlab/monitor/monitor.h"
 #include "derivlab/service/service.h"
-#include "monitor_settings.h"
+#include "derivlab/monitor/settings.h"
 
 namespace derivlab::monitor_service {
 
 class MonitorNode {
  public:
   /// Creates the readers. Throws dds::DdsError or std::invalid_argument.
-  MonitorNode(service::Service& svc, const MonitorSettings& settings, std::string out_dir);
+  MonitorNode(service::Service& svc, const monitor::MonitorSettings& settings, std::string out_dir);
   /// Runs until the duration ends or a stop is requested, then writes the outputs and prints
   /// the final table. Returns the exit code (non-zero if the report could not be written).
   int Run();
@@ -67,7 +67,7 @@ class MonitorNode {
   bool WriteReport(bool final_report);
 
   service::Service& svc_;
-  MonitorSettings settings_;
+  monitor::MonitorSettings settings_;
   std::string out_dir_;
   monitor::Monitor monitor_;
   dds::Reader<derivlab_msg_GroundTruth> truth_;

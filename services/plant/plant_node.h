@@ -17,10 +17,10 @@
 #include <string>
 
 #include "derivlab/service/service.h"
-#include "pacer.h"
+#include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
-#include "plant_model.h"
-#include "sensor.h"
+#include "derivlab/plant/plant_model.h"
+#include "derivlab/plant/sensor.h"
 
 namespace derivlab::plant {
 

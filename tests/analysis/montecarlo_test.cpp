@@ -37,7 +37,7 @@ TEST(MonteCarlo, DetectsAWrongNoiseLevel) {
   // The check can fail: the ratio moves with the actual noise power.
   auto spec = Spec(1, 1, 50, 0.001, 0.02, 5000);
   const auto r = RunMonteCarlo(spec);
-  const Design design(spec.design);
+  const estimator::Design design(spec.design);
   EXPECT_NEAR(r.empirical_variance / (design.NoiseGainExact() * 0.01 * 0.01), 4.0, 0.4);
 }
 
@@ -65,7 +65,7 @@ TEST(MonteCarlo, ReportsProgressUpToTheTotal) {
 
 TEST(MonteCarlo, TestPolynomialDerivativesAreConsistent) {
   const double T = 0.25, t = 0.1, h = 1e-5;
-  for (int order = 1; order <= kMaxOrder; ++order) {
+  for (int order = 1; order <= estimator::kMaxOrder; ++order) {
     for (int j = 1; j <= order; ++j) {
       const double numeric = (TestPolynomial(t + h, j - 1, order, T) -
                               TestPolynomial(t - h, j - 1, order, T)) / (2 * h);

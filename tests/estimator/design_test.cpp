@@ -7,7 +7,7 @@
 #include <numeric>
 #include <random>
 
-namespace derivlab {
+namespace derivlab::estimator {
 namespace {
 
 // Exact rational arithmetic for small least-squares problems with integer sample times.
@@ -363,4 +363,4 @@ TEST(Design, NonUniformFitDifferentiatesPolynomialsExactly) {
 }
 
 }  // namespace
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -7,7 +7,7 @@
 #include <deque>
 #include <random>
 
-namespace derivlab {
+namespace derivlab::estimator {
 namespace {
 
 constexpr double kTs = 0.001;
@@ -259,4 +259,4 @@ TEST(Batch, BadSamplesAreMarkedNotReady) {
 }
 
 }  // namespace
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include "variant_bank.h"
+#include "derivlab/estimator/variant_bank.h"
 
-namespace derivlab::estimator_service {
+namespace derivlab::estimator {
 namespace {
 
 constexpr double kTs = 1e-3;
@@ -140,4 +140,4 @@ TEST(VariantBank, RemoveDropsTheVariant) {
 }
 
 }  // namespace
-}  // namespace derivlab::estimator_service
+}  // namespace derivlab::estimator

@@ -54,7 +54,7 @@ launch::ChildProcess Diagnosis(const std::filesystem::path& config, int domain, 
 }
 
 void FillEstimate(derivlab_msg_Estimate& e, const char* variant, const char* channel, int deriv,
-                  std::uint64_t seq, std::uint64_t k, double t, const Estimate& est) {
+                  std::uint64_t seq, std::uint64_t k, double t, const estimator::Estimate& est) {
   e = derivlab_msg_Estimate{};
   msg::SetName(e.variant_id, variant);
   msg::SetName(e.channel, channel);
@@ -97,8 +97,8 @@ std::optional<derivlab_msg_FaultReport> RunDistributed(const PendulumFaults& fau
   pc.initial.t_s = -2.0;
   pc.initial.x_m = 0.6;
   PendulumPlant plant(pc);
-  StreamConfig sc{2, 160, 1e-3, EvalPoint::End()};
-  StreamingEstimator ex(sc), ep(sc);
+  estimator::StreamConfig sc{2, 160, 1e-3, estimator::EvalPoint::End()};
+  estimator::StreamingEstimator ex(sc), ep(sc);
   std::optional<derivlab_msg_FaultReport> got;
   for (std::uint64_t k = 0; k <= 2000 && !got; ++k) {
     const Measurement m = plant.Measure();

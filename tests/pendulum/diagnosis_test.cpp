@@ -32,15 +32,15 @@ FaultReport RunSideStep(const PendulumFaults& faults, std::uint64_t seed,
   SideStepDiagnosis& d = *last;
   if (keep) *keep = last;
   PendulumPlant plant(pc);
-  StreamConfig sc{2, 160, 1e-3, EvalPoint::End()};
-  StreamingEstimator ex(sc), ep(sc);
+  estimator::StreamConfig sc{2, 160, 1e-3, estimator::EvalPoint::End()};
+  estimator::StreamingEstimator ex(sc), ep(sc);
   for (int k = 0; k <= 2000; ++k) {
     const Measurement m = plant.Measure();
     double t = m.t_s, x = m.x_m;
     const bool keep_sample = !feed || feed(k, t, x);
     if (keep_sample) {
-      const Estimate& a = ex.Update(t, x);
-      const Estimate& b = ep.Update(t, m.phi_rad);
+      const estimator::Estimate& a = ex.Update(t, x);
+      const estimator::Estimate& b = ep.Update(t, m.phi_rad);
       if (a.ready() && b.ready()) d.Add(t, x, m.phi_rad, a.d[1], b.d[1], b.d[2]);
     }
     if (d.ReadyAt(m.t_s)) break;
@@ -52,11 +52,11 @@ FaultReport RunSideStep(const PendulumFaults& faults, std::uint64_t seed,
 TEST(Diagnosis, PredictedNoiseOfR1IsTheVarianceGain) {
   const SensorSpec sensors;
   SideStepDiagnosis d(PendulumParams{}, Side(), sensors, DiagnosisConfig{});
-  const Design d1(DesignSpec{1, 2, 160, 1e-3, EvalPoint::End()});
+  const estimator::Design d1(estimator::DesignSpec{1, 2, 160, 1e-3, estimator::EvalPoint::End()});
   EXPECT_NEAR(d.predicted_r1().predicted_noise_var, sensors.cart_noise_var_m2() * d1.NoiseGainExact(),
               1e-18);
   // r2's noise is dominated by (J/m)²·σ_φ²·gain of φ̂'' (M = j = 2).
-  const Design d2(DesignSpec{2, 2, 160, 1e-3, EvalPoint::End()});
+  const estimator::Design d2(estimator::DesignSpec{2, 2, 160, 1e-3, estimator::EvalPoint::End()});
   const double main = 0.294 * 0.294 * sensors.angle_noise_var_rad2() * d2.NoiseGainExact();
   // (the other terms are small and partly anti-correlated with it)
   EXPECT_NEAR(d.predicted_r2().predicted_noise_var / main, 1.0, 0.2);

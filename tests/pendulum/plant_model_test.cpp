@@ -6,7 +6,7 @@
 
 #include "derivlab/config/textproto.h"
 #include "plant.pb.h"
-#include "plant_model.h"
+#include "derivlab/plant/plant_model.h"
 
 namespace derivlab::plant {
 namespace {

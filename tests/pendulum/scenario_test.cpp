@@ -96,7 +96,7 @@ TEST(Scenario, LostVelocitySourceSwitchesToTheBackupOrStopsSafely) {
   cfg.primary_lost_at_s = 3.0;
   VelocityVariant backup;
   backup.name = "slow";
-  backup.stream = StreamConfig{2, 80, 1e-3, EvalPoint::End()};
+  backup.stream = estimator::StreamConfig{2, 80, 1e-3, estimator::EvalPoint::End()};
   cfg.backup = backup;
   const ScenarioResult r = RunScenario(cfg, Designs());
   EXPECT_TRUE(r.success) << r.outcome;
@@ -132,9 +132,9 @@ TEST(Scenario, DelayedVelocityFeedbackDegradesTheClosedLoop) {
     cfg.plant.sensors.seed = seed;
     cfg.kick_at_s = 3.1;
     cfg.kick_omega_rad_s = 1.0;
-    cfg.velocity.stream = StreamConfig{2, 200, 1e-3, EvalPoint::End()};
+    cfg.velocity.stream = estimator::StreamConfig{2, 200, 1e-3, estimator::EvalPoint::End()};
     const ScenarioResult m2 = RunScenario(cfg, Designs());
-    cfg.velocity.stream = StreamConfig{1, 200, 1e-3, EvalPoint::End()};
+    cfg.velocity.stream = estimator::StreamConfig{1, 200, 1e-3, estimator::EvalPoint::End()};
     const ScenarioResult m1 = RunScenario(cfg, Designs());
     EXPECT_TRUE(m2.success) << m2.outcome;
     EXPECT_TRUE(!m1.success || m1.max_abs_angle_stabilise_rad > 1.2 * m2.max_abs_angle_stabilise_rad)

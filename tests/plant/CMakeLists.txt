@@ -1,5 +1,5 @@
 # derivlab-plant's plain library: models, sensor, pacing (no DDS).
-derivlab_gtest(derivlab_plant_test SOURCES plant_test.cpp LIBS derivlab_plant_models
+derivlab_gtest(derivlab_plant_test SOURCES plant_test.cpp LIBS derivlab::plant
                LABELS plant TIMEOUT 60)
 # derivlab-plant as a real process in closed loop with a test-side controller (DDS domains
 # 86-89, one per test so that they may run in parallel).

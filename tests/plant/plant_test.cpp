@@ -7,12 +7,12 @@
 
 #include <numbers>
 
-#include "chen_plant.h"
+#include "derivlab/plant/chen_plant.h"
 #include "derivlab/config/textproto.h"
-#include "pacer.h"
+#include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
-#include "plant_model.h"
-#include "sensor.h"
+#include "derivlab/plant/plant_model.h"
+#include "derivlab/plant/sensor.h"
 
 namespace derivlab::plant {
 namespace {

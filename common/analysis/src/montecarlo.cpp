@@ -9,7 +9,7 @@
 
 namespace derivlab::analysis {
 namespace {
-constexpr double kCoefficients[kMaxOrder + 1] = {1.0, -0.7, 0.4, -0.3, 0.2, -0.1, 0.05};
+constexpr double kCoefficients[estimator::kMaxOrder + 1] = {1.0, -0.7, 0.4, -0.3, 0.2, -0.1, 0.05};
 }  // namespace
 
 void MonteCarloSpec::Validate() const {
@@ -24,7 +24,7 @@ void MonteCarloSpec::Validate() const {
 
 double TestPolynomial(double t_s, int deriv, int order, double window_s) {
   double sum = 0.0;
-  for (int k = deriv; k <= order && k <= kMaxOrder; ++k) {
+  for (int k = deriv; k <= order && k <= estimator::kMaxOrder; ++k) {
     double falling = 1.0;  // k!/(k−j)!
     for (int i = 0; i < deriv; ++i) falling *= k - i;
     sum += kCoefficients[k] * falling * std::pow(t_s, k - deriv) / std::pow(window_s, k);
@@ -34,8 +34,8 @@ double TestPolynomial(double t_s, int deriv, int order, double window_s) {
 
 MonteCarloResult RunMonteCarlo(const MonteCarloSpec& spec, const ProgressFn& progress) {
   spec.Validate();
-  const Design design(spec.design);
-  const DesignSpec& d = spec.design;
+  const estimator::Design design(spec.design);
+  const estimator::DesignSpec& d = spec.design;
   const double window_s = d.window_s();
   const int samples = d.n + 1;
   std::vector<double> clean(samples), noisy(samples);

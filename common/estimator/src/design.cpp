@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace derivlab {
+namespace derivlab::estimator {
 namespace {
 
 std::string Num(double v) {
@@ -311,4 +311,4 @@ double Design::Apply(std::span<const double> window) const {
   return acc;
 }
 
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace derivlab {
+namespace derivlab::estimator {
 namespace {
 
 constexpr int kM1 = kMaxOrder + 1;
@@ -452,4 +452,4 @@ std::vector<double> FilterUniform(const Design& design, std::span<const double> 
   return out;
 }
 
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -64,7 +64,7 @@ void DiagnosisConfig::Validate() const {
   if (!(max_missing_fraction >= 0.0 && max_missing_fraction < 1.0)) {
     bad("max_missing_fraction", max_missing_fraction, "must be in [0, 1)");
   }
-  const int n = DesignSpec::SamplesForWindow(window_s, ts_s);
+  const int n = estimator::DesignSpec::SamplesForWindow(window_s, ts_s);
   if (n % 2 != 0) bad("window_s", window_s, "must be an even number of sampling intervals (T/2 shift)");
 }
 
@@ -75,7 +75,7 @@ SideStepDiagnosis::SideStepDiagnosis(const PendulumParams& params, const Traject
   sensors_.Validate();
   config_.Validate();
   const double ts = config_.ts_s;
-  const int n = DesignSpec::SamplesForWindow(config_.window_s, ts);
+  const int n = estimator::DesignSpec::SamplesForWindow(config_.window_s, ts);
   half_ = n / 2;
   count_ = std::lround((config_.t_end_s - config_.t_begin_s) / ts) + 1;
   decision_time_s_ = config_.t_end_s + half_ * ts;
@@ -84,8 +84,8 @@ SideStepDiagnosis::SideStepDiagnosis(const PendulumParams& params, const Traject
     throw std::invalid_argument("diagnosis: the interval [t_begin − T, t_end + T/2] is not covered by "
                                 "the side-step trajectory");
   }
-  const Design d1(DesignSpec{1, config_.order, n, ts, EvalPoint::End()});
-  const Design d2(DesignSpec{2, config_.order, n, ts, EvalPoint::End()});
+  const estimator::Design d1(estimator::DesignSpec{1, config_.order, n, ts, estimator::EvalPoint::End()});
+  const estimator::Design d2(estimator::DesignSpec{2, config_.order, n, ts, estimator::EvalPoint::End()});
   const auto& h1 = d1.weights();
   const auto& h2 = d2.weights();
   const double jm = params_.j_over_m_m2, l = params_.l_m, g = params_.g_m_s2, d = params_.d_per_s;

@@ -31,18 +31,18 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   SideStepDiagnosis diag(pp, designs.side_step, cfg.plant.sensors, cfg.diagnosis);
   PendulumController ctrl(pp, designs.side_step, designs.swing_up, cfg.controller);
 
-  const int n_diag = DesignSpec::SamplesForWindow(cfg.diagnosis.window_s, ts);
-  StreamConfig dcfg{cfg.diagnosis.order, n_diag, ts, EvalPoint::End()};
-  StreamingEstimator diag_x(dcfg), diag_phi(dcfg);
-  StreamingEstimator vel_x(cfg.velocity.stream), vel_phi(cfg.velocity.stream);
-  std::unique_ptr<StreamingEstimator> bak_x, bak_phi;
+  const int n_diag = estimator::DesignSpec::SamplesForWindow(cfg.diagnosis.window_s, ts);
+  estimator::StreamConfig dcfg{cfg.diagnosis.order, n_diag, ts, estimator::EvalPoint::End()};
+  estimator::StreamingEstimator diag_x(dcfg), diag_phi(dcfg);
+  estimator::StreamingEstimator vel_x(cfg.velocity.stream), vel_phi(cfg.velocity.stream);
+  std::unique_ptr<estimator::StreamingEstimator> bak_x, bak_phi;
   if (cfg.backup) {
-    bak_x = std::make_unique<StreamingEstimator>(cfg.backup->stream);
-    bak_phi = std::make_unique<StreamingEstimator>(cfg.backup->stream);
+    bak_x = std::make_unique<estimator::StreamingEstimator>(cfg.backup->stream);
+    bak_phi = std::make_unique<estimator::StreamingEstimator>(cfg.backup->stream);
   }
-  std::vector<StreamingEstimator> fig;
+  std::vector<estimator::StreamingEstimator> fig;
   for (double w : cfg.figure_windows_s) {
-    fig.emplace_back(StreamConfig{2, DesignSpec::SamplesForWindow(w, ts), ts, EvalPoint::End()});
+    fig.emplace_back(estimator::StreamConfig{2, estimator::DesignSpec::SamplesForWindow(w, ts), ts, estimator::EvalPoint::End()});
   }
 
   ScenarioResult r;
@@ -61,8 +61,8 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   for (long k = 0; k <= steps; ++k) {
     const Measurement m = plant.Measure();
     const double t = m.t_s;
-    const Estimate& ex = diag_x.Update(t, m.x_m);
-    const Estimate& ep = diag_phi.Update(t, m.phi_rad);
+    const estimator::Estimate& ex = diag_x.Update(t, m.x_m);
+    const estimator::Estimate& ep = diag_phi.Update(t, m.phi_rad);
     if (!decided) {
       if (ex.ready() && ep.ready()) diag.Add(t, m.x_m, m.phi_rad, ex.d[1], ep.d[1], ep.d[2]);
       if (diag.ReadyAt(t)) {
@@ -71,10 +71,10 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
         if (cfg.deliver_report) ctrl.OnFaultReport(r.report, t);
       }
     }
-    const Estimate& vx = vel_x.Update(t, m.x_m);
-    const Estimate& vp = vel_phi.Update(t, m.phi_rad);
-    const Estimate* bx = bak_x ? &bak_x->Update(t, m.x_m) : nullptr;
-    const Estimate* bp = bak_phi ? &bak_phi->Update(t, m.phi_rad) : nullptr;
+    const estimator::Estimate& vx = vel_x.Update(t, m.x_m);
+    const estimator::Estimate& vp = vel_phi.Update(t, m.phi_rad);
+    const estimator::Estimate* bx = bak_x ? &bak_x->Update(t, m.x_m) : nullptr;
+    const estimator::Estimate* bp = bak_phi ? &bak_phi->Update(t, m.phi_rad) : nullptr;
     if (primary_ok && std::isfinite(cfg.primary_lost_at_s) && t >= cfg.primary_lost_at_s) {
       primary_ok = false;
       r.events.push_back("primary velocity source \"" + cfg.velocity.name + "\" lost" +
@@ -98,7 +98,7 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
       in.estimates_ok = false;
     }
     for (std::size_t i = 0; i < fig.size(); ++i) {
-      const Estimate& e = fig[i].Update(t, m.phi_rad);
+      const estimator::Estimate& e = fig[i].Update(t, m.phi_rad);
       r.alpha_hat[i].push_back(e.ready() ? e.d[2] : std::numeric_limits<double>::quiet_NaN());
     }
     const Command c = ctrl.Step(in);

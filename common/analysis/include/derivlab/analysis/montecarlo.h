@@ -13,7 +13,7 @@ namespace derivlab::analysis {
 
 /// One Monte Carlo experiment.
 struct MonteCarloSpec {
-  DesignSpec design;           ///< the estimator (j, M, n, Ts, evaluation point)
+  estimator::DesignSpec design;           ///< the estimator (j, M, n, Ts, evaluation point)
   double sigma = 0.01;         ///< noise standard deviation, > 0
   std::int64_t trials = 20000; ///< independent noisy windows, ≥ 2
   std::uint64_t seed = 1;      ///< seed of the std::mt19937_64 noise generator

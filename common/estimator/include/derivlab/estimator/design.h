@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace derivlab {
+namespace derivlab::estimator {
 
 /// Highest polynomial order the library supports (the weights stay accurate up to here).
 inline constexpr int kMaxOrder = 6;
@@ -131,4 +131,4 @@ double ApproxGain(int n, double ts_s, int order, int deriv, double offset_s);
 /// [H_{m}^{-1}]_{ij} of the m×m Hilbert matrix, eq. (26), exact (i, j are 1-based).
 double HilbertInverseEntry(int m, int i, int j);
 
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -9,7 +9,7 @@
 
 #include "derivlab/estimator/design.h"
 
-namespace derivlab {
+namespace derivlab::estimator {
 
 /// What happened to one pushed sample.
 enum class SampleStatus : std::uint8_t {
@@ -169,4 +169,4 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
 /// Fast batch path for a uniformly sampled signal: out[k] = h·y[k-n..k] for k ≥ n, NaN before.
 std::vector<double> FilterUniform(const Design& design, std::span<const double> y);
 
-}  // namespace derivlab
+}  // namespace derivlab::estimator

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The whole pendulum experiment in one process, in lockstep: plant → sensors → streaming
-/// estimators (derivlab::StreamingEstimator) → diagnosis → controller → plant, one Ts at a time.
+/// estimators (derivlab::estimator::StreamingEstimator) → diagnosis → controller → plant, one Ts at a time.
 /// Deterministic for a given seed, so the science can be tested without DDS.
 
 #include <functional>
@@ -29,7 +29,7 @@ LabDesigns DesignLab(const PendulumParams& params);
 /// An estimator variant feeding the controller's velocities (one stream for x, one for φ).
 struct VelocityVariant {
   std::string name = "fast";
-  StreamConfig stream{2, 50, 1e-3, EvalPoint::End()};  ///< M = 2, T = 0.05 s, newest sample
+  estimator::StreamConfig stream{2, 50, 1e-3, estimator::EvalPoint::End()};  ///< M = 2, T = 0.05 s, newest sample
 };
 
 /// Everything one run needs.

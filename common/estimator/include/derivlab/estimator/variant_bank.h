@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The estimator variants one derivlab-estimator process hosts, with no DDS: each variant is a
-/// derivlab::StreamingEstimator on one measurement channel plus its design's predictions
+/// derivlab::estimator::StreamingEstimator on one measurement channel plus its design's predictions
 /// (delay, noise standard deviation). Measurements are checked once for their sequence number
 /// (duplicate / out of order / gap) and then fed to every variant; add, change and remove
 /// happen between two measurements.
@@ -17,7 +17,7 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/estimator/streaming.h"
 
-namespace derivlab::estimator_service {
+namespace derivlab::estimator {
 
 /// The parameters of one variant.
 struct VariantSpec {
@@ -126,4 +126,4 @@ void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput
   for (auto& [id, v] : variants_) FeedOne(v, t_s, value_of(v.spec.channel), out);
 }
 
-}  // namespace derivlab::estimator_service
+}  // namespace derivlab::estimator

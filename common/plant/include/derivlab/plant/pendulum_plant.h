@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "derivlab/pendulum/model.h"
-#include "plant_model.h"
+#include "derivlab/plant/plant_model.h"
 
 namespace derivlab::plant {
 

@@ -1,4 +1,4 @@
-#include "chen_plant.h"
+#include "derivlab/plant/chen_plant.h"
 
 namespace derivlab::plant {
 

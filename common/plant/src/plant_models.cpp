@@ -1,11 +1,11 @@
 // The plant model factory: one case per member of PlantConfig's `model` oneof.
 #include <cmath>
 
-#include "chen_plant.h"
-#include "pendulum_plant.h"
+#include "derivlab/plant/chen_plant.h"
+#include "derivlab/plant/pendulum_plant.h"
 #include "derivlab/config/textproto.h"
 #include "plant.pb.h"
-#include "plant_model.h"
+#include "derivlab/plant/plant_model.h"
 
 namespace derivlab::plant {
 

@@ -1,4 +1,4 @@
-#include "pendulum_plant.h"
+#include "derivlab/plant/pendulum_plant.h"
 
 #include <cmath>
 #include <cstdio>

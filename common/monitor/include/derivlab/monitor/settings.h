@@ -6,7 +6,7 @@
 
 #include "derivlab/monitor/monitor.h"
 
-namespace derivlab::monitor_service {
+namespace derivlab::monitor {
 
 /// Everything the monitor node needs, validated.
 struct MonitorSettings {
@@ -31,4 +31,4 @@ struct MonitorSettings {
 /// value (e.g. `monitor.textproto: field "delay_window_s": value -1 is not > 0`).
 MonitorSettings LoadMonitorSettings(const std::string& file);
 
-}  // namespace derivlab::monitor_service
+}  // namespace derivlab::monitor

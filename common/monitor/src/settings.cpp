@@ -1,11 +1,11 @@
-#include "monitor_settings.h"
+#include "derivlab/monitor/settings.h"
 
 #include <cmath>
 
 #include "derivlab/config/textproto.h"
 #include "monitor.pb.h"
 
-namespace derivlab::monitor_service {
+namespace derivlab::monitor {
 
 using config::FieldError;
 
@@ -64,4 +64,4 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
   return s;
 }
 
-}  // namespace derivlab::monitor_service
+}  // namespace derivlab::monitor

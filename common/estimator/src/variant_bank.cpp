@@ -1,9 +1,9 @@
-#include "variant_bank.h"
+#include "derivlab/estimator/variant_bank.h"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace derivlab::estimator_service {
+namespace derivlab::estimator {
 
 const char* ToString(Reject r) {
   switch (r) {
@@ -157,4 +157,4 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
   out.push_back(o);
 }
 
-}  // namespace derivlab::estimator_service
+}  // namespace derivlab::estimator

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "derivlab/chen/chen.h"
-#include "plant_model.h"
+#include "derivlab/plant/plant_model.h"
 
 namespace derivlab::plant {
 

@@ -1,4 +1,4 @@
-#include "pacer.h"
+#include "derivlab/plant/pacer.h"
 
 #include <cerrno>
 #include <cmath>

@@ -1,0 +1,6 @@
+# The lab's DDS types (generated from idl/dds by idlc) with their topic traits: the topic name
+# and type descriptor of each message type, so a dds::Writer<T>/Reader<T> needs no more.
+add_library(derivlab_msg INTERFACE)
+target_include_directories(derivlab_msg INTERFACE include)
+target_link_libraries(derivlab_msg INTERFACE derivlab::msg_types derivlab::dds)
+add_library(derivlab::msg ALIAS derivlab_msg)
