@@ -103,6 +103,12 @@ Qos ControlQos() {
   return q;
 }
 
+Qos EventQos() {
+  Qos q;
+  q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).TransientLocal().LivelinessAutomatic(2.0);
+  return q;
+}
+
 Qos HealthQos(double period_s) {
   Qos q;
   q.Reliable(0.1).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);

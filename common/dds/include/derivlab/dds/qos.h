@@ -12,6 +12,7 @@
 /// | CommandQos(deadline)        | reliable    | volatile        | keep all         | `deadline`        | 1 s automatic    |
 /// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 /// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
+/// | EventQos()                  | reliable    | transient-local | keep all         | none              | 2 s automatic    |
 ///
 /// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples (32 per
 /// variant for estimates) behind loses the oldest); kLossless is keep-all with flow control (the writer blocks while a
@@ -98,5 +99,9 @@ Qos ControlQos();
 /// matches services publishing at most every P; `period_s` <= 0 requests no deadline (matches
 /// every service).
 Qos HealthQos(double period_s);
+/// Lab events (phase changes, fault decisions, the end of a run): reliable, transient-local,
+/// every sample kept (a few dozen per run), so that a reader that joins late, or reads after
+/// the writer's service ended its run but before it exited, still gets all of them in order.
+Qos EventQos();
 
 }  // namespace derivlab::dds

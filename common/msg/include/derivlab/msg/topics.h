@@ -27,6 +27,7 @@ DERIVLAB_DDS_TOPIC(derivlab_msg_EstimatorControl, "derivlab/estimator_control");
 DERIVLAB_DDS_TOPIC(derivlab_msg_ControlCommand, "derivlab/control_command");
 DERIVLAB_DDS_TOPIC(derivlab_msg_FaultReport, "derivlab/fault_report");
 DERIVLAB_DDS_TOPIC(derivlab_msg_ServiceHealth, "derivlab/health");
+DERIVLAB_DDS_TOPIC(derivlab_msg_LabEvent, "derivlab/lab_event");
 
 namespace derivlab::msg {
 
