@@ -4,7 +4,7 @@
 # path, in the same run on the same machine.
 #   bench/lab/latency.sh            (DURATION=20 seconds each, DERIVLAB_BIN=build/bin)
 # Prints ddsperf's one-way median (half its round trip) in its default mode (listener) as fast
-# as it goes -- the reference: targets p50 <= 1.5x, p99 <= 3x of it -- and, for reading
+# as it goes -- the reference the hop is compared with -- and, for reading
 # the result, in waitset mode and at the lab's 1 kHz; then the relay's hop and derivlab's
 # estimator hop (measurement published -> estimate received by the monitor) p50/p99/max.
 # The hop is two DDS deliveries (plant -> estimator, estimator -> monitor) across three
