@@ -105,7 +105,10 @@ TEST(ClosedLoopServices, RealtimePlantAtTheLabPaceIsDiagnosedAndRunsToTheEnd) {
   EXPECT_EQ(j["fault_detected"], "actuator");
   EXPECT_NEAR(j["fault_estimate"].get<double>(), 0.8, 0.02);
   EXPECT_EQ(j["services"]["plant"]["exit_code"], 0) << j["services"];
-  EXPECT_EQ(j["plant_steps"], 9101);
+  // The plant free-runs until the controller's MODE_STOP reaches it, a few steps after the
+  // controller's last step (t = 7.1 s, step 9100) on a loaded machine: every step up to the end
+  // was published without a gap, and perhaps a few more.
+  EXPECT_GE(j["plant_steps"].get<std::uint64_t>(), 9101u);
 }
 
 TEST(ClosedLoopServices, KilledPrimaryEstimatorProcessSwitchesToTheBackupProcess) {
