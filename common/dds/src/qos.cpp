@@ -53,6 +53,11 @@ Qos& Qos::TransientLocal() {
   dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
   return *this;
 }
+Qos& Qos::LateJoinersGetAll(int max_samples) {
+  dds_qset_durability_service(q_, 0, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED, max_samples,
+                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  return *this;
+}
 Qos& Qos::Deadline(double period_s) {
   dds_qset_deadline(q_, ToDuration(period_s));
   return *this;
@@ -105,7 +110,8 @@ Qos ControlQos() {
 
 Qos EventQos() {
   Qos q;
-  q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).TransientLocal().LivelinessAutomatic(2.0);
+  q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).TransientLocal()
+      .LateJoinersGetAll(kReaderMaxSamples).LivelinessAutomatic(2.0);
   return q;
 }
 

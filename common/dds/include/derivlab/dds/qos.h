@@ -48,6 +48,10 @@ class Qos {
   Qos& Volatile();
   /// Late-joining readers get the writer's kept samples (its history).
   Qos& TransientLocal();
+  /// With TransientLocal(): late-joining readers get every sample the writer keeps (at most
+  /// `max_samples`), not only the newest per instance (Cyclone's durability-service history,
+  /// which defaults to keep-last 1).
+  Qos& LateJoinersGetAll(int max_samples);
   /// Each instance gets a new sample at least every `period_s` seconds.
   Qos& Deadline(double period_s);
   /// Automatic liveliness: the writer is alive while its process runs, checked every lease_s.
