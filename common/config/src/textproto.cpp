@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <regex>
 
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
@@ -9,9 +10,24 @@
 namespace derivlab::config {
 namespace {
 
+// The field a parse error at (line, column) (0-based) is about: the last `name:` before the
+// column on that line ("" when there is none, e.g. an error in a field's name itself).
+std::string FieldAt(const std::string& text, int line, int column) {
+  std::size_t begin = 0;
+  for (int l = 0; l < line && begin != std::string::npos; ++l) {
+    begin = text.find('\n', begin);
+    if (begin != std::string::npos) ++begin;
+  }
+  if (begin == std::string::npos || column < 0) return "";
+  const std::string prefix = text.substr(begin, static_cast<std::size_t>(column));
+  static const std::regex kField(R"(([A-Za-z_][A-Za-z0-9_]*)\s*:[^:]*$)");
+  std::smatch m;
+  return std::regex_search(prefix, m, kField) ? m[1].str() : "";
+}
+
 class Collector : public google::protobuf::io::ErrorCollector {
  public:
-  explicit Collector(std::string name) : name_(std::move(name)) {}
+  Collector(std::string name, const std::string& text) : name_(std::move(name)), source_(text) {}
   void AddError(int line, int column, const std::string& message) override {
     Add(line, column, message);
   }
@@ -24,10 +40,16 @@ class Collector : public google::protobuf::io::ErrorCollector {
   void Add(int line, int column, const std::string& message) {
     if (!text_.empty()) text_ += '\n';
     // The parser counts from 0; editors count from 1.
-    text_ += name_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-             message;
+    text_ += name_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": ";
+    // A bad value ("Expected double, got: fast") does not say whose: name the field.
+    if (message.find("field") == std::string::npos) {
+      const std::string field = FieldAt(source_, line, column);
+      if (!field.empty()) text_ += "field \"" + field + "\": ";
+    }
+    text_ += message;
   }
   std::string name_;
+  const std::string& source_;
   std::string text_;
 };
 
@@ -36,7 +58,7 @@ class Collector : public google::protobuf::io::ErrorCollector {
 void ParseTextProto(const std::string& text, const std::string& name,
                     google::protobuf::Message& msg) {
   msg.Clear();
-  Collector errors(name);
+  Collector errors(name, text);
   google::protobuf::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
   if (!parser.ParseFromString(text, &msg)) {

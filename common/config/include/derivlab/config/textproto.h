@@ -23,7 +23,8 @@ class ConfigError : public std::runtime_error {
 
 /// Parses the text-format file `path` into `msg` (cleared first). Throws ConfigError
 /// "FILE: cannot read: <reason>" or "FILE:LINE:COL: <parser message>" (1-based line/column),
-/// listing every parse error, one per line.
+/// listing every parse error, one per line; a bad value is prefixed with its field
+/// ("plant.textproto:1:7: field \"ts_s\": Expected double, got: fast").
 void ParseTextProtoFile(const std::filesystem::path& path, google::protobuf::Message& msg);
 
 /// Parses `text` as if it were the file `name` (for tests and inline configs); same errors.
