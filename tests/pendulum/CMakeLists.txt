@@ -22,9 +22,6 @@ derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
                LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)
 add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
                  derivlab-controller derivlab-monitor)
-# The pendulum model behind derivlab-plant's model factory.
-derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
-               LIBS derivlab::plant LABELS pendulum)
 # launch::ChildProcess: how the scenario and these tests start and stop service processes.
 derivlab_gtest(pendulum_launch_child_test SOURCES launch_child_test.cpp LIBS derivlab::launch LABELS pendulum)
 # deploy/lab/pendulum.textproto with `derivlab lab up` (REALTIME, domain 78).

@@ -1,5 +1,9 @@
-# derivlab-plant's plain library: models, sensor, pacing (no DDS).
-derivlab_gtest(derivlab_plant_test SOURCES plant_test.cpp LIBS derivlab::plant
+# derivlab-plant's plain library: models, sensor, pacing (no DDS); one file per header of
+# common/plant.
+derivlab_gtest(derivlab_plant_test
+               SOURCES chen_plant_test.cpp pacer_test.cpp pendulum_plant_test.cpp plant_model_test.cpp
+                       sensor_test.cpp
+               LIBS derivlab::plant derivlab::config derivlab::config_proto
                LABELS plant TIMEOUT 60)
 # derivlab-plant as a real process in closed loop with a test-side controller (DDS domains
 # 86-89, one per test so that they may run in parallel).
