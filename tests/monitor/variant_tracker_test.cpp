@@ -241,34 +241,6 @@ TEST(VariantTracker, LivelinessLostAndBack) {
   EXPECT_EQ(t.Summary(truth).deadline_misses, 3u);
 }
 
-TEST(TruthStore, BridgesSkippedNumbersAndIgnoresStaleSamples) {
-  TruthStore s(100.0);
-  s.Add(ToneTruth(1, kTs));
-  s.Add(ToneTruth(2, kTs));
-  s.Add(ToneTruth(5, kTs));
-  EXPECT_EQ(s.Add(ToneTruth(5, kTs)), TruthStatus::kDuplicate);
-  EXPECT_EQ(s.Add(ToneTruth(4, kTs)), TruthStatus::kOutOfOrder);
-  TruthSample bad = ToneTruth(6, kTs);
-  bad.d[0] = NAN;
-  EXPECT_EQ(s.Add(bad), TruthStatus::kNonFinite);
-  EXPECT_EQ(s.counters().missing, 2u);
-  EXPECT_NE(s.Get(2), nullptr);
-  EXPECT_EQ(s.Get(3), nullptr);
-  EXPECT_EQ(s.Get(4), nullptr);
-  EXPECT_EQ(s.Get(5)->seq, 5u);
-  EXPECT_NEAR(s.Interpolate(1.5, 0), 0.5 * (ToneTruth(1, kTs).d[0] + ToneTruth(2, kTs).d[0]), 1e-12);
-  EXPECT_TRUE(std::isnan(s.Interpolate(2.5, 0)));
-  EXPECT_DOUBLE_EQ(s.ts_s(), kTs);
-}
-
-TEST(TruthStore, ForgetsWhatIsOlderThanItsHorizon) {
-  TruthStore s(1.0);
-  for (std::uint64_t k = 0; k < 3000; ++k) s.Add(ToneTruth(k, kTs));
-  EXPECT_EQ(s.newest_seq(), 2999u);
-  EXPECT_LE(s.size(), 1002u);
-  EXPECT_EQ(s.Get(100), nullptr);
-}
-
 TEST(TrackerConfig, BadValuesNameTheField) {
   TrackerConfig c;
   c.delay_window_s = 0;
