@@ -61,7 +61,8 @@ void WritePng(const std::filesystem::path& png, const Figure& figure) {
     script << "set title " << Quote(p.title) << "\nset xlabel " << Quote(p.xlabel)
            << "\nset ylabel " << Quote(p.ylabel) << "\n";
     if (p.series.empty()) {
-      script << "set label 1 'no data' at graph 0.5,0.5 center\nplot NaN notitle\n"
+      // Fixed ranges: without them gnuplot refuses a plot with no points at all.
+      script << "set label 1 'no data' at graph 0.5,0.5 center\nplot [0:1][0:1] NaN notitle\n"
                 "unset label 1\n";
       continue;
     }
