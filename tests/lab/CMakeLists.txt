@@ -13,3 +13,4 @@ derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launche
                LABELS lab integration TIMEOUT 90)
 # The integration tests run the real executables.
 add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)
+derivlab_gtest(derivlab_step_joiner_test SOURCES step_joiner_test.cpp LIBS derivlab::lab LABELS lab TIMEOUT 60)
