@@ -18,7 +18,7 @@
 namespace derivlab::dds {
 namespace {
 
-// Domains 10-39 belong to the lab backbone's tests; these in-process ones use 30-35.
+// Domains 10-39 belong to the lab backbone's tests; these in-process ones use 30-36.
 void UseDomain(int d) {
   setenv("DERIVLAB_DOMAIN", std::to_string(d).c_str(), 1);
   // Hard rule: loopback only. ctest sets the profile; a hand-run test binary gets it here.
@@ -240,6 +240,31 @@ TEST(Dds, WriterGoneIsSeenAsLivelinessLossAndInstanceGone) {
   EXPECT_TRUE(gone);
   EXPECT_GE(reader.counters().liveliness_lost.load(), 1u);
   EXPECT_EQ(reader.counters().alive_writers.load(), 0u);
+}
+
+TEST(Dds, AMatchTriggersAGuardConditionAWaitSetWaitsOn) {
+  UseDomain(36);
+  Participant p;
+  GuardCondition matched(p);
+  std::atomic<int> logged{0};
+  Reader<derivlab_msg_Measurement> reader(
+      p, SensorStreamQos(0.01, Delivery::kLossless), TopicTraits<derivlab_msg_Measurement>::kName,
+      AlsoOnMatched([&](StatusEvent e, std::uint64_t) { if (e == StatusEvent::kMatched) logged++; },
+                    [&] { matched.Trigger(); }));
+  EXPECT_FALSE(matched.triggered());
+  WaitSet ws(p);
+  bool woke = false;
+  ws.Attach(matched.get(), [&] {
+    woke = true;
+    matched.Reset();
+  });
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.01, Delivery::kLossless));
+  const auto t0 = std::chrono::steady_clock::now();
+  while (reader.matched() < 1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) ws.WaitOnce(10.0);
+  EXPECT_TRUE(woke);
+  EXPECT_EQ(reader.matched(), 1u);
+  EXPECT_GE(logged.load(), 1);  // the event still reaches the callback it wraps
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
 }
 
 TEST(Dds, CreatingAnEntityOnABadParentThrowsWithTheReturnCode) {

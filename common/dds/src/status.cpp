@@ -89,6 +89,13 @@ void OnDataAvailable(dds_entity_t, void* arg) {
 }
 }  // namespace
 
+StatusCallback AlsoOnMatched(StatusCallback next, std::function<void()> on_matched) {
+  return [next = std::move(next), on_matched = std::move(on_matched)](StatusEvent e, std::uint64_t total) {
+    if (e == StatusEvent::kMatched && on_matched) on_matched();
+    if (next) next(e, total);
+  };
+}
+
 dds_listener_t* MakeStatusListener(StatusState* state, bool data_available) {
   dds_listener_t* l = dds_create_listener(state);
   if (l == nullptr) throw std::bad_alloc();

@@ -52,6 +52,11 @@ struct StatusCounters {
 /// logging). Must be thread-safe and must not block.
 using StatusCallback = std::function<void(StatusEvent, std::uint64_t total)>;
 
+/// `next` (may be empty), and `on_matched()` as well for every kMatched event: e.g. to trigger
+/// a GuardCondition that a start-up waitset waits on until enough peers matched (discovery
+/// has no read condition). `on_matched` must be thread-safe and must not block.
+StatusCallback AlsoOnMatched(StatusCallback next, std::function<void()> on_matched);
+
 /// Listener state owned (heap, stable address) by a Reader/Writer.
 struct StatusState {
   StatusCounters counters;
