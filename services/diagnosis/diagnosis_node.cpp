@@ -1,9 +1,12 @@
 #include "diagnosis_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <span>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/msg/channels.h"
 #include "pendulum.pb.h"
 
 namespace derivlab::diagnosis_service {
@@ -24,6 +27,15 @@ derivlab_msg_FaultKind ToMsg(pendulum::FaultKind k) {
     case pendulum::FaultKind::kNone: break;
   }
   return derivlab_msg_FAULT_NONE;
+}
+
+// x' from the x variant; phi' and phi'' from the phi variant; a step needs both.
+lab::StepJoinerConfig JoinerConfig(const DiagnosisSettings& s) {
+  lab::StepJoinerConfig c;
+  c.channels = {s.x_channel, s.phi_channel};
+  c.variant_sets = {{s.x_variant, s.phi_variant}};
+  c.start_at_first_sample = true;
+  return c;
 }
 
 }  // namespace
@@ -80,7 +92,10 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
                     dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
       estimates_(svc.participant(), dds::EstimateQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
-      reports_(svc.participant(), dds::ControlQos()) {
+      reports_(svc.participant(), dds::ControlQos()),
+      joiner_(JoinerConfig(settings), [this](const lab::Gap& g) { svc_.health().gaps += g.count(); }),
+      x_(joiner_.VariantIndex(settings.x_variant)),
+      phi_(joiner_.VariantIndex(settings.phi_variant)) {
   diag_ = std::make_unique<pendulum::SideStepDiagnosis>(pendulum::PendulumParams{}, side_, settings_.sensors,
                                                          settings_.diagnosis);
   svc_.WatchReader(measurements_.counters(), true);
@@ -100,30 +115,12 @@ void DiagnosisNode::OnMeasurements() {
     if (!info.valid_data || reported_) return;
     if (msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
-    if (m.seq < next_seq_) {
-      svc_.health().rejected_out_of_order++;
-      return;
+    switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
+      case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
+      case lab::Added::kMissingChannel: svc_.health().rejected_other++; break;
+      case lab::Added::kDuplicate: svc_.health().rejected_duplicate++; break;
+      default: break;
     }
-    std::optional<double> x, phi;
-    for (int i = 0; i < m.count && i < derivlab_msg_MAX_CHANNELS; ++i) {
-      const auto name = msg::GetName(m.channels[i].name);
-      if (name == settings_.x_channel) x = m.channels[i].value;
-      if (name == settings_.phi_channel) phi = m.channels[i].value;
-    }
-    if (!x || !phi) {
-      svc_.health().rejected_other++;
-      return;
-    }
-    seen_meas_ = std::max(seen_meas_, m.seq + 1);
-    Pending& p = pending_[m.seq];
-    if (p.have_meas) {
-      svc_.health().rejected_duplicate++;
-      return;
-    }
-    p.have_meas = true;
-    p.t_s = m.t_s + settings_.time_offset_s;
-    p.x_m = *x;
-    p.phi_m = *phi;
   });
   Flush();
 }
@@ -132,16 +129,12 @@ void DiagnosisNode::OnEstimates() {
   estimates_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
     if (!info.valid_data || reported_) return;
     const auto id = msg::GetName(e.variant_id);
-    const bool is_x = id == settings_.x_variant, is_phi = id == settings_.phi_variant;
-    if (!is_x && !is_phi) return;
+    if (id != settings_.x_variant && id != settings_.phi_variant) return;
     if (msg::GetName(e.source) != settings_.source) return;
-    if (e.source_seq < next_seq_) return;  // too late to be used
+    if (e.source_seq < joiner_.next_seq()) return;  // too late to be used
     if (e.status != derivlab_msg_ESTIMATE_READY && e.status != derivlab_msg_ESTIMATE_DEGRADED) {
       // Not ready (start-up) or rejected input: that sample has no estimate, and none will come.
-      Pending& p = pending_[e.source_seq];
-      (is_x ? seen_x_ : seen_phi_) = std::max(is_x ? seen_x_ : seen_phi_, e.source_seq + 1);
-      (is_x ? p.have_x : p.have_phi) = true;
-      (is_x ? p.xd : p.pdd) = std::nan("");
+      joiner_.AddEstimate(id, e.source_seq, {}, false);
       return;
     }
     if (e.order < 2 || std::abs(e.window_s - settings_.diagnosis.window_s) > 1e-9) {
@@ -152,49 +145,27 @@ void DiagnosisNode::OnEstimates() {
       svc_.health().rejected_other++;
       return;
     }
-    Pending& p = pending_[e.source_seq];
-    (is_x ? seen_x_ : seen_phi_) = std::max(is_x ? seen_x_ : seen_phi_, e.source_seq + 1);
-    if (is_x) {
-      p.have_x = true;
-      p.xd = e.d[1];
-    } else {
-      p.have_phi = true;
-      p.pd = e.d[1];
-      p.pdd = e.d[2];
-    }
+    const std::size_t n = std::min<std::size_t>(e.order + 1u, std::size(e.d));
+    joiner_.AddEstimate(id, e.source_seq, std::span<const double>(e.d, n), true);
   });
   Flush();
 }
 
 void DiagnosisNode::Flush() {
-  while (!pending_.empty() && !reported_) {
-    auto it = pending_.begin();
-    const Pending& p = it->second;
-    const bool complete = p.have_meas && p.have_x && p.have_phi;
-    if (!complete) {
-      const std::uint64_t k = it->first;
-      const bool lost = (!p.have_meas && seen_meas_ > k + 1) || (!p.have_x && seen_x_ > k + 1) ||
-                        (!p.have_phi && seen_phi_ > k + 1);
-      if (!lost) break;  // may still arrive
-      svc_.health().gaps++;
-    } else {
-      const bool usable = std::isfinite(p.xd) && std::isfinite(p.pd) && std::isfinite(p.pdd);
-      if (usable && !diag_->Add(p.t_s, p.x_m, p.phi_m, p.xd, p.pd, p.pdd)) svc_.health().rejected_non_finite++;
-      if (diag_->ReadyAt(p.t_s)) {
-        next_seq_ = it->first + 1;
-        pending_.erase(it);
-        Publish(diag_->Decide());
-        return;
-      }
-    }
-    next_seq_ = it->first + 1;
-    pending_.erase(it);
+  while (!reported_) {
+    const std::optional<lab::JoinedStep> s = joiner_.Next();
+    if (!s) break;  // may still arrive
+    // Complete: both estimates are there (NaN where the estimator had none).
+    const double xd = s->estimate(x_)->D(1), pd = s->estimate(phi_)->D(1), pdd = s->estimate(phi_)->D(2);
+    const double t = s->t_s + settings_.time_offset_s;
+    const bool usable = std::isfinite(xd) && std::isfinite(pd) && std::isfinite(pdd);
+    if (usable && !diag_->Add(t, s->values[0], s->values[1], xd, pd, pdd)) svc_.health().rejected_non_finite++;
+    if (diag_->ReadyAt(t)) Publish(diag_->Decide());
   }
 }
 
 void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
   reported_ = true;
-  pending_.clear();
   derivlab_msg_FaultReport m{};
   msg::SetName(m.source, svc_.name());
   m.seq = 1;

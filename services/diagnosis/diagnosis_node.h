@@ -2,14 +2,16 @@
 /// @file
 /// derivlab-diagnosis' node: joins the plant's measurements with the two estimator variants'
 /// estimates of the same sample, feeds SideStepDiagnosis, and publishes the FaultReport once
-/// the decision is possible (t_end + T/2 of the side-step).
+/// the decision is possible (t_end + T/2 of the side-step). The join and its gap policy
+/// (a step whose parts will not come is skipped once a later step is complete, counted in
+/// health as gaps) are lab::StepJoiner's.
 
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "derivlab/lab/step_joiner.h"
 #include "derivlab/pendulum/diagnosis.h"
 #include "derivlab/service/service.h"
 
@@ -43,10 +45,6 @@ class DiagnosisNode {
   int Run(double duration_s);
 
  private:
-  struct Pending {
-    bool have_meas = false, have_x = false, have_phi = false;
-    double t_s = 0, x_m = 0, phi_m = 0, xd = 0, pd = 0, pdd = 0;
-  };
   void OnMeasurements();
   void OnEstimates();
   void Flush();
@@ -59,11 +57,8 @@ class DiagnosisNode {
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Writer<derivlab_msg_FaultReport> reports_;
-  std::map<std::uint64_t, Pending> pending_;
-  std::uint64_t next_seq_ = 0;  // lowest sample not yet flushed
-  // Newest sample index seen on each input (+1; 0 = none). Each stream arrives in order
-  // (reliable, one writer), so a part still missing below its stream's newest is lost.
-  std::uint64_t seen_meas_ = 0, seen_x_ = 0, seen_phi_ = 0;
+  lab::StepJoiner joiner_;
+  std::size_t x_, phi_;  // variant indices in joiner_
   bool reported_ = false;
   std::uint64_t rejected_estimates_ = 0;
 };
