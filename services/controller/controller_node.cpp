@@ -4,11 +4,12 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
-#include <thread>
+#include <span>
 #include <vector>
 
 #include "derivlab/config/textproto.h"
 #include "derivlab/dds/qos.h"
+#include "derivlab/msg/channels.h"
 #include "pendulum.pb.h"
 
 namespace derivlab::controller_service {
@@ -40,6 +41,17 @@ pendulum::FaultKind FromMsg(derivlab_msg_FaultKind k) {
     case derivlab_msg_FAULT_PHI_OFFSET: return pendulum::FaultKind::kPhiOffset;
     default: return pendulum::FaultKind::kNone;
   }
+}
+
+// Measurements need finite x, phi and t_s; the primary variants complete a step, or the backups
+// once switched to (set 1).
+lab::StepJoinerConfig JoinerConfig(const ControllerSettings& s) {
+  lab::StepJoinerConfig c;
+  c.channels = {s.x_channel, s.phi_channel};
+  c.variant_sets = {{s.x_variant, s.phi_variant}};
+  if (!s.backup_x_variant.empty()) c.variant_sets.push_back({s.backup_x_variant, s.backup_phi_variant});
+  c.reject_non_finite = true;
+  return c;
 }
 
 }  // namespace
@@ -108,13 +120,20 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       settings_(settings),
       side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
       up_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SwingUpSpec())),
+      writers_matched_(svc.participant()),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.controller.ts_s, dds::Delivery::kLossless),
                     dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
       estimates_(svc.participant(),
                  dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless)
                      .Deadline(settings.estimate_deadline_s),
-                 dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
-      reports_(svc.participant(), dds::ControlQos()) {
+                 dds::TopicTraits<derivlab_msg_Estimate>::kName,
+                 dds::AlsoOnMatched(svc.LogEvents("estimate reader"), [this] { writers_matched_.Trigger(); })),
+      reports_(svc.participant(), dds::ControlQos()),
+      joiner_(JoinerConfig(settings), [this](const lab::Gap& g) { OnGap(g); }),
+      x_(joiner_.VariantIndex(settings.x_variant)),
+      p_(joiner_.VariantIndex(settings.phi_variant)),
+      bx_(settings.backup_x_variant.empty() ? x_ : joiner_.VariantIndex(settings.backup_x_variant)),
+      bp_(settings.backup_phi_variant.empty() ? p_ : joiner_.VariantIndex(settings.backup_phi_variant)) {
   ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
                                                           settings_.controller);
   svc_.WatchReader(measurements_.counters(), true);
@@ -132,30 +151,13 @@ void ControllerNode::OnMeasurements() {
   measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
     if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
-    if (m.seq < next_k_) {
-      svc_.health().rejected_out_of_order++;
-      return;
+    switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
+      case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
+      case lab::Added::kMissingChannel:
+      case lab::Added::kNonFinite: svc_.health().rejected_non_finite++; break;
+      case lab::Added::kDuplicate: svc_.health().rejected_duplicate++; break;
+      default: break;
     }
-    double x = kNaN, phi = kNaN;
-    for (int i = 0; i < m.count && i < derivlab_msg_MAX_CHANNELS; ++i) {
-      const auto n = msg::GetName(m.channels[i].name);
-      if (n == settings_.x_channel) x = m.channels[i].value;
-      if (n == settings_.phi_channel) phi = m.channels[i].value;
-    }
-    if (!std::isfinite(x) || !std::isfinite(phi) || !std::isfinite(m.t_s)) {
-      svc_.health().rejected_non_finite++;
-      return;
-    }
-    Step& s = steps_[m.seq];
-    if (s.have_meas) {
-      svc_.health().rejected_duplicate++;
-      return;
-    }
-    s.have_meas = true;
-    s.t_s = m.t_s;
-    s.x_m = x;
-    s.phi_m = phi;
-    s.since = std::chrono::steady_clock::now();
   });
   Advance();
 }
@@ -170,18 +172,15 @@ void ControllerNode::OnEstimates() {
       return;
     }
     if (msg::GetName(e.source) != settings_.source) return;
-    if (e.source_seq < next_k_) return;
+    if (e.source_seq < joiner_.next_seq()) return;
     const auto id = msg::GetName(e.variant_id);
     const bool ok = e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED;
-    const double v = ok && e.order >= 1 ? e.d[1] : kNaN;
     if (id == settings_.x_variant || id == settings_.phi_variant) {
       primary_writer_ = info.publication_handle;
       last_primary_sample_[std::string(id)] = std::chrono::steady_clock::now();
     }
-    if (id == settings_.x_variant) steps_[e.source_seq].xd = v;
-    else if (id == settings_.phi_variant) steps_[e.source_seq].pd = v;
-    else if (!settings_.backup_x_variant.empty() && id == settings_.backup_x_variant) steps_[e.source_seq].bxd = v;
-    else if (!settings_.backup_phi_variant.empty() && id == settings_.backup_phi_variant) steps_[e.source_seq].bpd = v;
+    const std::size_t n = std::min<std::size_t>(e.order + 1u, std::size(e.d));
+    joiner_.AddEstimate(id, e.source_seq, std::span<const double>(e.d, n), ok);
   });
   if (!gone.empty() && !use_backup_ && !safe_stopped_) {
     Switch("estimate instance \"" + gone + "\" has no live writer any more (its estimator stopped or lost liveliness)");
@@ -207,6 +206,7 @@ void ControllerNode::OnReports() {
 void ControllerNode::Switch(const std::string& why) {
   if (!use_backup_ && !settings_.backup_x_variant.empty()) {
     use_backup_ = true;
+    joiner_.SelectVariantSet(1);
     svc_.log().warn("{}: switching to the backup variants {}/{}", why, settings_.backup_x_variant,
                     settings_.backup_phi_variant);
     svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
@@ -214,6 +214,7 @@ void ControllerNode::Switch(const std::string& why) {
   }
   if (!safe_stopped_) {
     safe_stopped_ = true;
+    joiner_.RequireEstimates(false);
     svc_.log().error("{}: no backup left, safe stop", why);
     svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
   }
@@ -224,15 +225,13 @@ bool ControllerNode::IsPrimary(const std::string& v) const {
 }
 
 bool ControllerNode::WaitingFor(const std::string& v) const {
-  auto it = steps_.find(next_k_);
-  if (it == steps_.end() || !it->second.have_meas || finished_) return false;
-  if (v == settings_.x_variant) return !it->second.xd.has_value();
-  if (v == settings_.phi_variant) return !it->second.pd.has_value();
-  return false;
+  if (finished_ || (v != settings_.x_variant && v != settings_.phi_variant)) return false;
+  return joiner_.WaitingFor(joiner_.VariantIndex(v));
 }
 
 void ControllerNode::CheckDdsStatus() {
-  if (finished_ || safe_stopped_ || use_backup_) return;
+  // A step waiting for the fault report holds the loop: the status is looked at after it.
+  if (finished_ || safe_stopped_ || use_backup_ || step_) return;
   const auto& c = estimates_.counters();
   const std::uint64_t missed = c.deadline_missed.load();
   if (missed != seen_deadline_missed_) {
@@ -257,7 +256,7 @@ void ControllerNode::CheckDdsStatus() {
       // primary instance the controller is waiting for right now is to blame.
       if (IsPrimary(id) && WaitingFor(id)) {
         Switch("requested deadline (" + std::to_string(settings_.estimate_deadline_s) +
-               " s) missed on estimate instance \"" + id + "\" while step " + std::to_string(next_k_) +
+               " s) missed on estimate instance \"" + id + "\" while step " + std::to_string(joiner_.next_seq()) +
                " waits for it");
         Advance();
         return;
@@ -278,13 +277,12 @@ void ControllerNode::CheckDdsStatus() {
 }
 
 void ControllerNode::CheckTimeouts() {
-  auto it = steps_.find(next_k_);
-  if (it == steps_.end() || !it->second.have_meas || finished_) return;
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.since).count();
-  if (waited > settings_.estimate_timeout_s) {
-    Switch("velocity estimates for step " + std::to_string(next_k_) + " late by more than " +
+  if (finished_ || step_) return;
+  const std::optional<double> waited = joiner_.WaitedS();
+  if (waited && *waited > settings_.estimate_timeout_s) {
+    Switch("velocity estimates for step " + std::to_string(joiner_.next_seq()) + " late by more than " +
            std::to_string(settings_.estimate_timeout_s) + " s (deadline missed or writer lost)");
-    it->second.since = std::chrono::steady_clock::now();
+    joiner_.RestartWait();
     Advance();
   }
 }
@@ -304,74 +302,70 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   svc_.health().samples_out++;
 }
 
+void ControllerNode::OnGap(const lab::Gap& g) {
+  if (g.reason == lab::GapReason::kNoMeasurement) {
+    // A free-running plant does not send a measurement again that was lost, rejected or
+    // published before this reader matched: once a later one is here, go on from it rather
+    // than wait forever (a lockstep plant never has a later measurement before this step's
+    // command, so there this only waits).
+    svc_.log().warn("no measurement of step(s) {}..{} (lost, rejected, or published before this controller "
+                    "listened): going on at step {}",
+                    g.first, g.last, g.resume);
+  } else {
+    // Nothing to bridge with yet: the first estimates went out before the estimators'
+    // writers had matched this controller's reader (discovery is not symmetric). Start at
+    // the first complete step instead of timing out on step 0 and stopping safely.
+    svc_.log().warn("no estimates of step(s) {}..{} (published before this controller's reader was "
+                    "matched by the estimators): going on at step {}",
+                    g.first, g.last, g.resume);
+  }
+  svc_.health().gaps += g.count();
+}
+
 void ControllerNode::Advance() {
   const double t_end = up_.end_s() + settings_.stabilise_s;
   while (!finished_) {
-    auto it = steps_.find(next_k_);
-    if (it == steps_.end() || !it->second.have_meas) {
-      // A free-running plant does not send a measurement again that was lost, rejected or
-      // published before this reader matched: once a later one is here, go on from it rather
-      // than wait forever (a lockstep plant never has a later measurement before this step's
-      // command, so there this only waits).
-      const auto later = std::find_if(steps_.upper_bound(next_k_), steps_.end(),
-                                      [](const auto& kv) { return kv.second.have_meas; });
-      if (later == steps_.end()) return;
-      svc_.log().warn("no measurement of step(s) {}..{} (lost, rejected, or published before this controller "
-                      "listened): going on at step {}",
-                      next_k_, later->first - 1, later->first);
-      svc_.health().gaps += later->first - next_k_;
-      next_k_ = later->first;
-      it = steps_.erase(steps_.begin(), later);
+    if (!step_) {
+      // A free-running plant does not wait: once a later step is complete, a step's missing
+      // estimates will not come in time; it is bridged with the last ones (a lockstep plant
+      // never has a later measurement before this step's command).
+      joiner_.AllowBridging(have_last_);
+      step_ = joiner_.Next();
+      if (!step_) return;  // wait (DDS status, CheckTimeouts)
+      if (step_->bridged) svc_.health().gaps++;
+      // What this step uses is decided now, also when it then waits for the fault report.
+      step_backup_ = use_backup_;
+      step_safe_stop_ = safe_stopped_;
     }
-    Step& s = it->second;
-    const bool primary = s.xd.has_value() && s.pd.has_value();
-    const bool backup = s.bxd.has_value() && s.bpd.has_value();
-    bool bridge = false;
-    if (!safe_stopped_ && !(use_backup_ ? backup : primary)) {
-      // A free-running plant does not wait: once a later step is complete, this one's missing
-      // estimates will not come in time; bridge it with the last ones (a lockstep plant never
-      // has a later measurement before this step's command).
-      const auto later = std::find_if(std::next(it), steps_.end(), [this](const auto& kv) {
-        const Step& n = kv.second;
-        return n.have_meas && (use_backup_ ? n.bxd && n.bpd : n.xd && n.pd);
-      });
-      if (later == steps_.end()) return;  // wait (DDS status, CheckTimeouts)
-      if (!have_last_) {
-        // Nothing to bridge with yet: the first estimates went out before the estimators'
-        // writers had matched this controller's reader (discovery is not symmetric). Start at
-        // the first complete step instead of timing out on step 0 and stopping safely.
-        svc_.log().warn("no estimates of step(s) {}..{} (published before this controller's reader was "
-                        "matched by the estimators): going on at step {}",
-                        next_k_, later->first - 1, later->first);
-        svc_.health().gaps += later->first - next_k_;
-        next_k_ = later->first;
-        steps_.erase(steps_.begin(), later);
-        continue;
-      }
-      bridge = true;
-      svc_.health().gaps++;
-    }
+    const lab::JoinedStep& s = *step_;
     const double t = s.t_s + settings_.time_offset_s;
     OnReports();
     if (!report_ && t >= std::min(settings_.report_due_t_s, up_.t0_s()) - 1e-9 && settings_.report_wait_s > 0) {
-      // Lockstep: simulated time may outrun the diagnosis' wall time; give it a bounded wait.
-      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.report_wait_s);
-      while (!report_ && std::chrono::steady_clock::now() < end && !svc_.stop_requested()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        OnReports();
+      // Lockstep: simulated time may outrun the diagnosis' wall time; give it a bounded wait,
+      // on the waitset (a report, estimates, the stop or the tick resume this step).
+      const auto now = std::chrono::steady_clock::now();
+      if (!report_wait_end_) {
+        report_wait_end_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                     std::chrono::duration<double>(settings_.report_wait_s));
       }
+      if (now < *report_wait_end_ && !svc_.stop_requested()) return;
     }
+    report_wait_end_.reset();
     if (report_ && !ctrl_->report_received()) ctrl_->OnFaultReport(*report_, t);
-    if (safe_stopped_ && ctrl_->phase() != pendulum::Phase::kSafeStop) {
+    if (step_safe_stop_ && ctrl_->phase() != pendulum::Phase::kSafeStop) {
       ctrl_->SafeStop("velocity estimate source lost and no backup", t);
     }
     pendulum::ControlInput in;
     in.t_s = t;
-    in.x_m = s.x_m;
-    in.phi_m = s.phi_m;
-    double xd = use_backup_ ? s.bxd.value_or(kNaN) : s.xd.value_or(kNaN);
-    double pd = use_backup_ ? s.bpd.value_or(kNaN) : s.pd.value_or(kNaN);
-    if (bridge) {
+    in.x_m = s.values[0];
+    in.phi_m = s.values[1];
+    const auto value = [&](std::size_t v) {
+      const lab::JoinedEstimate* e = s.estimate(v);
+      return e ? e->D(1) : kNaN;
+    };
+    double xd = value(step_backup_ ? bx_ : x_);
+    double pd = value(step_backup_ ? bp_ : p_);
+    if (s.bridged) {
       xd = last_xd_;
       pd = last_pd_;
     } else if (std::isfinite(xd) && std::isfinite(pd)) {
@@ -384,12 +378,11 @@ void ControllerNode::Advance() {
     in.estimates_ok = std::isfinite(xd) && std::isfinite(pd);
     const pendulum::Command c = ctrl_->Step(in);
     if (t >= t_end - 1e-9) finished_ = true;
-    Send(next_k_, s.t_s, c);
+    Send(s.seq, s.t_s, c);
     for (; events_logged_ < ctrl_->events().size(); ++events_logged_) {
       svc_.log().info("{}", ctrl_->events()[events_logged_]);
     }
-    steps_.erase(it);
-    ++next_k_;
+    step_.reset();
   }
   commands_->WaitForAcks(2.0);
   svc_.RequestStop();
@@ -401,10 +394,15 @@ int ControllerNode::Run(double duration_s) {
   if (settings_.wait_for_estimate_writers > 0) {
     svc_.log().info("waiting for {} estimate writer(s) (start_timeout_s {})", settings_.wait_for_estimate_writers,
                     settings_.start_timeout_s);
+    // Woken by a change of the estimate reader's matches, the stop, or the timeout.
+    dds::WaitSet start(svc_.participant());
+    start.Attach(writers_matched_.get(), [this] { writers_matched_.Reset(); });
+    start.AttachStop(svc_.stop_guard());
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.start_timeout_s);
     while (estimates_.matched() < settings_.wait_for_estimate_writers) {
       if (svc_.stop_requested()) return 0;
-      if (std::chrono::steady_clock::now() >= end) {
+      const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+      if (left_s <= 0) {
         svc_.log().error("only {} of {} estimate writers matched within start_timeout_s = {} s (are the estimators "
                          "running on DDS domain {}?)",
                          estimates_.matched(), settings_.wait_for_estimate_writers, settings_.start_timeout_s,
@@ -412,7 +410,7 @@ int ControllerNode::Run(double duration_s) {
         svc_.health().startup_timeouts++;
         return 1;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (!start.WaitOnce(left_s)) return 0;
     }
   }
   commands_.emplace(svc_.participant(), dds::CommandQos(10.0));
@@ -420,14 +418,20 @@ int ControllerNode::Run(double duration_s) {
   dds::WaitSet ws(svc_.participant());
   ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
   ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
-  ws.Attach(reports_.condition(), [this] { OnReports(); });
+  ws.Attach(reports_.condition(), [this] {
+    OnReports();
+    if (step_) Advance();  // the step that waits for the report
+  });
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
   ws.Run(duration_s, 0.02, [this] {
+    if (report_wait_end_ && std::chrono::steady_clock::now() >= *report_wait_end_) Advance();  // waited enough
     CheckDdsStatus();
     CheckTimeouts();
     svc_.MaybePublishHealth();
   });
+  // Stopped while a step waited for the report: it is answered without (as after the wait).
+  if (step_ && !finished_) Advance();
   const pendulum::Phase ph = ctrl_->phase();
   svc_.log().info("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
                   ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason());

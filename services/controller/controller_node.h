@@ -10,7 +10,9 @@
 /// wall-clock estimate_timeout_s stays the fallback for a variant that never published.
 /// With a free-running (REALTIME) plant, a step whose estimates never come is bridged with the
 /// last estimates once a later step is complete (counted as a gap), so the controller always
-/// answers the newest measurement.
+/// answers the newest measurement. The join and its gap policy are lab::StepJoiner's.
+/// A step due to use the fault report waits for it (report_wait_s) on the node's waitset,
+/// which keeps handling estimates, measurements and the stop meanwhile.
 
 #include <chrono>
 #include <cstdint>
@@ -19,6 +21,7 @@
 #include <optional>
 #include <string>
 
+#include "derivlab/lab/step_joiner.h"
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/service/service.h"
 
@@ -55,16 +58,11 @@ class ControllerNode {
   int Run(double duration_s);
 
  private:
-  struct Step {
-    bool have_meas = false;
-    double t_s = 0, x_m = 0, phi_m = 0;
-    std::optional<double> xd, pd, bxd, bpd;
-    std::chrono::steady_clock::time_point since;
-  };
   void OnMeasurements();
   void OnEstimates();
   void OnReports();
   void Advance();
+  void OnGap(const lab::Gap& gap);
   void CheckTimeouts();
   void CheckDdsStatus();
   bool WaitingFor(const std::string& variant) const;
@@ -76,6 +74,7 @@ class ControllerNode {
   ControllerSettings settings_;
   pendulum::Trajectory side_, up_;
   std::unique_ptr<pendulum::PendulumController> ctrl_;
+  dds::GuardCondition writers_matched_;  // triggered when the estimate reader's matches change
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
@@ -86,8 +85,11 @@ class ControllerNode {
   std::uint64_t seen_liveliness_lost_ = 0;
   double last_xd_ = 0.0, last_pd_ = 0.0;  // bridging a missing step (free-running plant)
   bool have_last_ = false;
-  std::map<std::uint64_t, Step> steps_;
-  std::uint64_t next_k_ = 0;
+  lab::StepJoiner joiner_;
+  std::size_t x_, p_, bx_, bp_;  // variant indices in joiner_ (backups = primaries when none)
+  std::optional<lab::JoinedStep> step_;  // handed out, not yet answered (waits for the report)
+  bool step_backup_ = false, step_safe_stop_ = false;  // what step_ uses, fixed at hand-out
+  std::optional<std::chrono::steady_clock::time_point> report_wait_end_;
   std::uint64_t cmd_seq_ = 0;
   bool use_backup_ = false;
   bool safe_stopped_ = false;
