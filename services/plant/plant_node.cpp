@@ -74,18 +74,20 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
       settings_(settings),
       model_(std::move(model)),
       sensor_(settings.sigma, settings.quantum, settings.seed),
+      peers_matched_(svc.participant()),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.ts_s, DeliveryFor(settings.pacing)),
                     dds::TopicTraits<derivlab_msg_Measurement>::kName,
-                    svc.LogEvents("measurement writer")),
+                    dds::AlsoOnMatched(svc.LogEvents("measurement writer"), [this] { peers_matched_.Trigger(); })),
       truth_(svc.participant(), dds::SensorStreamQos(settings.ts_s, DeliveryFor(settings.pacing)),
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName,
-             svc.LogEvents("ground-truth writer")),
+             dds::AlsoOnMatched(svc.LogEvents("ground-truth writer"), [this] { peers_matched_.Trigger(); })),
       hold_after_s_(dds::StreamDeadlineS(settings.ts_s)) {
   svc_.WatchWriter(measurements_.counters(), true);
   svc_.WatchWriter(truth_.counters());
   if (model_->takes_input()) {
     commands_.emplace(svc.participant(), dds::CommandQos(kCommandQosDeadlineS),
-                      dds::TopicTraits<derivlab_msg_ControlCommand>::kName, svc.LogEvents("command reader"));
+                      dds::TopicTraits<derivlab_msg_ControlCommand>::kName,
+                      dds::AlsoOnMatched(svc.LogEvents("command reader"), [this] { peers_matched_.Trigger(); }));
     svc_.WatchReader(commands_->counters(), true);
   }
 }
@@ -97,6 +99,10 @@ bool PlantNode::WaitForSubscribers() {
   if (need_m == 0 && need_t == 0 && need_c == 0) return true;
   svc_.log().info("waiting up to {} s for {} measurement and {} ground-truth reader(s){}",
                   settings_.start_timeout_s, need_m, need_t, need_c ? " and a command writer" : "");
+  // Woken by a change of any match count, the stop, or the health period.
+  dds::WaitSet ws(svc_.participant());
+  ws.Attach(peers_matched_.get(), [this] { peers_matched_.Reset(); });
+  ws.AttachStop(svc_.stop_guard());
   const double end = svc_.uptime_s() + settings_.start_timeout_s;
   while (!svc_.stop_requested()) {
     const unsigned got_c = commands_ ? commands_->matched() : 0;
@@ -111,7 +117,7 @@ bool PlantNode::WaitForSubscribers() {
       return false;
     }
     svc_.MaybePublishHealth();
-    dds_sleepfor(DDS_MSECS(10));
+    if (!ws.WaitOnce(std::clamp(end - svc_.uptime_s(), 0.0, settings_.health_period_s))) break;
   }
   return false;
 }

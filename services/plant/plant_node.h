@@ -79,6 +79,7 @@ class PlantNode {
   PlantSettings settings_;
   std::unique_ptr<PlantModel> model_;
   SensorModel sensor_;
+  dds::GuardCondition peers_matched_;  // triggered when a match count of the three below changes
   dds::Writer<derivlab_msg_Measurement> measurements_;
   dds::Writer<derivlab_msg_GroundTruth> truth_;
   std::optional<dds::Reader<derivlab_msg_ControlCommand>> commands_;
