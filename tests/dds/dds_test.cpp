@@ -258,10 +258,11 @@ TEST(Dds, AMatchTriggersAGuardConditionAWaitSetWaitsOn) {
     woke = true;
     matched.Reset();
   });
-  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.01, Delivery::kLossless));
+  Participant other;  // a peer that matches through discovery, later than this line
+  Writer<derivlab_msg_Measurement> writer(other, SensorStreamQos(0.01, Delivery::kLossless));
   const auto t0 = std::chrono::steady_clock::now();
-  while (reader.matched() < 1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) ws.WaitOnce(10.0);
-  EXPECT_TRUE(woke);
+  while (!woke && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) ws.WaitOnce(10.0);
+  ASSERT_TRUE(woke);
   EXPECT_EQ(reader.matched(), 1u);
   EXPECT_GE(logged.load(), 1);  // the event still reaches the callback it wraps
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
