@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <string>
 
 #include "derivlab/dds/topic.h"
+#include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
 #include "test_env.h"
 
@@ -109,6 +111,31 @@ TEST(StatusCounters, LivelinessRegainedCountsOnlyWritersThatCameBack) {
   EXPECT_EQ(c.liveliness_regained(), 0u);
   c.liveliness_alive_events = 3;  // and came back
   EXPECT_EQ(c.liveliness_regained(), 1u);
+}
+
+TEST(StatusCounters, AMatchTriggersAGuardConditionAWaitSetWaitsOn) {
+  UseDomain(36);
+  Participant p;
+  GuardCondition matched(p);
+  std::atomic<int> logged{0};
+  Reader<derivlab_msg_Measurement> reader(
+      p, SensorStreamQos(0.01, Delivery::kLossless), TopicTraits<derivlab_msg_Measurement>::kName,
+      AlsoOnMatched([&](StatusEvent e, std::uint64_t) { if (e == StatusEvent::kMatched) logged++; },
+                    [&] { matched.Trigger(); }));
+  EXPECT_FALSE(matched.triggered());
+  WaitSet ws(p);
+  bool woke = false;
+  ws.Attach(matched.get(), [&] {
+    woke = true;
+    matched.Reset();
+  });
+  Participant other;  // a peer that matches through discovery, later than this line
+  Writer<derivlab_msg_Measurement> writer(other, SensorStreamQos(0.01, Delivery::kLossless));
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!woke && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) ws.WaitOnce(10.0);
+  ASSERT_TRUE(woke);
+  EXPECT_EQ(reader.matched(), 1u);
+  EXPECT_GE(logged.load(), 1);  // the event still reaches the callback it wraps
 }
 
 TEST(StatusEvent, EveryKindHasItsWords) {

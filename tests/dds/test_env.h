@@ -11,7 +11,7 @@
 
 namespace derivlab::dds::testing {
 
-// Domains 10-39 belong to the lab backbone's tests; these in-process ones use 30-35 and 175-179,
+// Domains 10-39 belong to the lab backbone's tests; these in-process ones use 30-36 and 175-179,
 // one per test so tests can run in parallel.
 inline void UseDomain(int d) {
   setenv("DERIVLAB_DOMAIN", std::to_string(d).c_str(), 1);

@@ -1,2 +1,3 @@
-# derivlab/msg/topics.h: names, states and topic traits (no participant needed).
-derivlab_gtest(derivlab_msg_test SOURCES topics_test.cpp LIBS derivlab::msg LABELS msg)
+# derivlab/msg: names, states, topic traits and channel helpers (no DDS traffic).
+derivlab_gtest(derivlab_msg_test SOURCES topics_test.cpp channels_test.cpp LIBS derivlab::msg
+               LABELS msg unit TIMEOUT 60)
