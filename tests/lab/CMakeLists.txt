@@ -13,3 +13,6 @@ derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launche
                LABELS lab integration TIMEOUT 90)
 # The integration tests run the real executables.
 add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)
+# The scenario report from synthetic runs (no DDS, no processes).
+derivlab_gtest(derivlab_scenario_report_test SOURCES scenario_report_test.cpp
+               LIBS derivlab::lab LABELS lab)
