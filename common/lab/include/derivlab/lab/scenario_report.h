@@ -142,7 +142,8 @@ struct ScenarioReport {
   std::string report_json;          ///< path of report.json
 
   /// Fills every figure from `in` (no file is written, `files` stays empty). Throws
-  /// std::invalid_argument when `run` or `fault_free` is missing, or only one A/B run is given.
+  /// std::invalid_argument when `run`, `fault_free` or `processes->run` is missing, or only one
+  /// A/B run is given.
   static ScenarioReport From(const ScenarioReportInputs& in);
   /// report.json: one object (keys sorted); a figure that is not finite is null.
   nlohmann::json ToJson() const;
