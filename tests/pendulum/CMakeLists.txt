@@ -3,6 +3,7 @@ derivlab_gtest(pendulum_model_test SOURCES model_test.cpp LIBS derivlab::pendulu
 derivlab_gtest(pendulum_trajectory_test SOURCES trajectory_test.cpp LIBS derivlab::pendulum LABELS pendulum)
 derivlab_gtest(pendulum_lqr_test SOURCES lqr_test.cpp LIBS derivlab::pendulum LABELS pendulum)
 derivlab_gtest(pendulum_diagnosis_test SOURCES diagnosis_test.cpp LIBS derivlab::pendulum LABELS pendulum)
+derivlab_gtest(pendulum_score_test SOURCES score_test.cpp LIBS derivlab::pendulum LABELS pendulum)
 derivlab_gtest(pendulum_scenario_test SOURCES scenario_test.cpp LIBS derivlab::pendulum LABELS pendulum TIMEOUT 600)
 # The `derivlab scenario` command end to end (runs the real binary).
 derivlab_gtest(pendulum_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS pendulum TIMEOUT 600)

@@ -1,5 +1,7 @@
 #include "derivlab/pendulum/scenario.h"
 
+#include "derivlab/pendulum/score.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -54,9 +56,8 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   r.velocity_source = cfg.velocity.name;
   bool primary_ok = true;
   bool decided = false;
-  const double t_end = designs.swing_up.end_s() + cfg.stabilise_s;
+  const double t_end = ScenarioEnd_s(cfg, designs);
   const long steps = std::lround((t_end - cfg.plant.initial.t_s) / ts);
-  double lqr_start = designs.swing_up.end_s();
   r.cart_min_m = r.cart_max_m = plant.truth().x_m;
   for (long k = 0; k <= steps; ++k) {
     const Measurement m = plant.Measure();
@@ -134,56 +135,17 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
   r.residuals = diag.Residuals();
   r.rejected_samples = diag_x.counters().rejected() + diag_phi.counters().rejected();
   for (const auto& e : ctrl.events()) r.events.push_back(e);
-  const double t_last = r.t_s.back();
   r.final_angle_rad = WrapAngle(r.phi_true.back());
-  double mx = 0.0, sq = 0.0;
-  int nq = 0;
-  double settle = std::numeric_limits<double>::quiet_NaN();
-  double recover = std::numeric_limits<double>::quiet_NaN();
-  double cart_sq = 0.0;
-  int cart_n = 0;
-  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
-    const double a = std::abs(WrapAngle(r.phi_true[i]));
-    if (r.t_s[i] >= lqr_start) {
-      r.max_abs_angle_stabilise_rad = std::max(r.max_abs_angle_stabilise_rad, a);
-      const double dx = r.x_m_true[i] - ctrl.x_ref_m();  // x_ref is in the compensated frame ≈ true x
-      cart_sq += dx * dx;
-      ++cart_n;
-    }
-    if (std::isfinite(cfg.kick_at_s) && r.t_s[i] > cfg.kick_at_s) {
-      if (a >= 0.01) recover = std::numeric_limits<double>::quiet_NaN();
-      else if (std::isnan(recover)) recover = r.t_s[i] - cfg.kick_at_s;
-    }
-    if (r.t_s[i] >= lqr_start) {
-      if (a >= cfg.success_angle_rad) settle = std::numeric_limits<double>::quiet_NaN();
-      else if (std::isnan(settle)) settle = r.t_s[i] - lqr_start;
-    }
-    if (r.t_s[i] >= t_end - cfg.success_window_s - 1e-9) {
-      mx = std::max(mx, a);
-      sq += a * a;
-      ++nq;
-    }
-  }
-  r.settle_time_s = settle;
-  r.kick_recovery_s = recover;
-  r.rms_cart_stabilise_m = cart_n > 0 ? std::sqrt(cart_sq / cart_n) : 0.0;
-  // A run that ended (rail hit) before the success window has no figures for it.
-  r.max_abs_angle_last_s_rad = nq > 0 ? mx : std::numeric_limits<double>::quiet_NaN();
-  r.rms_angle_last_s_rad = nq > 0 ? std::sqrt(sq / nq) : std::numeric_limits<double>::quiet_NaN();
-  std::ostringstream why;
+  std::string failure;
   if (r.rail_hit) {
-    why << "failure: the cart hit the rail";
-  } else if (t_last < t_end - 1e-6) {
-    why << "failure: stopped early";
+    failure = "failure: the cart hit the rail";
+  } else if (r.t_s.back() < t_end - 1e-6) {
+    failure = "failure: stopped early";
   } else if (r.final_phase != Phase::kStabilise) {
-    why << "failure: ended in phase " << ToString(r.final_phase) << ": " << ctrl.stop_reason();
-  } else if (mx >= cfg.success_angle_rad) {
-    why << "failure: |phi| reached " << mx << " rad in the last " << cfg.success_window_s << " s";
-  } else {
-    why << "success";
-    r.success = true;
+    failure = std::string("failure: ended in phase ") + ToString(r.final_phase) + ": " + ctrl.stop_reason();
   }
-  r.outcome = why.str();
+  // x_ref is in the compensated frame, about the true x.
+  ScoreRun(cfg, designs, ctrl.x_ref_m(), failure, r);
   return r;
 }
 
