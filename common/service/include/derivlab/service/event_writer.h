@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// A service's events (phase changes, fault decisions, backup switches, safe stops, rail hits,
+/// its end): each is logged as the service always logged it AND published as a LabEvent on
+/// "derivlab/lab_event" (EventQos: reliable, transient-local, keep-all), so that another
+/// process learns what happened from the topic instead of from the log.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "derivlab/dds/topic.h"
+#include "derivlab/msg/topics.h"
+#include "derivlab/service/service.h"
+
+namespace derivlab::service {
+
+/// The fields of one LabEvent besides its source, number, text and stamp.
+struct EventFields {
+  derivlab_msg_LabEventKind kind = derivlab_msg_EVENT_FINISHED;
+  double t_s = std::numeric_limits<double>::quiet_NaN();  ///< plant time (s) it refers to; NaN = none
+  std::uint64_t step = 0;                                  ///< plant step it refers to
+  derivlab_msg_ControlMode mode = derivlab_msg_MODE_IDLE;  ///< PHASE: the new mode
+  derivlab_msg_FaultKind fault = derivlab_msg_FAULT_NONE;  ///< FAULT_REPORT: the fault
+  double value = std::numeric_limits<double>::quiet_NaN(); ///< what the kind defines (idl/dds/lab_types.idl)
+  std::int32_t code = 0;                                   ///< ENDED: exit code
+};
+
+/// Publishes the events of one service (source = the service's name), numbered 1, 2, 3, ...
+/// Loop thread only (not thread-safe).
+class EventWriter {
+ public:
+  /// Creates the LabEvent writer on the service's participant. Throws dds::DdsError.
+  explicit EventWriter(Service& svc);
+
+  /// Logs `text` at `level` with the service's logger, then publishes it with `fields`
+  /// (`text` is cut to the IDL's 255 bytes on the topic; the log keeps all of it). A write that
+  /// timed out in flow control is counted in the service's write_timeouts.
+  void Publish(spdlog::level::level_enum level, const EventFields& fields, const std::string& text);
+
+  /// Waits up to `timeout_s` until every matched reader acknowledged every event (call before
+  /// the service ends, so a reader has the last ones). True when they did.
+  bool WaitForAcks(double timeout_s) const { return writer_.WaitForAcks(timeout_s); }
+
+  /// Events published so far.
+  std::uint64_t published() const noexcept { return seq_; }
+
+ private:
+  Service& svc_;
+  dds::Writer<derivlab_msg_LabEvent> writer_;
+  std::uint64_t seq_ = 0;
+};
+
+}  // namespace derivlab::service
