@@ -114,7 +114,8 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
                  dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless)
                      .Deadline(settings.estimate_deadline_s),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
-      reports_(svc.participant(), dds::ControlQos()) {
+      reports_(svc.participant(), dds::ControlQos()),
+      events_(svc) {
   ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
                                                           settings_.controller);
   svc_.WatchReader(measurements_.counters(), true);
@@ -199,6 +200,7 @@ void ControllerNode::OnReports() {
     rep.decided_at_s = r.decision_t_s;
     rep.reason = "from " + std::string(msg::GetName(r.source));
     report_ = rep;
+    report_kind_ = r.kind;
     svc_.log().info("fault report from {}: {} {:.5g} (decided at t = {:.3f} s)", std::string(msg::GetName(r.source)),
                     pendulum::ToString(rep.kind), rep.estimate, r.decision_t_s);
   });
@@ -207,14 +209,15 @@ void ControllerNode::OnReports() {
 void ControllerNode::Switch(const std::string& why) {
   if (!use_backup_ && !settings_.backup_x_variant.empty()) {
     use_backup_ = true;
-    svc_.log().warn("{}: switching to the backup variants {}/{}", why, settings_.backup_x_variant,
-                    settings_.backup_phi_variant);
+    events_.Publish(spdlog::level::warn, {derivlab_msg_EVENT_BACKUP_SWITCH},
+                    fmt::format("{}: switching to the backup variants {}/{}", why, settings_.backup_x_variant,
+                                settings_.backup_phi_variant));
     svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
     return;
   }
   if (!safe_stopped_) {
     safe_stopped_ = true;
-    svc_.log().error("{}: no backup left, safe stop", why);
+    events_.Publish(spdlog::level::err, {derivlab_msg_EVENT_SAFE_STOP}, fmt::format("{}: no backup left, safe stop", why));
     svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
   }
 }
@@ -304,6 +307,20 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   svc_.health().samples_out++;
 }
 
+void ControllerNode::PublishControllerEvents(derivlab_msg_LabEventKind kind, std::uint64_t k, double t_plant) {
+  for (; events_logged_ < ctrl_->events().size(); ++events_logged_) {
+    service::EventFields f{kind};
+    f.t_s = t_plant;
+    f.step = k;
+    f.mode = ToMode(ctrl_->phase());
+    if (kind == derivlab_msg_EVENT_FAULT_REPORT && report_) {
+      f.fault = report_kind_;
+      f.value = report_->estimate;
+    }
+    events_.Publish(spdlog::level::info, f, ctrl_->events()[events_logged_]);
+  }
+}
+
 void ControllerNode::Advance() {
   const double t_end = up_.end_s() + settings_.stabilise_s;
   while (!finished_) {
@@ -340,9 +357,13 @@ void ControllerNode::Advance() {
         // Nothing to bridge with yet: the first estimates went out before the estimators'
         // writers had matched this controller's reader (discovery is not symmetric). Start at
         // the first complete step instead of timing out on step 0 and stopping safely.
-        svc_.log().warn("no estimates of step(s) {}..{} (published before this controller's reader was "
-                        "matched by the estimators): going on at step {}",
-                        next_k_, later->first - 1, later->first);
+        service::EventFields skipped{derivlab_msg_EVENT_ESTIMATES_SKIPPED};
+        skipped.step = later->first - 1;
+        skipped.value = static_cast<double>(later->first - next_k_);
+        events_.Publish(spdlog::level::warn, skipped,
+                        fmt::format("no estimates of step(s) {}..{} (published before this controller's reader was "
+                                    "matched by the estimators): going on at step {}",
+                                    next_k_, later->first - 1, later->first));
         svc_.health().gaps += later->first - next_k_;
         next_k_ = later->first;
         steps_.erase(steps_.begin(), later);
@@ -361,9 +382,13 @@ void ControllerNode::Advance() {
         OnReports();
       }
     }
-    if (report_ && !ctrl_->report_received()) ctrl_->OnFaultReport(*report_, t);
+    if (report_ && !ctrl_->report_received()) {
+      ctrl_->OnFaultReport(*report_, t);
+      PublishControllerEvents(derivlab_msg_EVENT_FAULT_REPORT, next_k_, s.t_s);
+    }
     if (safe_stopped_ && ctrl_->phase() != pendulum::Phase::kSafeStop) {
       ctrl_->SafeStop("velocity estimate source lost and no backup", t);
+      PublishControllerEvents(derivlab_msg_EVENT_SAFE_STOP, next_k_, s.t_s);
     }
     pendulum::ControlInput in;
     in.t_s = t;
@@ -385,9 +410,7 @@ void ControllerNode::Advance() {
     const pendulum::Command c = ctrl_->Step(in);
     if (t >= t_end - 1e-9) finished_ = true;
     Send(next_k_, s.t_s, c);
-    for (; events_logged_ < ctrl_->events().size(); ++events_logged_) {
-      svc_.log().info("{}", ctrl_->events()[events_logged_]);
-    }
+    PublishControllerEvents(derivlab_msg_EVENT_PHASE, next_k_, s.t_s);
     steps_.erase(it);
     ++next_k_;
   }
@@ -429,8 +452,13 @@ int ControllerNode::Run(double duration_s) {
     svc_.MaybePublishHealth();
   });
   const pendulum::Phase ph = ctrl_->phase();
-  svc_.log().info("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
-                  ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason());
+  service::EventFields end{derivlab_msg_EVENT_FINISHED};
+  end.mode = ToMode(ph);
+  end.value = static_cast<double>(cmd_seq_);
+  events_.Publish(spdlog::level::info, end,
+                  fmt::format("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
+                              ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
+  events_.WaitForAcks(2.0);
   return finished_ && ph == pendulum::Phase::kStabilise ? 0 : 1;
 }
 

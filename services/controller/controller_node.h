@@ -20,6 +20,7 @@
 #include <string>
 
 #include "derivlab/pendulum/controller.h"
+#include "derivlab/service/event_writer.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::controller_service {
@@ -71,6 +72,8 @@ class ControllerNode {
   bool IsPrimary(const std::string& variant) const;
   void Switch(const std::string& why);
   void Send(std::uint64_t k, double t_plant, const pendulum::Command& c);
+  /// Logs and publishes the PendulumController's events since the last call as `kind`.
+  void PublishControllerEvents(derivlab_msg_LabEventKind kind, std::uint64_t k, double t_plant);
 
   service::Service& svc_;
   ControllerSettings settings_;
@@ -93,7 +96,9 @@ class ControllerNode {
   bool safe_stopped_ = false;
   bool finished_ = false;
   std::optional<pendulum::FaultReport> report_;
+  derivlab_msg_FaultKind report_kind_ = derivlab_msg_FAULT_NONE;  // report_'s kind as received
   std::size_t events_logged_ = 0;
+  service::EventWriter events_;
 };
 
 }  // namespace derivlab::controller_service

@@ -80,7 +80,8 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
                     dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
       estimates_(svc.participant(), dds::EstimateQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
-      reports_(svc.participant(), dds::ControlQos()) {
+      reports_(svc.participant(), dds::ControlQos()),
+      events_(svc) {
   diag_ = std::make_unique<pendulum::SideStepDiagnosis>(pendulum::PendulumParams{}, side_, settings_.sensors,
                                                          settings_.diagnosis);
   svc_.WatchReader(measurements_.counters(), true);
@@ -213,13 +214,19 @@ void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
   m.pub_time_ns = NowNs();
   reports_.Write(m);
   svc_.health().samples_out++;
-  svc_.log().info("fault report at t = {:.3f} s: {} (estimate {:.5g}): {}", r.decided_at_s,
-                  r.valid ? pendulum::ToString(r.kind) : "NO DECISION", r.estimate, r.reason);
+  service::EventFields decision{derivlab_msg_EVENT_FAULT_REPORT};
+  decision.t_s = r.decided_at_s - settings_.time_offset_s;  // plant time
+  decision.fault = m.kind;
+  decision.value = m.estimate;
+  events_.Publish(spdlog::level::info, decision,
+                  fmt::format("fault report at t = {:.3f} s: {} (estimate {:.5g}): {}", r.decided_at_s,
+                              r.valid ? pendulum::ToString(r.kind) : "NO DECISION", r.estimate, r.reason));
   svc_.log().info("var r1 measured {:.3e} predicted {:.3e} | var r2 measured {:.3e} predicted {:.3e} | "
                   "bad samples {}, missing {}",
                   r.r1.var, r.r1.predicted_var, r.r2.var, r.r2.predicted_var, r.bad_samples, r.missing_samples);
   if (settings_.exit_after_report) {
     reports_.WaitForAcks(2.0);
+    events_.WaitForAcks(2.0);
     svc_.RequestStop();
   }
 }

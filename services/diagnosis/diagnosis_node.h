@@ -11,6 +11,7 @@
 #include <string>
 
 #include "derivlab/pendulum/diagnosis.h"
+#include "derivlab/service/event_writer.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::diagnosis_service {
@@ -66,6 +67,7 @@ class DiagnosisNode {
   std::uint64_t seen_meas_ = 0, seen_x_ = 0, seen_phi_ = 0;
   bool reported_ = false;
   std::uint64_t rejected_estimates_ = 0;
+  service::EventWriter events_;
 };
 
 }  // namespace derivlab::diagnosis_service

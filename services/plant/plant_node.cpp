@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "derivlab/config/textproto.h"
@@ -80,7 +81,8 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
       truth_(svc.participant(), dds::SensorStreamQos(settings.ts_s, DeliveryFor(settings.pacing)),
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName,
              svc.LogEvents("ground-truth writer")),
-      hold_after_s_(dds::StreamDeadlineS(settings.ts_s)) {
+      hold_after_s_(dds::StreamDeadlineS(settings.ts_s)),
+      events_(svc) {
   svc_.WatchWriter(measurements_.counters(), true);
   svc_.WatchWriter(truth_.counters());
   if (model_->takes_input()) {
@@ -246,9 +248,24 @@ void PlantNode::ApplyHeldCommand(std::uint64_t k) {
   }
 }
 
+double PlantNode::ChannelValue(const std::string& name) const {
+  const auto ch = model_->channels();
+  std::vector<TruthValue> truth(ch.size());
+  model_->Truth(truth);
+  for (std::size_t i = 0; i < ch.size(); ++i) {
+    if (ch[i] == name) return truth[i].d[0];
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 int PlantNode::Fail(std::uint64_t k, const std::string& why) {
   Publish(k, static_cast<double>(k) * settings_.ts_s, /*with_measurement=*/false);  // the last truth
-  svc_.log().error("{}: experiment stopped", why);
+  // The one failure a model reports is the pendulum's rail hit.
+  service::EventFields hit{derivlab_msg_EVENT_RAIL_HIT};
+  hit.t_s = static_cast<double>(k) * settings_.ts_s;
+  hit.step = k;
+  hit.value = ChannelValue("x");
+  events_.Publish(spdlog::level::err, hit, fmt::format("{}: experiment stopped", why));
   svc_.health().state = derivlab_msg_SERVICE_DEGRADED;  // the IDL has no FAILED state
   return Finish(1);
 }
@@ -328,9 +345,19 @@ int PlantNode::Finish(int code) {
   const bool lossless = settings_.pacing != config::REALTIME;
   const bool acked = measurements_.WaitForAcks(lossless ? 10.0 : 2.0) && truth_.WaitForAcks(2.0);
   const std::uint64_t last = last_published_k_.value_or(0);
-  svc_.log().info("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
-                  static_cast<double>(last) * settings_.ts_s,
-                  acked ? "" : "; not every reader acknowledged them");
+  const std::string done = fmt::format("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
+                                      static_cast<double>(last) * settings_.ts_s,
+                                      acked ? "" : "; not every reader acknowledged them");
+  if (code == 0) {
+    service::EventFields finished{derivlab_msg_EVENT_FINISHED};
+    finished.t_s = static_cast<double>(last) * settings_.ts_s;
+    finished.step = last;
+    finished.value = static_cast<double>(last + 1);
+    events_.Publish(spdlog::level::info, finished, done);
+  } else {
+    svc_.log().info("{}", done);
+  }
+  events_.WaitForAcks(2.0);
   svc_.PublishHealth();
   return code;
 }

@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 
+#include "derivlab/service/event_writer.h"
 #include "derivlab/service/service.h"
 #include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
@@ -74,6 +75,8 @@ class PlantNode {
   /// The model failed after stepping to step k: log, publish the last truth, exit code 1.
   int Fail(std::uint64_t k, const std::string& why);
   int Finish(int code);
+  /// The model's true value of channel `name` now; NaN when it has no such channel.
+  double ChannelValue(const std::string& name) const;
 
   service::Service& svc_;
   PlantSettings settings_;
@@ -93,6 +96,7 @@ class PlantNode {
   std::uint64_t latest_seq_ = 0;
   std::chrono::steady_clock::time_point latest_at_;
   double hold_after_s_ = 0.05;
+  service::EventWriter events_;
   bool holding_ = false;
   std::uint64_t held_steps_ = 0;
   bool stop_commanded_ = false;
