@@ -3,3 +3,4 @@ target_link_libraries(derivlab PRIVATE derivlab::launch)  # lab engineer: derivl
 target_compile_definitions(derivlab PRIVATE DERIVLAB_DEFAULT_DDS_URI="${DERIVLAB_DDS_URI}")  # lab engineer
 target_link_libraries(derivlab PRIVATE derivlab::pendulum)  # pendulum engineer: derivlab scenario
 target_link_libraries(derivlab PRIVATE derivlab::msg)  # pendulum engineer: derivlab scenario --distributed
+target_link_libraries(derivlab PRIVATE derivlab::lab)  # derivlab scenario: the distributed run

@@ -2,7 +2,7 @@
 // fault isolation and sizing, compensated swing-up and LQR stabilisation, with a report,
 // Fig. 3/4/5-style plots and an optional M = j vs M = j+1 closed-loop A/B run.
 //
-// By default every part runs as its own process over DDS (cli_scenario_dds.h): derivlab-plant
+// By default every part runs as its own process over DDS (derivlab/lab/scenario.h): derivlab-plant
 // (lockstep, or --realtime), two derivlab-estimator processes, derivlab-diagnosis and
 // derivlab-controller; this process listens and reports. --in-process runs the same lab in one
 // process (derivlab::pendulum::RunScenario, deterministic per seed). Both go through Report().
@@ -21,8 +21,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_scenario_dds.h"
 #include "command.h"
+#include "derivlab/lab/scenario.h"
 #include "derivlab/launch/child.h"
 #include "derivlab/launch/launcher.h"
 #include "derivlab/msg/topics.h"
@@ -236,7 +236,7 @@ int DomainFor(const ScenarioArgs& a) {
   return static_cast<int>(d);
 }
 
-json ServicesJson(const DistributedResult& d) {
+json ServicesJson(const lab::DistributedResult& d) {
   json s = json::object();
   for (const auto& o : d.services) {
     s[o.name] = {{"exit_code", o.exit_code}, {"signal", o.term_signal}, {"failed", o.failed}, {"how", o.description}};
@@ -245,8 +245,8 @@ json ServicesJson(const DistributedResult& d) {
 }
 
 /// Runs one distributed scenario, with progress on stderr; says which process failed.
-DistributedResult RunOne(const DistributedSpec& spec, const pd::LabDesigns& designs) {
-  DistributedResult d = RunDistributedScenario(spec, designs);
+lab::DistributedResult RunOne(const lab::DistributedSpec& spec, const pd::LabDesigns& designs) {
+  lab::DistributedResult d = lab::RunDistributedScenario(spec, designs);
   if (!d.failed_service.empty()) {
     std::fprintf(stderr, "[%s] FAILED: %s\n", spec.label.c_str(), d.failed_service.c_str());
     for (const auto& s : d.services) {
@@ -261,10 +261,8 @@ DistributedResult RunOne(const DistributedSpec& spec, const pd::LabDesigns& desi
 void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
                     const pd::ScenarioConfig& cfg, int ab_n, const std::filesystem::path& dir) {
   EnsureLoopbackDds();
-  DistributedSpec spec;
-  spec.faults = faults;
-  spec.seed = a.seed;
-  spec.compensate = !a.no_compensation;
+  lab::DistributedSpec spec;
+  spec.scenario = cfg;
   spec.realtime = a.realtime;
   spec.domain = DomainFor(a);
   spec.dir = std::filesystem::absolute(dir);
@@ -274,15 +272,15 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
   spec.label = "scenario";
   spec.monitor = !a.no_monitor;
   spec.monitor_plots = !a.no_plot && plot::GnuplotAvailable();
-  DistributedResult d;
-  std::unique_ptr<DistributedResult> ab1, ab2;
+  lab::DistributedResult d;
+  std::unique_ptr<lab::DistributedResult> ab1, ab2;
   try {
     d = RunOne(spec, designs);
     if (a.ab) {
       // The same closed loop twice more, LQR velocities from M = j = 1 and M = j + 1 = 2 of
       // one window, each in its own folder; one report.
       for (int m : {1, 2}) {
-        DistributedSpec s = spec;
+        lab::DistributedSpec s = spec;
         s.velocity_order = m;
         s.velocity_window_s = ab_n * 1e-3;
         s.kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
@@ -290,7 +288,7 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
         s.label = m == 1 ? "ab M=1" : "ab M=2";
         s.monitor = false;
         std::filesystem::create_directories(s.dir);
-        (m == 1 ? ab1 : ab2) = std::make_unique<DistributedResult>(RunOne(s, designs));
+        (m == 1 ? ab1 : ab2) = std::make_unique<lab::DistributedResult>(RunOne(s, designs));
       }
     }
   } catch (const std::exception& e) {

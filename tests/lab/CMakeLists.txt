@@ -13,3 +13,5 @@ derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launche
                LABELS lab integration TIMEOUT 90)
 # The integration tests run the real executables.
 add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)
+# The distributed pendulum scenario's service configs (no DDS).
+derivlab_gtest(lab_scenario_configs_test SOURCES scenario_configs_test.cpp LIBS derivlab::lab LABELS lab pendulum)

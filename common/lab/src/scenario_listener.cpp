@@ -1,0 +1,139 @@
+#include "scenario_listener.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "derivlab/dds/qos.h"
+#include "scenario_names.h"
+
+namespace derivlab::lab {
+
+ScenarioListener::ScenarioListener(int domain, Say say)
+    : say_(std::move(say)),
+      participant_(static_cast<dds_domainid_t>(domain)),
+      meas_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
+      truth_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
+      est_(participant_, dds::EstimateQos(kTs, dds::Delivery::kLossless)),
+      commands_(participant_, dds::CommandQos(10.0)),
+      reports_(participant_, dds::ControlQos()),
+      lab_events_(participant_, dds::EventQos()),
+      ws_(participant_) {
+  ws_.Attach(meas_.condition(), [this] { OnMeasurements(); });
+  ws_.Attach(truth_.condition(), [this] { OnTruth(); });
+  ws_.Attach(est_.condition(), [this] { OnEstimates(); });
+  ws_.Attach(commands_.condition(), [this] { OnCommands(); });
+  ws_.Attach(reports_.condition(), [this] { OnReports(); });
+  ws_.Attach(lab_events_.condition(), [this] { OnEvents(); });
+}
+
+int ScenarioListener::Wait(double timeout_s) {
+  taken_ = 0;
+  ws_.WaitOnce(timeout_s);
+  return taken_;
+}
+
+void ScenarioListener::Drain(double duration_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+  for (auto now = std::chrono::steady_clock::now(); now < end; now = std::chrono::steady_clock::now()) {
+    Wait(std::chrono::duration<double>(end - now).count());
+  }
+}
+
+std::string ScenarioListener::Unmatched(std::uint32_t estimators) const {
+  if (commands_.matched() >= 1 && est_.matched() >= estimators && reports_.matched() >= 1) return "";
+  return "commands " + std::to_string(commands_.matched()) + "/1, estimators " + std::to_string(est_.matched()) +
+         "/" + std::to_string(estimators) + ", diagnosis " + std::to_string(reports_.matched()) + "/1";
+}
+
+bool ScenarioListener::Finished(const std::string& source) const {
+  return std::any_of(events_.begin(), events_.end(), [&](const HeardEvent& e) {
+    return e.source == source && e.kind == derivlab_msg_EVENT_FINISHED;
+  });
+}
+
+StepData& ScenarioListener::At(std::uint64_t k) {
+  if (k >= steps_.size()) steps_.resize(k + 1);
+  return steps_[k];
+}
+
+void ScenarioListener::OnMeasurements() {
+  taken_ += meas_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    StepData& s = At(m.seq);
+    s.meas = true;
+    for (int c = 0; c < m.count && c < derivlab_msg_MAX_CHANNELS; ++c) {
+      const auto name = msg::GetName(m.channels[c].name);
+      if (name == "x") s.x_m = m.channels[c].value;
+      if (name == "phi") s.phi_m = m.channels[c].value;
+    }
+  });
+}
+
+void ScenarioListener::OnTruth() {
+  taken_ += truth_.Take([&](const derivlab_msg_GroundTruth& g, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    StepData& s = At(g.seq);
+    s.truth = true;
+    last_truth_ = std::max(last_truth_, g.seq);
+    for (int c = 0; c < g.count && c < derivlab_msg_MAX_CHANNELS; ++c) {
+      const auto name = msg::GetName(g.channels[c].name);
+      const auto& ch = g.channels[c];
+      if (name == "x" && ch.count >= 1) s.x = ch.d[0];
+      if (name == "phi" && ch.count >= 1) s.phi = ch.d[0];
+      if (name == "phi" && ch.count >= 3) s.alpha = ch.d[2];
+    }
+  });
+}
+
+void ScenarioListener::OnEstimates() {
+  taken_ += est_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    const bool ok = e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED;
+    if (!ok) return;
+    const auto id = msg::GetName(e.variant_id);
+    StepData& s = At(e.source_seq);
+    if (id == "diag-x") {
+      s.diag_xd = e.d[1];
+    } else if (id == "diag-phi") {
+      s.diag_pd = e.d[1];
+      s.diag_pdd = e.d[2];
+    } else if (id == "fig4-phi") {
+      s.fig_pdd = e.d[2];
+    }
+  });
+}
+
+void ScenarioListener::OnCommands() {
+  taken_ += commands_.Take([&](const derivlab_msg_ControlCommand& c, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    StepData& s = At(c.step);
+    s.cmd = true;
+    s.u = c.u;
+    s.mode = c.mode;
+    if (c.mode != last_mode_) {
+      say_("t = " + Num(std::round((c.step * kTs + kTimeOffset) * 1000) / 1000) + " s: phase " + ModeName(c.mode));
+      last_mode_ = c.mode;
+    }
+  });
+}
+
+void ScenarioListener::OnReports() {
+  reports_.Take([&](const derivlab_msg_FaultReport& f, const dds::SampleInfo& i) {
+    if (!i.valid_data || report_) return;
+    report_ = f;
+    say_("fault report from " + std::string(msg::GetName(f.source)) + ": " + pendulum::ToString(KindOf(f.kind)) +
+         (f.kind != derivlab_msg_FAULT_NONE ? " " + Num(f.estimate) : std::string()) + " (decided at t = " +
+         Num(f.decision_t_s) + " s)");
+  });
+}
+
+void ScenarioListener::OnEvents() {
+  taken_ += lab_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    events_.push_back({std::string(msg::GetName(e.source)), e.seq, e.kind, e.t_s, e.value,
+                       std::string(msg::GetName(e.text))});
+  });
+}
+
+}  // namespace derivlab::lab

@@ -1,0 +1,90 @@
+#pragma once
+// What the scenario process hears on DDS during a distributed run: per plant step the
+// measurement, the ground truth, the estimates it needs and the command; the fault report;
+// the services' LabEvents. One waitset with a read condition per reader, waited on with a
+// timeout so that the caller can check its child processes on every wake-up.
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "derivlab/dds/topic.h"
+#include "derivlab/dds/waitset.h"
+#include "derivlab/msg/topics.h"
+
+namespace derivlab::lab {
+
+/// What the scenario heard about one plant step.
+struct StepData {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool meas = false, truth = false, cmd = false;
+  double x_m = kNaN, phi_m = kNaN;
+  double x = kNaN, phi = kNaN, alpha = kNaN;
+  double u = kNaN;
+  int mode = -1;
+  double diag_xd = kNaN, diag_pd = kNaN, diag_pdd = kNaN, fig_pdd = kNaN;
+};
+
+/// One LabEvent as heard.
+struct HeardEvent {
+  std::string source;
+  std::uint64_t seq = 0;
+  derivlab_msg_LabEventKind kind = derivlab_msg_EVENT_FINISHED;
+  double t_s = 0.0, value = 0.0;
+  std::string text;
+};
+
+class ScenarioListener {
+ public:
+  using Say = std::function<void(const std::string&)>;
+  /// Creates the readers on `domain` (before any service starts, so they match early; the
+  /// events are transient-local anyway). `say` prints a progress line. Throws dds::DdsError.
+  ScenarioListener(int domain, Say say);
+
+  /// Waits up to `timeout_s` for data and takes what arrived; returns the samples taken.
+  int Wait(double timeout_s);
+  /// Takes what arrives until `duration_s` passed.
+  void Drain(double duration_s);
+  /// "" when the controller's command writer, `estimators` estimate writers and the diagnosis'
+  /// report writer matched; else what is missing ("commands 0/1, estimators 1/2, ...").
+  std::string Unmatched(std::uint32_t estimators) const;
+  /// True once `source` published its EVENT_FINISHED.
+  bool Finished(const std::string& source) const;
+
+  const std::vector<StepData>& steps() const noexcept { return steps_; }
+  std::uint64_t last_truth() const noexcept { return last_truth_; }
+  int last_mode() const noexcept { return last_mode_; }
+  const std::optional<derivlab_msg_FaultReport>& report() const noexcept { return report_; }
+  /// Every event heard, in arrival order.
+  const std::vector<HeardEvent>& events() const noexcept { return events_; }
+
+ private:
+  StepData& At(std::uint64_t k);
+  void OnMeasurements();
+  void OnTruth();
+  void OnEstimates();
+  void OnCommands();
+  void OnReports();
+  void OnEvents();
+
+  Say say_;
+  dds::Participant participant_;
+  dds::Reader<derivlab_msg_Measurement> meas_;
+  dds::Reader<derivlab_msg_GroundTruth> truth_;
+  dds::Reader<derivlab_msg_Estimate> est_;
+  dds::Reader<derivlab_msg_ControlCommand> commands_;
+  dds::Reader<derivlab_msg_FaultReport> reports_;
+  dds::Reader<derivlab_msg_LabEvent> lab_events_;
+  dds::WaitSet ws_;
+  int taken_ = 0;
+  std::vector<StepData> steps_;
+  std::optional<derivlab_msg_FaultReport> report_;
+  std::vector<HeardEvent> events_;
+  int last_mode_ = -1;
+  std::uint64_t last_truth_ = 0;
+};
+
+}  // namespace derivlab::lab

@@ -1,0 +1,185 @@
+#include "scenario_result.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "derivlab/pendulum/diagnosis.h"
+#include "derivlab/pendulum/score.h"
+#include "scenario_names.h"
+
+namespace derivlab::lab {
+namespace {
+
+namespace pd = derivlab::pendulum;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+MonitoredVariant ParseVariant(const nlohmann::json& v) {
+  MonitoredVariant m;
+  m.id = v.value("id", "");
+  m.channel = v.value("channel", "");
+  m.deriv = v.value("deriv", 0);
+  m.order = v.value("order", 0);
+  m.window_s = v.value("window_s", 0.0);
+  auto num = [&](const char* k) { return v.contains(k) && v[k].is_number() ? v[k].get<double>() : kNaN; };
+  m.delay_measured_s = num("delay_measured_s");
+  m.delay_predicted_s = num("delay_predicted_s");
+  m.rmse = num("rmse");
+  m.noise_std_measured = num("noise_std_measured");
+  m.received = v.value("received", 0ull);
+  return m;
+}
+
+/// The traces of the contiguous run of observed steps, fed into `diag`; returns the last
+/// commanded mode (-1: none).
+int FillTraces(const pd::LabDesigns& designs, const std::vector<StepData>& steps, std::size_t n,
+               pd::SideStepDiagnosis& diag, pd::ScenarioResult& r) {
+  int final_mode = -1;
+  r.cart_min_m = r.cart_max_m = n > 0 ? steps[0].x : 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const StepData& s = steps[k];
+    const double t = static_cast<double>(k) * kTs + kTimeOffset;
+    r.t_s.push_back(t);
+    r.x_m_true.push_back(s.x);
+    r.phi_true.push_back(s.phi);
+    r.x_meas.push_back(s.x_m);
+    r.phi_meas.push_back(s.phi_m);
+    r.u_cmd.push_back(s.u);
+    r.alpha_true.push_back(s.alpha);
+    r.alpha_star.push_back(t <= designs.side_step.end_s() ? designs.side_step.Alpha(t) : 0.0);
+    r.alpha_hat[0].push_back(s.fig_pdd);
+    r.alpha_hat[1].push_back(s.diag_pdd);
+    r.phase.push_back(static_cast<int>(PhaseOfMode(s.mode)));
+    if (s.cmd) final_mode = s.mode;
+    if (s.meas && std::isfinite(s.diag_xd) && std::isfinite(s.diag_pd) && std::isfinite(s.diag_pdd)) {
+      diag.Add(t, s.x_m, s.phi_m, s.diag_xd, s.diag_pd, s.diag_pdd);
+    }
+    r.cart_min_m = std::min(r.cart_min_m, s.x);
+    r.cart_max_m = std::max(r.cart_max_m, s.x);
+  }
+  r.final_angle_rad = n > 0 ? pd::WrapAngle(steps[n - 1].phi) : 0.0;
+  return final_mode;
+}
+
+/// The decision is the diagnosis process's (the controller acted on it); the statistics are
+/// this process's recomputation from the same estimates, for the report's table.
+void ApplyServiceReport(const derivlab_msg_FaultReport& report, const pd::FaultReport& local,
+                        DistributedResult& out) {
+  pd::ScenarioResult& r = out.result;
+  out.have_report = true;
+  pd::FaultReport& sr = out.service_report;
+  sr.valid = true;
+  sr.kind = KindOf(report.kind);
+  sr.estimate = report.kind == derivlab_msg_FAULT_NONE ? 0.0 : report.estimate;
+  sr.decided_at_s = report.decision_t_s;
+  r.report.valid = true;
+  r.report.kind = sr.kind;
+  r.report.estimate = sr.estimate;
+  r.report.decided_at_s = sr.decided_at_s;
+  r.report.reason = std::string("derivlab-diagnosis: ") + pd::ToString(sr.kind) +
+                    (local.valid && local.kind == sr.kind ? "; the recomputation here from the same estimates agrees"
+                                                          : std::string("; the recomputation here says ") +
+                                                                (local.valid ? pd::ToString(local.kind) : "undecided") +
+                                                                " (" + local.reason + ")");
+  r.report_received = true;
+}
+
+/// The events of `source` that `keep` accepts, in their order, each as "<source>: <text>".
+template <class Keep>
+void AppendEvents(const std::vector<HeardEvent>& heard, const std::string& source, Keep keep,
+                  std::vector<std::string>& events) {
+  std::vector<const HeardEvent*> of;
+  for (const auto& e : heard) {
+    if (e.source == source && keep(e.kind)) of.push_back(&e);
+  }
+  std::stable_sort(of.begin(), of.end(), [](const auto* a, const auto* b) { return a->seq < b->seq; });
+  for (const auto* e : of) events.push_back(source + ": " + e->text);
+}
+
+/// The controller's timeline (phases, the fault report it acted on, backup switch, safe stop,
+/// its end; not the steps it skipped), then the plant's rail hit.
+void CollectEvents(const std::vector<HeardEvent>& heard, pd::ScenarioResult& r) {
+  AppendEvents(heard, "controller", [](auto kind) { return kind != derivlab_msg_EVENT_ESTIMATES_SKIPPED; }, r.events);
+  const std::size_t before = r.events.size();
+  AppendEvents(heard, "plant", [](auto kind) { return kind == derivlab_msg_EVENT_RAIL_HIT; }, r.events);
+  r.rail_hit = r.events.size() > before;
+}
+
+const ServiceOutcome* FindOutcome(const DistributedResult& out, const std::string& name) {
+  for (const auto& s : out.services) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+/// Why the run failed before its angle counts; "" when it did not.
+std::string FailureOf(const DistributedResult& out, double t_end) {
+  const pd::ScenarioResult& r = out.result;
+  const ServiceOutcome* ctrl = FindOutcome(out, "controller");
+  const double t_last = r.t_s.empty() ? -2.0 : r.t_s.back();
+  std::ostringstream why;
+  if (!out.failed_service.empty()) {
+    why << "failure: " << out.failed_service;
+  } else if (r.rail_hit) {
+    why << "failure: the cart hit the rail";
+  } else if (ctrl == nullptr || ctrl->exit_code != 0) {
+    why << "failure: the controller ended in hold/safe stop (exit " << (ctrl ? ctrl->exit_code : -1)
+        << ", see controller.log)";
+  } else if (t_last < t_end - 1e-6 - kTs) {
+    why << "failure: stopped early at t = " << t_last << " s";
+  }
+  return why.str();
+}
+
+}  // namespace
+
+void ReadMonitorReport(const std::filesystem::path& dir, DistributedResult& out) {
+  try {
+    const auto file = dir / "monitor" / "report.json";
+    std::ifstream in(file);
+    if (!in) throw std::runtime_error("no " + file.string());
+    const auto j = nlohmann::json::parse(in);
+    for (const auto& v : j.at("variants")) out.monitored.push_back(ParseVariant(v));
+    std::sort(out.monitored.begin(), out.monitored.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  } catch (const std::exception& e) {
+    out.monitor_note = std::string("no monitor table: ") + e.what();
+  }
+}
+
+void BuildResult(const DistributedSpec& spec, const pd::LabDesigns& designs, const ScenarioListener& heard,
+                 DistributedResult& out) {
+  pd::ScenarioResult& r = out.result;
+  const pd::PendulumParams params;
+  pd::DiagnosisConfig dcfg;
+  pd::SideStepDiagnosis diag(params, designs.side_step, pd::SensorSpec{}, dcfg);
+  r.diagnosis = dcfg;
+  r.figure_windows_s = {0.08, 0.16};
+  r.alpha_hat.assign(2, {});
+  r.side_step_summary = designs.side_step.report().Summary("side-step");
+  r.swing_up_summary = designs.swing_up.report().Summary("swing-up");
+  r.velocity_source = "vel-x/vel-phi (M = " + std::to_string(spec.velocity_order) + ", T = " +
+                      Num(spec.velocity_window_s) + " s)";
+  const auto& steps = heard.steps();
+  std::size_t n = 0;
+  while (n < steps.size() && steps[n].truth) ++n;  // the contiguous run of observed steps
+  out.steps = n;
+  const int final_mode = FillTraces(designs, steps, n, diag, r);
+  r.residuals = diag.Residuals();
+  const pd::FaultReport local = diag.Decide();
+  r.report = local;
+  if (heard.report()) {
+    ApplyServiceReport(*heard.report(), local, out);
+  } else {
+    r.report.reason = "no fault report from derivlab-diagnosis; recomputation here: " + local.reason;
+  }
+  CollectEvents(heard.events(), r);
+  r.final_phase = PhaseOfMode(final_mode);
+  const double x_ref = designs.swing_up.X(designs.swing_up.end_s());
+  pd::ScoreRun(spec.scenario, designs, x_ref, FailureOf(out, pd::ScenarioEnd_s(spec.scenario, designs)), r);
+}
+
+}  // namespace derivlab::lab
