@@ -1,9 +1,14 @@
-# derivlab::lab: the lab and the scenario as a library: the step joiner the services share,
-# and the scenario's report and figures.
+# derivlab::lab: the lab and the scenario as a library. The step joiner the services share;
+# the distributed pendulum scenario (service configs built as their protobuf messages, the
+# processes started and supervised, their results heard on DDS, scored like the in-process
+# simulation); the scenario's report and figures.
 add_library(derivlab_lab STATIC
   src/step_joiner.cpp
+  src/scenario.cpp src/scenario_configs.cpp src/scenario_listener.cpp src/scenario_result.cpp
+  src/scenario_services.cpp
   src/scenario_report.cpp)
-target_include_directories(derivlab_lab PUBLIC include ${PROJECT_SOURCE_DIR}/services/cli)
-target_link_libraries(derivlab_lab PUBLIC derivlab::pendulum nlohmann_json::nlohmann_json
-                      PRIVATE derivlab::plot)
+target_include_directories(derivlab_lab PUBLIC include)
+target_link_libraries(derivlab_lab
+  PUBLIC derivlab::pendulum derivlab::config_proto nlohmann_json::nlohmann_json
+  PRIVATE derivlab::launch derivlab::dds derivlab::msg derivlab::plot)
 add_library(derivlab::lab ALIAS derivlab_lab)

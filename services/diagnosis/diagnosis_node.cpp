@@ -95,7 +95,8 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
       reports_(svc.participant(), dds::ControlQos()),
       joiner_(JoinerConfig(settings), [this](const lab::Gap& g) { svc_.health().gaps += g.count(); }),
       x_(joiner_.VariantIndex(settings.x_variant)),
-      phi_(joiner_.VariantIndex(settings.phi_variant)) {
+      phi_(joiner_.VariantIndex(settings.phi_variant)),
+      events_(svc) {
   diag_ = std::make_unique<pendulum::SideStepDiagnosis>(pendulum::PendulumParams{}, side_, settings_.sensors,
                                                          settings_.diagnosis);
   svc_.WatchReader(measurements_.counters(), true);
@@ -184,13 +185,19 @@ void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
   m.pub_time_ns = NowNs();
   reports_.Write(m);
   svc_.health().samples_out++;
-  svc_.log().info("fault report at t = {:.3f} s: {} (estimate {:.5g}): {}", r.decided_at_s,
-                  r.valid ? pendulum::ToString(r.kind) : "NO DECISION", r.estimate, r.reason);
+  service::EventFields decision{derivlab_msg_EVENT_FAULT_REPORT};
+  decision.t_s = r.decided_at_s - settings_.time_offset_s;  // plant time
+  decision.fault = m.kind;
+  decision.value = m.estimate;
+  events_.Publish(spdlog::level::info, decision,
+                  fmt::format("fault report at t = {:.3f} s: {} (estimate {:.5g}): {}", r.decided_at_s,
+                              r.valid ? pendulum::ToString(r.kind) : "NO DECISION", r.estimate, r.reason));
   svc_.log().info("var r1 measured {:.3e} predicted {:.3e} | var r2 measured {:.3e} predicted {:.3e} | "
                   "bad samples {}, missing {}",
                   r.r1.var, r.r1.predicted_var, r.r2.var, r.r2.predicted_var, r.bad_samples, r.missing_samples);
   if (settings_.exit_after_report) {
     reports_.WaitForAcks(2.0);
+    events_.WaitForAcks(2.0);
     svc_.RequestStop();
   }
 }

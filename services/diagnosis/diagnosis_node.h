@@ -13,6 +13,7 @@
 
 #include "derivlab/lab/step_joiner.h"
 #include "derivlab/pendulum/diagnosis.h"
+#include "derivlab/service/event_writer.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::diagnosis_service {
@@ -61,6 +62,7 @@ class DiagnosisNode {
   std::size_t x_, phi_;  // variant indices in joiner_
   bool reported_ = false;
   std::uint64_t rejected_estimates_ = 0;
+  service::EventWriter events_;
 };
 
 }  // namespace derivlab::diagnosis_service

@@ -17,3 +17,5 @@ derivlab_gtest(derivlab_step_joiner_test SOURCES step_joiner_test.cpp LIBS deriv
 # The scenario report from synthetic runs (no DDS, no processes).
 derivlab_gtest(derivlab_scenario_report_test SOURCES scenario_report_test.cpp
                LIBS derivlab::lab LABELS lab)
+# The distributed pendulum scenario's service configs (no DDS).
+derivlab_gtest(lab_scenario_configs_test SOURCES scenario_configs_test.cpp LIBS derivlab::lab LABELS lab pendulum)

@@ -182,13 +182,13 @@ TEST(ScenarioReport, FiguresTheRunHasNoneOfAreNull) {
 
 TEST(ScenarioReport, DistributedRunReportsItsProcesses) {
   Fixture f;
-  cli::DistributedResult d;
+  DistributedResult d;
   d.result = f.run;
   d.have_report = false;
   d.wall_s = 12.5;
   d.steps = 9001;
-  cli::ServiceOutcome plant{"derivlab-plant", 0, 0, false, "derivlab-plant: exit 0", {}};
-  cli::ServiceOutcome ctl{"derivlab-controller", -1, 9, true, "derivlab-controller: killed by signal 9", {}};
+  ServiceOutcome plant{"derivlab-plant", 0, 0, false, "derivlab-plant: exit 0", {}};
+  ServiceOutcome ctl{"derivlab-controller", -1, 9, true, "derivlab-controller: killed by signal 9", {}};
   d.services = {plant, ctl};
   d.failed_service = "derivlab-controller: killed by signal 9";
   d.monitor_note = "no monitor table: derivlab-monitor did not run";

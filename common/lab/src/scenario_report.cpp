@@ -38,7 +38,7 @@ json StatsJson(const pd::ResidualStats& s) {
               {"var_deviates", s.var_deviates}};
 }
 
-json ServicesJson(const std::vector<cli::ServiceOutcome>& services) {
+json ServicesJson(const std::vector<ServiceOutcome>& services) {
   json s = json::object();
   for (const auto& o : services) {
     s[o.name] = {{"exit_code", o.exit_code}, {"signal", o.term_signal}, {"failed", o.failed}, {"how", o.description}};
@@ -46,7 +46,7 @@ json ServicesJson(const std::vector<cli::ServiceOutcome>& services) {
   return s;
 }
 
-json MonitorJson(const std::vector<cli::MonitoredVariant>& monitor) {
+json MonitorJson(const std::vector<MonitoredVariant>& monitor) {
   json mj = json::array();
   for (const auto& m : monitor) {
     mj.push_back({{"id", m.id}, {"channel", m.channel}, {"deriv", m.deriv}, {"order", m.order},
@@ -87,7 +87,7 @@ AbLoopFigures AbLoop(std::string key, std::string label, const pd::ScenarioResul
 }
 
 ProcessesFigures Processes(const ProcessRuns& p) {
-  const cli::DistributedResult& d = *p.run;
+  const DistributedResult& d = *p.run;
   ProcessesFigures f;
   f.dir = p.dir.string();
   f.services = d.services;
@@ -164,7 +164,7 @@ ScenarioReport ScenarioReport::From(const ScenarioReportInputs& in) {
     rep.header = "derivlab scenario (seed " + std::to_string(in.seed) + "): " + rep.mode;
     rep.fault_free_label = faulty ? "in-process fault-free companion run, same seed" : "this run";
     rep.processes = Processes(p);
-    for (const cli::DistributedResult* d : {p.run, p.ab_m_j, p.ab_m_j_plus_1}) {
+    for (const DistributedResult* d : {p.run, p.ab_m_j, p.ab_m_j_plus_1}) {
       if (d != nullptr && !d->failed_service.empty()) rep.processes_ok = false;
     }
   } else {

@@ -22,15 +22,15 @@
 #include "derivlab/pendulum/model.h"
 #include "derivlab/pendulum/scenario.h"
 // DistributedResult, ServiceOutcome, MonitoredVariant: the distributed run's results.
-#include "cli_scenario_dds.h"
+#include "derivlab/lab/scenario.h"
 
 namespace derivlab::lab {
 
 /// The distributed run's processes (what RunDistributedScenario returned).
 struct ProcessRuns {
-  const cli::DistributedResult* run = nullptr;          ///< required
-  const cli::DistributedResult* ab_m_j = nullptr;       ///< the A/B runs' processes, if any
-  const cli::DistributedResult* ab_m_j_plus_1 = nullptr;
+  const DistributedResult* run = nullptr;          ///< required
+  const DistributedResult* ab_m_j = nullptr;       ///< the A/B runs' processes, if any
+  const DistributedResult* ab_m_j_plus_1 = nullptr;
   int domain = 0;                   ///< DDS domain of every process
   bool realtime = false;            ///< plant REALTIME instead of LOCKSTEP
   bool backup = true;               ///< a second (backup) estimator process ran
@@ -97,13 +97,13 @@ struct AbFigures {
 /// The distributed run's own figures.
 struct ProcessesFigures {
   std::string dir;                  ///< logs and configs
-  std::vector<cli::ServiceOutcome> services;
+  std::vector<ServiceOutcome> services;
   double wall_s = 0.0;
   std::uint64_t plant_steps = 0;
   int domain = 0;
   bool fault_report_received = false;  ///< derivlab-diagnosis published its report
   std::string failed_service;       ///< "" or the first process that failed and why
-  std::vector<cli::MonitoredVariant> monitor;  ///< empty: see monitor_note
+  std::vector<MonitoredVariant> monitor;  ///< empty: see monitor_note
   std::string monitor_note;         ///< why there is no monitor table
 };
 

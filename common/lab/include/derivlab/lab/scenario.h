@@ -1,8 +1,7 @@
 #pragma once
 /// @file
-/// The distributed run of `derivlab scenario` (the default): every part of the pendulum lab is
-/// its own process, started here with launch::ChildProcess on a DDS domain of the caller's
-/// choosing:
+/// The distributed run of the pendulum scenario: every part of the lab is its own process,
+/// started with launch::ChildProcess on a DDS domain of the caller's choosing:
 ///   derivlab-plant       LOCKSTEP (or REALTIME) pendulum with the injected fault and seed
 ///   derivlab-estimator   "est": the diagnosis' diag-x/diag-phi (T = 0.16 s, M = 2), the LQR's
 ///                        velocity variants and the Fig. 4 variant
@@ -10,27 +9,26 @@
 ///   derivlab-diagnosis   residuals, decision table, fault report
 ///   derivlab-controller  side-step, compensation, swing-up, LQR; MODE_STOP at the end
 ///   derivlab-monitor     every variant against the ground truth: measured delay and noise
-/// This process only listens (measurements, ground truth, estimates, commands, fault report)
-/// and turns what it heard into a pendulum::ScenarioResult, so that the report, the figures
-/// and the JSON are made by the same code as for the in-process simulation.
+/// This process only listens (measurements, ground truth, estimates, commands, the fault
+/// report and the services' LabEvents) and turns what it heard into a pendulum::ScenarioResult,
+/// scored by pendulum::ScoreRun like the in-process simulation, so that the report, the figures
+/// and the JSON are made by the same code.
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include "derivlab/pendulum/model.h"
 #include "derivlab/pendulum/scenario.h"
 
-namespace derivlab::cli {
+namespace derivlab::lab {
 
 /// What one distributed run does.
 struct DistributedSpec {
-  pendulum::PendulumFaults faults;
-  std::uint64_t seed = 1;
-  bool compensate = true;
+  /// The experiment: faults (plant.faults), noise seed (plant.sensors.seed), compensation
+  /// (controller.compensate) and the scoring thresholds (stabilise_s, success_*).
+  pendulum::ScenarioConfig scenario = pendulum::ScenarioConfig::Default();
   bool realtime = false;          ///< plant REALTIME (the lab pace) instead of LOCKSTEP
   int domain = 0;                 ///< DERIVLAB_DOMAIN of every process
   std::filesystem::path dir;      ///< configs and <name>.log of every process
@@ -83,16 +81,9 @@ struct DistributedResult {
   std::string monitor_note;          ///< why there is no monitor table, if there is none
 };
 
-/// Runs the scenario across processes; throws std::runtime_error when a process cannot be
-/// started at all. `designs` are the side-step and swing-up (for the nominal traces).
+/// Runs the scenario across processes; throws std::runtime_error when a config cannot be
+/// written or a process cannot be started at all. `designs` are the side-step and swing-up
+/// (for the nominal traces and the scoring).
 DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pendulum::LabDesigns& designs);
 
-/// The config files RunDistributedScenario writes (also used by the tests).
-std::string PlantConfigText(const DistributedSpec& spec, int measurement_readers, int truth_readers);
-std::string EstimatorConfigText(const DistributedSpec& spec);
-std::string BackupEstimatorConfigText(const DistributedSpec& spec);
-std::string DiagnosisConfigText(const DistributedSpec& spec);
-std::string ControllerConfigText(const DistributedSpec& spec);
-std::string MonitorConfigText(const DistributedSpec& spec);
-
-}  // namespace derivlab::cli
+}  // namespace derivlab::lab
