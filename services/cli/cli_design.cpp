@@ -34,12 +34,7 @@ void RunDesign(const DesignArgs& a, bool window_given, bool sigma_given) {
   spec.order = order;
   spec.ts_s = a.ts_s;
   spec.n = window_given ? flags::WindowSamples(a.window_s, a.ts_s) : a.n;
-  if (spec.n < order) {
-    throw UsageError((window_given ? "--window " + flags::Num(a.window_s) : "--n " +
-                      std::to_string(spec.n)) + " gives " + std::to_string(spec.n + 1) +
-                     " samples, fewer than the " + std::to_string(order + 1) +
-                     " an order-" + std::to_string(order) + " fit needs");
-  }
+  flags::RequireDesign(spec, window_given, a.window_s);
   spec.at = flags::ParseAt(a.at, spec.window_s());
   if (sigma_given && (!std::isfinite(a.sigma) || a.sigma < 0.0)) {
     throw UsageError("--sigma " + flags::Num(a.sigma) + " must be a noise std >= 0");

@@ -6,8 +6,11 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli_flags.h"
@@ -31,23 +34,15 @@ struct EstimateArgs {
   std::string mode = "causal";
 };
 
-enum class RowFate { kUsed, kNonFinite, kDuplicate, kOutOfOrder };
-
-const char* FateName(RowFate f) {
-  switch (f) {
-    case RowFate::kUsed: return "used";
-    case RowFate::kNonFinite: return "rejected-not-finite";
-    case RowFate::kDuplicate: return "rejected-duplicate-time";
-    case RowFate::kOutOfOrder: return "rejected-out-of-order";
-  }
-  return "?";
-}
-
-const char* StatusName(estimator::EstimateStatus s) {
-  switch (s) {
-    case estimator::EstimateStatus::kNotReady: return "not-ready";
-    case estimator::EstimateStatus::kReady: return "ready";
-    case estimator::EstimateStatus::kDegraded: return "degraded";
+// The status column of a refused row (the file format's words for the refusals of a CSV).
+const char* CsvStatus(estimator::Refusal r) {
+  switch (r) {
+    case estimator::Refusal::kNonFinite: return "rejected-not-finite";
+    case estimator::Refusal::kDuplicate: return "rejected-duplicate-time";
+    case estimator::Refusal::kOutOfOrder: return "rejected-out-of-order";
+    case estimator::Refusal::kNone:       // used: the row has an estimate status instead
+    case estimator::Refusal::kNoChannel:  // a CSV row has both columns or is an error
+      break;
   }
   return "?";
 }
@@ -94,22 +89,15 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
   const std::size_t rows = csv.rows();
 
   // Bad samples are sorted out here, with their line numbers, and never reach the estimator.
-  std::vector<RowFate> fate(rows, RowFate::kUsed);
-  std::vector<std::size_t> used;  // row indices
-  std::vector<std::size_t> bad_non_finite, bad_duplicate, bad_order;
+  std::vector<estimator::Refusal> fate(rows, estimator::Refusal::kNone);
+  std::map<estimator::Refusal, std::vector<std::size_t>> bad;  // line numbers by refusal
   std::vector<double> t, y;
   for (std::size_t r = 0; r < rows; ++r) {
-    if (!std::isfinite(t_all[r]) || !std::isfinite(y_all[r])) {
-      fate[r] = RowFate::kNonFinite;
-      bad_non_finite.push_back(csv.lines[r]);
-    } else if (!t.empty() && t_all[r] == t.back()) {
-      fate[r] = RowFate::kDuplicate;
-      bad_duplicate.push_back(csv.lines[r]);
-    } else if (!t.empty() && t_all[r] < t.back()) {
-      fate[r] = RowFate::kOutOfOrder;
-      bad_order.push_back(csv.lines[r]);
+    fate[r] = estimator::CheckSample(t_all[r], y_all[r],
+                                     t.empty() ? std::nullopt : std::optional(t.back()));
+    if (fate[r] != estimator::Refusal::kNone) {
+      bad[fate[r]].push_back(csv.lines[r]);
     } else {
-      used.push_back(r);
       t.push_back(t_all[r]);
       y.push_back(y_all[r]);
     }
@@ -170,17 +158,17 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
   std::size_t k = 0;  // index into the used rows
   for (std::size_t r = 0; r < rows; ++r) {
     *out << num(t_all[r]) << "," << num(y_all[r]) << ",";
-    if (fate[r] != RowFate::kUsed) {
-      *out << ",," << FateName(fate[r]) << "\n";
+    if (fate[r] != estimator::Refusal::kNone) {
+      *out << ",," << CsvStatus(fate[r]) << "\n";
       continue;
     }
     const estimator::EstimateStatus s = result.status[k];
     if (s == estimator::EstimateStatus::kNotReady) {
       ++not_ready;
-      *out << ",," << StatusName(s) << "\n";
+      *out << ",," << estimator::ToString(s) << "\n";
     } else {
       (s == estimator::EstimateStatus::kDegraded ? degraded : ready)++;
-      *out << num(result.t_s[k]) << "," << num(result.value[k]) << "," << StatusName(s) << "\n";
+      *out << num(result.t_s[k]) << "," << num(result.value[k]) << "," << estimator::ToString(s) << "\n";
     }
     ++k;
   }
@@ -194,20 +182,17 @@ void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
                csv.source.c_str(), rows, a.deriv, order, n, ts_s, n * ts_s,
                ts_given ? "Ts from --ts" : "Ts = median spacing", ready + degraded, ready,
                degraded, not_ready);
-  const std::size_t rejected = bad_non_finite.size() + bad_duplicate.size() + bad_order.size();
+  std::size_t rejected = 0;
+  for (const auto& [refusal, lines] : bad) rejected += lines.size();
   if (rejected > 0) {
     std::fprintf(stderr, "estimate: %zu rows rejected (left without estimate):\n", rejected);
-    if (!bad_non_finite.empty()) {
-      std::fprintf(stderr, "  %zu with a NaN/empty/infinite value: %s\n", bad_non_finite.size(),
-                   LineList(bad_non_finite).c_str());
-    }
-    if (!bad_duplicate.empty()) {
-      std::fprintf(stderr, "  %zu with a duplicate timestamp: %s\n", bad_duplicate.size(),
-                   LineList(bad_duplicate).c_str());
-    }
-    if (!bad_order.empty()) {
-      std::fprintf(stderr, "  %zu with a timestamp older than the row before: %s\n",
-                   bad_order.size(), LineList(bad_order).c_str());
+    for (const auto& [refusal, what] :
+         {std::pair{estimator::Refusal::kNonFinite, "with a NaN/empty/infinite value"},
+          std::pair{estimator::Refusal::kDuplicate, "with a duplicate timestamp"},
+          std::pair{estimator::Refusal::kOutOfOrder, "with a timestamp older than the row before"}}) {
+      const auto it = bad.find(refusal);
+      if (it == bad.end()) continue;
+      std::fprintf(stderr, "  %zu %s: %s\n", it->second.size(), what, LineList(it->second).c_str());
     }
   }
 }

@@ -30,43 +30,55 @@ inline void RequirePositive(const std::string& flag, double v, const std::string
   }
 }
 
-/// Checks --deriv and --order (0 ≤ j ≤ M ≤ kMaxOrder) with the flags' names.
+/// The flag that sets each field of a design, as estimator::DesignError::Message names them:
+/// deriv → --deriv, order → `order`, n → `n`, ts_s → --ts, window_s → --window, at → --at.
+struct DesignFlags {
+  std::string order = "--order";
+  std::string n = "--n";  ///< e.g. "--window 0.002: n" when n comes from --window
+  std::string operator()(const std::string& field) const {
+    if (field == "deriv") return "--deriv";
+    if (field == "order") return order;
+    if (field == "n") return n;
+    if (field == "ts_s") return "--ts";
+    if (field == "window_s") return "--window";
+    if (field == "at") return "--at";
+    return field;
+  }
+};
+
+/// Runs `fn`, turning a design field the library refuses (estimator::DesignError) into a
+/// UsageError that names the flag and the value: "--order 0 is below --deriv 1".
+template <typename Fn>
+auto DesignChecked(const DesignFlags& names, Fn&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const estimator::DesignError& e) {
+    throw UsageError(e.Message(names));
+  }
+}
+
+/// Checks --deriv and `order_flag` (0 ≤ j ≤ M ≤ kMaxOrder) with estimator::ValidateDerivOrder.
 inline void RequireDerivOrder(int deriv, int order, const std::string& order_flag = "--order") {
-  if (deriv < 0) throw UsageError("--deriv " + std::to_string(deriv) + " must be 0 or more");
-  if (order < deriv) {
-    throw UsageError(order_flag + " " + std::to_string(order) + " is below --deriv " +
-                     std::to_string(deriv) + " (the fit must have order M >= j)");
-  }
-  if (order > estimator::kMaxOrder) {
-    throw UsageError(order_flag + " " + std::to_string(order) + " is above the maximum order " +
-                     std::to_string(estimator::kMaxOrder));
-  }
+  DesignChecked({.order = order_flag}, [&] { estimator::ValidateDerivOrder(deriv, order); });
 }
 
 /// n for `--window window_s` at `--ts ts_s`, or UsageError naming --window.
 inline int WindowSamples(double window_s, double ts_s) {
   RequirePositive("--window", window_s, "seconds");
-  try {
-    return estimator::DesignSpec::SamplesForWindow(window_s, ts_s);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError("--window " + Num(window_s) + ": " + e.what());
-  }
+  return DesignChecked({}, [&] { return estimator::DesignSpec::SamplesForWindow(window_s, ts_s); });
+}
+
+/// Checks a whole design (estimator::DesignSpec::Validate) whose n came from --n, or from
+/// `--window window_s` when `window_given`; UsageError naming the flag of the refused field.
+inline void RequireDesign(const estimator::DesignSpec& spec, bool window_given, double window_s) {
+  DesignChecked({.n = window_given ? "--window " + Num(window_s) + ": n" : "--n"},
+                [&] { spec.Validate(); });
 }
 
 /// Parses --at (end, center or seconds after the oldest sample) and checks it lies in the
-/// window of `window_s` seconds.
+/// window of `window_s` seconds (estimator::EvalPoint::Parse); UsageError naming --at.
 inline estimator::EvalPoint ParseAt(const std::string& text, double window_s) {
-  estimator::EvalPoint at;
-  try {
-    at = estimator::EvalPoint::Parse(text);
-  } catch (const std::invalid_argument&) {
-    throw UsageError("--at " + text +
-                     " is not end, center or a time in seconds after the oldest sample");
-  }
-  if (at.kind == estimator::EvalPoint::Kind::kTime && (at.offset_s < 0.0 || at.offset_s > window_s)) {
-    throw UsageError("--at " + text + " is outside the window [0, " + Num(window_s) + "] s");
-  }
-  return at;
+  return DesignChecked({}, [&] { return estimator::EvalPoint::Parse(text, window_s); });
 }
 
 /// Parses a comma-separated list of orders ("1,2") for `flag`.

@@ -85,11 +85,7 @@ void RunMonteCarlo(const MonteCarloArgs& a, bool window_given) {
   spec.design.order = order;
   spec.design.ts_s = a.ts_s;
   spec.design.n = window_given ? flags::WindowSamples(a.window_s, a.ts_s) : a.n;
-  if (spec.design.n < order) {
-    throw UsageError("--n " + std::to_string(spec.design.n) + " gives fewer samples than the " +
-                     std::to_string(order + 1) + " an order-" + std::to_string(order) +
-                     " fit needs");
-  }
+  flags::RequireDesign(spec.design, window_given, a.window_s);
   spec.design.at = flags::ParseAt(a.at, spec.design.window_s());
   spec.sigma = a.sigma;
   spec.trials = a.trials;

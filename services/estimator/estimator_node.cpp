@@ -1,6 +1,7 @@
 #include "estimator_node.h"
 
 #include <cmath>
+#include <ostream>
 
 #include "derivlab/config/textproto.h"
 
@@ -9,13 +10,19 @@ namespace derivlab::estimator_service {
 using config::FieldError;
 
 namespace {
-estimator::EvalPoint ParseAt(const std::string& file, const std::string& field, const std::string& text) {
-  if (text.empty()) return estimator::EvalPoint::End();
-  try {
-    return estimator::EvalPoint::Parse(text);
-  } catch (const std::invalid_argument&) {
-    FieldError(file, field, text, "is not \"end\", \"center\" or a number of seconds");
-  }
+// A refused value printed as it is (no quotes): numbers.
+struct Verbatim {
+  const std::string& text;
+};
+std::ostream& operator<<(std::ostream& os, const Verbatim& v) { return os << v.text; }
+
+// The estimator library refused a design field of variant `variant` (e.g. "variant[0]"): a
+// config error on "variant[0].<field>" with the value; `at` is a string in the config.
+[[noreturn]] void DesignFieldError(const std::string& file, const std::string& variant,
+                                   const estimator::DesignError& e) {
+  const std::string field = variant + "." + e.field();
+  if (e.field() == "at") FieldError(file, field, e.value(), e.Problem());
+  FieldError(file, field, Verbatim{e.value()}, e.Problem());
 }
 }  // namespace
 
@@ -53,13 +60,14 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
     if (spec.channel.empty()) config::MissingField(file, f + ".channel");
     spec.deriv = static_cast<int>(v.deriv());
     spec.order = static_cast<int>(v.order());
-    if (spec.deriv > estimator::kMaxOrder) FieldError(file, f + ".deriv", spec.deriv, "is above " + std::to_string(estimator::kMaxOrder));
-    if (spec.order > estimator::kMaxOrder) FieldError(file, f + ".order", spec.order, "is above " + std::to_string(estimator::kMaxOrder));
-    if (spec.order < spec.deriv)
-      FieldError(file, f + ".order", spec.order, "is below deriv " + std::to_string(spec.deriv));
     spec.window_s = v.window_s();
-    if (!(spec.window_s > 0)) FieldError(file, f + ".window_s", spec.window_s, "is not a positive number of seconds");
-    spec.at = ParseAt(file, f + ".at", v.at());
+    try {
+      estimator::ValidateDerivOrder(spec.deriv, spec.order);
+      if (!(spec.window_s > 0)) FieldError(file, f + ".window_s", spec.window_s, "is not a positive number of seconds");
+      if (!v.at().empty()) spec.at = estimator::EvalPoint::Parse(v.at(), spec.window_s);
+    } catch (const estimator::DesignError& e) {
+      DesignFieldError(file, f, e);
+    }
     try {
       check.Add(spec);
     } catch (const std::invalid_argument& e) {
@@ -71,13 +79,14 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
 }
 
 namespace {
-derivlab_msg_RejectReason ToMsg(estimator::Reject r) {
+// The one mapping of the library's refusals onto the Estimate message's RejectReason.
+derivlab_msg_RejectReason ToMsg(estimator::Refusal r) {
   switch (r) {
-    case estimator::Reject::kNone: return derivlab_msg_REJECT_NONE;
-    case estimator::Reject::kNonFinite: return derivlab_msg_REJECT_NON_FINITE;
-    case estimator::Reject::kDuplicate: return derivlab_msg_REJECT_DUPLICATE;
-    case estimator::Reject::kOutOfOrder: return derivlab_msg_REJECT_OUT_OF_ORDER;
-    case estimator::Reject::kNoChannel: return derivlab_msg_REJECT_NO_CHANNEL;
+    case estimator::Refusal::kNone: return derivlab_msg_REJECT_NONE;
+    case estimator::Refusal::kNonFinite: return derivlab_msg_REJECT_NON_FINITE;
+    case estimator::Refusal::kDuplicate: return derivlab_msg_REJECT_DUPLICATE;
+    case estimator::Refusal::kOutOfOrder: return derivlab_msg_REJECT_OUT_OF_ORDER;
+    case estimator::Refusal::kNoChannel: return derivlab_msg_REJECT_NO_CHANNEL;
   }
   return derivlab_msg_REJECT_NONE;
 }
@@ -198,10 +207,10 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
   }
   outputs_.clear();
   const estimator::SequenceCheck seq = bank_.CheckSequence(std::string(source), m.seq);
-  if (seq.reject != estimator::Reject::kNone) {
-    (seq.reject == estimator::Reject::kDuplicate ? h.rejected_duplicate : h.rejected_out_of_order)++;
-    svc_.log().warn("measurement {} from {} rejected: {}", m.seq, source, ToString(seq.reject));
-    bank_.RejectAll(seq.reject, outputs_);
+  if (seq.refusal != estimator::Refusal::kNone) {
+    (seq.refusal == estimator::Refusal::kDuplicate ? h.rejected_duplicate : h.rejected_out_of_order)++;
+    svc_.log().warn("measurement {} from {} rejected: {}", m.seq, source, ToString(seq.refusal));
+    bank_.RefuseAll(seq.refusal, outputs_);
   } else {
     if (seq.missing > 0) {
       h.gaps += seq.missing;
@@ -218,9 +227,9 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
         outputs_);
     bool non_finite = false, other = false;
     for (const auto& o : outputs_) {
-      non_finite |= o.reject == estimator::Reject::kNonFinite;
-      other |= o.reject == estimator::Reject::kNoChannel || o.reject == estimator::Reject::kDuplicate ||
-               o.reject == estimator::Reject::kOutOfOrder;
+      non_finite |= o.refusal == estimator::Refusal::kNonFinite;
+      other |= o.refusal == estimator::Refusal::kNoChannel || o.refusal == estimator::Refusal::kDuplicate ||
+               o.refusal == estimator::Refusal::kOutOfOrder;
     }
     if (non_finite) {
       h.rejected_non_finite++;
@@ -250,8 +259,8 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
   e.predicted_delay_s = o.predicted_delay_s;
   e.predicted_std = o.predicted_std;
   e.config_revision = o.revision;
-  e.reject_reason = ToMsg(o.reject);
-  if (o.reject != estimator::Reject::kNone) {
+  e.reject_reason = ToMsg(o.refusal);
+  if (o.refusal != estimator::Refusal::kNone) {
     e.status = derivlab_msg_ESTIMATE_REJECTED;
     e.eval_t_s = m.t_s;
     e.value = std::nan("");

@@ -311,9 +311,9 @@ TEST(Design, RefusesBadDesignsWithAClearMessage) {
   };
   EXPECT_EQ(message({2, 1, 50, 0.001}), "order 1 is below deriv 2");
   EXPECT_NE(message({1, 3, 2, 0.001}).find("fewer than the 4"), std::string::npos);
-  EXPECT_NE(message({1, 1, 50, 0.0}).find("ts 0"), std::string::npos);
+  EXPECT_NE(message({1, 1, 50, 0.0}).find("ts_s 0"), std::string::npos);
   EXPECT_NE(message({1, 1, 50, -0.001}).find("not positive"), std::string::npos);
-  EXPECT_NE(message({1, 1, 50, std::nan("")}).find("ts nan"), std::string::npos);
+  EXPECT_NE(message({1, 1, 50, std::nan("")}).find("ts_s nan"), std::string::npos);
   EXPECT_NE(message({1, 7, 50, 0.001}).find("above the supported maximum 6"), std::string::npos);
   EXPECT_NE(message({-1, 1, 50, 0.001}).find("negative"), std::string::npos);
   EXPECT_NE(message({1, 1, 50, 0.001, EvalPoint::At(0.06)}).find("outside the window"),
@@ -360,6 +360,110 @@ TEST(Design, NonUniformFitDifferentiatesPolynomialsExactly) {
   EXPECT_NEAR(CrbGainAt(t, 3, 1, t.back()),
               std::inner_product(rows[1].begin(), rows[1].end(), rows[1].begin(), 0.0),
               1e-9 * CrbGainAt(t, 3, 1, t.back()));
+}
+
+// The one check of j and M every caller uses (the CLI, the services, the variant bank, the
+// design itself): each bad value is refused on its field, with the value in the message.
+TEST(Design, DerivOrderCheckRefusesEachBadValueNamingIt) {
+  struct Case {
+    int deriv, order;
+    std::string field, message;
+  };
+  const Case cases[] = {
+      {-1, 1, "deriv", "deriv -1 is negative"},
+      {7, 7, "deriv", "deriv 7 is above the supported maximum 6"},
+      {2, 1, "order", "order 1 is below deriv 2"},
+      {1, -1, "order", "order -1 is below deriv 1"},
+      {1, 7, "order", "order 7 is above the supported maximum 6"},
+      {0, 9, "order", "order 9 is above the supported maximum 6"},
+  };
+  for (const Case& c : cases) {
+    try {
+      ValidateDerivOrder(c.deriv, c.order);
+      ADD_FAILURE() << "accepted j=" << c.deriv << " M=" << c.order;
+    } catch (const DesignError& e) {
+      EXPECT_EQ(e.field(), c.field);
+      EXPECT_EQ(e.what(), c.message);
+    }
+  }
+  for (int order = 0; order <= kMaxOrder; ++order) {
+    for (int deriv = 0; deriv <= order; ++deriv) EXPECT_NO_THROW(ValidateDerivOrder(deriv, order));
+  }
+  // DesignSpec::Validate refuses the same way, before any other field.
+  try {
+    DesignSpec{3, 2, 0, -1.0}.Validate();
+    ADD_FAILURE();
+  } catch (const DesignError& e) {
+    EXPECT_EQ(e.Message([](const std::string& f) { return "--" + f; }), "--order 2 is below --deriv 3");
+  }
+}
+
+// The evaluation point as `--at` and the config's `at` give it: end, center or seconds inside
+// the window.
+TEST(Design, EvaluationPointParserChecksTheTextAndTheWindow) {
+  EXPECT_EQ(EvalPoint::Parse("end", 0.05).kind, EvalPoint::Kind::kEnd);
+  EXPECT_EQ(EvalPoint::Parse("newest", 0.05).kind, EvalPoint::Kind::kEnd);
+  EXPECT_EQ(EvalPoint::Parse("center", 0.05).kind, EvalPoint::Kind::kCenter);
+  EXPECT_EQ(EvalPoint::Parse("centre", 0.05).kind, EvalPoint::Kind::kCenter);
+  EXPECT_DOUBLE_EQ(EvalPoint::Parse("0.02", 0.05).offset_s, 0.02);
+  EXPECT_DOUBLE_EQ(EvalPoint::Parse("0", 0.05).offset_s, 0.0);
+  EXPECT_DOUBLE_EQ(EvalPoint::Parse("0.05", 0.05).offset_s, 0.05) << "the newest sample";
+  EXPECT_DOUBLE_EQ(EvalPoint::Parse("0.3", 50 * 0.006).offset_s, 0.3) << "n*Ts rounding";
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {"middle", "at middle is not end, center or a number of seconds"},
+      {"0.02s", "at 0.02s is not end, center or a number of seconds"},
+      {"nan", "at nan is not end, center or a number of seconds"},
+      {"inf", "at inf is not end, center or a number of seconds"},
+      {"End", "at End is not end, center or a number of seconds"},
+      {"0.3", "at 0.3 is outside the window [0, 0.05] s"},
+      {"-0.01", "at -0.01 is outside the window [0, 0.05] s"},
+      {"0.0501", "at 0.0501 is outside the window [0, 0.05] s"},
+  };
+  for (const Case& c : cases) {
+    try {
+      EvalPoint::Parse(c.text, 0.05);
+      ADD_FAILURE() << "accepted \"" << c.text << "\"";
+    } catch (const DesignError& e) {
+      EXPECT_EQ(e.field(), "at") << c.text;
+      EXPECT_EQ(e.what(), c.message);
+    }
+  }
+  EXPECT_THROW(EvalPoint::Parse("", 0.05), DesignError);
+  // Without a window only the text is checked; the design checks the window.
+  EXPECT_DOUBLE_EQ(EvalPoint::Parse("0.3").offset_s, 0.3);
+  EXPECT_THROW(DesignSpec({1, 1, 50, 0.001, EvalPoint::Parse("0.3")}).Validate(), DesignError);
+}
+
+// Every field of a design, refused with its value by the one validation.
+TEST(Design, EveryBadFieldIsRefusedOnItsName) {
+  const auto field = [](const DesignSpec& s) {
+    try {
+      s.Validate();
+    } catch (const DesignError& e) {
+      return e.field() + " " + e.value();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(field({1, 1, 50, 0.0}), "ts_s 0");
+  EXPECT_EQ(field({1, 1, 50, std::nan("")}), "ts_s nan");
+  EXPECT_EQ(field({1, 3, 2, 0.001}), "n 2");
+  EXPECT_EQ(field({1, 1, 50, 0.001, EvalPoint::At(0.06)}), "at 0.06");
+  EXPECT_EQ(field({1, 1, 50, 0.001, EvalPoint::At(0.05)}), "accepted");
+  const auto window = [](double window_s, double ts_s) {
+    try {
+      DesignSpec::SamplesForWindow(window_s, ts_s);
+    } catch (const DesignError& e) {
+      return e.field() + " " + e.value();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(window(0.0505, 0.001), "window_s 0.0505");
+  EXPECT_EQ(window(-2, 0.001), "window_s -2");
+  EXPECT_EQ(window(0.05, 0.0), "ts_s 0");
+  EXPECT_EQ(window(0.05, 0.001), "accepted");
 }
 
 }  // namespace

@@ -82,19 +82,19 @@ TEST(Streaming, RejectsAndCountsBadSamplesAndKeepsGoing) {
   for (int i = 0; i < 200; ++i) {
     const double t = i * kTs;
     clean.Update(t, Signal(t));
-    SampleStatus st;
+    Refusal st = Refusal::kOutOfOrder;
     dirty.Update(t, Signal(t), &st);
-    EXPECT_EQ(st, SampleStatus::kAccepted);
+    EXPECT_EQ(st, Refusal::kNone);
     if (i == 50) {
-      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, std::nan("")), SampleStatus::kRejectedNonFinite);
-      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, INFINITY), SampleStatus::kRejectedNonFinite);
-      EXPECT_EQ(dirty.Push(std::nan(""), 1.0), SampleStatus::kRejectedNonFinite);
+      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, std::nan("")), Refusal::kNonFinite);
+      EXPECT_EQ(dirty.Push(t + 0.5 * kTs, INFINITY), Refusal::kNonFinite);
+      EXPECT_EQ(dirty.Push(std::nan(""), 1.0), Refusal::kNonFinite);
     }
     if (i == 80) {
-      EXPECT_EQ(dirty.Push(t, 99.0), SampleStatus::kRejectedDuplicate);
+      EXPECT_EQ(dirty.Push(t, 99.0), Refusal::kDuplicate);
     }
     if (i == 120) {
-      EXPECT_EQ(dirty.Push(t - 5 * kTs, 99.0), SampleStatus::kRejectedOutOfOrder);
+      EXPECT_EQ(dirty.Push(t - 5 * kTs, 99.0), Refusal::kOutOfOrder);
     }
     const Estimate& a = clean.Current();
     const Estimate& b = dirty.Current();

@@ -46,13 +46,7 @@ Scaling ScaleFor(std::span<const double> t) {
 }
 
 void CheckTimes(std::span<const double> times_s, int order, int max_deriv, double eval_time_s) {
-  if (order < 0 || order > kMaxOrder) {
-    Refuse("order " + std::to_string(order) + " is outside 0.." + std::to_string(kMaxOrder));
-  }
-  if (max_deriv < 0 || max_deriv > order) {
-    Refuse("derivative " + std::to_string(max_deriv) + " is outside 0..order " +
-           std::to_string(order));
-  }
+  ValidateDerivOrder(max_deriv, order);
   if (times_s.size() < static_cast<std::size_t>(order) + 1) {
     Refuse("a fit of order " + std::to_string(order) + " needs at least " +
            std::to_string(order + 1) + " samples, got " + std::to_string(times_s.size()));
@@ -109,6 +103,28 @@ std::string EvalPoint::ToString() const {
   return "end";
 }
 
+void ValidateDerivOrder(int deriv, int order) {
+  const std::string max = std::to_string(kMaxOrder);
+  if (deriv < 0) throw DesignError("deriv", std::to_string(deriv), "is negative");
+  if (deriv > kMaxOrder) {
+    throw DesignError("deriv", std::to_string(deriv), "is above the supported maximum " + max);
+  }
+  if (order < deriv) {
+    throw DesignError("order", std::to_string(order), "is below", "deriv", std::to_string(deriv));
+  }
+  if (order > kMaxOrder) {
+    throw DesignError("order", std::to_string(order), "is above the supported maximum " + max);
+  }
+}
+
+void EvalPoint::CheckIn(double window_s) const {
+  if (kind != Kind::kTime) return;
+  const double t = window_s;
+  if (!std::isfinite(offset_s) || offset_s < -1e-12 * t || offset_s > t * (1 + 1e-12)) {
+    throw DesignError("at", Num(offset_s), "is outside the window [0, " + Num(t) + "] s");
+  }
+}
+
 EvalPoint EvalPoint::Parse(const std::string& text) {
   if (text == "end" || text == "newest") return End();
   if (text == "center" || text == "centre") return Center();
@@ -120,47 +136,42 @@ EvalPoint EvalPoint::Parse(const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    Refuse("evaluation point \"" + text + "\" is not end, center or a number of seconds");
+    throw DesignError("at", text, "is not end, center or a number of seconds");
   }
   return At(v);
 }
 
+EvalPoint EvalPoint::Parse(const std::string& text, double window_s) {
+  const EvalPoint at = Parse(text);
+  at.CheckIn(window_s);
+  return at;
+}
+
 void DesignSpec::Validate() const {
-  if (deriv < 0) Refuse("deriv " + std::to_string(deriv) + " is negative");
-  if (order < deriv) {
-    Refuse("order " + std::to_string(order) + " is below deriv " + std::to_string(deriv));
-  }
-  if (order > kMaxOrder) {
-    Refuse("order " + std::to_string(order) + " is above the supported maximum " +
-           std::to_string(kMaxOrder));
-  }
-  if (!std::isfinite(ts_s) || ts_s <= 0.0) Refuse("ts " + Num(ts_s) + " s is not positive");
+  ValidateDerivOrder(deriv, order);
+  if (!std::isfinite(ts_s) || ts_s <= 0.0) throw DesignError("ts_s", Num(ts_s), "is not positive");
   if (n < order) {
-    Refuse("n " + std::to_string(n) + " gives " + std::to_string(n + 1) +
-           " samples, fewer than the " + std::to_string(order + 1) + " an order-" +
-           std::to_string(order) + " fit needs");
+    throw DesignError("n", std::to_string(n),
+                      "gives " + std::to_string(n + 1) + " samples, fewer than the " +
+                          std::to_string(order + 1) + " an order-" + std::to_string(order) +
+                          " fit needs");
   }
-  if (at.kind == EvalPoint::Kind::kTime) {
-    const double t = window_s();
-    if (!std::isfinite(at.offset_s) || at.offset_s < -1e-12 * t || at.offset_s > t * (1 + 1e-12)) {
-      Refuse("evaluation point " + Num(at.offset_s) + " s is outside the window [0, " + Num(t) +
-             "] s");
-    }
-  }
+  at.CheckIn(window_s());
 }
 
 int DesignSpec::SamplesForWindow(double window_s, double ts_s) {
-  if (!std::isfinite(ts_s) || ts_s <= 0.0) Refuse("ts " + Num(ts_s) + " s is not positive");
+  if (!std::isfinite(ts_s) || ts_s <= 0.0) throw DesignError("ts_s", Num(ts_s), "is not positive");
   if (!std::isfinite(window_s) || window_s <= 0.0) {
-    Refuse("window " + Num(window_s) + " s is not positive");
+    throw DesignError("window_s", Num(window_s), "is not positive");
   }
   const double ratio = window_s / ts_s;
   const double n = std::round(ratio);
   if (std::abs(ratio - n) > 1e-9 * std::max(1.0, ratio) || n < 1) {
-    Refuse("window " + Num(window_s) + " s is not a whole number of sampling intervals of " +
-           Num(ts_s) + " s (" + Num(ratio) + ")");
+    throw DesignError("window_s", Num(window_s),
+                      "is not a whole number of sampling intervals of " + Num(ts_s) + " s (" +
+                          Num(ratio) + ")");
   }
-  if (n > 1e7) Refuse("window " + Num(window_s) + " s is more than 10^7 samples");
+  if (n > 1e7) throw DesignError("window_s", Num(window_s), "is more than 10^7 samples");
   return static_cast<int>(n);
 }
 

@@ -96,16 +96,6 @@ static_assert(kMaxOrder == 6, "SlideAny and CombineAny dispatch orders 0..6");
 
 }  // namespace
 
-const char* ToString(SampleStatus s) {
-  switch (s) {
-    case SampleStatus::kAccepted: return "accepted";
-    case SampleStatus::kRejectedNonFinite: return "rejected: not finite";
-    case SampleStatus::kRejectedDuplicate: return "rejected: duplicate timestamp";
-    case SampleStatus::kRejectedOutOfOrder: return "rejected: out of order";
-  }
-  return "?";
-}
-
 const char* ToString(EstimateStatus s) {
   switch (s) {
     case EstimateStatus::kNotReady: return "not-ready";
@@ -116,7 +106,6 @@ const char* ToString(EstimateStatus s) {
 }
 
 void StreamConfig::Validate() const {
-  if (order < 0) throw std::invalid_argument("order " + std::to_string(order) + " is negative");
   AsDesign(0).Validate();
   if (history_samples < 0) {
     throw std::invalid_argument("history_samples " + std::to_string(history_samples) +
@@ -230,21 +219,17 @@ const StreamingEstimator::Sample& StreamingEstimator::FromNewest(int k) const {
   return ring_[(head_ + ring_.size() - 1 - static_cast<std::size_t>(k)) & mask];
 }
 
-SampleStatus StreamingEstimator::Push(double t_s, double y) {
-  if (!std::isfinite(t_s) || !std::isfinite(y)) {
-    ++counters_.rejected_non_finite;
-    return SampleStatus::kRejectedNonFinite;
+Refusal StreamingEstimator::Push(double t_s, double y) {
+  const Refusal refusal = CheckSample(t_s, y, size_ > 0 ? std::optional(last_t_) : std::nullopt);
+  switch (refusal) {
+    case Refusal::kNone: break;
+    case Refusal::kNonFinite: ++counters_.rejected_non_finite; return refusal;
+    case Refusal::kDuplicate: ++counters_.rejected_duplicate; return refusal;
+    case Refusal::kOutOfOrder: ++counters_.rejected_out_of_order; return refusal;
+    case Refusal::kNoChannel: return refusal;  // not a verdict on a (time, value) sample
   }
   if (size_ > 0) {
     const double dt = t_s - last_t_;
-    if (dt == 0.0) {
-      ++counters_.rejected_duplicate;
-      return SampleStatus::kRejectedDuplicate;
-    }
-    if (dt < 0.0) {
-      ++counters_.rejected_out_of_order;
-      return SampleStatus::kRejectedOutOfOrder;
-    }
     if (std::abs(dt - config_.ts_s) <= tolerance_s_) {
       ++uniform_run_;
     } else {
@@ -275,7 +260,7 @@ SampleStatus StreamingEstimator::Push(double t_s, double y) {
   } else {
     moments_valid_ = false;
   }
-  return SampleStatus::kAccepted;
+  return Refusal::kNone;
 }
 
 void StreamingEstimator::Resync() {
@@ -378,9 +363,9 @@ const Estimate& StreamingEstimator::Current() {
   return current_;
 }
 
-const Estimate& StreamingEstimator::Update(double t_s, double y, SampleStatus* status) {
-  const SampleStatus s = Push(t_s, y);
-  if (status != nullptr) *status = s;
+const Estimate& StreamingEstimator::Update(double t_s, double y, Refusal* refusal) {
+  const Refusal r = Push(t_s, y);
+  if (refusal != nullptr) *refusal = r;
   return Current();
 }
 
@@ -390,10 +375,7 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
     throw std::invalid_argument("batch: " + std::to_string(t_s.size()) + " timestamps but " +
                                 std::to_string(y.size()) + " values");
   }
-  if (deriv < 0 || deriv > config.order) {
-    throw std::invalid_argument("deriv " + std::to_string(deriv) + " is outside 0..order " +
-                                std::to_string(config.order));
-  }
+  ValidateDerivOrder(deriv, config.order);
   StreamConfig cfg = config;
   int lead = 0;  // samples the window reaches past the instant it is stamped at
   if (mode == BatchMode::kOffline) {
@@ -411,7 +393,7 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
   out.status.assign(count, EstimateStatus::kNotReady);
   if (mode == BatchMode::kCausal) {
     for (std::size_t k = 0; k < count; ++k) {
-      if (stream.Push(t_s[k], y[k]) != SampleStatus::kAccepted) continue;
+      if (stream.Push(t_s[k], y[k]) != Refusal::kNone) continue;
       const Estimate& e = stream.Current();
       if (!e.ready()) continue;
       out.t_s[k] = e.t_s;
@@ -425,7 +407,7 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
   std::vector<std::size_t> recent(static_cast<std::size_t>(lead) + 1);
   std::size_t accepted = 0;
   for (std::size_t k = 0; k < count; ++k) {
-    if (stream.Push(t_s[k], y[k]) != SampleStatus::kAccepted) continue;
+    if (stream.Push(t_s[k], y[k]) != Refusal::kNone) continue;
     recent[accepted % recent.size()] = k;
     ++accepted;
     const Estimate& e = stream.Current();

@@ -5,17 +5,6 @@
 
 namespace derivlab::estimator {
 
-const char* ToString(Reject r) {
-  switch (r) {
-    case Reject::kNone: return "none";
-    case Reject::kNonFinite: return "non-finite";
-    case Reject::kDuplicate: return "duplicate";
-    case Reject::kOutOfOrder: return "out of order";
-    case Reject::kNoChannel: return "no such channel";
-  }
-  return "?";
-}
-
 namespace {
 std::string Prefix(const std::string& id) { return "variant \"" + id + "\": "; }
 }  // namespace
@@ -34,17 +23,12 @@ VariantBank::VariantBank(double ts_s, double sigma, double history_s)
 StreamConfig VariantBank::ConfigFor(const VariantSpec& spec) const {
   if (spec.id.empty()) throw std::invalid_argument("variant id is empty");
   if (spec.channel.empty()) throw std::invalid_argument(Prefix(spec.id) + "channel is empty");
-  if (spec.deriv < 0 || spec.deriv > kMaxOrder)
-    throw std::invalid_argument(Prefix(spec.id) + "deriv " + std::to_string(spec.deriv) +
-                                " is outside 0.." + std::to_string(kMaxOrder));
-  if (spec.order < spec.deriv)
-    throw std::invalid_argument(Prefix(spec.id) + "order " + std::to_string(spec.order) +
-                                " is below deriv " + std::to_string(spec.deriv));
   StreamConfig c;
   c.order = spec.order;
   c.ts_s = ts_s_;
   c.at = spec.at;
   try {
+    ValidateDerivOrder(spec.deriv, spec.order);
     c.n = DesignSpec::SamplesForWindow(spec.window_s, ts_s_);
     c.history_samples = history_samples_;
     c.Validate();
@@ -109,23 +93,20 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
     newest_seq_.emplace(source, seq);
     return r;
   }
-  if (seq == it->second) {
-    r.reject = Reject::kDuplicate;
-  } else if (seq < it->second) {
-    r.reject = Reject::kOutOfOrder;
-  } else {
+  r.refusal = CheckOrder(seq, it->second);
+  if (r.refusal == Refusal::kNone) {
     r.missing = seq - it->second - 1;
     it->second = seq;
   }
   return r;
 }
 
-VariantOutput VariantBank::Output(Variant& v, Reject r) {
+VariantOutput VariantBank::Output(Variant& v, Refusal r) {
   VariantOutput o;
   o.spec = &v.spec;
   o.seq = ++v.seq;
   o.revision = v.revision;
-  o.reject = r;
+  o.refusal = r;
   o.window_s = v.stream.config().n * ts_s_;
   o.eval_offset_s = v.eval_offset_s;
   o.predicted_delay_s = v.predicted_delay_s;
@@ -133,27 +114,20 @@ VariantOutput VariantBank::Output(Variant& v, Reject r) {
   return o;
 }
 
-void VariantBank::RejectAll(Reject reject, std::vector<VariantOutput>& out) {
-  for (auto& [id, v] : variants_) out.push_back(Output(v, reject));
+void VariantBank::RefuseAll(Refusal refusal, std::vector<VariantOutput>& out) {
+  for (auto& [id, v] : variants_) out.push_back(Output(v, refusal));
 }
 
 void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
                           std::vector<VariantOutput>& out) {
   if (!y) {
-    out.push_back(Output(v, Reject::kNoChannel));
+    out.push_back(Output(v, Refusal::kNoChannel));
     return;
   }
-  SampleStatus status = SampleStatus::kAccepted;
-  const Estimate& e = v.stream.Update(t_s, *y, &status);
-  Reject r = Reject::kNone;
-  switch (status) {
-    case SampleStatus::kAccepted: break;
-    case SampleStatus::kRejectedNonFinite: r = Reject::kNonFinite; break;
-    case SampleStatus::kRejectedDuplicate: r = Reject::kDuplicate; break;
-    case SampleStatus::kRejectedOutOfOrder: r = Reject::kOutOfOrder; break;
-  }
+  Refusal r = Refusal::kNone;
+  const Estimate& e = v.stream.Update(t_s, *y, &r);
   VariantOutput o = Output(v, r);
-  if (r == Reject::kNone) o.estimate = e;
+  if (r == Refusal::kNone) o.estimate = e;
   out.push_back(o);
 }
 

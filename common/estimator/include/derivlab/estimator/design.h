@@ -11,10 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "derivlab/estimator/design_error.h"
+
 namespace derivlab::estimator {
 
 /// Highest polynomial order the library supports (the weights stay accurate up to here).
 inline constexpr int kMaxOrder = 6;
+
+/// The check of a derivative j and an order M: 0 ≤ j ≤ kMaxOrder and j ≤ M ≤ kMaxOrder, in
+/// that order. Throws DesignError on "deriv" or "order". Pass deriv 0 to check an order alone,
+/// order kMaxOrder to check a derivative alone.
+void ValidateDerivOrder(int deriv, int order);
 
 /// Where in the window the fitted polynomial is evaluated.
 struct EvalPoint {
@@ -33,8 +40,14 @@ struct EvalPoint {
   double OffsetIn(double window_s) const;
   /// "end", "center" or the offset in seconds.
   std::string ToString() const;
-  /// Parses "end", "center"/"centre" or a number of seconds; throws std::invalid_argument.
+  /// Throws DesignError on "at" when the point lies outside a window of `window_s` seconds,
+  /// [0, window_s] (to 1e-12 relative); end and center always lie inside.
+  void CheckIn(double window_s) const;
+  /// Parses "end"/"newest", "center"/"centre" or a finite number of seconds after the oldest
+  /// sample; throws DesignError on "at" naming `text`.
   static EvalPoint Parse(const std::string& text);
+  /// Parse(text), then CheckIn(window_s): the `--at` flag and the config field `at`.
+  static EvalPoint Parse(const std::string& text, double window_s);
 };
 
 /// The parameters of one estimator design.
@@ -46,11 +59,13 @@ struct DesignSpec {
   EvalPoint at = EvalPoint::End();
 
   double window_s() const { return n * ts_s; }
-  /// Throws std::invalid_argument naming the field and value when the spec cannot be designed:
-  /// M < j, M > kMaxOrder, j < 0, n+1 < M+1 samples, Ts ≤ 0 or non-finite, offset outside [0, T].
+  /// Throws DesignError naming the field and value when the spec cannot be designed, checked in
+  /// this order: ValidateDerivOrder(deriv, order), Ts ≤ 0 or non-finite ("ts_s"), n+1 < M+1
+  /// samples ("n"), at.CheckIn(window_s()) ("at").
   void Validate() const;
-  /// n for a window of `window_s` seconds; throws std::invalid_argument if the window is not a
-  /// whole number of sampling intervals (to 1e-9 relative) or is not positive and finite.
+  /// n for a window of `window_s` seconds; throws DesignError on "ts_s" or "window_s" if the
+  /// window is not a whole number of sampling intervals (to 1e-9 relative) or is not positive
+  /// and finite.
   static int SamplesForWindow(double window_s, double ts_s);
 };
 

@@ -8,17 +8,9 @@
 #include <vector>
 
 #include "derivlab/estimator/design.h"
+#include "derivlab/estimator/refusal.h"
 
 namespace derivlab::estimator {
-
-/// What happened to one pushed sample.
-enum class SampleStatus : std::uint8_t {
-  kAccepted,
-  kRejectedNonFinite,   ///< NaN or ±Inf value or time
-  kRejectedDuplicate,   ///< same timestamp as the newest accepted sample
-  kRejectedOutOfOrder,  ///< older than the newest accepted sample
-};
-const char* ToString(SampleStatus s);
 
 /// Quality of an estimate.
 enum class EstimateStatus : std::uint8_t {
@@ -70,7 +62,8 @@ struct StreamConfig {
 
   /// The design of the uniform window with derivative j.
   DesignSpec AsDesign(int deriv) const { return DesignSpec{deriv, order, n, ts_s, at}; }
-  /// Throws std::invalid_argument naming the field and value (as DesignSpec::Validate).
+  /// Throws DesignError naming the field and value (DesignSpec::Validate of AsDesign(0)), or
+  /// std::invalid_argument naming a streaming field.
   void Validate() const;
 };
 
@@ -86,12 +79,14 @@ class StreamingEstimator {
   /// Throws std::invalid_argument for a bad configuration.
   explicit StreamingEstimator(const StreamConfig& config);
 
-  /// Pushes one sample; a rejected sample is counted and leaves the state unchanged.
-  SampleStatus Push(double t_s, double y);
+  /// Pushes one sample: Refusal::kNone when accepted; a refused sample (CheckSample against
+  /// the newest accepted time: kNonFinite, kDuplicate, kOutOfOrder) is counted and leaves the
+  /// state unchanged.
+  Refusal Push(double t_s, double y);
   /// The estimate for the newest accepted sample (computed lazily and cached).
   const Estimate& Current();
   /// Push and return the estimate in one call; a rejected sample returns the previous estimate.
-  const Estimate& Update(double t_s, double y, SampleStatus* status = nullptr);
+  const Estimate& Update(double t_s, double y, Refusal* refusal = nullptr);
 
   /// Changes order, window or evaluation point between two samples. The history is kept, so
   /// the next estimate uses the new design at once when the history covers its window.

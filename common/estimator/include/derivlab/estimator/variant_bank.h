@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "derivlab/estimator/design.h"
+#include "derivlab/estimator/refusal.h"
 #include "derivlab/estimator/streaming.h"
 
 namespace derivlab::estimator {
@@ -38,23 +39,13 @@ struct VariantChange {
   std::optional<EvalPoint> at;
 };
 
-/// Why an input was not used.
-enum class Reject : std::uint8_t {
-  kNone,
-  kNonFinite,   ///< NaN/Inf value or time
-  kDuplicate,   ///< sequence number (or time) already seen
-  kOutOfOrder,  ///< older sequence number (or time) than the newest
-  kNoChannel,   ///< the measurement lacks the variant's channel
-};
-const char* ToString(Reject r);
-
 /// One variant's output for one measurement.
 struct VariantOutput {
   const VariantSpec* spec = nullptr;
   std::uint64_t seq = 0;              ///< the variant's output counter, 1, 2, ...
   std::uint32_t revision = 0;         ///< accepted changes so far
-  Reject reject = Reject::kNone;
-  Estimate estimate;                  ///< valid when reject == kNone
+  Refusal refusal = Refusal::kNone;
+  Estimate estimate;                  ///< valid when refusal == kNone
   double window_s = 0;
   double eval_offset_s = 0;
   double predicted_delay_s = 0;
@@ -63,7 +54,7 @@ struct VariantOutput {
 
 /// Sequence-number bookkeeping of one source.
 struct SequenceCheck {
-  Reject reject = Reject::kNone;
+  Refusal refusal = Refusal::kNone;  ///< kNone, kDuplicate or kOutOfOrder
   std::uint64_t missing = 0;  ///< sequence numbers skipped before this one (a gap)
 };
 
@@ -74,8 +65,8 @@ class VariantBank {
   /// predicted std, `history_s` extra history kept for hot swaps. Throws std::invalid_argument.
   VariantBank(double ts_s, double sigma, double history_s);
 
-  /// Adds a variant; throws std::invalid_argument naming the field and value (duplicate id,
-  /// order below deriv, window not a whole number of Ts, ...).
+  /// Adds a variant; throws std::invalid_argument naming the variant, the field and the value
+  /// (duplicate id, order below deriv, window not a whole number of Ts, ...).
   void Add(const VariantSpec& spec);
   /// Changes a variant between two samples, keeping its history and output counter. Throws
   /// std::invalid_argument (unknown id or bad values); the old configuration then stays.
@@ -93,11 +84,12 @@ class VariantBank {
   SequenceCheck CheckSequence(const std::string& source, std::uint64_t seq);
 
   /// Feeds one measurement (already sequence-checked) to every variant; `value_of(channel)`
-  /// returns the channel's value or std::nullopt when absent. Appends one output per variant.
+  /// returns the channel's value or std::nullopt when absent (Refusal::kNoChannel). Appends one
+  /// output per variant.
   template <class ValueOf>
   void Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out);
-  /// Appends an output with `reject` for every variant (a measurement rejected as a whole).
-  void RejectAll(Reject reject, std::vector<VariantOutput>& out);
+  /// Appends an output with `refusal` for every variant (a measurement refused as a whole).
+  void RefuseAll(Refusal refusal, std::vector<VariantOutput>& out);
 
  private:
   struct Variant {
@@ -111,7 +103,7 @@ class VariantBank {
   };
   StreamConfig ConfigFor(const VariantSpec& spec) const;
   void Predict(Variant& v) const;
-  VariantOutput Output(Variant& v, Reject r);
+  VariantOutput Output(Variant& v, Refusal r);
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
 
   double ts_s_;

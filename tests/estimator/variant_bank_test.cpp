@@ -33,14 +33,14 @@ void FeedQuadratic(VariantBank& bank, std::uint64_t k, std::vector<VariantOutput
 
 TEST(VariantBank, SequenceChecksSeparateDuplicatesOutOfOrderAndGaps) {
   VariantBank bank(kTs, 0.01, 0.2);
-  EXPECT_EQ(bank.CheckSequence("p", 5).reject, Reject::kNone);
-  EXPECT_EQ(bank.CheckSequence("p", 6).reject, Reject::kNone);
-  EXPECT_EQ(bank.CheckSequence("p", 6).reject, Reject::kDuplicate);
-  EXPECT_EQ(bank.CheckSequence("p", 3).reject, Reject::kOutOfOrder);
+  EXPECT_EQ(bank.CheckSequence("p", 5).refusal, Refusal::kNone);
+  EXPECT_EQ(bank.CheckSequence("p", 6).refusal, Refusal::kNone);
+  EXPECT_EQ(bank.CheckSequence("p", 6).refusal, Refusal::kDuplicate);
+  EXPECT_EQ(bank.CheckSequence("p", 3).refusal, Refusal::kOutOfOrder);
   const auto gap = bank.CheckSequence("p", 10);
-  EXPECT_EQ(gap.reject, Reject::kNone);
+  EXPECT_EQ(gap.refusal, Refusal::kNone);
   EXPECT_EQ(gap.missing, 3u);
-  EXPECT_EQ(bank.CheckSequence("other", 0).reject, Reject::kNone) << "sources are separate";
+  EXPECT_EQ(bank.CheckSequence("other", 0).refusal, Refusal::kNone) << "sources are separate";
 }
 
 TEST(VariantBank, EveryVariantAnswersEveryMeasurementWithItsPredictions) {
@@ -55,7 +55,7 @@ TEST(VariantBank, EveryVariantAnswersEveryMeasurementWithItsPredictions) {
   }
   for (const auto& o : out) {
     EXPECT_EQ(o.seq, 101u);
-    EXPECT_EQ(o.reject, Reject::kNone);
+    EXPECT_EQ(o.refusal, Refusal::kNone);
     ASSERT_EQ(o.estimate.status, EstimateStatus::kReady);
     const double t = 0.1;
     if (o.spec->id == "m1") {
@@ -114,7 +114,7 @@ TEST(VariantBank, BadChangesAreRefusedAndTheOldDesignStays) {
   }
 }
 
-TEST(VariantBank, RejectedSamplesGetAnOutputWithTheReason) {
+TEST(VariantBank, RefusedSamplesGetAnOutputWithTheReason) {
   VariantBank bank(kTs, 0.01, 0.2);
   bank.Add(Spec("v", 1));
   std::vector<VariantOutput> out;
@@ -122,11 +122,11 @@ TEST(VariantBank, RejectedSamplesGetAnOutputWithTheReason) {
     return std::numeric_limits<double>::quiet_NaN();
   }, out);
   bank.Feed(0.001, [](const std::string&) -> std::optional<double> { return std::nullopt; }, out);
-  bank.RejectAll(Reject::kDuplicate, out);
+  bank.RefuseAll(Refusal::kDuplicate, out);
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[0].reject, Reject::kNonFinite);
-  EXPECT_EQ(out[1].reject, Reject::kNoChannel);
-  EXPECT_EQ(out[2].reject, Reject::kDuplicate);
+  EXPECT_EQ(out[0].refusal, Refusal::kNonFinite);
+  EXPECT_EQ(out[1].refusal, Refusal::kNoChannel);
+  EXPECT_EQ(out[2].refusal, Refusal::kDuplicate);
   EXPECT_EQ(out[2].seq, 3u);
 }
 
