@@ -1,5 +1,5 @@
 # derivlab's C++ RAII layer over the Cyclone DDS C API (no generated types in here).
 add_library(derivlab_dds STATIC src/entity.cpp src/qos.cpp src/status.cpp src/waitset.cpp)
 target_include_directories(derivlab_dds PUBLIC include)
-target_link_libraries(derivlab_dds PUBLIC CycloneDDS::ddsc)
+target_link_libraries(derivlab_dds PUBLIC CycloneDDS::ddsc PRIVATE derivlab::process)
 add_library(derivlab::dds ALIAS derivlab_dds)

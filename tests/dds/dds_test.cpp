@@ -42,19 +42,20 @@ derivlab_msg_Measurement MakeMeasurement(std::uint64_t seq) {
   return m;
 }
 
-TEST(DomainFromEnv, ReadsTheVariableAndRejectsGarbage) {
-  setenv("DERIVLAB_DOMAIN", "17", 1);
-  EXPECT_EQ(DomainFromEnv(), 17u);
+TEST(Participant, DefaultJoinsTheDomainOfDerivlabDomainAndRefusesABadOne) {
+  UseDomain(30);
+  {
+    Participant p;
+    EXPECT_EQ(p.domain(), 30u);
+  }
   setenv("DERIVLAB_DOMAIN", "seven", 1);
   try {
-    DomainFromEnv();
-    FAIL() << "no exception";
+    Participant p;
+    FAIL() << "joined a domain for DERIVLAB_DOMAIN=seven";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("DERIVLAB_DOMAIN"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("seven"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("DERIVLAB_DOMAIN: value \"seven\""), std::string::npos) << e.what();
   }
   unsetenv("DERIVLAB_DOMAIN");
-  EXPECT_EQ(DomainFromEnv(), 0u);
 }
 
 TEST(Names, BoundedStringsTruncateAndRoundTrip) {

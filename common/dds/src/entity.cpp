@@ -1,6 +1,7 @@
 #include "derivlab/dds/entity.h"
 
-#include <cerrno>
+#include "derivlab/process/environment.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
@@ -13,19 +14,6 @@ DdsError::DdsError(dds_return_t code, const std::string& operation)
 dds_return_t Check(dds_return_t rc, const char* operation) {
   if (rc < 0) throw DdsError(rc, operation);
   return rc;
-}
-
-dds_domainid_t DomainFromEnv() {
-  const char* text = std::getenv("DERIVLAB_DOMAIN");
-  if (text == nullptr || *text == '\0') return 0;
-  char* end = nullptr;
-  errno = 0;
-  const long value = std::strtol(text, &end, 10);
-  if (errno != 0 || *end != '\0' || value < 0 || value > 232) {
-    throw std::invalid_argument(std::string("DERIVLAB_DOMAIN: value \"") + text +
-                                "\" is not a domain id 0..232");
-  }
-  return static_cast<dds_domainid_t>(value);
 }
 
 Entity::Entity(dds_entity_t e, const char* operation) : e_(e) {
@@ -57,6 +45,8 @@ Entity MakeDomain(dds_domainid_t domain, const std::string& overlay) {
   return Entity(dds_create_domain(domain, config.c_str()), "dds_create_domain");
 }
 }  // namespace
+
+Participant::Participant() : Participant(process::DomainFromEnv()) {}
 
 Participant::Participant(dds_domainid_t domain, const std::string& config_overlay)
     : domain_(domain),

@@ -10,6 +10,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/process/environment.h"
 
 namespace derivlab::service {
 
@@ -91,7 +92,7 @@ Service::Service(ServiceOptions options)
     : options_(std::move(options)),
       logger_(MakeLogger(options_.name.empty() ? "service" : options_.name)),
       signals_blocked_(BlockStopSignals()),
-      participant_(dds::DomainFromEnv(), options_.dds_config_overlay),
+      participant_(process::DomainFromEnv(), options_.dds_config_overlay),
       stop_(participant_),
       start_(std::chrono::steady_clock::now()),
       last_health_(start_) {

@@ -24,10 +24,6 @@ class DdsError : public std::runtime_error {
 /// Returns `rc` when it is >= 0; throws DdsError naming `operation` otherwise.
 dds_return_t Check(dds_return_t rc, const char* operation);
 
-/// The DDS domain id from the environment variable DERIVLAB_DOMAIN (default 0).
-/// Throws std::invalid_argument "DERIVLAB_DOMAIN: value \"x\" is not a domain id 0..232".
-dds_domainid_t DomainFromEnv();
-
 /// Owns one DDS entity handle; deleting it deletes its children (Cyclone semantics).
 /// Move-only; the destructor never throws.
 class Entity {
@@ -64,11 +60,14 @@ inline constexpr const char* kBurstWriterConfig =
 /// A domain participant: the root of every other entity of a process.
 class Participant {
  public:
-  /// Joins `domain` (default: DomainFromEnv()). With a non-empty `config_overlay` (an XML
-  /// fragment such as kBurstWriterConfig) the domain is first created with the configuration of
-  /// CYCLONEDDS_URI followed by the overlay; this must then be the process's first participant
-  /// on that domain. Throws DdsError.
-  explicit Participant(dds_domainid_t domain = DomainFromEnv(), const std::string& config_overlay = "");
+  /// Joins the domain of DERIVLAB_DOMAIN (process::DomainFromEnv(): default 0; throws
+  /// std::invalid_argument for a bad value). Throws DdsError.
+  Participant();
+  /// Joins `domain`. With a non-empty `config_overlay` (an XML fragment such as
+  /// kBurstWriterConfig) the domain is first created with the configuration of CYCLONEDDS_URI
+  /// followed by the overlay; this must then be the process's first participant on that
+  /// domain. Throws DdsError.
+  explicit Participant(dds_domainid_t domain, const std::string& config_overlay = "");
   dds_entity_t get() const noexcept { return entity_.get(); }
   dds_domainid_t domain() const noexcept { return domain_; }
 

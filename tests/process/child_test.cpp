@@ -1,5 +1,5 @@
-// launch::ChildProcess (common/launch): the one way derivlab scenario and the tests start,
-// watch and stop service processes.
+// process::ChildProcess (common/process): the one way derivlab scenario, derivlab lab up and
+// the tests start, watch and stop processes.
 #include <signal.h>
 #include <unistd.h>
 
@@ -12,9 +12,11 @@
 
 #include <gtest/gtest.h>
 
-#include "derivlab/launch/child.h"
+#include "derivlab/process/child.h"
 
-namespace derivlab::launch {
+#include <poll.h>
+
+namespace derivlab::process {
 namespace {
 
 namespace fs = std::filesystem;
@@ -123,11 +125,86 @@ TEST(ChildProcess, UnwritableLogIsAClearError) {
   }
 }
 
-TEST(ChildProcess, FindsTheRepositoryLoopbackProfileAboveABuildFolder) {
-  const std::string uri = FindLoopbackDdsUri(DERIVLAB_BIN_DIR);
-  EXPECT_EQ(uri, "file://" + (fs::path(DERIVLAB_SOURCE_DIR) / "deploy/cyclonedds/loopback.xml").string());
-  EXPECT_EQ(FindLoopbackDdsUri("/"), "");
+// Reads `fd` (non-blocking) until EOF, waiting with poll; at most 30 s.
+std::string ReadToEof(int fd) {
+  std::string text;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  char buf[256];
+  while (std::chrono::steady_clock::now() < end) {
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n > 0) {
+      text.append(buf, static_cast<std::size_t>(n));
+    } else if (n == 0) {
+      break;
+    } else {
+      pollfd p{fd, POLLIN, 0};
+      poll(&p, 1, 1000);
+    }
+  }
+  return text;
+}
+
+TEST(ChildProcess, WithoutALogStdoutAndStderrComeOnTwoPipes) {
+  ChildOptions o;
+  o.out_dir = "/tmp/derivlab-child-out";
+  ChildProcess c(Shell("echo \"out=$DERIVLAB_OUT\"; echo oops >&2"), o);
+  EXPECT_TRUE(c.log().empty());
+  ASSERT_GE(c.stdout_fd(), 0);
+  ASSERT_GE(c.stderr_fd(), 0);
+  EXPECT_EQ(ReadToEof(c.stdout_fd()), "out=/tmp/derivlab-child-out\n");
+  EXPECT_EQ(ReadToEof(c.stderr_fd()), "oops\n");
+  EXPECT_EQ(c.Wait(30.0).exit_code, 0);
+  EXPECT_TRUE(c.TailLog(5).empty());
+}
+
+TEST(ChildProcess, OwnProcessGroupOnlyWhenAsked) {
+  ChildOptions own;
+  own.own_process_group = true;
+  ChildProcess a(Shell("cut -d' ' -f5 /proc/$$/stat"), own);
+  ChildProcess b(Shell("cut -d' ' -f5 /proc/$$/stat"), ChildOptions{});
+  const std::string pa = ReadToEof(a.stdout_fd()), pb = ReadToEof(b.stdout_fd());
+  a.Wait(30.0);
+  b.Wait(30.0);
+  EXPECT_EQ(std::stoi(pa), a.pid()) << pa;
+  EXPECT_EQ(std::stoi(pb), static_cast<int>(getpgrp())) << pb;
+}
+
+TEST(ChildProcess, WaitFdIsReadableOnceTheProcessEnded) {
+  ChildProcess c(Shell("sleep 0.2"), Log("waitfd"));
+  ASSERT_GE(c.wait_fd(), 0) << "no pidfd on this kernel";
+  pollfd p{c.wait_fd(), POLLIN, 0};
+  EXPECT_EQ(poll(&p, 1, 0), 0);  // still running
+  EXPECT_EQ(poll(&p, 1, 30'000), 1);
+  EXPECT_FALSE(c.Running());
+  EXPECT_EQ(c.result()->exit_code, 0);
+}
+
+TEST(ChildProcess, WaitForReturnsWhenItEndsNotAfterTheTimeout) {
+  ChildProcess c(Shell("sleep 0.2"), Log("waitfor"));
+  EXPECT_FALSE(c.WaitFor(0.0));
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(c.WaitFor(30.0));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  EXPECT_FALSE(c.result()->failed);
+}
+
+TEST(ChildProcess, TerminateIsAStopKillAfterTheGraceIsAFailure) {
+  ChildProcess a(Shell("exec sleep 60"), Log("terminate"));
+  a.Terminate();
+  ASSERT_TRUE(a.WaitFor(30.0));
+  EXPECT_EQ(a.result()->term_signal, SIGTERM);
+  EXPECT_FALSE(a.result()->failed);
+  ChildProcess b(Shell("exec sleep 60"), Log("killgrace"));
+  b.Kill();
+  ASSERT_TRUE(b.WaitFor(30.0));
+  EXPECT_EQ(b.result()->term_signal, SIGKILL);
+  EXPECT_TRUE(b.result()->killed_after_grace);
+  EXPECT_TRUE(b.result()->failed);
+  ChildProcess c(Shell("exec sleep 60"), Log("signalterm"));
+  c.Signal(SIGTERM);  // not ours to stop: dying of it is a failure
+  ASSERT_TRUE(c.WaitFor(30.0));
+  EXPECT_TRUE(c.result()->failed);
 }
 
 }  // namespace
-}  // namespace derivlab::launch
+}  // namespace derivlab::process
