@@ -8,8 +8,10 @@ target_compile_definitions(derivlab_lab_harness PRIVATE
 
 derivlab_gtest(derivlab_variant_bank_test SOURCES variant_bank_test.cpp
                LIBS derivlab::estimator LABELS lab TIMEOUT 60)
+derivlab_gtest(derivlab_variant_control_test SOURCES variant_control_test.cpp
+               LIBS derivlab::lab derivlab::estimator LABELS lab TIMEOUT 60)
 derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launcher_test.cpp
-               LIBS derivlab_lab_harness derivlab::config derivlab::launch
+               LIBS derivlab_lab_harness derivlab::config derivlab::lab
                LABELS lab integration TIMEOUT 90)
 # The integration tests run the real executables.
 add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)

@@ -6,10 +6,11 @@
 #include <sstream>
 
 #include "derivlab/config/textproto.h"
-#include "derivlab/launch/launcher.h"
+#include "derivlab/lab/launcher.h"
+#include "derivlab/process/environment.h"
 #include "lab_harness.h"
 
-namespace derivlab::launch {
+namespace derivlab::lab {
 namespace {
 
 namespace fs = std::filesystem;
@@ -28,7 +29,7 @@ TEST(Launcher, PrefixesEveryLineAndPassesTheEnvironment) {
                                   Sh("beta-long", "echo uri=$CYCLONEDDS_URI; echo out=$DERIVLAB_OUT; echo x=$X",
                                      "env: \"X=42\" "));
   unsetenv("CYCLONEDDS_URI");
-  const LabPlan plan = LoadDeployment(file, SelfDir());
+  const LabPlan plan = LoadDeployment(file, process::SelfDir());
   ASSERT_EQ(plan.processes.size(), 2u);
   std::ostringstream out, err;
   LaunchOptions o;
@@ -59,7 +60,7 @@ TEST(Launcher, KeepsTheUsersDdsProfile) {
   LaunchOptions o;
   o.default_dds_uri = "file:///default.xml";
   o.out = &out;
-  EXPECT_TRUE(RunLab(LoadDeployment(file, SelfDir()), o).ok());
+  EXPECT_TRUE(RunLab(LoadDeployment(file, process::SelfDir()), o).ok());
   EXPECT_NE(out.str().find("a   | uri=file:///mine.xml"), std::string::npos) << out.str();
 }
 
@@ -71,7 +72,7 @@ TEST(Launcher, AFailedProcessStopsTheOthersAndFailsTheRun) {
   LaunchOptions o;
   o.out = &out;
   const auto t0 = std::chrono::steady_clock::now();
-  const LabResult r = RunLab(LoadDeployment(file, SelfDir()), o);
+  const LabResult r = RunLab(LoadDeployment(file, process::SelfDir()), o);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
   EXPECT_FALSE(r.ok());
   ASSERT_EQ(r.processes.size(), 2u);
@@ -90,7 +91,7 @@ TEST(Launcher, DurationEndsTheRunAndAStubbornProcessIsKilledAfterTheGrace) {
   LaunchOptions o;
   o.duration_s = 0.5;
   o.out = &out;
-  const LabResult r = RunLab(LoadDeployment(file, SelfDir()), o);
+  const LabResult r = RunLab(LoadDeployment(file, process::SelfDir()), o);
   ASSERT_EQ(r.processes.size(), 2u);
   EXPECT_FALSE(r.processes[0].failed);
   EXPECT_TRUE(r.processes[1].killed_after_grace);
@@ -104,7 +105,7 @@ TEST(Launcher, BadDeploymentsNameTheFieldAndValue) {
   auto expect_error = [&](const std::string& text, const std::string& what) {
     const auto file = WriteFile(dir, "d.textproto", text);
     try {
-      LoadDeployment(file, SelfDir());
+      LoadDeployment(file, process::SelfDir());
       ADD_FAILURE() << "accepted: " << text;
     } catch (const config::ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(file.string() + what), std::string::npos) << e.what();
@@ -152,4 +153,4 @@ TEST(Launcher, SetVariantWithoutALabSaysSoAndFails) {
 }
 
 }  // namespace
-}  // namespace derivlab::launch
+}  // namespace derivlab::lab

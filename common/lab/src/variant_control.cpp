@@ -1,14 +1,16 @@
-#include "derivlab/launch/variant_control.h"
+#include "derivlab/lab/variant_control.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 
 #include "derivlab/dds/qos.h"
+#include "derivlab/estimator/design.h"
 #include "derivlab/msg/topics.h"
 
-namespace derivlab::launch {
+namespace derivlab::lab {
 
 namespace {
 std::string Fmt(double v) {
@@ -17,35 +19,57 @@ std::string Fmt(double v) {
   return b;
 }
 
-void Validate(const VariantRequest& r) {
-  using std::invalid_argument;
-  if (r.id.empty()) throw invalid_argument("--id is required");
-  if (r.id.size() > msg::kMaxNameLength) throw invalid_argument("--id \"" + r.id + "\" is longer than 31 bytes");
+[[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument("variant request: " + what); }
+
+}  // namespace
+
+void ValidateVariantRequest(const VariantRequest& r) {
+  if (r.id.empty()) Refuse("id is required");
+  if (r.id.size() > msg::kMaxNameLength)
+    Refuse("id \"" + r.id + "\" is longer than " + std::to_string(msg::kMaxNameLength) + " bytes");
   if (r.action == VariantRequest::Action::kAdd) {
-    if (r.estimator.empty()) throw invalid_argument("--estimator is required for add-variant (the service name of the estimator that hosts it)");
-    if (r.channel.empty()) throw invalid_argument("--channel is required for add-variant");
-    if (!r.window_s) throw invalid_argument("--window is required for add-variant");
+    if (r.estimator.empty()) Refuse("estimator is required to add a variant (the service name of its host)");
+    if (r.channel.empty()) Refuse("channel is required to add a variant");
+    if (!r.window_s) Refuse("window_s is required to add a variant");
   }
-  if (r.deriv && (*r.deriv < 0 || *r.deriv > 6)) throw invalid_argument("--deriv " + std::to_string(*r.deriv) + " is outside 0..6");
-  if (r.order && (*r.order < 0 || *r.order > 6)) throw invalid_argument("--order " + std::to_string(*r.order) + " is outside 0..6");
-  if (r.deriv && r.order && *r.order < *r.deriv)
-    throw invalid_argument("--order " + std::to_string(*r.order) + " is below --deriv " + std::to_string(*r.deriv));
+  if (r.deriv || r.order) {
+    // The estimator's own rules for j and M; a member the request leaves unset takes a value
+    // that cannot be the one refused.
+    if (!r.order && *r.deriv > estimator::kMaxOrder)
+      Refuse("deriv " + std::to_string(*r.deriv) + " is above the supported maximum " +
+             std::to_string(estimator::kMaxOrder));
+    if (!r.deriv && *r.order < 0) Refuse("order " + std::to_string(*r.order) + " is negative");
+    estimator::DesignSpec d;
+    d.deriv = r.deriv.value_or(0);
+    d.order = r.order.value_or(std::max(d.deriv, 0));
+    d.n = estimator::kMaxOrder;  // a window long enough for any supported order
+    d.ts_s = 1.0;
+    try {
+      d.Validate();
+    } catch (const std::invalid_argument& e) {
+      Refuse(e.what());
+    }
+  }
   if (r.window_s && !(*r.window_s > 0 && std::isfinite(*r.window_s)))
-    throw invalid_argument("--window " + Fmt(*r.window_s) + " is not a positive number of seconds");
-  if (r.at.size() > 15) throw invalid_argument("--at \"" + r.at + "\" is too long");
-  if (!r.at.empty() && r.at != "end" && r.at != "center" && r.at != "centre") {
-    char* end = nullptr;
-    const double v = std::strtod(r.at.c_str(), &end);
-    if (*end != '\0' || !(v >= 0)) throw invalid_argument("--at \"" + r.at + "\" is not end, center or a number of seconds");
+    Refuse("window_s " + Fmt(*r.window_s) + " is not a positive number of seconds");
+  if (r.at.size() > 15) Refuse("at \"" + r.at + "\" is longer than 15 bytes");
+  if (!r.at.empty()) {
+    estimator::EvalPoint p;
+    try {
+      p = estimator::EvalPoint::Parse(r.at);
+    } catch (const std::invalid_argument&) {
+      Refuse("at \"" + r.at + "\" is not end, center or a number of seconds");
+    }
+    if (p.kind == estimator::EvalPoint::Kind::kTime && !(p.offset_s >= 0))
+      Refuse("at \"" + r.at + "\" is a negative number of seconds");
   }
   if (r.action == VariantRequest::Action::kChange && !r.deriv && !r.order && !r.window_s &&
       r.at.empty() && r.channel.empty())
-    throw invalid_argument("set-variant needs at least one of --order, --window, --at, --deriv, --channel");
+    Refuse("a change needs one of order, window_s, at, deriv, channel");
 }
-}  // namespace
 
 VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
-  Validate(r);
+  ValidateVariantRequest(r);
   dds::Participant p;
   dds::Writer<derivlab_msg_EstimatorControl> writer(p, dds::ControlQos());
   // Subscribe to estimates first, so the confirmation cannot be missed.
@@ -122,4 +146,4 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   return reply;
 }
 
-}  // namespace derivlab::launch
+}  // namespace derivlab::lab

@@ -1,12 +1,8 @@
-#include "derivlab/launch/launcher.h"
+#include "derivlab/lab/launcher.h"
 
-#include "derivlab/launch/child.h"
-
-#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/signalfd.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,25 +11,20 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <ostream>
 #include <stdexcept>
-#include <thread>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/process/child.h"
 #include "launch.pb.h"
 
-extern char** environ;
-
-namespace derivlab::launch {
+namespace derivlab::lab {
 
 namespace fs = std::filesystem;
 using config::FieldError;
-
-fs::path SelfDir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::current_path() : exe.parent_path();
-}
+using process::ChildProcess;
+using process::ProcessSpec;
 
 namespace {
 
@@ -120,15 +111,6 @@ LabPlan LoadDeployment(const fs::path& file, const fs::path& bin_dir) {
   return plan;
 }
 
-std::string ProcessResult::Describe() const {
-  std::string s = name + " (pid " + std::to_string(pid) + "): ";
-  if (killed_after_grace) return s + "did not stop within the grace period; killed";
-  if (status_lost)
-    return s + "ended, but its exit status is lost (reaped elsewhere: is SIGCHLD ignored?)";
-  if (term_signal != 0) return s + "killed by signal " + std::to_string(term_signal) + " (" + strsignal(term_signal) + ")";
-  return s + "exited with code " + std::to_string(exit_code);
-}
-
 bool LabResult::ok() const {
   return std::none_of(processes.begin(), processes.end(), [](const auto& p) { return p.failed; });
 }
@@ -137,26 +119,24 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// One started process and what the launcher still has to read from it.
 struct Child {
-  ProcessSpec spec;
-  pid_t pid = -1;
-  int out_fd = -1;
-  int err_fd = -1;
+  std::unique_ptr<ChildProcess> process;
   std::string out_buf, err_buf;
-  bool running = false;
-  bool term_sent = false;
-  ProcessResult result;
+  bool out_open = true;   ///< no EOF on its stdout pipe yet
+  bool err_open = true;   ///< no EOF on its stderr pipe yet
+  bool killed = false;    ///< sent SIGKILL after the grace
+  bool reported = false;  ///< its end was announced
 };
 
-/// Blocks SIGINT/SIGTERM/SIGCHLD for the call and reads them from a signalfd; restores the
-/// mask at the end.
+/// Blocks SIGINT/SIGTERM for the call and reads them from a signalfd; restores the mask at the
+/// end.
 class SignalScope {
  public:
   SignalScope() {
     sigemptyset(&set_);
     sigaddset(&set_, SIGINT);
     sigaddset(&set_, SIGTERM);
-    sigaddset(&set_, SIGCHLD);
     pthread_sigmask(SIG_BLOCK, &set_, &old_);
     fd_ = signalfd(-1, &set_, SFD_CLOEXEC | SFD_NONBLOCK);
     if (fd_ < 0) throw std::runtime_error(std::string("signalfd: ") + strerror(errno));
@@ -166,7 +146,6 @@ class SignalScope {
     pthread_sigmask(SIG_SETMASK, &old_, nullptr);
   }
   int fd() const { return fd_; }
-  const sigset_t& old_mask() const { return old_; }
 
  private:
   sigset_t set_{}, old_{};
@@ -204,8 +183,8 @@ class Lab {
     LabResult r;
     r.interrupted = interrupted_;
     for (auto& c : children_) {
-      r.processes.push_back(c.result);
-      if (c.result.failed) Say("FAILED: " + c.result.Describe());
+      r.processes.push_back(*c.process->result());
+      if (r.processes.back().failed) Say("FAILED: " + r.processes.back().Describe());
     }
     Say(r.ok() ? "all processes ended cleanly" : "some processes failed");
     return r;
@@ -213,13 +192,8 @@ class Lab {
 
   ~Lab() {
     // Only reached with children running when something threw: do not leave them behind.
-    for (auto& c : children_)
-      if (c.running) kill(c.pid, SIGKILL);
-    for (auto& c : children_)
-      if (c.running) waitpid(c.pid, nullptr, 0);
+    for (auto& c : children_) c.process->Kill();
   }
-
-  SignalScope signals_;
 
  private:
   static Clock::duration Seconds(double s) {
@@ -238,100 +212,64 @@ class Lab {
   }
 
   void Start(const ProcessSpec& spec) {
-    int out[2], err[2];
-    if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0)
-      throw std::runtime_error(std::string("pipe: ") + strerror(errno));
-    ExecArgs exec(spec, ChildEnvironment(spec.env, o_.default_dds_uri, o_.out_dir));
-
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork: ") + strerror(errno));
-    if (pid == 0) {
-      // Child: its own process group (the launcher decides when it stops), default signals.
-      setpgid(0, 0);
-      sigset_t none;
-      sigemptyset(&none);
-      sigprocmask(SIG_SETMASK, &none, nullptr);
-      dup2(out[1], STDOUT_FILENO);
-      dup2(err[1], STDERR_FILENO);
-      execve(exec.path(), exec.argv(), exec.envp());
-      const char* msg = "derivlab lab: exec failed\n";
-      (void)!write(STDERR_FILENO, msg, strlen(msg));
-      _exit(127);
-    }
-    close(out[1]);
-    close(err[1]);
-    fcntl(out[0], F_SETFL, O_NONBLOCK);
-    fcntl(err[0], F_SETFL, O_NONBLOCK);
+    process::ChildOptions co;
+    co.default_dds_uri = o_.default_dds_uri;
+    co.out_dir = o_.out_dir;
+    co.own_process_group = true;  // the launcher decides when its processes stop
     Child c;
-    c.spec = spec;
-    c.pid = pid;
-    c.out_fd = out[0];
-    c.err_fd = err[0];
-    c.running = true;
-    c.result.name = spec.name;
-    c.result.pid = pid;
+    c.process = std::make_unique<ChildProcess>(spec, co);
+    const int pid = c.process->pid();
     children_.push_back(std::move(c));
     std::string cmd = spec.executable;
     for (const auto& a : spec.args) cmd += " " + a;
     Say("started " + spec.name + " (pid " + std::to_string(pid) + "): " + cmd);
   }
 
+  // A process counts as running until Reap() announced its end.
   bool AnyRunning() const {
-    return std::any_of(children_.begin(), children_.end(), [](const Child& c) { return c.running; });
+    return std::any_of(children_.begin(), children_.end(), [](const Child& c) { return !c.reported; });
   }
 
   void StopAll() {
     if (stopping_) return;
     stopping_ = true;
     kill_at_ = Clock::now() + Seconds(plan_.grace_s);
-    for (auto& c : children_) {
-      if (!c.running) continue;
-      kill(c.pid, SIGTERM);
-      c.term_sent = true;
-    }
+    for (auto& c : children_) c.process->Terminate();
   }
 
   void KillRemaining() {
     for (auto& c : children_) {
-      if (!c.running || c.result.killed_after_grace) continue;
-      Say(c.spec.name + " still running " + Format(plan_.grace_s) + " s after SIGTERM: SIGKILL");
-      kill(c.pid, SIGKILL);
-      c.result.killed_after_grace = true;
+      if (c.killed || !c.process->Running()) continue;
+      Say(c.process->name() + " still running " + Format(plan_.grace_s) + " s after SIGTERM: SIGKILL");
+      c.process->Kill();
+      c.killed = true;
     }
     kill_at_ = Clock::time_point::max();
   }
 
+  // Announces every process that ended since the last call.
   void Reap() {
-    for (;;) {
-      int status = 0;
-      const pid_t pid = waitpid(-1, &status, WNOHANG);
-      if (pid <= 0) return;
-      for (auto& c : children_) {
-        if (c.pid != pid || !c.running) continue;
-        c.running = false;
-        DrainFd(c, c.out_fd, c.out_buf, true);
-        DrainFd(c, c.err_fd, c.err_buf, false);
-        auto& r = c.result;
-        if (WIFEXITED(status)) {
-          r.exit_code = WEXITSTATUS(status);
-          r.failed = r.exit_code != 0 || r.killed_after_grace;
-        } else if (WIFSIGNALED(status)) {
-          r.term_signal = WTERMSIG(status);
-          // Dying of the SIGTERM we sent is a (crude) clean stop; anything else is a failure.
-          r.failed = !(c.term_sent && r.term_signal == SIGTERM) || r.killed_after_grace;
-        }
-        Say(r.Describe());
-        if (r.failed && !stopping_) {
-          Say(c.spec.name + " failed: stopping the lab");
-          StopAll();
-        }
+    for (auto& c : children_) {
+      if (c.reported || c.process->Running()) continue;
+      c.reported = true;
+      Drain(c, true);
+      Drain(c, false);
+      const auto& r = *c.process->result();
+      Say(r.Describe());
+      if (r.failed && !stopping_) {
+        Say(c.process->name() + " failed: stopping the lab");
+        StopAll();
       }
     }
   }
 
-  // Reads what is available on fd; complete lines are emitted with the child's prefix.
-  void DrainFd(Child& c, int& fd, std::string& buf, bool is_out) {
-    if (fd < 0) return;
+  // Reads what is available on one of c's pipes; complete lines are emitted with its prefix.
+  void Drain(Child& c, bool is_out) {
+    bool& open = is_out ? c.out_open : c.err_open;
+    if (!open) return;
+    const int fd = is_out ? c.process->stdout_fd() : c.process->stderr_fd();
+    std::string& buf = is_out ? c.out_buf : c.err_buf;
+    std::ostream& os = is_out ? *o_.out : *o_.err;
     char tmp[4096];
     for (;;) {
       const ssize_t n = read(fd, tmp, sizeof tmp);
@@ -339,69 +277,73 @@ class Lab {
         buf.append(tmp, static_cast<std::size_t>(n));
         std::size_t pos;
         while ((pos = buf.find('\n')) != std::string::npos) {
-          Emit(is_out ? *o_.out : *o_.err, c.spec.name, buf.substr(0, pos));
+          Emit(os, c.process->name(), buf.substr(0, pos));
           buf.erase(0, pos + 1);
         }
         continue;
       }
       if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
         // With the child gone nothing more can come, but grandchildren may hold the pipe:
-        // keep the fd until EOF.
+        // keep reading until EOF.
         return;
       }
       // EOF or error.
-      if (!buf.empty()) Emit(is_out ? *o_.out : *o_.err, c.spec.name, buf);
+      if (!buf.empty()) Emit(os, c.process->name(), buf);
       buf.clear();
-      close(fd);
-      fd = -1;
+      open = false;
       return;
     }
   }
 
   void DrainAll() {
-    // Children are gone; read what is left in the pipes (bounded wait for EOF).
+    // Children are gone; read what is left in the pipes (up to 2 s for EOF: grandchildren
+    // may still hold them).
     const auto until = Clock::now() + std::chrono::seconds(2);
-    while (Clock::now() < until) {
-      bool open = false;
+    for (;;) {
+      std::vector<pollfd> fds;
       for (auto& c : children_) {
-        DrainFd(c, c.out_fd, c.out_buf, true);
-        DrainFd(c, c.err_fd, c.err_buf, false);
-        open |= c.out_fd >= 0 || c.err_fd >= 0;
+        Drain(c, true);
+        Drain(c, false);
+        if (c.out_open) fds.push_back({c.process->stdout_fd(), POLLIN, 0});
+        if (c.err_open) fds.push_back({c.process->stderr_fd(), POLLIN, 0});
       }
-      if (!open) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    for (auto& c : children_) {
-      if (c.out_fd >= 0) close(c.out_fd);
-      if (c.err_fd >= 0) close(c.err_fd);
-      c.out_fd = c.err_fd = -1;
+      const auto now = Clock::now();
+      if (fds.empty() || now >= until) break;
+      const auto ms = std::chrono::ceil<std::chrono::milliseconds>(until - now).count();
+      if (poll(fds.data(), fds.size(), static_cast<int>(ms)) < 0 && errno != EINTR)
+        throw std::runtime_error(std::string("poll: ") + strerror(errno));
     }
   }
 
-  // Waits for output, signals or `until`, and handles what came.
+  // Waits for output, a process's end, signals or `until`, and handles what came.
   void Pump(Clock::time_point until) {
     do {
       std::vector<pollfd> fds;
       fds.push_back({signals_.fd(), POLLIN, 0});
-      std::vector<std::pair<Child*, bool>> owners;
+      std::vector<std::pair<Child*, bool>> owners;  // per pipe fd (after the signalfd)
+      bool blind = false;  // a running child without a pidfd: its end wakes nobody
       for (auto& c : children_) {
-        if (c.out_fd >= 0) { fds.push_back({c.out_fd, POLLIN, 0}); owners.emplace_back(&c, true); }
-        if (c.err_fd >= 0) { fds.push_back({c.err_fd, POLLIN, 0}); owners.emplace_back(&c, false); }
+        if (c.out_open) { fds.push_back({c.process->stdout_fd(), POLLIN, 0}); owners.emplace_back(&c, true); }
+        if (c.err_open) { fds.push_back({c.process->stderr_fd(), POLLIN, 0}); owners.emplace_back(&c, false); }
+      }
+      for (auto& c : children_) {
+        if (c.reported) continue;
+        if (c.process->wait_fd() >= 0) fds.push_back({c.process->wait_fd(), POLLIN, 0});
+        else blind = true;
       }
       const auto now = Clock::now();
       int timeout_ms = 0;
       if (until > now)
         timeout_ms = static_cast<int>(std::min<long long>(
-            std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count() + 1, 500));
+            std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count() + 1, blind ? 10 : 500));
       const int n = poll(fds.data(), fds.size(), timeout_ms);
       if (n < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + strerror(errno));
       if (n > 0) {
         if (fds[0].revents & POLLIN) HandleSignals();
-        for (std::size_t i = 1; i < fds.size(); ++i) {
-          if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-          auto [c, is_out] = owners[i - 1];
-          if (is_out) DrainFd(*c, c->out_fd, c->out_buf, true);
-          else DrainFd(*c, c->err_fd, c->err_buf, false);
+        for (std::size_t i = 0; i < owners.size(); ++i) {
+          if (!(fds[i + 1].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+          auto [c, is_out] = owners[i];
+          Drain(*c, is_out);
         }
       }
       Reap();
@@ -411,7 +353,6 @@ class Lab {
   void HandleSignals() {
     signalfd_siginfo si{};
     while (read(signals_.fd(), &si, sizeof si) == sizeof si) {
-      if (si.ssi_signo == SIGCHLD) continue;  // reaped in Pump
       if (!stopping_) {
         Say(std::string(si.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping every process");
         interrupted_ = true;
@@ -423,6 +364,7 @@ class Lab {
     }
   }
 
+  SignalScope signals_;
   const LabPlan& plan_;
   LaunchOptions o_;
   std::size_t width_ = 3;
@@ -448,4 +390,4 @@ LabResult RunLab(const LabPlan& plan, const LaunchOptions& options) {
   return lab.Run();
 }
 
-}  // namespace derivlab::launch
+}  // namespace derivlab::lab

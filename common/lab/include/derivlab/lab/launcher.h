@@ -3,7 +3,8 @@
 /// The lab launcher behind `derivlab lab up FILE.textproto`: starts the processes a deployment
 /// file (idl/config/launch.proto) lists, prefixes every line they print with their name, stops
 /// them all on SIGINT/SIGTERM or when the duration ends (SIGTERM, then SIGKILL after a grace
-/// period), and reports which ones failed.
+/// period), and reports which ones failed. Each process is a process::ChildProcess with its
+/// output on pipes, in a process group of its own.
 ///
 /// Every child gets CYCLONEDDS_URI (the repo's loopback profile unless the caller's
 /// environment has one), DERIVLAB_DOMAIN as the caller has it, DERIVLAB_OUT when an output
@@ -15,21 +16,14 @@
 #include <string>
 #include <vector>
 
-namespace derivlab::launch {
+#include "derivlab/process/spec.h"
 
-/// One process to start (one instance).
-struct ProcessSpec {
-  std::string name;                 ///< log prefix
-  std::string executable;           ///< absolute path
-  std::vector<std::string> args;    ///< arguments after argv[0]
-  std::vector<std::string> env;     ///< extra "NAME=value" entries
-  double start_delay_s = 0.0;       ///< wait after the previous start
-};
+namespace derivlab::lab {
 
 /// A loaded deployment.
 struct LabPlan {
   std::string description;
-  std::vector<ProcessSpec> processes;
+  std::vector<process::ProcessSpec> processes;  ///< one per instance, in start order
   double duration_s = 0.0;  ///< 0 = until interrupted or every process exited
   double grace_s = 10.0;
 };
@@ -48,30 +42,15 @@ struct LaunchOptions {
   std::ostream* err = nullptr;       ///< children's stderr lines
 };
 
-/// How one process ended.
-struct ProcessResult {
-  std::string name;
-  int pid = 0;
-  int exit_code = -1;        ///< exit status, or -1 when killed by a signal
-  int term_signal = 0;       ///< the signal that killed it, 0 when it exited
-  bool killed_after_grace = false;  ///< did not stop within the grace period after SIGTERM
-  bool status_lost = false;  ///< it ended, but its exit status was reaped elsewhere (a failure)
-  bool failed = false;       ///< non-zero exit, killed by an unexpected signal, or by SIGKILL
-  std::string Describe() const;
-};
-
 /// The outcome of a run.
 struct LabResult {
-  std::vector<ProcessResult> processes;
+  std::vector<process::ProcessResult> processes;
   bool interrupted = false;  ///< SIGINT/SIGTERM stopped it
   bool ok() const;
 };
 
 /// Runs the plan to its end (blocking). SIGINT/SIGTERM are handled for the duration of the call.
-/// Throws std::runtime_error when a process cannot be started (the others are stopped first).
+/// Throws std::runtime_error when a process cannot be started (the others are killed first).
 LabResult RunLab(const LabPlan& plan, const LaunchOptions& options);
 
-/// The folder of the running executable (/proc/self/exe), e.g. build/bin.
-std::filesystem::path SelfDir();
-
-}  // namespace derivlab::launch
+}  // namespace derivlab::lab

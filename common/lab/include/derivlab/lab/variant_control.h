@@ -1,12 +1,12 @@
 #pragma once
 /// @file
-/// `derivlab lab set-variant|add-variant|remove-variant`: publishes one request on the
+/// The client of `derivlab lab set-variant|add-variant|remove-variant`: publishes one request on the
 /// estimator-control topic of a running lab and waits for its effect on the estimate topic.
 
 #include <optional>
 #include <string>
 
-namespace derivlab::launch {
+namespace derivlab::lab {
 
 /// One request; unset members keep their value (set-variant) or take their default (add).
 struct VariantRequest {
@@ -28,10 +28,15 @@ struct VariantReply {
   std::string message;      ///< one line for the user
 };
 
-/// Checks the request (throws std::invalid_argument naming the flag and value), publishes it
+/// Checks `request` against the estimator's own rules (estimator::DesignSpec::Validate for
+/// deriv and order, estimator::EvalPoint::Parse for at). Throws std::invalid_argument naming
+/// the request's member and value: `variant request: order 9 is above the supported maximum 6`.
+void ValidateVariantRequest(const VariantRequest& request);
+
+/// ValidateVariantRequest(request) (throws std::invalid_argument), then publishes it
 /// on the current DDS domain (DERIVLAB_DOMAIN), waits up to `timeout_s` for a matched
 /// estimator-control reader and its acknowledgement, then up to `timeout_s` for an estimate
 /// that shows the effect.
 VariantReply SendVariantRequest(const VariantRequest& request, double timeout_s);
 
-}  // namespace derivlab::launch
+}  // namespace derivlab::lab
