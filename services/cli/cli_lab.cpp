@@ -1,44 +1,44 @@
 // derivlab lab: bring a lab deployment up (launcher), and hot-swap estimator variants in a
 // running lab through the estimator-control topic.
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "command.h"
 #include "derivlab/config/textproto.h"
-#include "derivlab/launch/launcher.h"
-#include "derivlab/launch/variant_control.h"
+#include "derivlab/lab/launcher.h"
+#include "derivlab/lab/variant_control.h"
+#include "derivlab/process/environment.h"
 
 namespace derivlab::cli {
 namespace {
 
-namespace fs = std::filesystem;
-
-/// The loopback Cyclone DDS profile of this checkout: deploy/cyclonedds/loopback.xml found
-/// above the executable (build/bin -> repo), else the one the build was configured with.
-std::string DefaultDdsUri() {
-  for (fs::path dir = launch::SelfDir(); !dir.empty(); dir = dir.parent_path()) {
-    const fs::path p = dir / "deploy/cyclonedds/loopback.xml";
-    std::error_code ec;
-    if (fs::is_regular_file(p, ec)) return "file://" + p.string();
-    if (dir == dir.root_path()) break;
-  }
-#ifdef DERIVLAB_DEFAULT_DDS_URI
-  return DERIVLAB_DEFAULT_DDS_URI;
-#else
-  return "";
-#endif
+/// The CLI's flag for each member of lab::VariantRequest.
+const std::map<std::string, std::string>& FlagOfField() {
+  static const std::map<std::string, std::string> flags{
+      {"id", "--id"},         {"estimator", "--estimator"}, {"channel", "--channel"}, {"deriv", "--deriv"},
+      {"order", "--order"},   {"window_s", "--window"},     {"at", "--at"}};
+  return flags;
 }
 
-/// Tools started from here use the loopback profile unless the user chose one.
-void EnsureDdsUri() {
-  const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (uri != nullptr && *uri != '\0') return;
-  const std::string def = DefaultDdsUri();
-  if (!def.empty()) setenv("CYCLONEDDS_URI", def.c_str(), 1);
+/// A refused lab::VariantRequest in the words of this CLI: "variant request: order 1 is below
+/// deriv 2" -> "--order 1 is below --deriv 2".
+std::string InFlags(std::string message) {
+  const std::string prefix = "variant request: ";
+  if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
+  std::istringstream words(message);
+  std::string out, word;
+  while (words >> word) {
+    const std::size_t end = word.find_last_not_of(",:;");
+    const auto flag = FlagOfField().find(word.substr(0, end + 1));
+    if (flag != FlagOfField().end()) word = flag->second + word.substr(end + 1);
+    out += (out.empty() ? "" : " ") + word;
+  }
+  return out;
 }
 
 struct UpArgs {
@@ -50,24 +50,24 @@ struct UpArgs {
 void RunUp(const UpArgs& a) {
   if (a.duration_s && !(*a.duration_s > 0))
     throw UsageError("--duration " + std::to_string(*a.duration_s) + " is not a positive number of seconds");
-  launch::LabPlan plan;
+  lab::LabPlan plan;
   try {
-    plan = launch::LoadDeployment(a.file, launch::SelfDir());
+    plan = lab::LoadDeployment(a.file, process::SelfDir());
   } catch (const config::ConfigError& e) {
     throw UsageError(e.what());
   }
-  launch::LaunchOptions o;
+  lab::LaunchOptions o;
   o.duration_s = a.duration_s;
   o.out_dir = a.out;
-  o.default_dds_uri = DefaultDdsUri();
+  o.default_dds_uri = process::DefaultDdsUri();
   o.out = &std::cout;
   o.err = &std::cerr;
-  const launch::LabResult r = launch::RunLab(plan, o);
+  const lab::LabResult r = lab::RunLab(plan, o);
   SetExitCode(r.ok() ? 0 : 1);
 }
 
 struct VariantArgs {
-  launch::VariantRequest request;
+  lab::VariantRequest request;
   std::optional<int> deriv, order;
   std::optional<double> window_s;
   double timeout_s = 10.0;
@@ -78,11 +78,16 @@ void RunVariant(VariantArgs& a) {
   a.request.deriv = a.deriv;
   a.request.order = a.order;
   a.request.window_s = a.window_s;
-  EnsureDdsUri();
-  launch::VariantReply reply;
   try {
-    reply = launch::SendVariantRequest(a.request, a.timeout_s);
+    lab::ValidateVariantRequest(a.request);
   } catch (const std::invalid_argument& e) {
+    throw UsageError(InFlags(e.what()));
+  }
+  process::EnsureLoopbackDds();
+  lab::VariantReply reply;
+  try {
+    reply = lab::SendVariantRequest(a.request, a.timeout_s);
+  } catch (const std::invalid_argument& e) {  // a bad DERIVLAB_DOMAIN
     throw UsageError(e.what());
   }
   if (reply.confirmed) {
@@ -123,20 +128,20 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();
-  set->request.action = launch::VariantRequest::Action::kChange;
+  set->request.action = lab::VariantRequest::Action::kChange;
   sub = lab->add_subcommand("set-variant", "change a running variant's order, window or evaluation point");
   AddVariantFlags(sub, set, true);
   sub->callback([set] { RunVariant(*set); });
 
   auto add = std::make_shared<VariantArgs>();
-  add->request.action = launch::VariantRequest::Action::kAdd;
+  add->request.action = lab::VariantRequest::Action::kAdd;
   sub = lab->add_subcommand("add-variant", "add a variant to a running estimator");
   AddVariantFlags(sub, add, true);
   sub->add_option("--estimator", add->request.estimator, "service name of the hosting estimator")->required();
   sub->callback([add] { RunVariant(*add); });
 
   auto rm = std::make_shared<VariantArgs>();
-  rm->request.action = launch::VariantRequest::Action::kRemove;
+  rm->request.action = lab::VariantRequest::Action::kRemove;
   sub = lab->add_subcommand("remove-variant", "remove a variant from the running lab");
   AddVariantFlags(sub, rm, false);
   sub->callback([rm] { RunVariant(*rm); });

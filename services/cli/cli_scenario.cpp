@@ -23,8 +23,7 @@
 
 #include "cli_scenario_dds.h"
 #include "command.h"
-#include "derivlab/launch/child.h"
-#include "derivlab/launch/launcher.h"
+#include "derivlab/process/environment.h"
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/scenario.h"
 #include "derivlab/plot/plot.h"
@@ -209,31 +208,18 @@ std::string StatsLine(const char* label, double measured, double predicted, doub
   return buf;
 }
 
-/// The loopback profile unless the user chose one (hard rule: loopback only).
-void EnsureLoopbackDds() {
-  const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (uri != nullptr && *uri != '\0') return;
-  std::string def = launch::FindLoopbackDdsUri(launch::SelfDir());
-#ifdef DERIVLAB_DEFAULT_DDS_URI
-  if (def.empty()) def = DERIVLAB_DEFAULT_DDS_URI;
-#endif
-  if (!def.empty()) setenv("CYCLONEDDS_URI", def.c_str(), 1);
-}
-
 void Report(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
             const pd::ScenarioResult& r, const pd::ScenarioResult& healthy_run, const pd::ScenarioResult* ab_m1,
             const pd::ScenarioResult* ab_m2, const ReportExtras& x, const std::filesystem::path& dir);
 
+/// --domain, else DERIVLAB_DOMAIN; a bad DERIVLAB_DOMAIN is a usage error (exit 2).
 int DomainFor(const ScenarioArgs& a) {
   if (a.domain) return *a.domain;
-  const char* e = std::getenv("DERIVLAB_DOMAIN");
-  if (e == nullptr || *e == '\0') return 0;
-  char* end = nullptr;
-  const long d = std::strtol(e, &end, 10);
-  if (*end != '\0' || d < 0 || d > 232) {
-    throw UsageError(std::string("DERIVLAB_DOMAIN: value \"") + e + "\" is not a domain id 0..232");
+  try {
+    return static_cast<int>(process::DomainFromEnv());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
-  return static_cast<int>(d);
 }
 
 json ServicesJson(const DistributedResult& d) {
@@ -260,7 +246,7 @@ DistributedResult RunOne(const DistributedSpec& spec, const pd::LabDesigns& desi
 
 void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
                     const pd::ScenarioConfig& cfg, int ab_n, const std::filesystem::path& dir) {
-  EnsureLoopbackDds();
+  process::EnsureLoopbackDds();
   DistributedSpec spec;
   spec.faults = faults;
   spec.seed = a.seed;
@@ -268,7 +254,7 @@ void RunDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, con
   spec.realtime = a.realtime;
   spec.domain = DomainFor(a);
   spec.dir = std::filesystem::absolute(dir);
-  spec.bin_dir = launch::SelfDir();
+  spec.bin_dir = process::SelfDir();
   spec.backup = !a.no_backup;
   spec.kill_primary_at_s = a.kill_primary_at_s;
   spec.label = "scenario";

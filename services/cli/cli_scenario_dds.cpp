@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "derivlab/dds/qos.h"
-#include "derivlab/launch/child.h"
+#include "derivlab/process/child.h"
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/diagnosis.h"
 
@@ -77,7 +77,7 @@ pd::FaultKind KindOf(int k) {
   }
 }
 
-ServiceOutcome Outcome(launch::ChildProcess& c) {
+ServiceOutcome Outcome(process::ChildProcess& c) {
   ServiceOutcome o;
   o.name = c.name();
   if (const auto& r = c.result()) {
@@ -195,7 +195,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   dds::Reader<derivlab_msg_FaultReport> reports(p, dds::ControlQos());
 
   auto spec_of = [&](const std::string& name, const std::string& exe, const std::string& cfg) {
-    launch::ProcessSpec ps;
+    process::ProcessSpec ps;
     ps.name = name;
     ps.executable = (spec.bin_dir / exe).string();
     ps.args = {"--config", (dir / cfg).string()};
@@ -204,10 +204,10 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   };
   DistributedResult out;
   const auto t_start = Clock::now();
-  std::vector<std::unique_ptr<launch::ChildProcess>> children;
-  std::map<std::string, launch::ChildProcess*> by_name;
+  std::vector<std::unique_ptr<process::ChildProcess>> children;
+  std::map<std::string, process::ChildProcess*> by_name;
   auto start = [&](const std::string& name, const std::string& exe, const std::string& cfg) {
-    children.push_back(std::make_unique<launch::ChildProcess>(spec_of(name, exe, cfg), dir / (name + ".log"), uri));
+    children.push_back(std::make_unique<process::ChildProcess>(spec_of(name, exe, cfg), dir / (name + ".log"), uri));
     by_name[name] = children.back().get();
   };
   auto say = [&](const std::string& line) {
@@ -215,7 +215,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   };
   bool killed_primary = false;
   // The one that failed first, and why (its exit and its last log lines).
-  auto first_failure = [&](bool startup = false) -> launch::ChildProcess* {
+  auto first_failure = [&](bool startup = false) -> process::ChildProcess* {
     for (auto& c : children) {
       if (c->Running()) continue;
       const auto& r = c->result();
@@ -242,7 +242,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
   const auto ready_by = Clock::now() + std::chrono::seconds(60);
   while (commands.matched() < 1 || est.matched() < static_cast<std::uint32_t>(estimators) ||
          reports.matched() < 1) {
-    if (launch::ChildProcess* f = first_failure(true)) {
+    if (process::ChildProcess* f = first_failure(true)) {
       out.failed_name = f->name();
       out.failed_service = f->name() + " ended during start-up: " + f->result()->Describe();
       break;
@@ -325,12 +325,12 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pd::
     return n;
   };
 
-  launch::ChildProcess* plant = out.failed_service.empty() ? by_name["plant"] : nullptr;
+  process::ChildProcess* plant = out.failed_service.empty() ? by_name["plant"] : nullptr;
   while (plant != nullptr) {
     const int n = pump();
     const bool plant_running = plant->Running();
     if (!plant_running) break;
-    if (launch::ChildProcess* f = first_failure()) {
+    if (process::ChildProcess* f = first_failure()) {
       out.failed_name = f->name();
       out.failed_service = f->name() + " failed while the plant ran: " + f->result()->Describe();
       break;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The distributed run of `derivlab scenario` (the default): every part of the pendulum lab is
-/// its own process, started here with launch::ChildProcess on a DDS domain of the caller's
+/// its own process, started here with process::ChildProcess on a DDS domain of the caller's
 /// choosing:
 ///   derivlab-plant       LOCKSTEP (or REALTIME) pendulum with the injected fault and seed
 ///   derivlab-estimator   "est": the diagnosis' diag-x/diag-phi (T = 0.16 s, M = 2), the LQR's
@@ -55,7 +55,7 @@ struct ServiceOutcome {
   int exit_code = -1;             ///< -1 when killed by a signal
   int term_signal = 0;
   bool failed = false;            ///< crashed, non-zero exit, or had to be killed
-  std::string description;        ///< launch::ProcessResult::Describe()
+  std::string description;        ///< process::ProcessResult::Describe()
   std::vector<std::string> last_log_lines;
 };
 

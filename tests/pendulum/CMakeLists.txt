@@ -10,11 +10,11 @@ add_dependencies(pendulum_cli_test derivlab derivlab-plant derivlab-estimator de
                  derivlab-monitor)
 # derivlab-diagnosis as a separate process over DDS (domains 61-64).
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
-               LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::launch LABELS pendulum TIMEOUT 300)
+               LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::process LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
 # derivlab-controller as a separate process over DDS against a test plant (domain 65).
 derivlab_gtest(pendulum_controller_service_test SOURCES controller_service_test.cpp
-               LIBS derivlab::msg derivlab::dds derivlab::launch LABELS pendulum TIMEOUT 300)
+               LIBS derivlab::msg derivlab::dds derivlab::process LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_controller_service_test derivlab-controller)
 # The whole lab as processes (real derivlab-plant in lockstep, estimators, diagnosis,
 # controller) through `derivlab scenario`; one ctest test per case, domains 66-77, in parallel.
@@ -25,8 +25,6 @@ add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-esti
 # The pendulum model behind derivlab-plant's model factory.
 derivlab_gtest(pendulum_plant_model_test SOURCES plant_model_test.cpp
                LIBS derivlab::plant LABELS pendulum)
-# launch::ChildProcess: how the scenario and these tests start and stop service processes.
-derivlab_gtest(pendulum_launch_child_test SOURCES launch_child_test.cpp LIBS derivlab::launch LABELS pendulum)
 # deploy/lab/pendulum.textproto with `derivlab lab up` (REALTIME, domain 78).
 derivlab_gtest(pendulum_lab_up_test SOURCES lab_up_test.cpp LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_lab_up_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis

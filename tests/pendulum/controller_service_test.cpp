@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "derivlab/dds/qos.h"
-#include "derivlab/launch/child.h"
+#include "derivlab/process/child.h"
 #include "derivlab/msg/topics.h"
 
 namespace derivlab::pendulum {
@@ -59,12 +59,12 @@ struct ControllerUnderTest {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "controller.textproto") << config;
-    launch::ProcessSpec spec;
+    process::ProcessSpec spec;
     spec.name = "controller";
     spec.executable = std::string(DERIVLAB_BIN_DIR) + "/derivlab-controller";
     spec.args = {"--config", (dir / "controller.textproto").string()};
     spec.env = {"DERIVLAB_DOMAIN=" + std::to_string(domain)};
-    process.emplace(spec, dir / "controller.log");
+    child.emplace(spec, dir / "controller.log");
   }
   // Its readers matched our writers and its command writer our reader.
   ::testing::AssertionResult Connected() {
@@ -95,12 +95,12 @@ struct ControllerUnderTest {
     return steps;
   }
   std::string StopAndLog() {
-    process->Stop(10.0);
+    child->Stop(10.0);
     std::ifstream in(dir / "controller.log");
     return {std::istreambuf_iterator<char>(in), {}};
   }
   std::filesystem::path dir;
-  std::optional<launch::ChildProcess> process;
+  std::optional<process::ChildProcess> child;
   dds::Participant p;
   dds::Writer<derivlab_msg_Measurement> meas{p, dds::SensorStreamQos(1e-3, dds::Delivery::kLatest)};
   dds::Writer<derivlab_msg_Estimate> est{p, dds::EstimateQos(1e-3, dds::Delivery::kLatest)};

@@ -22,7 +22,7 @@
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/model.h"
 #include "derivlab/pendulum/trajectory.h"
-#include "derivlab/launch/child.h"
+#include "derivlab/process/child.h"
 
 namespace derivlab::pendulum {
 namespace {
@@ -44,13 +44,13 @@ std::filesystem::path TempDir(const std::string& name) {
 }
 
 /// derivlab-diagnosis on `domain` with `config`, output to `log` (stopped by its pid only).
-launch::ChildProcess Diagnosis(const std::filesystem::path& config, int domain, const std::string& log) {
-  launch::ProcessSpec spec;
+process::ChildProcess Diagnosis(const std::filesystem::path& config, int domain, const std::string& log) {
+  process::ProcessSpec spec;
   spec.name = "diagnosis";
   spec.executable = std::string(DERIVLAB_BIN_DIR) + "/derivlab-diagnosis";
   spec.args = {"--config", config.string()};
   spec.env = {"DERIVLAB_DOMAIN=" + std::to_string(domain)};
-  return launch::ChildProcess(spec, log);
+  return process::ChildProcess(spec, log);
 }
 
 void FillEstimate(derivlab_msg_Estimate& e, const char* variant, const char* channel, int deriv,
@@ -80,7 +80,7 @@ std::optional<derivlab_msg_FaultReport> RunDistributed(const PendulumFaults& fau
   const auto dir = TempDir(name);
   const auto cfg = dir / "diagnosis.textproto";
   std::ofstream(cfg) << kConfig;
-  launch::ChildProcess child = Diagnosis(cfg, domain,
+  process::ChildProcess child = Diagnosis(cfg, domain,
               (dir / "diagnosis.log").string());
 
   dds::Participant p(domain);
@@ -175,7 +175,7 @@ TEST(DiagnosisService, BadConfigNamesFileFieldAndValue) {
   const auto dir = TempDir("badcfg");
   const auto cfg = dir / "bad.textproto";
   std::ofstream(cfg) << "x_variant: \"a\"\nphi_variant: \"b\"\nvar_multiple: 0.5\n";
-  launch::ChildProcess child = Diagnosis(cfg, 64,
+  process::ChildProcess child = Diagnosis(cfg, 64,
               (dir / "log").string());
   EXPECT_EQ(child.Wait(30.0).exit_code, 2);
   std::ifstream in(dir / "log");
