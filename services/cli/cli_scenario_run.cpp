@@ -17,8 +17,7 @@
 #include "derivlab/lab/scenario.h"
 #include "command.h"
 #include "derivlab/lab/scenario_report.h"
-#include "derivlab/launch/child.h"
-#include "derivlab/launch/launcher.h"
+#include "derivlab/process/environment.h"
 #include "derivlab/plot/plot.h"
 
 namespace derivlab::cli {
@@ -52,27 +51,14 @@ void Print(const ScenarioArgs& a, const lab::ScenarioReport& report) {
   SetExitCode(report.Passed() ? 0 : 1);
 }
 
-/// The loopback profile unless the user chose one (hard rule: loopback only).
-void EnsureLoopbackDds() {
-  const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (uri != nullptr && *uri != '\0') return;
-  std::string def = launch::FindLoopbackDdsUri(launch::SelfDir());
-#ifdef DERIVLAB_DEFAULT_DDS_URI
-  if (def.empty()) def = DERIVLAB_DEFAULT_DDS_URI;
-#endif
-  if (!def.empty()) setenv("CYCLONEDDS_URI", def.c_str(), 1);
-}
-
+/// --domain, else DERIVLAB_DOMAIN; a bad DERIVLAB_DOMAIN is a usage error (exit 2).
 int DomainFor(const ScenarioArgs& a) {
   if (a.domain) return *a.domain;
-  const char* e = std::getenv("DERIVLAB_DOMAIN");
-  if (e == nullptr || *e == '\0') return 0;
-  char* end = nullptr;
-  const long d = std::strtol(e, &end, 10);
-  if (*end != '\0' || d < 0 || d > 232) {
-    throw UsageError(std::string("DERIVLAB_DOMAIN: value \"") + e + "\" is not a domain id 0..232");
+  try {
+    return static_cast<int>(process::DomainFromEnv());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
-  return static_cast<int>(d);
 }
 
 /// Runs one distributed scenario, with progress on stderr; says which process failed.
@@ -93,13 +79,13 @@ lab::DistributedResult RunOne(const lab::DistributedSpec& spec, const pd::LabDes
 
 void RunScenarioDistributed(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,
                             const pd::ScenarioConfig& cfg, int ab_n, const std::filesystem::path& dir) {
-  EnsureLoopbackDds();
+  process::EnsureLoopbackDds();
   lab::DistributedSpec spec;
   spec.scenario = cfg;
   spec.realtime = a.realtime;
   spec.domain = DomainFor(a);
   spec.dir = std::filesystem::absolute(dir);
-  spec.bin_dir = launch::SelfDir();
+  spec.bin_dir = process::SelfDir();
   spec.backup = !a.no_backup;
   spec.kill_primary_at_s = a.kill_primary_at_s;
   spec.label = "scenario";

@@ -14,21 +14,20 @@ namespace derivlab::dds {
 namespace {
 using testing::UseDomain;
 
-TEST(DomainFromEnv, ReadsTheVariableAndRejectsGarbage) {
-  setenv("DERIVLAB_DOMAIN", "17", 1);
-  EXPECT_EQ(DomainFromEnv(), 17u);
+TEST(Participant, DefaultJoinsTheDomainOfDerivlabDomainAndRefusesABadOne) {
+  UseDomain(30);
+  {
+    Participant p;
+    EXPECT_EQ(p.domain(), 30u);
+  }
   setenv("DERIVLAB_DOMAIN", "seven", 1);
   try {
-    DomainFromEnv();
-    FAIL() << "no exception";
+    Participant p;
+    FAIL() << "joined a domain for DERIVLAB_DOMAIN=seven";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("DERIVLAB_DOMAIN"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("seven"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("DERIVLAB_DOMAIN: value \"seven\""), std::string::npos) << e.what();
   }
-  setenv("DERIVLAB_DOMAIN", "233", 1);  // above the highest domain id
-  EXPECT_THROW(DomainFromEnv(), std::invalid_argument);
   unsetenv("DERIVLAB_DOMAIN");
-  EXPECT_EQ(DomainFromEnv(), 0u);
 }
 
 TEST(Dds, CreatingAnEntityOnABadParentThrowsWithTheReturnCode) {

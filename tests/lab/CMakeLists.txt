@@ -6,8 +6,10 @@ target_link_libraries(derivlab_lab_harness PUBLIC derivlab::dds derivlab::msg)
 target_compile_definitions(derivlab_lab_harness PRIVATE
   DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+derivlab_gtest(derivlab_variant_control_test SOURCES variant_control_test.cpp
+               LIBS derivlab::lab derivlab::estimator LABELS lab TIMEOUT 60)
 derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launcher_test.cpp
-               LIBS derivlab_lab_harness derivlab::config derivlab::launch
+               LIBS derivlab_lab_harness derivlab::config derivlab::lab
                LABELS lab integration TIMEOUT 90)
 # The integration tests run the real executables.
 add_dependencies(derivlab_lab_test derivlab derivlab-plant derivlab-estimator)

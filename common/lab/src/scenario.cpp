@@ -28,7 +28,7 @@ struct Run {
 
   Run(const DistributedSpec& s, ScenarioListener::Say say) : spec(s), services(s), heard(s.domain, std::move(say)) {}
 
-  void Failed(launch::ChildProcess& c, const std::string& when) {
+  void Failed(process::ChildProcess& c, const std::string& when) {
     out.failed_name = c.name();
     out.failed_service = c.name() + when + c.result()->Describe();
   }
@@ -59,7 +59,7 @@ bool AwaitDiscovery(Run& run) {
   const std::uint32_t estimators = run.spec.backup ? 2 : 1;
   for (std::string missing = run.heard.Unmatched(estimators); !missing.empty();
        missing = run.heard.Unmatched(estimators)) {
-    if (launch::ChildProcess* f = run.services.FirstFailure(true)) {
+    if (process::ChildProcess* f = run.services.FirstFailure(true)) {
       run.Failed(*f, " ended during start-up: ");
       return false;
     }
@@ -109,12 +109,12 @@ class ProgressLine {
 
 /// Listens while the plant runs; stops at its end or at the first service that failed.
 void SupervisePlant(Run& run) {
-  launch::ChildProcess* plant = run.services.Find("plant");
+  process::ChildProcess* plant = run.services.Find("plant");
   ProgressLine progress;
   for (;;) {
     run.heard.Wait(kWakeS);
     if (!plant->Running()) return;
-    if (launch::ChildProcess* f = run.services.FirstFailure()) {
+    if (process::ChildProcess* f = run.services.FirstFailure()) {
       run.Failed(*f, " failed while the plant ran: ");
       return;
     }
@@ -127,11 +127,11 @@ void SupervisePlant(Run& run) {
 /// events (it waits for their acknowledgement before it exits, so they are here once it ended).
 void FinishServices(Run& run) {
   run.heard.Drain(kDrainS);
-  const launch::ChildProcess* plant = run.services.Find("plant");
+  const process::ChildProcess* plant = run.services.Find("plant");
   const bool failed_early =
       !run.out.failed_service.empty() || (plant != nullptr && plant->result() && plant->result()->exit_code != 0);
   run.services.Finish(failed_early);
-  const launch::ChildProcess* ctrl = run.services.Find("controller");
+  const process::ChildProcess* ctrl = run.services.Find("controller");
   const bool ctrl_finishes = ctrl != nullptr && ctrl->result() && ctrl->result()->term_signal == 0 &&
                              (ctrl->result()->exit_code == 0 || ctrl->result()->exit_code == 1);
   const auto until = Clock::now() + std::chrono::duration<double>(kLastEventsS);

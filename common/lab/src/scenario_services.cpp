@@ -12,22 +12,22 @@ ScenarioServices::ScenarioServices(const DistributedSpec& spec) : spec_(spec) {
 }
 
 void ScenarioServices::Start(const std::string& name, const std::string& exe, const std::string& config) {
-  launch::ProcessSpec ps;
+  process::ProcessSpec ps;
   ps.name = name;
   ps.executable = (spec_.bin_dir / exe).string();
   ps.args = {"--config", (spec_.dir / config).string()};
   ps.env = {"DERIVLAB_DOMAIN=" + std::to_string(spec_.domain)};
-  children_.push_back(std::make_unique<launch::ChildProcess>(ps, spec_.dir / (name + ".log"), dds_uri_));
+  children_.push_back(std::make_unique<process::ChildProcess>(ps, spec_.dir / (name + ".log"), dds_uri_));
 }
 
-launch::ChildProcess* ScenarioServices::Find(const std::string& name) const {
+process::ChildProcess* ScenarioServices::Find(const std::string& name) const {
   for (const auto& c : children_) {
     if (c->name() == name) return c.get();
   }
   return nullptr;
 }
 
-launch::ChildProcess* ScenarioServices::FirstFailure(bool startup) {
+process::ChildProcess* ScenarioServices::FirstFailure(bool startup) {
   for (auto& c : children_) {
     if (c->Running()) continue;
     const auto& r = c->result();
@@ -49,7 +49,7 @@ void ScenarioServices::Finish(bool failed_early) {
   // A plant that stopped with an error (rail hit, command timeout) leaves the controller waiting
   // for samples that will not come: do not wait long for it.
   for (const char* name : {"controller", "diagnosis"}) {
-    if (launch::ChildProcess* c = Find(name)) c->Wait(failed_early ? 1.0 : 10.0, 3.0);
+    if (process::ChildProcess* c = Find(name)) c->Wait(failed_early ? 1.0 : 10.0, 3.0);
   }
   // Estimators and the monitor run until stopped (the monitor writes its report then).
   for (auto& c : children_) c->Stop(c->name() == "monitor" ? 20.0 : 5.0);

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "derivlab/lab/scenario.h"
-#include "derivlab/launch/child.h"
+#include "derivlab/process/child.h"
 
 namespace derivlab::lab {
 
@@ -21,13 +21,13 @@ class ScenarioServices {
   /// std::runtime_error when it cannot be started.
   void Start(const std::string& name, const std::string& exe, const std::string& config);
   /// The process called `name`, or nullptr.
-  launch::ChildProcess* Find(const std::string& name) const;
+  process::ChildProcess* Find(const std::string& name) const;
   std::size_t size() const noexcept { return children_.size(); }
 
   /// The first process that ended unexpectedly (during start-up: any that ended at all).
   /// Expected ends: the controller's and the plant's exit code 1 (an outcome: hold/safe stop,
   /// rail hit), the primary estimator after KilledPrimary().
-  launch::ChildProcess* FirstFailure(bool startup = false);
+  process::ChildProcess* FirstFailure(bool startup = false);
   /// Sends SIGKILL to "est" and remembers that it was on purpose.
   void KillPrimary();
   bool killed_primary() const noexcept { return killed_primary_; }
@@ -42,7 +42,7 @@ class ScenarioServices {
  private:
   const DistributedSpec& spec_;
   std::string dds_uri_;
-  std::vector<std::unique_ptr<launch::ChildProcess>> children_;
+  std::vector<std::unique_ptr<process::ChildProcess>> children_;
   bool killed_primary_ = false;
 };
 
