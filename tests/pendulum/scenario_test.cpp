@@ -108,6 +108,25 @@ TEST(Scenario, LostVelocitySourceSwitchesToTheBackupOrStopsSafely) {
   EXPECT_FALSE(s.rail_hit) << s.outcome;
 }
 
+TEST(Scenario, AppendTraceAddsOneStepToEveryTraceWithTheNominalPhiDdotOfTheSideStep) {
+  ScenarioResult r;
+  const double t_side = Designs().side_step.end_s() - 0.5;
+  AppendTrace(r, {t_side, 0.1, 3.0, 0.11, 3.01, 0.2, -1.5, Phase::kSideStep}, Designs());
+  AppendTrace(r, {Designs().side_step.end_s() + 0.5, 0.2, 3.1, 0.21, 3.11, 0.3, 2.5, Phase::kSwingUp}, Designs());
+  for (const auto* v : {&r.t_s, &r.x_m_true, &r.phi_true, &r.x_meas, &r.phi_meas, &r.u_cmd, &r.alpha_true,
+                        &r.alpha_star}) {
+    ASSERT_EQ(v->size(), 2u);
+  }
+  ASSERT_EQ(r.phase.size(), 2u);
+  EXPECT_EQ(r.x_meas[0], 0.11);
+  EXPECT_EQ(r.phi_meas[1], 3.11);
+  EXPECT_EQ(r.u_cmd[1], 0.3);
+  EXPECT_EQ(r.alpha_true[0], -1.5);
+  EXPECT_EQ(r.alpha_star[0], Designs().side_step.Alpha(t_side));
+  EXPECT_EQ(r.alpha_star[1], 0.0);  // after the side-step
+  EXPECT_EQ(r.phase[1], static_cast<int>(Phase::kSwingUp));
+}
+
 TEST(Scenario, IsDeterministicForASeed) {
   ScenarioConfig cfg = ScenarioConfig::Default();
   cfg.plant.sensors.seed = 5;

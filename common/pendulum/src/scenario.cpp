@@ -26,6 +26,18 @@ ScenarioConfig ScenarioConfig::Default() {
   return c;
 }
 
+void AppendTrace(ScenarioResult& r, const TraceSample& s, const LabDesigns& designs) {
+  r.t_s.push_back(s.t_s);
+  r.x_m_true.push_back(s.x_true_m);
+  r.phi_true.push_back(s.phi_true_rad);
+  r.x_meas.push_back(s.x_meas_m);
+  r.phi_meas.push_back(s.phi_meas_rad);
+  r.u_cmd.push_back(s.u_cmd_m_s);
+  r.alpha_true.push_back(s.alpha_true_rad_s2);
+  r.alpha_star.push_back(s.t_s <= designs.side_step.end_s() ? designs.side_step.Alpha(s.t_s) : 0.0);
+  r.phase.push_back(static_cast<int>(s.phase));
+}
+
 ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs) {
   const double ts = cfg.plant.ts_s;
   PendulumPlant plant(cfg.plant);
@@ -104,15 +116,7 @@ ScenarioResult RunScenario(const ScenarioConfig& cfg, const LabDesigns& designs)
     }
     const Command c = ctrl.Step(in);
     const PendulumState& s = plant.truth();
-    r.t_s.push_back(t);
-    r.x_m_true.push_back(s.x_m);
-    r.phi_true.push_back(s.phi_rad);
-    r.x_meas.push_back(m.x_m);
-    r.phi_meas.push_back(m.phi_rad);
-    r.alpha_true.push_back(s.alpha_rad_s2);
-    r.alpha_star.push_back(t <= designs.side_step.end_s() ? designs.side_step.Alpha(t) : 0.0);
-    r.u_cmd.push_back(c.u_m_s);
-    r.phase.push_back(static_cast<int>(ctrl.phase()));
+    AppendTrace(r, {t, s.x_m, s.phi_rad, m.x_m, m.phi_rad, c.u_m_s, s.alpha_rad_s2, ctrl.phase()}, designs);
     if (k == steps) break;
     if (cfg.on_step) cfg.on_step(t);
     if (std::isfinite(cfg.kick_at_s) && std::abs(t - cfg.kick_at_s) < ts / 2) {

@@ -83,6 +83,21 @@ struct ScenarioResult {
   std::uint64_t rejected_samples = 0;
 };
 
+/// One step of a run's traces: the true and measured cart position (m) and angle (rad), the
+/// commanded cart velocity (m/s), the true φ'' (rad/s²) and the controller's phase.
+struct TraceSample {
+  double t_s = 0.0;
+  double x_true_m = 0.0, phi_true_rad = 0.0;
+  double x_meas_m = 0.0, phi_meas_rad = 0.0;
+  double u_cmd_m_s = 0.0;
+  double alpha_true_rad_s2 = 0.0;
+  Phase phase = Phase::kHold;
+};
+
+/// Appends one step to `r`'s traces, with the side-step's nominal φ''* of `designs` at `s.t_s`
+/// (0 after the side-step). The in-process and the distributed run both fill their traces so.
+void AppendTrace(ScenarioResult& r, const TraceSample& s, const LabDesigns& designs);
+
 /// Runs the experiment from t = −2 to the end of the stabilisation.
 ScenarioResult RunScenario(const ScenarioConfig& config, const LabDesigns& designs);
 
