@@ -5,9 +5,23 @@
 #include <cmath>
 
 #include "derivlab/dds/qos.h"
+#include "derivlab/msg/channels.h"
 #include "scenario_names.h"
 
 namespace derivlab::lab {
+namespace {
+
+// As derivlab-diagnosis joins (services/diagnosis): x, phi with x' of diag-x and phi', phi''
+// of diag-phi; a step needs both; the join starts at the first step heard.
+StepJoinerConfig DiagnosisJoin() {
+  StepJoinerConfig c;
+  c.channels = {"x", "phi"};
+  c.variant_sets = {{"diag-x", "diag-phi"}};
+  c.start_at_first_sample = true;
+  return c;
+}
+
+}  // namespace
 
 ScenarioListener::ScenarioListener(int domain, Say say)
     : say_(std::move(say)),
@@ -18,7 +32,10 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       commands_(participant_, dds::CommandQos(10.0)),
       reports_(participant_, dds::ControlQos()),
       lab_events_(participant_, dds::EventQos()),
-      ws_(participant_) {
+      ws_(participant_),
+      joiner_(DiagnosisJoin()),
+      diag_x_(joiner_.VariantIndex("diag-x")),
+      diag_phi_(joiner_.VariantIndex("diag-phi")) {
   ws_.Attach(meas_.condition(), [this] { OnMeasurements(); });
   ws_.Attach(truth_.condition(), [this] { OnTruth(); });
   ws_.Attach(est_.condition(), [this] { OnEstimates(); });
@@ -67,7 +84,9 @@ void ScenarioListener::OnMeasurements() {
       if (name == "x") s.x_m = m.channels[c].value;
       if (name == "phi") s.phi_m = m.channels[c].value;
     }
+    joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m));
   });
+  FlushJoined();
 }
 
 void ScenarioListener::OnTruth() {
@@ -90,18 +109,24 @@ void ScenarioListener::OnEstimates() {
   taken_ += est_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& i) {
     if (!i.valid_data) return;
     const bool ok = e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED;
-    if (!ok) return;
     const auto id = msg::GetName(e.variant_id);
-    StepData& s = At(e.source_seq);
-    if (id == "diag-x") {
-      s.diag_xd = e.d[1];
-    } else if (id == "diag-phi") {
-      s.diag_pd = e.d[1];
-      s.diag_pdd = e.d[2];
-    } else if (id == "fig4-phi") {
-      s.fig_pdd = e.d[2];
+    if (id == "diag-x" || id == "diag-phi") {
+      const std::size_t n = ok ? std::min<std::size_t>(e.order + 1u, std::size(e.d)) : 0;
+      joiner_.AddEstimate(id, e.source_seq, std::span<const double>(e.d, n), ok);
     }
+    if (!ok) return;
+    if (id == "diag-phi") At(e.source_seq).diag_pdd = e.d[2];
+    if (id == "fig4-phi") At(e.source_seq).fig_pdd = e.d[2];
   });
+  FlushJoined();
+}
+
+void ScenarioListener::FlushJoined() {
+  for (auto s = joiner_.Next(); s; s = joiner_.Next()) {
+    const JoinedEstimate* x = s->estimate(diag_x_);
+    const JoinedEstimate* phi = s->estimate(diag_phi_);
+    diagnosis_steps_.push_back({s->seq, s->values[0], s->values[1], x->D(1), phi->D(1), phi->D(2)});
+  }
 }
 
 void ScenarioListener::OnCommands() {

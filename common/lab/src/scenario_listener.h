@@ -1,7 +1,8 @@
 #pragma once
 // What the scenario process hears on DDS during a distributed run: per plant step the
-// measurement, the ground truth, the estimates it needs and the command; the fault report;
-// the services' LabEvents. One waitset with a read condition per reader, waited on with a
+// measurement, the ground truth, the estimates it traces and the command; the steps whose
+// measurement joined with both diagnosis estimates (lab::StepJoiner, the diagnosis service's
+// gap policy); the fault report; the services' LabEvents. One waitset with a read condition per reader, waited on with a
 // timeout so that the caller can check its child processes on every wake-up.
 
 #include <cstdint>
@@ -13,11 +14,12 @@
 
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
+#include "derivlab/lab/step_joiner.h"
 #include "derivlab/msg/topics.h"
 
 namespace derivlab::lab {
 
-/// What the scenario heard about one plant step.
+/// What the scenario heard about one plant step, for its traces.
 struct StepData {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   bool meas = false, truth = false, cmd = false;
@@ -25,7 +27,14 @@ struct StepData {
   double x = kNaN, phi = kNaN, alpha = kNaN;
   double u = kNaN;
   int mode = -1;
-  double diag_xd = kNaN, diag_pd = kNaN, diag_pdd = kNaN, fig_pdd = kNaN;
+  double diag_pdd = kNaN, fig_pdd = kNaN;  ///< phi'' of diag-phi and fig4-phi (rad/s^2)
+};
+
+/// A step the diagnosis service could use: its measurement joined with diag-x and diag-phi.
+struct DiagnosisStep {
+  std::uint64_t seq = 0;                       ///< the plant's step index k
+  double x_m = 0.0, phi_m = 0.0;               ///< measured x (m) and phi (rad)
+  double xd = 0.0, pd = 0.0, pdd = 0.0;        ///< x' (m/s), phi' (rad/s), phi'' (rad/s^2); NaN: none
 };
 
 /// One LabEvent as heard.
@@ -55,6 +64,9 @@ class ScenarioListener {
   bool Finished(const std::string& source) const;
 
   const std::vector<StepData>& steps() const noexcept { return steps_; }
+  /// The joined steps in order of seq (skipped steps, and the tail still waiting for an
+  /// estimate, are not here).
+  const std::vector<DiagnosisStep>& diagnosis_steps() const noexcept { return diagnosis_steps_; }
   std::uint64_t last_truth() const noexcept { return last_truth_; }
   int last_mode() const noexcept { return last_mode_; }
   const std::optional<derivlab_msg_FaultReport>& report() const noexcept { return report_; }
@@ -69,6 +81,7 @@ class ScenarioListener {
   void OnCommands();
   void OnReports();
   void OnEvents();
+  void FlushJoined();
 
   Say say_;
   dds::Participant participant_;
@@ -81,6 +94,9 @@ class ScenarioListener {
   dds::WaitSet ws_;
   int taken_ = 0;
   std::vector<StepData> steps_;
+  StepJoiner joiner_;
+  std::size_t diag_x_ = 0, diag_phi_ = 0;  // joiner_.VariantIndex
+  std::vector<DiagnosisStep> diagnosis_steps_;
   std::optional<derivlab_msg_FaultReport> report_;
   std::vector<HeardEvent> events_;
   int last_mode_ = -1;

@@ -34,15 +34,18 @@ MonitoredVariant ParseVariant(const nlohmann::json& v) {
   return m;
 }
 
-/// The traces of the contiguous run of observed steps, fed into `diag`; returns the last
-/// commanded mode (-1: none).
+/// The plant time of step k (s).
+double StepTime(std::uint64_t k) { return static_cast<double>(k) * kTs + kTimeOffset; }
+
+/// The traces of the contiguous run of observed steps; returns the last commanded mode (-1:
+/// none).
 int FillTraces(const pd::LabDesigns& designs, const std::vector<StepData>& steps, std::size_t n,
-               pd::SideStepDiagnosis& diag, pd::ScenarioResult& r) {
+               pd::ScenarioResult& r) {
   int final_mode = -1;
   r.cart_min_m = r.cart_max_m = n > 0 ? steps[0].x : 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const StepData& s = steps[k];
-    const double t = static_cast<double>(k) * kTs + kTimeOffset;
+    const double t = StepTime(k);
     r.t_s.push_back(t);
     r.x_m_true.push_back(s.x);
     r.phi_true.push_back(s.phi);
@@ -55,14 +58,22 @@ int FillTraces(const pd::LabDesigns& designs, const std::vector<StepData>& steps
     r.alpha_hat[1].push_back(s.diag_pdd);
     r.phase.push_back(static_cast<int>(PhaseOfMode(s.mode)));
     if (s.cmd) final_mode = s.mode;
-    if (s.meas && std::isfinite(s.diag_xd) && std::isfinite(s.diag_pd) && std::isfinite(s.diag_pdd)) {
-      diag.Add(t, s.x_m, s.phi_m, s.diag_xd, s.diag_pd, s.diag_pdd);
-    }
     r.cart_min_m = std::min(r.cart_min_m, s.x);
     r.cart_max_m = std::max(r.cart_max_m, s.x);
   }
   r.final_angle_rad = n > 0 ? pd::WrapAngle(steps[n - 1].phi) : 0.0;
   return final_mode;
+}
+
+/// Feeds `diag` with the joined steps below `n` whose estimates are all finite, as the
+/// diagnosis service does.
+void FeedDiagnosis(const std::vector<DiagnosisStep>& joined, std::size_t n, pd::SideStepDiagnosis& diag) {
+  for (const DiagnosisStep& s : joined) {
+    if (s.seq >= n) break;
+    if (std::isfinite(s.xd) && std::isfinite(s.pd) && std::isfinite(s.pdd)) {
+      diag.Add(StepTime(s.seq), s.x_m, s.phi_m, s.xd, s.pd, s.pdd);
+    }
+  }
 }
 
 /// The decision is the diagnosis process's (the controller acted on it); the statistics are
@@ -167,7 +178,8 @@ void BuildResult(const DistributedSpec& spec, const pd::LabDesigns& designs, con
   std::size_t n = 0;
   while (n < steps.size() && steps[n].truth) ++n;  // the contiguous run of observed steps
   out.steps = n;
-  const int final_mode = FillTraces(designs, steps, n, diag, r);
+  const int final_mode = FillTraces(designs, steps, n, r);
+  FeedDiagnosis(heard.diagnosis_steps(), n, diag);
   r.residuals = diag.Residuals();
   const pd::FaultReport local = diag.Decide();
   r.report = local;
