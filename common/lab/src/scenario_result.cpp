@@ -46,17 +46,9 @@ int FillTraces(const pd::LabDesigns& designs, const std::vector<StepData>& steps
   for (std::size_t k = 0; k < n; ++k) {
     const StepData& s = steps[k];
     const double t = StepTime(k);
-    r.t_s.push_back(t);
-    r.x_m_true.push_back(s.x);
-    r.phi_true.push_back(s.phi);
-    r.x_meas.push_back(s.x_m);
-    r.phi_meas.push_back(s.phi_m);
-    r.u_cmd.push_back(s.u);
-    r.alpha_true.push_back(s.alpha);
-    r.alpha_star.push_back(t <= designs.side_step.end_s() ? designs.side_step.Alpha(t) : 0.0);
+    pd::AppendTrace(r, {t, s.x, s.phi, s.x_m, s.phi_m, s.u, s.alpha, PhaseOfMode(s.mode)}, designs);
     r.alpha_hat[0].push_back(s.fig_pdd);
     r.alpha_hat[1].push_back(s.diag_pdd);
-    r.phase.push_back(static_cast<int>(PhaseOfMode(s.mode)));
     if (s.cmd) final_mode = s.mode;
     r.cart_min_m = std::min(r.cart_min_m, s.x);
     r.cart_max_m = std::max(r.cart_max_m, s.x);
