@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// Derivatives of a recorded signal (two columns of a CSV file): bad rows sorted out with their
+/// line numbers and never used, the causal or offline batch estimate on the actual (possibly
+/// non-uniform) timestamps, one result per input row, and the counts of every outcome.
+
+#include <cstddef>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "derivlab/analysis/csv.h"
+#include "derivlab/estimator/refusal.h"
+#include "derivlab/estimator/streaming.h"
+
+namespace derivlab::analysis {
+
+/// The rows of a recorded signal, each with its fate: refused (estimator::CheckSample against
+/// the newest used row: not finite, duplicate or older time) or used.
+struct SignalRows {
+  std::string source;                       ///< the name used in messages (file or "stdin")
+  std::vector<double> t_s;                  ///< time of every row, seconds (as read)
+  std::vector<double> y;                    ///< signal of every row (as read)
+  std::vector<std::size_t> lines;           ///< 1-based source line of every row
+  std::vector<estimator::Refusal> fate;     ///< kNone for a used row
+  std::vector<double> used_t_s, used_y;     ///< the used rows only, in order
+  /// Source line numbers of the refused rows, by refusal.
+  std::map<estimator::Refusal, std::vector<std::size_t>> rejected_lines;
+  std::size_t rows() const { return lines.size(); }
+  std::size_t rejected() const { return rows() - used_t_s.size(); }
+};
+
+/// Sorts the rows of columns `time_column` and `column` of `csv`. Throws std::runtime_error
+/// naming the source and both columns when fewer than 2 rows are usable; std::out_of_range
+/// when a column was not read.
+SignalRows SortSignalRows(const CsvColumns& csv, const std::string& time_column,
+                          const std::string& column);
+
+/// The median spacing of strictly increasing timestamps `t_s` (at least 2), seconds.
+double MedianSpacing(std::vector<double> t_s);
+
+/// What to estimate from the used rows.
+struct SignalSpec {
+  estimator::StreamConfig config;  ///< the design (order, n, Ts, evaluation point), validated
+  int deriv = 1;                   ///< derivative j ≤ config.order
+  estimator::BatchMode mode = estimator::BatchMode::kCausal;
+};
+
+/// The estimate of every used row, counted by status.
+struct SignalEstimate {
+  SignalRows rows;
+  estimator::BatchResult used;  ///< one entry per used row (rows.used_t_s)
+  int deriv = 1;
+  std::size_t ready = 0, degraded = 0, not_ready = 0;
+  std::size_t estimated() const { return ready + degraded; }
+};
+
+/// Runs estimator::EstimateBatch on the used rows of `rows`; throws what it throws.
+SignalEstimate EstimateSignal(SignalRows rows, const SignalSpec& spec);
+
+/// The status column of a refused row in the output CSV ("rejected-not-finite", ...).
+const char* CsvStatus(estimator::Refusal r);
+
+/// Writes one line per input row: `<time_column>,<column>,t_eval,d<j>,status`; values with
+/// %.12g, empty for NaN, inf/-inf; refused and not-ready rows have empty t_eval and d<j>.
+void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
+                            const std::string& time_column, const std::string& column);
+
+}  // namespace derivlab::analysis

@@ -1,0 +1,106 @@
+#include "derivlab/analysis/estimate_signal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+
+namespace derivlab::analysis {
+
+SignalRows SortSignalRows(const CsvColumns& csv, const std::string& time_column,
+                          const std::string& column) {
+  SignalRows s;
+  s.source = csv.source;
+  s.t_s = csv.column(time_column);
+  s.y = csv.column(column);
+  s.lines = csv.lines;
+  s.fate.assign(s.rows(), estimator::Refusal::kNone);
+  for (std::size_t r = 0; r < s.rows(); ++r) {
+    const std::optional<double> newest =
+        s.used_t_s.empty() ? std::nullopt : std::optional(s.used_t_s.back());
+    s.fate[r] = estimator::CheckSample(s.t_s[r], s.y[r], newest);
+    if (s.fate[r] != estimator::Refusal::kNone) {
+      s.rejected_lines[s.fate[r]].push_back(s.lines[r]);
+    } else {
+      s.used_t_s.push_back(s.t_s[r]);
+      s.used_y.push_back(s.y[r]);
+    }
+  }
+  if (s.used_t_s.size() < 2) {
+    throw std::runtime_error(s.source + ": only " + std::to_string(s.used_t_s.size()) +
+                             " usable rows of (" + time_column + ", " + column + ")");
+  }
+  return s;
+}
+
+double MedianSpacing(std::vector<double> t_s) {
+  if (t_s.size() < 2) throw std::invalid_argument("MedianSpacing: fewer than 2 timestamps");
+  std::vector<double> dt(t_s.size() - 1);
+  for (std::size_t k = 1; k < t_s.size(); ++k) dt[k - 1] = t_s[k] - t_s[k - 1];
+  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+  return dt[dt.size() / 2];
+}
+
+SignalEstimate EstimateSignal(SignalRows rows, const SignalSpec& spec) {
+  SignalEstimate e;
+  e.deriv = spec.deriv;
+  e.used = estimator::EstimateBatch(rows.used_t_s, rows.used_y, spec.config, spec.deriv, spec.mode);
+  e.rows = std::move(rows);
+  for (const estimator::EstimateStatus s : e.used.status) {
+    switch (s) {
+      case estimator::EstimateStatus::kNotReady: ++e.not_ready; break;
+      case estimator::EstimateStatus::kDegraded: ++e.degraded; break;
+      case estimator::EstimateStatus::kReady: ++e.ready; break;
+    }
+  }
+  return e;
+}
+
+const char* CsvStatus(estimator::Refusal r) {
+  switch (r) {
+    case estimator::Refusal::kNonFinite: return "rejected-not-finite";
+    case estimator::Refusal::kDuplicate: return "rejected-duplicate-time";
+    case estimator::Refusal::kOutOfOrder: return "rejected-out-of-order";
+    case estimator::Refusal::kNone:       // used: the row has an estimate status instead
+    case estimator::Refusal::kNoChannel:  // a CSV row has both columns or is an error
+      break;
+  }
+  return "?";
+}
+
+namespace {
+
+std::string CsvNumber(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf");
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+}  // namespace
+
+void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
+                            const std::string& time_column, const std::string& column) {
+  out << time_column << "," << column << ",t_eval,d" << e.deriv << ",status\n";
+  const SignalRows& s = e.rows;
+  std::size_t k = 0;  // index into the used rows
+  for (std::size_t r = 0; r < s.rows(); ++r) {
+    out << CsvNumber(s.t_s[r]) << "," << CsvNumber(s.y[r]) << ",";
+    if (s.fate[r] != estimator::Refusal::kNone) {
+      out << ",," << CsvStatus(s.fate[r]) << "\n";
+      continue;
+    }
+    const estimator::EstimateStatus st = e.used.status[k];
+    if (st == estimator::EstimateStatus::kNotReady) {
+      out << ",," << estimator::ToString(st) << "\n";
+    } else {
+      out << CsvNumber(e.used.t_s[k]) << "," << CsvNumber(e.used.value[k]) << ","
+          << estimator::ToString(st) << "\n";
+    }
+    ++k;
+  }
+}
+
+}  // namespace derivlab::analysis

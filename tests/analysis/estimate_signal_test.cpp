@@ -1,0 +1,148 @@
+// The estimate of a recorded signal: bad rows counted by reason, marked and never used; causal
+// vs offline placement; non-uniform timestamps fitted on the actual times; the output CSV.
+#include "derivlab/analysis/estimate_signal.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace derivlab::analysis {
+namespace {
+
+using estimator::EstimateStatus;
+using estimator::Refusal;
+
+CsvColumns Read(const std::string& text) {
+  std::istringstream in(text);
+  return ReadCsvColumns(in, "rec.csv", {"t", "y"});
+}
+
+// x(t) = 2 + 3t − 4t² at `rows` samples, spacing 1 ms, or jittered 0.6..1.4 ms.
+std::string Quadratic(int rows, bool jitter) {
+  std::string s = "t,y\n";
+  double t = 0.0;
+  for (int i = 0; i < rows; ++i) {
+    t = jitter ? t + 0.001 * (1.0 + 0.4 * std::sin(1.7 * i) * std::sin(0.31 * i)) : i * 0.001;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", t, 2 + 3 * t - 4 * t * t);
+    s += buf;
+  }
+  return s;
+}
+
+SignalSpec Spec(int deriv, int order, int n, estimator::BatchMode mode) {
+  SignalSpec spec;
+  spec.config.order = order;
+  spec.config.n = n;
+  spec.config.ts_s = 0.001;
+  spec.deriv = deriv;
+  spec.mode = mode;
+  return spec;
+}
+
+TEST(EstimateSignal, BadRowsAreCountedByReasonMarkedAndNeverUsed) {
+  // Lines: 1 header, 2..: rows. A NaN, an empty value, an infinity, a duplicate time and an
+  // older time; none may enter the fit (y = 1000 on them would spoil the slope 5).
+  std::string text = "t,y\n";
+  for (int i = 0; i < 40; ++i) {
+    const double t = i * 0.001;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", t, 5 * t);
+    text += buf;
+    if (i == 10) text += "0.0105,nan\n";  // line 13
+    if (i == 12) text += "0.0125,\n";     // line 16
+    if (i == 14) text += "inf,1000\n";    // line 19
+    if (i == 20) text += "0.02,1000\n";   // line 26: duplicate of line 25
+    if (i == 30) text += "0.0295,1000\n"; // line 37: older than line 36
+  }
+  SignalRows rows = SortSignalRows(Read(text), "t", "y");
+  ASSERT_EQ(rows.rows(), 45u);
+  EXPECT_EQ(rows.used_t_s.size(), 40u);
+  EXPECT_EQ(rows.rejected(), 5u);
+  EXPECT_EQ(rows.rejected_lines[Refusal::kNonFinite], (std::vector<std::size_t>{13, 16, 19}));
+  EXPECT_EQ(rows.rejected_lines[Refusal::kDuplicate], (std::vector<std::size_t>{26}));
+  EXPECT_EQ(rows.rejected_lines[Refusal::kOutOfOrder], (std::vector<std::size_t>{37}));
+  EXPECT_EQ(rows.fate[11], Refusal::kNonFinite);  // line 13
+  EXPECT_EQ(rows.fate[24], Refusal::kDuplicate);  // line 26
+
+  const SignalEstimate e = EstimateSignal(std::move(rows), Spec(1, 1, 5, estimator::BatchMode::kCausal));
+  ASSERT_EQ(e.used.status.size(), 40u);
+  EXPECT_EQ(e.ready + e.degraded + e.not_ready, 40u);
+  EXPECT_GT(e.estimated(), 30u);
+  for (std::size_t k = 0; k < e.used.status.size(); ++k) {
+    if (e.used.status[k] == EstimateStatus::kNotReady) continue;
+    EXPECT_NEAR(e.used.value[k], 5.0, 1e-6) << "used row " << k;
+  }
+
+  std::ostringstream out;
+  WriteSignalEstimateCsv(out, e, "t", "y");
+  std::istringstream lines(out.str());
+  std::string line;
+  std::vector<std::string> all;
+  while (std::getline(lines, line)) all.push_back(line);
+  ASSERT_EQ(all.size(), 46u);  // header + one line per input row
+  EXPECT_EQ(all[0], "t,y,t_eval,d1,status");
+  EXPECT_EQ(all[12], "0.0105,,,,rejected-not-finite");
+  EXPECT_EQ(all[18], "inf,1000,,,rejected-not-finite");
+  EXPECT_EQ(all[25], "0.02,1000,,,rejected-duplicate-time");
+  EXPECT_EQ(all[36], "0.0295,1000,,,rejected-out-of-order");
+  EXPECT_EQ(all[1], "0,0,,,not-ready");
+}
+
+TEST(EstimateSignal, TooFewUsableRowsIsAnErrorNamingSourceAndColumns) {
+  try {
+    SortSignalRows(Read("t,y\n0,1\nnan,2\n0,3\n"), "t", "y");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "rec.csv: only 1 usable rows of (t, y)");
+  }
+}
+
+TEST(EstimateSignal, CausalLagsByHalfTheWindowOfflineDoesNot) {
+  // M = j = 1, n = 20 (T = 20 ms): the causal slope is the true slope T/2 before the newest
+  // sample (Theorem 1); offline the window is centred on each sample.
+  const CsvColumns csv = Read(Quadratic(200, false));
+  const SignalEstimate c =
+      EstimateSignal(SortSignalRows(csv, "t", "y"), Spec(1, 1, 20, estimator::BatchMode::kCausal));
+  const SignalEstimate o =
+      EstimateSignal(SortSignalRows(csv, "t", "y"), Spec(1, 1, 20, estimator::BatchMode::kOffline));
+  EXPECT_EQ(c.ready, 180u);
+  EXPECT_EQ(o.ready, 180u);
+  EXPECT_EQ(c.not_ready, 20u);
+  for (std::size_t k = 0; k < 200; ++k) {
+    const double t = k * 0.001;
+    if (c.used.status[k] == EstimateStatus::kReady) {
+      EXPECT_NEAR(c.used.value[k], 3 - 8 * (t - 0.01), 1e-6) << k;
+    }
+    if (o.used.status[k] == EstimateStatus::kReady) {
+      EXPECT_NEAR(o.used.t_s[k], t, 1e-12) << k;
+      EXPECT_NEAR(o.used.value[k], 3 - 8 * t, 1e-6) << k;
+    }
+  }
+  EXPECT_EQ(o.used.status.front(), EstimateStatus::kNotReady);
+  EXPECT_EQ(o.used.status.back(), EstimateStatus::kNotReady);  // no window centred on it
+}
+
+TEST(EstimateSignal, NonUniformTimestampsAreFittedExactly) {
+  // An order-2 fit on the actual (jittered) times reproduces the quadratic's slope exactly.
+  const SignalEstimate e = EstimateSignal(SortSignalRows(Read(Quadratic(300, true)), "t", "y"),
+                                          Spec(1, 2, 20, estimator::BatchMode::kCausal));
+  EXPECT_GT(e.estimated(), 250u);
+  for (std::size_t k = 0; k < e.used.status.size(); ++k) {
+    if (e.used.status[k] == EstimateStatus::kNotReady) continue;
+    EXPECT_DOUBLE_EQ(e.used.t_s[k], e.rows.used_t_s[k]);  // --at end: the newest sample
+    EXPECT_NEAR(e.used.value[k], 3 - 8 * e.used.t_s[k], 1e-6) << k;
+  }
+}
+
+TEST(EstimateSignal, MedianSpacingIgnoresOneGap) {
+  EXPECT_NEAR(MedianSpacing({0.0, 0.001, 0.002, 0.010, 0.011}), 0.001, 1e-15);
+  EXPECT_THROW(MedianSpacing({0.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace derivlab::analysis
