@@ -19,3 +19,8 @@ derivlab_gtest(derivlab_scenario_report_test SOURCES scenario_report_test.cpp
                LIBS derivlab::lab LABELS lab)
 # The distributed pendulum scenario's service configs (no DDS).
 derivlab_gtest(lab_scenario_configs_test SOURCES scenario_configs_test.cpp LIBS derivlab::lab LABELS lab pendulum)
+# lab::RunDistributedScenario as a library: the real service processes on domain 79.
+derivlab_gtest(derivlab_lab_scenario_test SOURCES scenario_test.cpp LIBS derivlab::lab
+               LABELS lab pendulum multiprocess TIMEOUT 600)
+add_dependencies(derivlab_lab_scenario_test derivlab-plant derivlab-estimator derivlab-diagnosis
+                 derivlab-controller derivlab-monitor)
