@@ -462,7 +462,7 @@ int ControllerNode::Run(double duration_s) {
   events_.Publish(spdlog::level::info, end,
                   fmt::format("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
                               ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
-  events_.WaitForAcks(2.0);
+  events_.WaitForAcks();
   return finished_ && ph == pendulum::Phase::kStabilise ? 0 : 1;
 }
 

@@ -363,7 +363,7 @@ int PlantNode::Finish(int code) {
   } else {
     svc_.log().info("{}", done);
   }
-  events_.WaitForAcks(2.0);
+  events_.WaitForAcks();
   svc_.PublishHealth();
   return code;
 }

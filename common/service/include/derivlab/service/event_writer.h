@@ -40,9 +40,14 @@ class EventWriter {
   /// timed out in flow control is counted in the service's write_timeouts.
   void Publish(spdlog::level::level_enum level, const EventFields& fields, const std::string& text);
 
+  /// How long a service waits at its end for its events to be acknowledged: long enough for a
+  /// loaded machine (a reader that is alive acknowledges within milliseconds; only a dead one
+  /// makes the wait last), since a reader that has not got them when the service exits never will.
+  static constexpr double kEndAckTimeoutS = 10.0;
+
   /// Waits up to `timeout_s` until every matched reader acknowledged every event (call before
   /// the service ends, so a reader has the last ones). True when they did.
-  bool WaitForAcks(double timeout_s) const { return writer_.WaitForAcks(timeout_s); }
+  bool WaitForAcks(double timeout_s = kEndAckTimeoutS) const { return writer_.WaitForAcks(timeout_s); }
 
   /// Events published so far.
   std::uint64_t published() const noexcept { return seq_; }
