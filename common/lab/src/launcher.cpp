@@ -19,6 +19,8 @@
 #include "derivlab/process/child.h"
 #include "launch.pb.h"
 
+#include "number_text.h"
+
 namespace derivlab::lab {
 
 namespace fs = std::filesystem;
@@ -199,11 +201,7 @@ class Lab {
   static Clock::duration Seconds(double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
   }
-  static std::string Format(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return b;
-  }
+  static std::string Format(double v) { return Num(v, 6); }
   void Say(const std::string& line) { Emit(*o_.out, "lab", line); }
   void Emit(std::ostream& os, const std::string& name, const std::string& line) {
     std::string pad(width_ > name.size() ? width_ - name.size() : 0, ' ');

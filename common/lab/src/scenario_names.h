@@ -9,17 +9,12 @@
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/pendulum/diagnosis.h"
 
+#include "number_text.h"
+
 namespace derivlab::lab {
 
 constexpr double kTs = 1e-3;          // the lab's sampling period (s)
 constexpr double kTimeOffset = -2.0;  // scenario time = plant time - 2 s (the side-step starts at -2)
-
-/// `v` with up to 10 significant digits.
-inline std::string Num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
 
 /// The controller phase a ControlMode stands for.
 inline pendulum::Phase PhaseOfMode(int mode) {

@@ -10,14 +10,12 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/msg/topics.h"
 
+#include "number_text.h"
+
 namespace derivlab::lab {
 
 namespace {
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
+std::string Fmt(double v) { return Num(v, 6); }
 
 [[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument("variant request: " + what); }
 
