@@ -4,5 +4,5 @@
 add_library(derivlab_analysis STATIC src/delay.cpp src/csv.cpp src/montecarlo.cpp src/chen_study.cpp
   src/estimate_signal.cpp)
 target_include_directories(derivlab_analysis PUBLIC include)
-target_link_libraries(derivlab_analysis PUBLIC derivlab::estimator derivlab::chen PRIVATE derivlab::plot)
+target_link_libraries(derivlab_analysis PUBLIC derivlab::estimator derivlab::chen PRIVATE derivlab::plot derivlab::text)
 add_library(derivlab::analysis ALIAS derivlab_analysis)

@@ -3,5 +3,5 @@
 add_library(derivlab_estimator STATIC src/design.cpp src/design_error.cpp src/refusal.cpp
             src/streaming.cpp src/variant_bank.cpp)
 target_include_directories(derivlab_estimator PUBLIC include)
-target_link_libraries(derivlab_estimator PUBLIC Eigen3::Eigen)
+target_link_libraries(derivlab_estimator PUBLIC Eigen3::Eigen PRIVATE derivlab::text)
 add_library(derivlab::estimator ALIAS derivlab_estimator)

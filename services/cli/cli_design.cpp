@@ -14,28 +14,14 @@ namespace derivlab::cli {
 namespace {
 
 struct DesignArgs {
-  int n = 250;
-  double window_s = NAN;
-  double ts_s = 0.001;
-  int deriv = 1;
-  int order = -1;  // default: = deriv (minimal noise)
-  std::string at = "end";
+  flags::DesignOptions design;
   double sigma = NAN;
   bool weights = false;
   bool json = false;
 };
 
-void RunDesign(const DesignArgs& a, bool window_given, bool sigma_given) {
-  flags::RequirePositive("--ts", a.ts_s, "seconds");
-  const int order = a.order < 0 ? a.deriv : a.order;
-  flags::RequireDerivOrder(a.deriv, order);
-  estimator::DesignSpec spec;
-  spec.deriv = a.deriv;
-  spec.order = order;
-  spec.ts_s = a.ts_s;
-  spec.n = window_given ? flags::WindowSamples(a.window_s, a.ts_s) : a.n;
-  flags::RequireDesign(spec, window_given, a.window_s);
-  spec.at = flags::ParseAt(a.at, spec.window_s());
+void RunDesign(const DesignArgs& a, bool sigma_given) {
+  const estimator::DesignSpec spec = a.design.Spec();
   if (sigma_given && (!std::isfinite(a.sigma) || a.sigma < 0.0)) {
     throw UsageError("--sigma " + flags::Num(a.sigma) + " must be a noise std >= 0");
   }
@@ -98,26 +84,14 @@ const bool kRegistered = RegisterCommand("design", [](CLI::App& app) {
   auto args = std::make_shared<DesignArgs>();
   CLI::App* sub = app.add_subcommand(
       "design", "Design an estimator: its gains, CRB, delay and weights (paper Section II-III)");
-  auto* n = sub->add_option("--n", args->n, "window length in sampling intervals (n+1 samples)")
-                ->capture_default_str();
-  auto* window = sub->add_option("--window", args->window_s,
-                                 "window length T in seconds, instead of --n");
-  n->excludes(window);
-  sub->add_option("--ts", args->ts_s, "sampling time Ts in seconds")->capture_default_str();
-  sub->add_option("--deriv", args->deriv, "derivative j to estimate")->capture_default_str();
-  sub->add_option("--order", args->order, "polynomial order M >= j (default: M = j)");
-  sub->add_option("--at", args->at,
-                  "evaluation point: end (online), center, or seconds after the oldest sample")
-      ->capture_default_str();
+  args->design.Add(sub);
   auto* sigma = sub->add_option("--sigma", args->sigma,
                                 "sensor noise std; prints the predicted std of the estimate");
   sub->add_flag("--weights", args->weights, "also print the FIR weights, oldest first");
   sub->add_flag("--json", args->json,
                 "print one JSON object (n, ts, window_s, deriv, order, noise_gain_exact, "
                 "noise_gain_approx, crb_gain, delay_s[, weights])");
-  sub->callback([args, window, sigma] {
-    RunDesign(*args, window->count() > 0, sigma->count() > 0);
-  });
+  sub->callback([args, sigma] { RunDesign(*args, sigma->count() > 0); });
 });
 
 }  // namespace

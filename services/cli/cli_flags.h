@@ -10,17 +10,15 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "command.h"
 #include "derivlab/estimator/design.h"
+#include "derivlab/text/number.h"
 
 namespace derivlab::cli::flags {
 
-/// Shortest round-trip-ish text for a number in a message ("0.001", "nan").
-inline std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using text::Num;
 
 /// `flag` must be a finite value > 0.
 inline void RequirePositive(const std::string& flag, double v, const std::string& unit = "") {
@@ -80,6 +78,45 @@ inline void RequireDesign(const estimator::DesignSpec& spec, bool window_given, 
 inline estimator::EvalPoint ParseAt(const std::string& text, double window_s) {
   return DesignChecked({}, [&] { return estimator::EvalPoint::Parse(text, window_s); });
 }
+
+/// The design flags of `design` and `montecarlo`: --n or --window, --ts, --deriv, --order, --at.
+struct DesignOptions {
+  int n = 250;
+  double window_s = NAN;
+  double ts_s = 0.001;
+  int deriv = 1;
+  int order = -1;  ///< -1: M = j (minimal noise)
+  std::string at = "end";
+  CLI::Option* window = nullptr;  ///< set by Add; counts whether --window was given
+
+  /// Adds the six options to `sub` (this object must outlive the parse).
+  void Add(CLI::App* sub) {
+    auto* n_opt = sub->add_option("--n", n, "window length in sampling intervals (n+1 samples)")
+                      ->capture_default_str();
+    window = sub->add_option("--window", window_s, "window length T in seconds, instead of --n");
+    n_opt->excludes(window);
+    sub->add_option("--ts", ts_s, "sampling time Ts in seconds")->capture_default_str();
+    sub->add_option("--deriv", deriv, "derivative j to estimate")->capture_default_str();
+    sub->add_option("--order", order, "polynomial order M >= j (default: M = j)");
+    sub->add_option("--at", at, "evaluation point: end (online), center, or seconds after the oldest sample")
+        ->capture_default_str();
+  }
+
+  /// The checked design; UsageError naming the flag and the value of the first bad one.
+  estimator::DesignSpec Spec() const {
+    RequirePositive("--ts", ts_s, "seconds");
+    estimator::DesignSpec spec;
+    spec.deriv = deriv;
+    spec.order = order < 0 ? deriv : order;
+    RequireDerivOrder(spec.deriv, spec.order);
+    spec.ts_s = ts_s;
+    const bool window_given = window != nullptr && window->count() > 0;
+    spec.n = window_given ? WindowSamples(window_s, ts_s) : n;
+    RequireDesign(spec, window_given, window_s);
+    spec.at = ParseAt(at, spec.window_s());
+    return spec;
+  }
+};
 
 /// Parses a comma-separated list of orders ("1,2") for `flag`.
 inline std::vector<int> ParseIntList(const std::string& flag, const std::string& text) {

@@ -17,12 +17,7 @@ namespace derivlab::cli {
 namespace {
 
 struct MonteCarloArgs {
-  int n = 250;
-  double window_s = NAN;
-  double ts_s = 0.001;
-  int deriv = 1;
-  int order = -1;
-  std::string at = "end";
+  flags::DesignOptions design;
   double sigma = 0.01;
   std::int64_t trials = 20000;
   std::uint64_t seed = 1;
@@ -69,10 +64,9 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
-void RunMonteCarlo(const MonteCarloArgs& a, bool window_given) {
-  flags::RequirePositive("--ts", a.ts_s, "seconds");
-  const int order = a.order < 0 ? a.deriv : a.order;
-  flags::RequireDerivOrder(a.deriv, order);
+void RunMonteCarlo(const MonteCarloArgs& a) {
+  analysis::MonteCarloSpec spec;
+  spec.design = a.design.Spec();
   flags::RequirePositive("--sigma", a.sigma);
   if (a.trials < 2) {
     throw UsageError("--trials " + std::to_string(a.trials) + " must be at least 2");
@@ -80,13 +74,6 @@ void RunMonteCarlo(const MonteCarloArgs& a, bool window_given) {
   if (a.progress != "auto" && a.progress != "always" && a.progress != "never") {
     throw UsageError("--progress " + a.progress + " is not auto, always or never");
   }
-  analysis::MonteCarloSpec spec;
-  spec.design.deriv = a.deriv;
-  spec.design.order = order;
-  spec.design.ts_s = a.ts_s;
-  spec.design.n = window_given ? flags::WindowSamples(a.window_s, a.ts_s) : a.n;
-  flags::RequireDesign(spec.design, window_given, a.window_s);
-  spec.design.at = flags::ParseAt(a.at, spec.design.window_s());
   spec.sigma = a.sigma;
   spec.trials = a.trials;
   spec.seed = a.seed;
@@ -141,16 +128,7 @@ const bool kRegistered = RegisterCommand("montecarlo", [](CLI::App& app) {
       "montecarlo",
       "Check the noise theory: empirical variance of the estimate of a known polynomial plus "
       "white Gaussian noise against sum h^2 sigma^2 and the CRB");
-  auto* n = sub->add_option("--n", args->n, "window length in sampling intervals")
-                ->capture_default_str();
-  auto* window = sub->add_option("--window", args->window_s, "window length in seconds, "
-                                 "instead of --n");
-  n->excludes(window);
-  sub->add_option("--ts", args->ts_s, "sampling time in seconds")->capture_default_str();
-  sub->add_option("--deriv", args->deriv, "derivative j")->capture_default_str();
-  sub->add_option("--order", args->order, "polynomial order M >= j (default: M = j)");
-  sub->add_option("--at", args->at, "evaluation point: end, center or seconds")
-      ->capture_default_str();
+  args->design.Add(sub);
   sub->add_option("--sigma", args->sigma, "noise standard deviation")->capture_default_str();
   sub->add_option("--trials", args->trials, "number of noisy windows K")->capture_default_str();
   sub->add_option("--seed", args->seed, "seed of the noise generator (std::mt19937_64)")
@@ -162,7 +140,7 @@ const bool kRegistered = RegisterCommand("montecarlo", [](CLI::App& app) {
   sub->add_flag("--json", args->json,
                 "print one JSON object (empirical_variance, predicted_variance, crb_variance, "
                 "ratio, ...)");
-  sub->callback([args, window] { RunMonteCarlo(*args, window->count() > 0); });
+  sub->callback([args] { RunMonteCarlo(*args); });
 });
 
 }  // namespace

@@ -10,15 +10,12 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/estimator/streaming.h"
 #include "derivlab/plot/plot.h"
+#include "derivlab/text/number.h"
 
 namespace derivlab::analysis {
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using text::Num;
 
 [[noreturn]] void Refuse(const std::string& what) {
   throw std::invalid_argument("chen study: " + what);

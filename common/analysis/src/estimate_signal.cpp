@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "derivlab/text/number.h"
+
 namespace derivlab::analysis {
 
 SignalRows SortSignalRows(const CsvColumns& csv, const std::string& time_column,
@@ -74,9 +76,7 @@ namespace {
 
 std::string CsvNumber(double v) {
   if (!std::isfinite(v)) return std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf");
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
+  return text::Num(v, 12);
 }
 
 }  // namespace

@@ -8,15 +8,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "derivlab/text/number.h"
+
 namespace derivlab::estimator {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return text::Num(v, 12); }
 
 [[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument(what); }
 

@@ -19,9 +19,11 @@
 #include "derivlab/process/child.h"
 #include "launch.pb.h"
 
-#include "number_text.h"
+#include "derivlab/text/number.h"
 
 namespace derivlab::lab {
+
+using text::Num;
 
 namespace fs = std::filesystem;
 using config::FieldError;

@@ -9,9 +9,11 @@
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/pendulum/diagnosis.h"
 
-#include "number_text.h"
+#include "derivlab/text/number.h"
 
 namespace derivlab::lab {
+
+using text::Num;
 
 constexpr double kTs = 1e-3;          // the lab's sampling period (s)
 constexpr double kTimeOffset = -2.0;  // scenario time = plant time - 2 s (the side-step starts at -2)

@@ -10,9 +10,11 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/msg/topics.h"
 
-#include "number_text.h"
+#include "derivlab/text/number.h"
 
 namespace derivlab::lab {
+
+using text::Num;
 
 namespace {
 std::string Fmt(double v) { return Num(v, 6); }
