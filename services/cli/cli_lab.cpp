@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_lab.h"
 #include "command.h"
 #include "derivlab/config/textproto.h"
 #include "derivlab/lab/launcher.h"
@@ -113,7 +114,7 @@ void AddVariantFlags(CLI::App* sub, const std::shared_ptr<VariantArgs>& a, bool 
 }
 
 const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
-  CLI::App* lab = app.add_subcommand("lab", "the distributed lab: bring it up, hot-swap estimator variants");
+  CLI::App* lab = app.add_subcommand("lab", "the distributed lab: bring it up, hot-swap estimator variants, follow its events");
   lab->require_subcommand(1);
 
   auto up = std::make_shared<UpArgs>();
@@ -145,6 +146,8 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub = lab->add_subcommand("remove-variant", "remove a variant from the running lab");
   AddVariantFlags(sub, rm, false);
   sub->callback([rm] { RunVariant(*rm); });
+
+  AddLabEventsCommand(lab);
 });
 
 }  // namespace

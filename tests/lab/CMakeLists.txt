@@ -24,3 +24,8 @@ derivlab_gtest(derivlab_lab_scenario_test SOURCES scenario_test.cpp LIBS derivla
                LABELS lab pendulum multiprocess TIMEOUT 600)
 add_dependencies(derivlab_lab_scenario_test derivlab-plant derivlab-estimator derivlab-diagnosis
                  derivlab-controller derivlab-monitor)
+# lab::EventWatch and `derivlab lab events`: LabEvents heard on DDS domain 41.
+derivlab_gtest(derivlab_lab_event_watch_test SOURCES event_watch_test.cpp LIBS derivlab::lab
+               LABELS lab cli TIMEOUT 300)
+target_compile_definitions(derivlab_lab_event_watch_test PRIVATE DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(derivlab_lab_event_watch_test derivlab)

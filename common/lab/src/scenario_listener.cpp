@@ -156,8 +156,7 @@ void ScenarioListener::OnReports() {
 void ScenarioListener::OnEvents() {
   taken_ += lab_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& i) {
     if (!i.valid_data) return;
-    events_.push_back({std::string(msg::GetName(e.source)), e.seq, e.kind, e.t_s, e.value,
-                       std::string(msg::GetName(e.text))});
+    events_.push_back(FromMsg(e));
   });
 }
 

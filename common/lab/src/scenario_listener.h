@@ -14,6 +14,7 @@
 
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
+#include "derivlab/lab/event_watch.h"
 #include "derivlab/lab/step_joiner.h"
 #include "derivlab/msg/topics.h"
 
@@ -35,15 +36,6 @@ struct DiagnosisStep {
   std::uint64_t seq = 0;                       ///< the plant's step index k
   double x_m = 0.0, phi_m = 0.0;               ///< measured x (m) and phi (rad)
   double xd = 0.0, pd = 0.0, pdd = 0.0;        ///< x' (m/s), phi' (rad/s), phi'' (rad/s^2); NaN: none
-};
-
-/// One LabEvent as heard.
-struct HeardEvent {
-  std::string source;
-  std::uint64_t seq = 0;
-  derivlab_msg_LabEventKind kind = derivlab_msg_EVENT_FINISHED;
-  double t_s = 0.0, value = 0.0;
-  std::string text;
 };
 
 class ScenarioListener {

@@ -8,7 +8,6 @@
 #include "derivlab/msg/topics.h"
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/pendulum/diagnosis.h"
-
 #include "derivlab/text/number.h"
 
 namespace derivlab::lab {
