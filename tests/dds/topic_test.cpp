@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -147,6 +148,76 @@ TEST(Topic, DisposeIsSeenByTheReaderAsInstanceGone) {
   }
   EXPECT_TRUE(alive_seen);
   EXPECT_TRUE(gone_seen);
+}
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The wait blocks on the matched status: it returns once a peer that did not exist when it began
+// matched, long before its timeout. Bounds are generous (a loaded machine); only "after the peer
+// appeared" and "well before the timeout" are asserted.
+TEST(Topic, WaitForReadersReturnsOnceAReaderAppearsFromAnotherThread) {
+  UseDomain(178);
+  Participant p;
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.001), "test/wait_readers");
+  std::optional<Participant> peer;
+  std::optional<Reader<derivlab_msg_Measurement>> reader;
+  const auto start = Clock::now();
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    peer.emplace();
+    reader.emplace(*peer, SensorStreamQos(0.001, Delivery::kLossless), "test/wait_readers");
+  });
+  const bool matched = writer.WaitForReaders(1, 120.0);
+  const double waited_s = SecondsSince(start);
+  late.join();
+  ASSERT_TRUE(matched);
+  EXPECT_GE(writer.matched(), 1u);
+  EXPECT_GE(waited_s, 0.5);   // it did wait for the reader
+  EXPECT_LT(waited_s, 60.0);  // woken by the match, not by the 120 s timeout
+}
+
+TEST(Topic, WaitForWritersReturnsOnceAWriterAppearsFromAnotherThread) {
+  UseDomain(178);
+  Participant p;
+  Reader<derivlab_msg_Measurement> reader(p, SensorStreamQos(0.001, Delivery::kLossless), "test/wait_writers");
+  std::optional<Participant> peer;
+  std::optional<Writer<derivlab_msg_Measurement>> writer;
+  const auto start = Clock::now();
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    peer.emplace();
+    writer.emplace(*peer, SensorStreamQos(0.001), "test/wait_writers");
+  });
+  const bool matched = reader.WaitForWriters(1, 120.0);
+  const double waited_s = SecondsSince(start);
+  late.join();
+  ASSERT_TRUE(matched);
+  EXPECT_GE(reader.matched(), 1u);
+  EXPECT_GE(waited_s, 0.5);
+  EXPECT_LT(waited_s, 60.0);  // woken by the match, not by the 120 s timeout
+}
+
+TEST(Topic, WaitForReadersIsFalseAtItsTimeoutAndTrueAtOnceWhenAlreadyMatched) {
+  UseDomain(178);
+  Participant p;
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.001), "test/wait_timeout");
+  auto start = Clock::now();
+  EXPECT_FALSE(writer.WaitForReaders(1, 0.3));  // nobody reads this topic
+  double waited_s = SecondsSince(start);
+  EXPECT_GE(waited_s, 0.3);
+  EXPECT_LT(waited_s, 30.0);
+  EXPECT_FALSE(writer.WaitForReaders(1, 0.0));  // no timeout: does not block
+  EXPECT_FALSE(writer.WaitForReaders(1, -1.0));
+
+  Reader<derivlab_msg_Measurement> reader(p, SensorStreamQos(0.001, Delivery::kLossless), "test/wait_timeout");
+  ASSERT_TRUE(writer.WaitForReaders(1, 60.0));
+  EXPECT_TRUE(writer.WaitForReaders(1, 0.0));  // already matched: true without waiting
+  start = Clock::now();
+  EXPECT_FALSE(writer.WaitForReaders(2, 0.3));  // one reader is not two
+  waited_s = SecondsSince(start);
+  EXPECT_GE(waited_s, 0.3);
+  EXPECT_LT(waited_s, 30.0);
 }
 
 }  // namespace

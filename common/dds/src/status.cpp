@@ -1,5 +1,7 @@
 #include "derivlab/dds/status.h"
 
+#include <algorithm>
+#include <chrono>
 #include <new>
 
 namespace derivlab::dds {
@@ -73,14 +75,12 @@ void OnSampleRejected(dds_entity_t, const dds_sample_rejected_status_t st, void*
 }
 void OnPublicationMatched(dds_entity_t, const dds_publication_matched_status_t st, void* arg) {
   auto* s = S(arg);
-  s->counters.matched = st.current_count;
-  s->counters.matched_total = st.total_count;
+  s->SetMatched(st.current_count, st.total_count);
   Emit(s, StatusEvent::kMatched, st.current_count);
 }
 void OnSubscriptionMatched(dds_entity_t, const dds_subscription_matched_status_t st, void* arg) {
   auto* s = S(arg);
-  s->counters.matched = st.current_count;
-  s->counters.matched_total = st.total_count;
+  s->SetMatched(st.current_count, st.total_count);
   Emit(s, StatusEvent::kMatched, st.current_count);
 }
 void OnDataAvailable(dds_entity_t, void* arg) {
@@ -88,6 +88,27 @@ void OnDataAvailable(dds_entity_t, void* arg) {
   if (s->on_data) s->on_data();
 }
 }  // namespace
+
+void StatusState::SetMatched(std::uint32_t current, std::uint64_t total) {
+  {
+    // Under the lock, so a waiter that has just found too few peers is already waiting (or has
+    // not yet checked) when the count changes: the wake-up cannot fall in between.
+    const std::lock_guard lock(matched_mu_);
+    counters.matched = current;
+    counters.matched_total = total;
+  }
+  matched_cv_.notify_all();
+}
+
+bool StatusState::WaitMatched(std::uint32_t count, double timeout_s) const {
+  // NaN and negatives do not block; a century stands for "forever" without overflowing the clock.
+  constexpr double kForeverS = 100.0 * 365 * 24 * 3600;
+  const auto timeout = std::chrono::duration<double>(timeout_s > 0 ? std::min(timeout_s, kForeverS) : 0.0);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
+  std::unique_lock lock(matched_mu_);
+  return matched_cv_.wait_until(lock, until, [&] { return counters.matched.load() >= count; });
+}
 
 StatusCallback AlsoOnMatched(StatusCallback next, std::function<void()> on_matched) {
   return [next = std::move(next), on_matched = std::move(on_matched)](StatusEvent e, std::uint64_t total) {

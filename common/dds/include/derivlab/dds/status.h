@@ -7,9 +7,11 @@
 #include <dds/dds.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <mutex>
 #include <string>
 
 namespace derivlab::dds {
@@ -60,6 +62,12 @@ StatusCallback AlsoOnMatched(StatusCallback next, std::function<void()> on_match
 /// Listener state owned (heap, stable address) by a Reader/Writer.
 struct StatusState {
   StatusCounters counters;
+  /// Called by the publication/subscription-matched listener (a Cyclone thread): stores the
+  /// peers matched now (`current`) and ever (`total`) and wakes every WaitMatched.
+  void SetMatched(std::uint32_t current, std::uint64_t total);
+  /// Blocks until at least `count` peers are matched or `timeout_s` seconds passed (<= 0: does
+  /// not block); true when they matched. Woken by SetMatched, no polling. Any thread.
+  bool WaitMatched(std::uint32_t count, double timeout_s) const;
   StatusCallback callback;
   std::string topic;
   /// Reader only: called on Cyclone's receive thread when data arrived (see
@@ -68,6 +76,10 @@ struct StatusState {
   /// Reader only: the first exception a data listener threw (it must not unwind through
   /// Cyclone's C frames); see Reader::RethrowListenerError.
   std::exception_ptr listener_error;
+
+ private:
+  mutable std::mutex matched_mu_;               // orders SetMatched before a waiter's check
+  mutable std::condition_variable matched_cv_;  // notified on every matched-status change
 };
 
 /// Creates a listener that updates `state` for every status above and, with `data_available`,

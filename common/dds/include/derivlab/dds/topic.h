@@ -107,6 +107,7 @@ class Writer {
     if (!batch_) dds_write_flush(writer_.get());
   }
   /// Waits up to `timeout_s` for at least `count` matched readers; true when they matched.
+  /// Blocks on the publication-matched status (StatusState::WaitMatched), no polling.
   bool WaitForReaders(std::uint32_t count, double timeout_s) const;
   /// Waits up to `timeout_s` until every matched reliable reader acknowledged all samples.
   bool WaitForAcks(double timeout_s) const {
@@ -239,6 +240,7 @@ class Reader {
     Reader* reader_;
   };
   /// Waits up to `timeout_s` for at least `count` matched writers; true when they matched.
+  /// Blocks on the subscription-matched status (StatusState::WaitMatched), no polling.
   bool WaitForWriters(std::uint32_t count, double timeout_s) const;
   /// Writers matched now.
   std::uint32_t matched() const {
@@ -265,26 +267,13 @@ class Reader {
   Entity condition_;
 };
 
-namespace detail {
-/// Polls `matched()` every 10 ms up to the timeout (discovery has no waitable event here).
-template <class E>
-bool WaitMatched(const E& e, std::uint32_t count, double timeout_s) {
-  const dds_time_t end = dds_time() + ToDuration(timeout_s);
-  for (;;) {
-    if (e.matched() >= count) return true;
-    if (dds_time() >= end) return false;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-}
-}  // namespace detail
-
 template <class T>
 bool Writer<T>::WaitForReaders(std::uint32_t count, double timeout_s) const {
-  return detail::WaitMatched(*this, count, timeout_s);
+  return state_->WaitMatched(count, timeout_s);
 }
 template <class T>
 bool Reader<T>::WaitForWriters(std::uint32_t count, double timeout_s) const {
-  return detail::WaitMatched(*this, count, timeout_s);
+  return state_->WaitMatched(count, timeout_s);
 }
 
 }  // namespace derivlab::dds
