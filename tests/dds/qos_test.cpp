@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "derivlab/dds/topic.h"
+#include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
 #include "test_env.h"
 
@@ -88,6 +89,55 @@ TEST(EventQos, ALateJoinerGetsEveryEventInOrder) {
   for (int k = 0; k < kEvents; ++k) EXPECT_EQ(seqs[k], static_cast<unsigned long long>(k + 1)) << k;
 }
 
+TEST(SummaryQos, ALateJoinerGetsOnlyTheNewestSummaryOfEveryVariant) {
+  UseDomain(175);
+  const Qos q = SummaryQos();
+  dds_reliability_kind_t rel{};
+  dds_duration_t blocking = 0;
+  ASSERT_TRUE(dds_qget_reliability(q.get(), &rel, &blocking));
+  EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+  dds_durability_kind_t dur{};
+  ASSERT_TRUE(dds_qget_durability(q.get(), &dur));
+  EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_history_kind_t hist{};
+  int32_t depth = 0;
+  ASSERT_TRUE(dds_qget_history(q.get(), &hist, &depth));
+  EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 1);
+
+  Participant p;
+  Writer<derivlab_msg_VariantSummary> writer(p, SummaryQos());
+  EXPECT_EQ(writer.topic_name(), "derivlab/variant_summary");
+  auto summary = [](const char* id, unsigned long long seq) {
+    derivlab_msg_VariantSummary v{};
+    msg::SetName(v.variant_id, id);
+    v.seq = seq;
+    v.received = 100 * seq;
+    return v;
+  };
+  for (unsigned long long seq = 1; seq <= 3; ++seq) ASSERT_TRUE(writer.Write(summary("vel-x", seq)));
+  ASSERT_TRUE(writer.Write(summary("vel-phi", 1)));
+
+  Participant late;  // joins after every write
+  Reader<derivlab_msg_VariantSummary> reader(late, SummaryQos());
+  WaitSet ws(late);
+  std::vector<std::pair<std::string, unsigned long long>> got;
+  ws.Attach(reader.condition(), [&] {
+    reader.Take([&](const derivlab_msg_VariantSummary& v, const SampleInfo& info) {
+      if (!info.valid_data) return;
+      EXPECT_EQ(v.received, 100 * v.seq);
+      got.emplace_back(std::string(msg::GetName(v.variant_id)), v.seq);
+    });
+  });
+  const dds_time_t end = dds_time() + DDS_SECS(20);
+  while (got.size() < 2 && dds_time() < end) ws.WaitOnce(1.0);
+  ws.WaitOnce(0.2);  // nothing older may follow
+  std::sort(got.begin(), got.end());
+  ASSERT_EQ(got.size(), 2u) << ::testing::PrintToString(got);
+  EXPECT_EQ(got[0], std::make_pair(std::string("vel-phi"), 1ull));
+  EXPECT_EQ(got[1], std::make_pair(std::string("vel-x"), 3ull));
+}
+
 // Waits until `writer` saw a reader whose requested QoS it cannot offer.
 template <class T>
 bool WaitIncompatible(const Writer<T>& writer, double timeout_s) {
@@ -111,6 +161,7 @@ TEST(Presets, EachReaderMatchesItsWriter) {
   using H = derivlab_msg_ServiceHealth;
   using Ctl = derivlab_msg_EstimatorControl;
   using Ev = derivlab_msg_LabEvent;
+  using Sum = derivlab_msg_VariantSummary;
   // Stream writers of either delivery match the lossless reader of the same rate, and a reader
   // that does not know the rate (ts <= 0).
   Writer<M> latest(p, SensorStreamQos(0.001), "test/sensor_latest");
@@ -132,6 +183,8 @@ TEST(Presets, EachReaderMatchesItsWriter) {
   Reader<H> health_any(p, HealthQos(0.0), "test/health");
   Writer<Ev> ev(p, EventQos(), "test/event");
   Reader<Ev> ev_r(p, EventQos(), "test/event");
+  Writer<Sum> sum(p, SummaryQos(), "test/summary");
+  Reader<Sum> sum_r(p, SummaryQos(), "test/summary");
   EXPECT_TRUE(latest.WaitForReaders(2, 10.0));
   EXPECT_TRUE(lossless.WaitForReaders(1, 10.0));
   EXPECT_TRUE(est.WaitForReaders(2, 10.0));
@@ -139,6 +192,7 @@ TEST(Presets, EachReaderMatchesItsWriter) {
   EXPECT_TRUE(ctl.WaitForReaders(1, 10.0));
   EXPECT_TRUE(health.WaitForReaders(2, 10.0));
   EXPECT_TRUE(ev.WaitForReaders(1, 10.0));
+  EXPECT_TRUE(sum.WaitForReaders(1, 10.0));
   EXPECT_TRUE(latest_r.WaitForWriters(1, 10.0));
   EXPECT_TRUE(health_r.WaitForWriters(1, 10.0));
 }

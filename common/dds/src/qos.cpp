@@ -88,6 +88,14 @@ Qos StreamQos(double ts_s, Delivery delivery, int latest_depth) {
   }
   return q;
 }
+
+// Reliable (a blocked write gives up after `max_blocking_s`), transient-local, the newest
+// sample per key, 2 s automatic liveliness: state that late joiners need.
+Qos NewestPerKeyQos(double max_blocking_s) {
+  Qos q;
+  q.Reliable(max_blocking_s).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);
+  return q;
+}
 }  // namespace
 
 Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery, kLatestDepth); }
@@ -102,11 +110,9 @@ Qos CommandQos(double deadline_s) {
   return q;
 }
 
-Qos ControlQos() {
-  Qos q;
-  q.Reliable(1.0).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);
-  return q;
-}
+Qos ControlQos() { return NewestPerKeyQos(1.0); }
+
+Qos SummaryQos() { return NewestPerKeyQos(1.0); }
 
 Qos EventQos() {
   Qos q;
@@ -116,8 +122,7 @@ Qos EventQos() {
 }
 
 Qos HealthQos(double period_s) {
-  Qos q;
-  q.Reliable(0.1).KeepLast(1).TransientLocal().LivelinessAutomatic(2.0);
+  Qos q = NewestPerKeyQos(0.1);
   if (period_s > 0) q.Deadline(3.0 * period_s);
   return q;
 }

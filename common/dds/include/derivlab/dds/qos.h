@@ -13,6 +13,7 @@
 /// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 /// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
 /// | EventQos()                  | reliable    | transient-local | keep all         | none              | 2 s automatic    |
+/// | SummaryQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 ///
 /// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples (32 per
 /// variant for estimates) behind loses the oldest); kLossless is keep-all with flow control (the writer blocks while a
@@ -107,5 +108,11 @@ Qos HealthQos(double period_s);
 /// every sample kept (a few dozen per run), so that a reader that joins late, or reads after
 /// the writer's service ended its run but before it exited, still gets all of them in order.
 Qos EventQos();
+/// Results a service republishes as they change, one instance per thing summarised (the
+/// monitor's figures per variant): reliable, transient-local, the newest sample per key, so
+/// that a reader that joins late gets the current summary of every instance while the writer
+/// lives, and one that reads rarely finds only the newest. A writer never blocks on a slow
+/// reader (keep-last replaces its older sample).
+Qos SummaryQos();
 
 }  // namespace derivlab::dds
