@@ -7,7 +7,8 @@ int main(int argc, char** argv) {
   return service::RunMain(
       "monitor",
       "derivlab-monitor: compare every estimator variant live against the plant's ground truth; "
-      "write report.json, aligned.csv and plots at the end",
+      "publish each variant's figures on derivlab/variant_summary; write report.json, aligned.csv "
+      "and plots at the end",
       argc, argv,
       [&](const service::CommonFlags& flags) {
         auto settings = monitor::LoadMonitorSettings(flags.config);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "derivlab/monitor/report.h"
+#include "derivlab/service/event_writer.h"
 
 namespace derivlab::monitor_service {
 namespace {
@@ -18,6 +19,59 @@ monitor::EstimateQuality Quality(derivlab_msg_EstimateStatus s) {
     case derivlab_msg_ESTIMATE_NOT_READY: break;
   }
   return monitor::EstimateQuality::kNotReady;
+}
+
+derivlab_msg_VariantLiveliness LivelinessOf(monitor::Liveliness l) {
+  switch (l) {
+    case monitor::Liveliness::kAlive: return derivlab_msg_LIVELINESS_ALIVE;
+    case monitor::Liveliness::kLost: return derivlab_msg_LIVELINESS_LOST;
+    case monitor::Liveliness::kBack: return derivlab_msg_LIVELINESS_BACK;
+    case monitor::Liveliness::kRemoved: return derivlab_msg_LIVELINESS_REMOVED;
+    case monitor::Liveliness::kUnknown: break;
+  }
+  return derivlab_msg_LIVELINESS_UNKNOWN;
+}
+
+/// The sample of `v` (the same figures as its report.json entry).
+derivlab_msg_VariantSummary SampleOf(const monitor::VariantSummary& v) {
+  derivlab_msg_VariantSummary s{};
+  msg::SetName(s.variant_id, v.id);
+  msg::SetName(s.channel, v.channel);
+  s.deriv = static_cast<std::uint8_t>(v.design.deriv);
+  s.order = static_cast<std::uint8_t>(v.design.order);
+  s.window_s = v.design.window_s;
+  s.eval_offset_s = v.design.eval_offset_s;
+  s.segments = static_cast<std::uint32_t>(v.segments.size());
+  s.received = v.received;
+  s.matched = v.matched;
+  s.not_ready = v.not_ready;
+  s.degraded = v.degraded;
+  s.input_rejected = v.rejected;
+  s.unmatched = v.unmatched;
+  s.rmse = v.rmse;
+  s.delay_measured_s = v.delay_measured_s;
+  s.delay_predicted_s = v.delay_predicted_s;
+  s.noise_std_measured = v.noise_std_measured;
+  s.noise_std_predicted = v.noise_std_predicted;
+  s.error_std_aligned = v.error_std_aligned;
+  s.deadline_misses = v.deadline_misses;
+  s.latency_count = v.latency_count;
+  s.latency_p50_s = v.latency_p50_s;
+  s.latency_p99_s = v.latency_p99_s;
+  s.latency_max_s = v.latency_max_s;
+  s.latency_exact = v.latency_exact;
+  s.estimator_latency_p50_s = v.estimator_latency_p50_s;
+  s.estimator_latency_p99_s = v.estimator_latency_p99_s;
+  s.sequence_gaps = v.sequence_gaps;
+  s.gap_events = v.gap_events;
+  s.duplicates = v.duplicates;
+  s.out_of_order = v.out_of_order;
+  s.source_gaps = v.source_gaps;
+  s.source_out_of_order = v.source_out_of_order;
+  s.liveliness_lost = v.liveliness_lost;
+  s.writer_changes = v.writer_changes;
+  s.liveliness = LivelinessOf(v.liveliness);
+  return s;
 }
 
 }  // namespace
@@ -34,6 +88,8 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
       control_(svc.participant(), dds::ControlQos()),
+      summaries_(svc.participant(), dds::SummaryQos(),
+                 dds::TopicTraits<derivlab_msg_VariantSummary>::kName, svc.LogEvents("summary writer")),
       deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
       liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
@@ -251,9 +307,9 @@ nlohmann::json MonitorNode::Extra() const {
           {"services", services}};
 }
 
-bool MonitorNode::WriteReport(bool final_report) {
+bool MonitorNode::WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries) {
   try {
-    const auto files = monitor::WriteOutputs(out_dir_, monitor_, Extra(),
+    const auto files = monitor::WriteOutputs(out_dir_, monitor_, summaries, Extra(),
                                              final_report && settings_.plots, settings_.plot_last_s);
     for (const auto& w : files.warnings) svc_.log().warn("{}", w);
     if (final_report) {
@@ -264,6 +320,20 @@ bool MonitorNode::WriteReport(bool final_report) {
   } catch (const std::exception& e) {
     svc_.log().error("cannot write the report into {}: {}", out_dir_, e.what());
     return false;
+  }
+}
+
+void MonitorNode::PublishSummaries(const std::vector<monitor::VariantSummary>& summaries,
+                                   bool final_summary) {
+  ++summary_seq_;
+  for (const monitor::VariantSummary& v : summaries) {
+    derivlab_msg_VariantSummary s = SampleOf(v);
+    if (auto it = links_.find(v.id); it != links_.end()) msg::SetName(s.estimator, it->second.estimator);
+    msg::SetName(s.monitor, svc_.name());
+    s.seq = summary_seq_;
+    s.final_summary = final_summary;
+    s.pub_time_ns = dds::WallTimeNs();
+    if (!summaries_.Write(s)) svc_.health().write_timeouts++;
   }
 }
 
@@ -289,15 +359,23 @@ void MonitorNode::Tick() {
                         std::any_of(links_.begin(), links_.end(),
                                     [](const auto& l) { return !l.second.alive && !l.second.removed; });
   svc_.health().state = degraded ? derivlab_msg_SERVICE_DEGRADED : derivlab_msg_SERVICE_RUNNING;
-  if (settings_.print_table && !monitor_.trackers().empty()) {
-    const std::string table = monitor::FormatTable(monitor_.Summaries());
-    std::printf("monitor t=%.1f s\n%s", since_start_s, table.c_str());
-    std::fflush(stdout);
-  }
-  if (settings_.report_period_s > 0 &&
-      now - last_report_ns_ >= static_cast<long long>(settings_.report_period_s * 1e9)) {
-    WriteReport(false);
-    last_report_ns_ = now;
+  // The monitor reports when it prints its table or its report period elapsed: then the
+  // figures go on the topic too (computed once for all of them).
+  const bool table = settings_.print_table && !monitor_.trackers().empty();
+  const bool report = settings_.report_period_s > 0 &&
+                      now - last_report_ns_ >= static_cast<long long>(settings_.report_period_s * 1e9);
+  if (table || report) {
+    const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
+    if (table) {
+      const std::string text = monitor::FormatTable(summaries);
+      std::printf("monitor t=%.1f s\n%s", since_start_s, text.c_str());
+      std::fflush(stdout);
+    }
+    if (report) {
+      WriteReport(false, summaries);
+      last_report_ns_ = now;
+    }
+    PublishSummaries(summaries, false);
   }
   svc_.MaybePublishHealth();
 }
@@ -364,10 +442,18 @@ int MonitorNode::Run() {
     OnEstimate(e, info, dds::WallTimeNs());
   });
   CountSilence(dds::WallTimeNs());
-  const bool ok = WriteReport(true);
+  const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
+  PublishSummaries(summaries, true);
+  const bool ok = WriteReport(true, summaries);
   std::printf("monitor final table (%zu variant(s), %.1f s)\n%s", monitor_.trackers().size(),
-              svc_.uptime_s(), monitor::FormatTable(monitor_.Summaries()).c_str());
+              svc_.uptime_s(), monitor::FormatTable(summaries).c_str());
   std::fflush(stdout);
+  // A reader that has not got the final summaries when this process exits never will
+  // (transient-local data leaves with its writer).
+  if (!summaries_.WaitForAcks(service::EventWriter::kEndAckTimeoutS)) {
+    svc_.log().warn("not every reader acknowledged the final variant summaries within {} s",
+                    service::EventWriter::kEndAckTimeoutS);
+  }
   truth_.RethrowListenerError();  // the report holds what came in before; the error says why
   estimates_.RethrowListenerError();
   return ok ? 0 : 1;

@@ -4,6 +4,11 @@
 /// live) and health; feeds derivlab::monitor; prints the table every table period; writes
 /// report.json, aligned.csv and the plots at the end.
 ///
+/// Its results travel on "derivlab/variant_summary" (SummaryQos, one instance per variant):
+/// each time the monitor reports (prints its table, writes report.json) it publishes every
+/// variant's figures, and at its end the final ones (final_summary, the figures of the final
+/// report.json) and waits for the readers' acknowledgements before it exits.
+///
 /// Per variant it also counts, from the estimates' DDS source timestamps, the deadline misses of
 /// the variant's estimate instance (each StreamDeadlineS(Ts) without an estimate while the writer is alive is
 /// one miss, as DDS counts requested-deadline-missed per instance; not counted once the plant
@@ -24,6 +29,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -64,7 +70,8 @@ class MonitorNode {
   void CountSilence(long long now_ns);
   void Tick();
   nlohmann::json Extra() const;
-  bool WriteReport(bool final_report);
+  bool WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries);
+  void PublishSummaries(const std::vector<monitor::VariantSummary>& summaries, bool final_summary);
 
   service::Service& svc_;
   monitor::MonitorSettings settings_;
@@ -74,6 +81,8 @@ class MonitorNode {
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
+  dds::Writer<derivlab_msg_VariantSummary> summaries_;
+  std::uint64_t summary_seq_ = 0;  // reports published (derivlab_msg_VariantSummary.seq)
   std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
   std::map<std::string, VariantLink> links_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service

@@ -87,7 +87,7 @@ TEST(Report, WritesReportCsvAndPlots) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("derivlab-monitor-report-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
-  const OutputFiles f = WriteOutputs(dir, m, {}, plot::GnuplotAvailable(), 0.5);
+  const OutputFiles f = WriteOutputs(dir, m, m.Summaries(), {}, plot::GnuplotAvailable(), 0.5);
   ASSERT_TRUE(std::filesystem::exists(dir / "report.json"));
   std::ifstream rj(dir / "report.json");
   const auto j = nlohmann::json::parse(rj);

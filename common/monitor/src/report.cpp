@@ -119,10 +119,10 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
 }
 
 OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monitor,
-                         const nlohmann::json& extra, bool plots, double plot_last_s) {
+                         const std::vector<VariantSummary>& summaries, const nlohmann::json& extra,
+                         bool plots, double plot_last_s) {
   OutputFiles files;
   std::filesystem::create_directories(dir);
-  const std::vector<VariantSummary> summaries = monitor.Summaries();
 
   files.report_json = dir / "report.json";
   {

@@ -39,7 +39,10 @@ struct OutputFiles {
 /// monitor_truth_vs_estimates.png (the last `plot_last_s` seconds) and monitor_error.png into
 /// `dir` (created if needed). A failing plot is a warning, not an error; a report that cannot
 /// be written throws std::runtime_error naming the file.
+/// report.json holds `summaries` (monitor.Summaries(), taken by the caller so that it can
+/// publish or print the very figures the report holds).
 OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monitor,
+                         const std::vector<VariantSummary>& summaries,
                          const nlohmann::json& extra = nlohmann::json::object(),
                          bool plots = true, double plot_last_s = 1.0);
 
