@@ -170,7 +170,7 @@ DistributedResult RunDistributedScenario(const DistributedSpec& spec, const pend
   out.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   out.services = run.services.Outcomes();
   FindFailedService(out);
-  if (spec.monitor) ReadMonitorReport(spec.dir, out);
+  if (spec.monitor) FillMonitored(run.heard, out);
   BuildResult(spec, designs, run.heard, out);
   return std::move(out);
 }

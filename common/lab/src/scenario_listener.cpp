@@ -32,6 +32,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       commands_(participant_, dds::CommandQos(10.0)),
       reports_(participant_, dds::ControlQos()),
       lab_events_(participant_, dds::EventQos()),
+      variant_summaries_(participant_, dds::SummaryQos()),
       ws_(participant_),
       joiner_(DiagnosisJoin()),
       diag_x_(joiner_.VariantIndex("diag-x")),
@@ -42,6 +43,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
   ws_.Attach(commands_.condition(), [this] { OnCommands(); });
   ws_.Attach(reports_.condition(), [this] { OnReports(); });
   ws_.Attach(lab_events_.condition(), [this] { OnEvents(); });
+  ws_.Attach(variant_summaries_.condition(), [this] { OnSummaries(); });
 }
 
 int ScenarioListener::Wait(double timeout_s) {
@@ -158,6 +160,14 @@ void ScenarioListener::OnEvents() {
     if (!i.valid_data) return;
     events_.push_back({std::string(msg::GetName(e.source)), e.seq, e.kind, e.t_s, e.value,
                        std::string(msg::GetName(e.text))});
+  });
+}
+
+void ScenarioListener::OnSummaries() {
+  taken_ += variant_summaries_.Take([&](const derivlab_msg_VariantSummary& v, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    const auto [it, first] = summaries_.try_emplace(std::string(msg::GetName(v.variant_id)), v);
+    if (!first && v.seq >= it->second.seq) it->second = v;
   });
 }
 

@@ -2,12 +2,14 @@
 // What the scenario process hears on DDS during a distributed run: per plant step the
 // measurement, the ground truth, the estimates it traces and the command; the steps whose
 // measurement joined with both diagnosis estimates (lab::StepJoiner, the diagnosis service's
-// gap policy); the fault report; the services' LabEvents. One waitset with a read condition per reader, waited on with a
+// gap policy); the fault report; the services' LabEvents; the monitor's newest summary of each
+// variant (derivlab/variant_summary). One waitset with a read condition per reader, waited on with a
 // timeout so that the caller can check its child processes on every wake-up.
 
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,6 +74,8 @@ class ScenarioListener {
   const std::optional<derivlab_msg_FaultReport>& report() const noexcept { return report_; }
   /// Every event heard, in arrival order.
   const std::vector<HeardEvent>& events() const noexcept { return events_; }
+  /// The monitor's newest summary of each variant, by variant id.
+  const std::map<std::string, derivlab_msg_VariantSummary>& summaries() const noexcept { return summaries_; }
 
  private:
   StepData& At(std::uint64_t k);
@@ -81,6 +85,7 @@ class ScenarioListener {
   void OnCommands();
   void OnReports();
   void OnEvents();
+  void OnSummaries();
   void FlushJoined();
 
   Say say_;
@@ -91,6 +96,7 @@ class ScenarioListener {
   dds::Reader<derivlab_msg_ControlCommand> commands_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
   dds::Reader<derivlab_msg_LabEvent> lab_events_;
+  dds::Reader<derivlab_msg_VariantSummary> variant_summaries_;
   dds::WaitSet ws_;
   int taken_ = 0;
   std::vector<StepData> steps_;
@@ -99,6 +105,7 @@ class ScenarioListener {
   std::vector<DiagnosisStep> diagnosis_steps_;
   std::optional<derivlab_msg_FaultReport> report_;
   std::vector<HeardEvent> events_;
+  std::map<std::string, derivlab_msg_VariantSummary> summaries_;
   int last_mode_ = -1;
   std::uint64_t last_truth_ = 0;
 };

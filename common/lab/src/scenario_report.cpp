@@ -353,9 +353,8 @@ std::string ScenarioReport::ToText() const {
                       m.delay_measured_s * 1e3, m.delay_predicted_s * 1e3, m.rmse, m.noise_std_measured);
         o << buf;
       }
-    } else if (!p.monitor_note.empty()) {
-      o << p.monitor_note << "\n";
     }
+    if (!p.monitor_note.empty()) o << p.monitor_note << "\n";
   }
   o << "files:";
   for (const auto& f : files) o << " " << f;

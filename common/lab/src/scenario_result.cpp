@@ -2,11 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
-#include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "derivlab/pendulum/diagnosis.h"
 #include "derivlab/pendulum/score.h"
@@ -16,23 +12,6 @@ namespace derivlab::lab {
 namespace {
 
 namespace pd = derivlab::pendulum;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-MonitoredVariant ParseVariant(const nlohmann::json& v) {
-  MonitoredVariant m;
-  m.id = v.value("id", "");
-  m.channel = v.value("channel", "");
-  m.deriv = v.value("deriv", 0);
-  m.order = v.value("order", 0);
-  m.window_s = v.value("window_s", 0.0);
-  auto num = [&](const char* k) { return v.contains(k) && v[k].is_number() ? v[k].get<double>() : kNaN; };
-  m.delay_measured_s = num("delay_measured_s");
-  m.delay_predicted_s = num("delay_predicted_s");
-  m.rmse = num("rmse");
-  m.noise_std_measured = num("noise_std_measured");
-  m.received = v.value("received", 0ull);
-  return m;
-}
 
 /// The plant time of step k (s).
 double StepTime(std::uint64_t k) { return static_cast<double>(k) * kTs + kTimeOffset; }
@@ -140,16 +119,33 @@ std::string FailureOf(const DistributedResult& out, double t_end) {
 
 }  // namespace
 
-void ReadMonitorReport(const std::filesystem::path& dir, DistributedResult& out) {
-  try {
-    const auto file = dir / "monitor" / "report.json";
-    std::ifstream in(file);
-    if (!in) throw std::runtime_error("no " + file.string());
-    const auto j = nlohmann::json::parse(in);
-    for (const auto& v : j.at("variants")) out.monitored.push_back(ParseVariant(v));
-    std::sort(out.monitored.begin(), out.monitored.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  } catch (const std::exception& e) {
-    out.monitor_note = std::string("no monitor table: ") + e.what();
+void FillMonitored(const ScenarioListener& heard, DistributedResult& out) {
+  bool final_heard = false;
+  std::uint64_t report = 0;
+  for (const auto& [id, v] : heard.summaries()) {  // a map: sorted by id
+    MonitoredVariant m;
+    m.id = id;
+    m.channel = std::string(msg::GetName(v.channel));
+    m.deriv = v.deriv;
+    m.order = v.order;
+    m.window_s = v.window_s;
+    m.delay_measured_s = v.delay_measured_s;
+    m.delay_predicted_s = v.delay_predicted_s;
+    m.rmse = v.rmse;
+    m.noise_std_measured = v.noise_std_measured;
+    m.received = v.received;
+    out.monitored.push_back(std::move(m));
+    final_heard = final_heard || v.final_summary;
+    report = std::max<std::uint64_t>(report, v.seq);
+  }
+  if (out.monitored.empty()) {
+    const ServiceOutcome* monitor = FindOutcome(out, "monitor");
+    out.monitor_note = std::string("no monitor table: derivlab-monitor published no summary on ") +
+                       dds::TopicTraits<derivlab_msg_VariantSummary>::kName +
+                       (monitor != nullptr && !monitor->description.empty() ? " (" + monitor->description + ")" : "");
+  } else if (!final_heard) {
+    out.monitor_note = "derivlab-monitor's final summaries did not arrive: the table holds its report " +
+                       std::to_string(report) + ", taken while it ran";
   }
 }
 

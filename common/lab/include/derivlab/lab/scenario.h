@@ -77,8 +77,10 @@ struct DistributedResult {
   std::string failed_name;           ///< "" or that process's name
   double wall_s = 0.0;               ///< from the first start to the last exit
   std::uint64_t steps = 0;           ///< plant steps observed
-  std::vector<MonitoredVariant> monitored;  ///< from <dir>/monitor/report.json (empty without)
-  std::string monitor_note;          ///< why there is no monitor table, if there is none
+  /// The monitor's newest summary of each variant, heard on derivlab/variant_summary (its
+  /// final one when the run ended normally); sorted by id; empty without a monitor.
+  std::vector<MonitoredVariant> monitored;
+  std::string monitor_note;          ///< why there is no monitor table, or why it is not final
 };
 
 /// Runs the scenario across processes; throws std::runtime_error when a config cannot be

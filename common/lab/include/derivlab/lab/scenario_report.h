@@ -104,7 +104,7 @@ struct ProcessesFigures {
   bool fault_report_received = false;  ///< derivlab-diagnosis published its report
   std::string failed_service;       ///< "" or the first process that failed and why
   std::vector<MonitoredVariant> monitor;  ///< empty: see monitor_note
-  std::string monitor_note;         ///< why there is no monitor table
+  std::string monitor_note;         ///< why there is no monitor table, or why it is not final
 };
 
 /// Every figure of one scenario report.
