@@ -1,10 +1,12 @@
 // lab::RunDistributedScenario called as a library: every service a process on loopback DDS
-// (domain 79), the run's outcome taken from DDS (LabEvents, fault report, commands), not logs.
+// (domain 79), the run's outcome taken from DDS (LabEvents, fault report, commands, the
+// monitor's variant summaries), not from logs or files.
 #include "derivlab/lab/scenario.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -25,7 +27,8 @@ TEST(DistributedScenario, ALockstepRunIsDiagnosedScoredAndItsEventsComeFromDds) 
   fs::remove_all(spec.dir);
   fs::create_directories(spec.dir);
   spec.bin_dir = DERIVLAB_BIN_DIR;
-  spec.monitor = false;
+  spec.monitor = true;
+  spec.monitor_plots = false;
   spec.progress = false;
   const DistributedResult d = RunDistributedScenario(spec, pendulum::DesignLab(pendulum::PendulumParams{}));
   ASSERT_TRUE(d.failed_service.empty()) << d.failed_service;
@@ -47,6 +50,37 @@ TEST(DistributedScenario, ALockstepRunIsDiagnosedScoredAndItsEventsComeFromDds) 
     EXPECT_TRUE(fs::exists(spec.dir / f)) << f;
   }
   for (const auto& s : d.services) EXPECT_FALSE(s.failed) << s.name << ": " << s.description;
+
+  // The monitor's table, heard on derivlab/variant_summary: its final summary of every variant
+  // the estimators host, sorted by id, each measured over the whole lockstep run.
+  EXPECT_EQ(d.monitor_note, "");
+  std::vector<std::string> ids;
+  for (const auto& m : d.monitored) ids.push_back(m.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"diag-phi", "diag-x", "fig4-phi", "vel-phi", "vel-phi-slow", "vel-x",
+                                           "vel-x-slow"}));
+  for (const MonitoredVariant& m : d.monitored) {
+    SCOPED_TRACE(m.id);
+    EXPECT_EQ(m.received, 9101u);  // one estimate per plant step
+    EXPECT_TRUE(m.channel == "x" || m.channel == "phi") << m.channel;
+    EXPECT_TRUE(m.deriv == 1 || m.deriv == 2) << m.deriv;
+    EXPECT_GE(m.order, m.deriv);
+    EXPECT_GT(m.window_s, 0.0);
+    EXPECT_TRUE(std::isfinite(m.rmse) && m.rmse > 0.0) << m.rmse;
+    EXPECT_TRUE(std::isfinite(m.noise_std_measured) && m.noise_std_measured > 0.0) << m.noise_std_measured;
+    ASSERT_TRUE(std::isfinite(m.delay_measured_s));
+    ASSERT_TRUE(std::isfinite(m.delay_predicted_s));
+    // Theorem 1: the measured delay is the design's (a few samples of 1 ms on a fitted signal).
+    EXPECT_NEAR(m.delay_measured_s, m.delay_predicted_s, 0.015);
+  }
+  // diag-phi: phi'' with M = 2 over 160 ms lags by T/2.
+  const auto diag_phi = std::find_if(d.monitored.begin(), d.monitored.end(),
+                                     [](const MonitoredVariant& m) { return m.id == "diag-phi"; });
+  ASSERT_NE(diag_phi, d.monitored.end());
+  EXPECT_EQ(diag_phi->channel, "phi");
+  EXPECT_EQ(diag_phi->deriv, 2);
+  EXPECT_EQ(diag_phi->order, 2);
+  EXPECT_NEAR(diag_phi->window_s, 0.16, 1e-12);
+  EXPECT_NEAR(diag_phi->delay_predicted_s, 0.08, 1e-9);
   fs::remove_all(spec.dir);
 }
 

@@ -6,11 +6,12 @@ derivlab_gtest(derivlab_monitor_test
        nlohmann_json::nlohmann_json
   LABELS monitor unit)
 
-# Real processes on loopback DDS; each test uses its own domain (40-59). SERIAL: four 1 kHz
-# processes per test are enough load for this 2-core machine.
+# Real processes on loopback DDS (and a derivlab/variant_summary reader in the test); each test
+# uses its own domain (40-59). SERIAL: four 1 kHz processes per test are enough load for this
+# 2-core machine.
 derivlab_gtest(derivlab_monitor_lab_test
   SOURCES monitor_lab_test.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS nlohmann_json::nlohmann_json derivlab::dds derivlab::msg
   LABELS monitor lab multiprocess
   TIMEOUT 240
   SERIAL)

@@ -1,6 +1,6 @@
 // Multi-process tests of the live A/B monitor: real derivlab-plant, derivlab-estimator and
 // derivlab-monitor processes on loopback DDS (each test its own domain, 40-59), judged from the
-// monitor's report.json. Tolerances are in samples or percent and hold on a loaded machine;
+// monitor's report.json and its summaries on derivlab/variant_summary. Tolerances are in samples or percent and hold on a loaded machine;
 // nothing here asserts a speed.
 //
 // Choice of noise and window: Chen's x1 with Ts = 1 ms, T = 50 ms, sensor sigma = 1. The
@@ -12,10 +12,14 @@
 // (15 000 correlated estimates, window 51 samples) the std estimate itself scatters by ~2 %.
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "derivlab/dds/topic.h"
+#include "derivlab/dds/waitset.h"
+#include "derivlab/msg/topics.h"
 #include "lab_process.h"
 
 namespace derivlab::monitor::testing {
@@ -206,6 +210,74 @@ TEST(MonitorLab, StoppedPlantCountsDeadlineMissesAndRecovers) {
   ExpectInSequence(a);
   EXPECT_NEAR(a["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << a.dump(1);
   EXPECT_GE(a["received"].get<double>(), 0.95 * plant_s / kTs);
+}
+
+// The monitor's results on DDS: while it runs, a summary per variant each time it prints its
+// table; at its end the final one per variant, with the very figures of report.json, delivered
+// before the process exited.
+TEST(MonitorLab, EveryVariantsSummaryIsPublishedWhileRunningAndFinallyAsInTheReport) {
+  Lab lab("monitor-summary", 45);
+  dds::Participant p(45);
+  dds::Reader<derivlab_msg_VariantSummary> reader(p, dds::SummaryQos());  // before the monitor starts
+  dds::WaitSet ws(p);
+  std::map<std::string, derivlab_msg_VariantSummary> newest;
+  std::map<std::string, int> running;  // summaries heard with final_summary false
+  ws.Attach(reader.condition(), [&] {
+    reader.Take([&](const derivlab_msg_VariantSummary& v, const dds::SampleInfo& info) {
+      if (!info.valid_data) return;
+      const std::string id(msg::GetName(v.variant_id));
+      if (newest.count(id)) EXPECT_GE(v.seq, newest[id].seq) << id;
+      newest[id] = v;
+      if (!v.final_summary) ++running[id];
+    });
+  });
+  const double plant_s = 6;
+  const auto report = RunLab(lab,
+                             {{"est-m1", EstimatorConfig("est-m1", "m1", 1)},
+                              {"est-m2", EstimatorConfig("est-m2", "m2", 2)}},
+                             plant_s, [&](Lab&) {
+                               const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+                               while ((running["m1"] == 0 || running["m2"] == 0) &&
+                                      std::chrono::steady_clock::now() < end) {
+                                 ws.WaitOnce(1.0);
+                               }
+                             });
+  // What arrived up to the monitor's exit: it waited for this reader's acknowledgement.
+  ws.WaitOnce(0.5);
+  EXPECT_GE(running["m1"], 1) << lab.Logs();
+  EXPECT_GE(running["m2"], 1) << lab.Logs();
+  ASSERT_TRUE(report.contains("variants")) << lab.Logs();
+  ASSERT_EQ(newest.size(), 2u) << lab.Logs();
+  for (const char* id : {"m1", "m2"}) {
+    SCOPED_TRACE(id);
+    const derivlab_msg_VariantSummary& v = newest.at(id);
+    const auto r = Variant(report, id);
+    ASSERT_FALSE(r.is_null()) << report.dump(1);
+    EXPECT_TRUE(v.final_summary);
+    EXPECT_EQ(v.seq, newest.begin()->second.seq);  // one report: every variant's final summary
+    EXPECT_EQ(msg::GetName(v.estimator), std::string("est-") + id);
+    EXPECT_EQ(msg::GetName(v.monitor), "monitor");
+    EXPECT_EQ(msg::GetName(v.channel), "x1");
+    EXPECT_GT(v.pub_time_ns, 0);
+    EXPECT_EQ(v.liveliness, derivlab_msg_LIVELINESS_ALIVE);
+    EXPECT_EQ(v.segments, 1u);
+    // The final summary holds report.json's numbers to the last digit.
+    EXPECT_EQ(v.deriv, r["deriv"].get<int>());
+    EXPECT_EQ(v.order, r["order"].get<int>());
+    EXPECT_EQ(v.window_s, r["window_s"].get<double>());
+    EXPECT_EQ(v.received, r["received"].get<std::uint64_t>());
+    EXPECT_EQ(v.matched, r["matched"].get<std::uint64_t>());
+    EXPECT_GE(v.received, 0.95 * plant_s / kTs);
+    EXPECT_EQ(v.rmse, r["rmse"].get<double>());
+    EXPECT_EQ(v.delay_measured_s, r["delay_measured_s"].get<double>());
+    EXPECT_EQ(v.delay_predicted_s, r["delay_predicted_s"].get<double>());
+    EXPECT_EQ(v.noise_std_measured, r["noise_std_measured"].get<double>());
+    EXPECT_EQ(v.noise_std_predicted, r["noise_std_predicted"].get<double>());
+    EXPECT_EQ(v.latency_p50_s, r["latency_p50_s"].get<double>());
+    EXPECT_EQ(v.sequence_gaps, r["sequence_gaps"].get<std::uint64_t>());
+  }
+  EXPECT_EQ(newest.at("m1").order, 1);
+  EXPECT_EQ(newest.at("m2").order, 2);
 }
 
 TEST(MonitorService, BadConfigIsOneClearErrorNamingFileFieldAndValue) {
