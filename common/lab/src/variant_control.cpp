@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "derivlab/dds/qos.h"
+#include "derivlab/dds/waitset.h"
 #include "derivlab/estimator/design.h"
 #include "derivlab/msg/topics.h"
 
@@ -107,9 +108,10 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
 
   // Confirmation: an estimate of the variant that shows the requested parameters (or, for a
   // removal, its instance disposed).
+  // Woken by the estimates' read condition (no polling) until the confirmation or the timeout.
   const dds_time_t end = dds_time() + dds::ToDuration(timeout_s);
-  std::string seen;
-  while (!reply.confirmed && dds_time() < end) {
+  dds::WaitSet ws(p);
+  ws.Attach(estimates.condition(), [&] {
     estimates.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       if (reply.confirmed || msg::GetName(e.variant_id) != r.id) return;
       if (r.action == VariantRequest::Action::kRemove) {
@@ -132,7 +134,9 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
                         ", source seq " + std::to_string(e.source_seq) + ")";
       }
     });
-    if (!reply.confirmed) dds_sleepfor(DDS_MSECS(20));
+  });
+  for (dds_time_t now = dds_time(); !reply.confirmed && now < end; now = dds_time()) {
+    ws.WaitOnce(static_cast<double>(end - now) * 1e-9);
   }
   if (!reply.confirmed) {
     reply.message = "request delivered to " + std::to_string(readers) +
