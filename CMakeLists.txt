@@ -1,6 +1,6 @@
 # derivlab: least-squares derivative estimation and a distributed lab to compare estimators.
 cmake_minimum_required(VERSION 3.25)
-project(derivlab VERSION 0.1.0 LANGUAGES C CXX)
+project(derivlab VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

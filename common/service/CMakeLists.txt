@@ -2,5 +2,5 @@
 add_library(derivlab_service STATIC src/service.cpp src/event_writer.cpp)
 target_include_directories(derivlab_service PUBLIC include)
 target_link_libraries(derivlab_service PUBLIC derivlab::dds derivlab::msg derivlab::config
-                      spdlog::spdlog CLI11::CLI11 Threads::Threads PRIVATE derivlab::process)
+                      spdlog::spdlog CLI11::CLI11 Threads::Threads PRIVATE derivlab::process derivlab::version)
 add_library(derivlab::service ALIAS derivlab_service)

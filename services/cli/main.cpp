@@ -4,6 +4,7 @@
 #include <map>
 
 #include "command.h"
+#include "derivlab/version.h"
 
 namespace derivlab::cli {
 namespace {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   using namespace derivlab::cli;
   CLI::App app{"derivlab: derivatives of noisy sampled signals by least-squares polynomial "
                "fits (Mai & Hillermeier), and a lab to compare estimators"};
+  app.set_version_flag("--version", std::string("derivlab ") + derivlab::kVersion);
   app.require_subcommand(1);
   for (auto& [name, factory] : Registry()) factory(app);
   try {

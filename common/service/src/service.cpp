@@ -11,6 +11,7 @@
 
 #include "derivlab/config/textproto.h"
 #include "derivlab/process/environment.h"
+#include "derivlab/version.h"
 
 namespace derivlab::service {
 
@@ -59,6 +60,7 @@ int RunMain(const std::string& service_kind, const std::string& description, int
       ->check(CLI::NonNegativeNumber);
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn or error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.set_version_flag("--version", "derivlab-" + service_kind + " " + kVersion);
   app.footer(
       "Environment: DERIVLAB_DOMAIN (DDS domain id, default 0), CYCLONEDDS_URI (use the\n"
       "loopback profile deploy/cyclonedds/loopback.xml here), DERIVLAB_OUT (output folder).");
