@@ -53,3 +53,6 @@ if(DERIVLAB_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   derivlab_add_subdirectories(bench)
 endif()
+
+# The installable C++ package (cmake --install): config files, components, derivlab.pc.
+include(cmake/package.cmake)

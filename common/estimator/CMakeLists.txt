@@ -1,7 +1,12 @@
 # The least-squares derivative estimator (designs, streaming and batch estimation) and the
-# variant bank a service hosts. Plain C++ with Eigen: no DDS, no protobuf.
+# variant bank a service hosts. Plain C++ with Eigen: no DDS, no protobuf. Installed as the
+# package component derivlab::estimator (cmake/package.cmake).
 add_library(derivlab_estimator STATIC src/design.cpp src/design_error.cpp src/refusal.cpp
             src/streaming.cpp src/variant_bank.cpp)
-target_include_directories(derivlab_estimator PUBLIC include)
+target_include_directories(derivlab_estimator PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(derivlab_estimator PUBLIC Eigen3::Eigen PRIVATE derivlab::text)
+target_compile_features(derivlab_estimator PUBLIC cxx_std_20)
+set_target_properties(derivlab_estimator PROPERTIES EXPORT_NAME estimator
+                      POSITION_INDEPENDENT_CODE ON)
 add_library(derivlab::estimator ALIAS derivlab_estimator)
