@@ -4,9 +4,11 @@
 #include <cstdlib>
 #include <exception>
 #include <stdexcept>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "derivlab/version.h"
 #include "health_check.h"
 
 int main(int argc, char** argv) {
@@ -14,6 +16,7 @@ int main(int argc, char** argv) {
   if (const char* name = std::getenv("DERIVLAB_SERVICE_NAME")) options.service = name;
   CLI::App app{"derivlab-health: is a derivlab service healthy? Reads its health on DDS domain "
                "$DERIVLAB_DOMAIN; exit 0 = running and publishing, 1 = unhealthy, 2 = bad flag or environment"};
+  app.set_version_flag("--version", std::string("derivlab-health ") + derivlab::kVersion);
   app.add_option("--service", options.service,
                  "service name (default: $DERIVLAB_SERVICE_NAME)");
   app.add_option("--timeout-s", options.timeout_s, "seconds to wait for a fresh health sample")
