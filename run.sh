@@ -18,6 +18,7 @@ packages=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev libboost-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest
 )
 
 log() { printf '[run.sh] %s\n' "$*" >&2; }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,13 +81,13 @@ estimator::StreamConfig Design(const EstimateArgs& a, bool ts_given,
     config.n = flags::WindowSamples(a.window_s, a.ts_s);
   } else {
     config.ts_s = analysis::MedianSpacing(rows.used_t_s);
-    const double ratio = a.window_s / config.ts_s;
-    config.n = static_cast<int>(std::lround(ratio));
-    if (config.n < 1 || std::abs(ratio - config.n) > 1e-3 * ratio) {
+    const std::optional<int> n = analysis::SamplesOnSpacing(a.window_s, config.ts_s);
+    if (!n) {
       throw UsageError("--window " + flags::Num(a.window_s) + " is not a whole number of the "
                        "file's median sample spacing " + flags::Num(config.ts_s) + " s (" +
-                       flags::Num(ratio) + "); pass --ts");
+                       flags::Num(a.window_s / config.ts_s) + "); pass --ts");
     }
+    config.n = *n;
   }
   config.at = flags::ParseAt(a.at, config.n * config.ts_s);
   flags::Refused("the estimator refused the design", [&] {

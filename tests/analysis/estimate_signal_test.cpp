@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -142,6 +144,44 @@ TEST(EstimateSignal, NonUniformTimestampsAreFittedExactly) {
 TEST(EstimateSignal, MedianSpacingIgnoresOneGap) {
   EXPECT_NEAR(MedianSpacing({0.0, 0.001, 0.002, 0.010, 0.011}), 0.001, 1e-15);
   EXPECT_THROW(MedianSpacing({0.0}), std::invalid_argument);
+}
+
+TEST(EstimateSignal, RowEstimatesGiveOneOutcomePerInputRow) {
+  // Rows: 10 good ones with y = 5t, a NaN value, a duplicate time, then 10 more good ones.
+  std::string text = "t,y\n";
+  for (int i = 0; i < 20; ++i) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", i * 0.001, 5 * i * 0.001);
+    text += buf;
+    if (i == 9) {
+      std::snprintf(buf, sizeof buf, "0.0095,nan\n%.17g,1000\n", i * 0.001);  // NaN, same time
+      text += buf;
+    }
+  }
+  const SignalEstimate e = EstimateSignal(SortSignalRows(Read(text), "t", "y"),
+                                          Spec(1, 1, 4, estimator::BatchMode::kCausal));
+  const std::vector<RowEstimate> rows = RowEstimates(e);
+  ASSERT_EQ(rows.size(), 22u);
+  for (std::size_t r = 0; r < 4; ++r) {
+    EXPECT_STREQ(rows[r].status, "not-ready") << r;
+    EXPECT_TRUE(std::isnan(rows[r].value) && std::isnan(rows[r].t_eval_s)) << r;
+  }
+  EXPECT_STREQ(rows[10].status, "rejected-not-finite");
+  EXPECT_STREQ(rows[11].status, "rejected-duplicate-time");
+  EXPECT_TRUE(std::isnan(rows[10].value) && std::isnan(rows[11].t_eval_s));
+  for (std::size_t r : {4u, 9u, 12u, 21u}) {
+    EXPECT_STREQ(rows[r].status, "ready") << r;
+    EXPECT_NEAR(rows[r].value, 5.0, 1e-9) << r;
+    EXPECT_DOUBLE_EQ(rows[r].t_eval_s, e.rows.t_s[r]) << r;  // at the newest sample
+  }
+}
+
+TEST(EstimateSignal, SamplesOnSpacingAcceptsOnlyAWholeNumberOfSpacings) {
+  EXPECT_EQ(SamplesOnSpacing(0.05, 0.001), 50);
+  EXPECT_EQ(SamplesOnSpacing(0.05, 0.001 * (1 + 5e-4)), 50);  // within 1e-3 of 50
+  EXPECT_EQ(SamplesOnSpacing(0.0505, 0.001), std::nullopt);    // 50.5
+  EXPECT_EQ(SamplesOnSpacing(0.0004, 0.001), std::nullopt);    // below one spacing
+  EXPECT_EQ(SamplesOnSpacing(0.05, 0.0), std::nullopt);        // infinite ratio
 }
 
 }  // namespace

@@ -45,6 +45,14 @@ double MedianSpacing(std::vector<double> t_s) {
   return dt[dt.size() / 2];
 }
 
+std::optional<int> SamplesOnSpacing(double window_s, double spacing_s) {
+  const double ratio = window_s / spacing_s;
+  if (!std::isfinite(ratio)) return std::nullopt;
+  const long n = std::lround(ratio);
+  if (n < 1 || std::abs(ratio - static_cast<double>(n)) > 1e-3 * ratio) return std::nullopt;
+  return static_cast<int>(n);
+}
+
 SignalEstimate EstimateSignal(SignalRows rows, const SignalSpec& spec) {
   SignalEstimate e;
   e.deriv = spec.deriv;
@@ -81,25 +89,35 @@ std::string CsvNumber(double v) {
 
 }  // namespace
 
-void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
-                            const std::string& time_column, const std::string& column) {
-  out << time_column << "," << column << ",t_eval,d" << e.deriv << ",status\n";
+std::vector<RowEstimate> RowEstimates(const SignalEstimate& e) {
   const SignalRows& s = e.rows;
+  std::vector<RowEstimate> out(s.rows(), RowEstimate{NAN, NAN, ""});
   std::size_t k = 0;  // index into the used rows
   for (std::size_t r = 0; r < s.rows(); ++r) {
-    out << CsvNumber(s.t_s[r]) << "," << CsvNumber(s.y[r]) << ",";
     if (s.fate[r] != estimator::Refusal::kNone) {
-      out << ",," << CsvStatus(s.fate[r]) << "\n";
+      out[r].status = CsvStatus(s.fate[r]);
       continue;
     }
     const estimator::EstimateStatus st = e.used.status[k];
-    if (st == estimator::EstimateStatus::kNotReady) {
-      out << ",," << estimator::ToString(st) << "\n";
-    } else {
-      out << CsvNumber(e.used.t_s[k]) << "," << CsvNumber(e.used.value[k]) << ","
-          << estimator::ToString(st) << "\n";
+    out[r].status = estimator::ToString(st);
+    if (st != estimator::EstimateStatus::kNotReady) {
+      out[r].t_eval_s = e.used.t_s[k];
+      out[r].value = e.used.value[k];
     }
     ++k;
+  }
+  return out;
+}
+
+void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
+                            const std::string& time_column, const std::string& column) {
+  out << time_column << "," << column << ",t_eval,d" << e.deriv << ",status\n";
+  const std::vector<RowEstimate> rows = RowEstimates(e);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    // CsvNumber writes NaN as an empty field: refused and not-ready rows have no estimate.
+    out << CsvNumber(e.rows.t_s[r]) << "," << CsvNumber(e.rows.y[r]) << ","
+        << CsvNumber(rows[r].t_eval_s) << "," << CsvNumber(rows[r].value) << "," << rows[r].status
+        << "\n";
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -40,6 +41,11 @@ SignalRows SortSignalRows(const CsvColumns& csv, const std::string& time_column,
 /// The median spacing of strictly increasing timestamps `t_s` (at least 2), seconds.
 double MedianSpacing(std::vector<double> t_s);
 
+/// n for a window of `window_s` seconds on samples `spacing_s` apart (the median spacing of a
+/// recorded signal): the nearest whole number, when it is ≥ 1 and within 1e-3 relative of
+/// window_s / spacing_s; std::nullopt otherwise (the caller names its flag or argument).
+std::optional<int> SamplesOnSpacing(double window_s, double spacing_s);
+
 /// What to estimate from the used rows.
 struct SignalSpec {
   estimator::StreamConfig config;  ///< the design (order, n, Ts, evaluation point), validated
@@ -58,6 +64,17 @@ struct SignalEstimate {
 
 /// Runs estimator::EstimateBatch on the used rows of `rows`; throws what it throws.
 SignalEstimate EstimateSignal(SignalRows rows, const SignalSpec& spec);
+
+/// The outcome of one input row: the estimate and the instant it refers to (NaN for a refused
+/// or not-ready row) and its status ("ready", "degraded", "not-ready" or CsvStatus()).
+struct RowEstimate {
+  double t_eval_s = 0.0;
+  double value = 0.0;
+  const char* status = "";
+};
+
+/// One RowEstimate per input row of `e` (e.rows.rows() of them, in order).
+std::vector<RowEstimate> RowEstimates(const SignalEstimate& e);
 
 /// The status column of a refused row in the output CSV ("rejected-not-finite", ...).
 const char* CsvStatus(estimator::Refusal r);

@@ -1,0 +1,314 @@
+// The `derivlab` Python module: the estimator's designs, batch estimates of recorded signals
+// and the streaming estimator, on numpy arrays. Errors of the C++ library reach Python as
+// ValueError with the library's message; long computations run without the GIL.
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "derivlab/analysis/csv.h"
+#include "derivlab/analysis/estimate_signal.h"
+#include "derivlab/estimator/design.h"
+#include "derivlab/estimator/streaming.h"
+#include "derivlab/text/number.h"
+#include "derivlab/version.h"
+
+namespace py = pybind11;
+namespace est = derivlab::estimator;
+namespace analysis = derivlab::analysis;
+
+namespace {
+
+using At = std::variant<std::string, double>;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Runs `f`, turning every library error (bad design, too few usable samples, ...) into
+// ValueError with the library's message.
+template <class F>
+auto ValueErrors(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const py::error_already_set&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw py::value_error(e.what());
+  }
+}
+
+// `at` as the library's evaluation point in a window of `window_s` seconds: "end", "center" or
+// seconds after the oldest sample.
+est::EvalPoint ParseAt(const At& at, double window_s) {
+  if (const auto* text = std::get_if<std::string>(&at)) return est::EvalPoint::Parse(*text, window_s);
+  const est::EvalPoint point = est::EvalPoint::At(std::get<double>(at));
+  point.CheckIn(window_s);
+  return point;
+}
+
+std::vector<double> ToVector(const Array& a, const char* name) {
+  if (a.ndim() != 1) {
+    throw py::value_error(std::string(name) + " must be one-dimensional, not " +
+                          std::to_string(a.ndim()) + "-dimensional");
+  }
+  return {a.data(), a.data() + a.shape(0)};
+}
+
+py::array_t<double> ToArray(const std::vector<double>& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+py::array Strings(const std::vector<const char*>& v) {
+  py::list list;
+  for (const char* s : v) list.append(s);
+  return py::module_::import("numpy").attr("array")(list);
+}
+
+// The refusal of a sample as the status text of derivlab estimate's CSV.
+const char* Status(est::Refusal r, const est::Estimate& e) {
+  return r == est::Refusal::kNone ? est::ToString(e.status) : analysis::CsvStatus(r);
+}
+
+est::Design MakeDesign(int n, double ts_s, int deriv, std::optional<int> order, const At& at) {
+  return ValueErrors([&] {
+    est::DesignSpec spec{.deriv = deriv, .order = order.value_or(deriv), .n = n, .ts_s = ts_s};
+    spec.Validate();
+    spec.at = ParseAt(at, spec.window_s());
+    return est::Design(spec);
+  });
+}
+
+py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optional<int> order,
+                   double window_s, std::optional<At> at, const std::string& mode,
+                   std::optional<double> ts_s) {
+  analysis::CsvColumns columns;
+  columns.source = "estimate";
+  columns.names = {"t", "y"};
+  columns.values = {ToVector(t_in, "t"), ToVector(y_in, "y")};
+  if (columns.values[0].size() != columns.values[1].size()) {
+    throw py::value_error("t and y differ in length: " + std::to_string(columns.values[0].size()) +
+                          " and " + std::to_string(columns.values[1].size()));
+  }
+  for (std::size_t r = 0; r < columns.values[0].size(); ++r) columns.lines.push_back(r + 1);
+  est::BatchMode batch_mode = est::BatchMode::kCausal;
+  if (mode == "offline") {
+    batch_mode = est::BatchMode::kOffline;
+    if (at) throw py::value_error("at cannot be used with mode=\"offline\" (offline estimates "
+                                  "refer to their own sample)");
+  } else if (mode != "causal") {
+    throw py::value_error("mode \"" + mode + "\" is not \"causal\" or \"offline\"");
+  }
+  if (!(window_s > 0.0) || !std::isfinite(window_s)) {
+    throw py::value_error("window " + derivlab::text::Num(window_s) + " s is not positive and finite");
+  }
+  std::vector<analysis::RowEstimate> rows;
+  {
+    py::gil_scoped_release release;
+    rows = ValueErrors([&] {
+      analysis::SignalRows signal = analysis::SortSignalRows(columns, "t", "y");
+      est::StreamConfig config;
+      config.order = order.value_or(deriv);
+      est::ValidateDerivOrder(deriv, config.order);
+      if (ts_s) {
+        config.ts_s = *ts_s;
+        config.n = est::DesignSpec::SamplesForWindow(window_s, *ts_s);
+      } else {
+        config.ts_s = analysis::MedianSpacing(signal.used_t_s);
+        const std::optional<int> n = analysis::SamplesOnSpacing(window_s, config.ts_s);
+        if (!n) {
+          throw std::invalid_argument(
+              "window " + derivlab::text::Num(window_s) + " s is not a whole number of the "
+              "median sample spacing " + derivlab::text::Num(config.ts_s) + " s; pass ts");
+        }
+        config.n = *n;
+      }
+      config.at = ParseAt(at.value_or(At{"end"}), config.n * config.ts_s);
+      config.Validate();
+      return analysis::RowEstimates(analysis::EstimateSignal(
+          std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
+    });
+  }
+  std::vector<double> value(rows.size()), t_eval(rows.size());
+  std::vector<const char*> status(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    value[r] = rows[r].value;
+    t_eval[r] = rows[r].t_eval_s;
+    status[r] = rows[r].status;
+  }
+  return py::make_tuple(ToArray(value), ToArray(t_eval), Strings(status));
+}
+
+// The streaming estimator with its last estimate, as Python sees it.
+class Streaming {
+ public:
+  Streaming(int n, double ts_s, int order, const At& at, int history_samples,
+            double uniform_tolerance)
+      : estimator_(ValueErrors([&] {
+          est::StreamConfig c;
+          c.order = order;
+          c.n = n;
+          c.ts_s = ts_s;
+          c.history_samples = history_samples;
+          c.uniform_tolerance = uniform_tolerance;
+          est::DesignSpec{.deriv = 0, .order = order, .n = n, .ts_s = ts_s}.Validate();
+          c.at = ParseAt(at, c.n * c.ts_s);
+          return est::StreamingEstimator(c);
+        })) {}
+
+  py::tuple Push(double t_s, double y) {
+    est::Refusal refusal = est::Refusal::kNone;
+    const est::Estimate& e = estimator_.Update(t_s, y, &refusal);
+    const int m = estimator_.config().order;
+    std::vector<double> d(m + 1, NAN);
+    double t_eval = NAN;
+    if (refusal == est::Refusal::kNone && e.ready()) {
+      for (int k = 0; k <= m; ++k) d[k] = e.d[k];
+      t_eval = e.t_s;
+    }
+    return py::make_tuple(ToArray(d), t_eval, Status(refusal, e));
+  }
+
+  py::tuple PushMany(const Array& t_in, const Array& y_in) {
+    const std::vector<double> t = ToVector(t_in, "t"), y = ToVector(y_in, "y");
+    if (t.size() != y.size()) {
+      throw py::value_error("t and y differ in length: " + std::to_string(t.size()) + " and " +
+                            std::to_string(y.size()));
+    }
+    const int m = estimator_.config().order;
+    py::array_t<double> d({static_cast<py::ssize_t>(t.size()), static_cast<py::ssize_t>(m + 1)});
+    std::vector<double> t_eval(t.size(), NAN);
+    std::vector<const char*> status(t.size());
+    {
+      auto out = d.mutable_unchecked<2>();
+      py::gil_scoped_release release;
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        est::Refusal refusal = est::Refusal::kNone;
+        const est::Estimate& e = estimator_.Update(t[i], y[i], &refusal);
+        const bool ok = refusal == est::Refusal::kNone && e.ready();
+        for (int k = 0; k <= m; ++k) out(i, k) = ok ? e.d[k] : NAN;
+        if (ok) t_eval[i] = e.t_s;
+        status[i] = Status(refusal, e);
+      }
+    }
+    return py::make_tuple(d, ToArray(t_eval), Strings(status));
+  }
+
+  const est::StreamConfig& config() const { return estimator_.config(); }
+  const est::StreamCounters& counters() const { return estimator_.counters(); }
+  void Reset() { estimator_.Reset(); }
+
+ private:
+  est::StreamingEstimator estimator_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(derivlab, m) {
+  m.doc() =
+      "Least-squares polynomial derivative estimation (Mai & Hillermeier): FIR designs with "
+      "their noise gain, Cramer-Rao bound, delay and bias; batch estimates of recorded signals "
+      "on their actual (possibly non-uniform) timestamps; a streaming estimator.\n\n"
+      "Errors in the arguments raise ValueError with the message of the C++ library.";
+  m.attr("__version__") = derivlab::kVersion;
+  m.attr("MAX_ORDER") = est::kMaxOrder;
+
+  py::class_<est::Design>(m, "Design",
+      "A least-squares derivative estimator: a polynomial of order M fitted to the n+1 samples "
+      "of a window T = n*ts (eq. (2)-(4)), its j-th derivative evaluated at one point of the "
+      "window (eq. (5)-(6)), as FIR weights h with estimate = h . y (eq. (12)).")
+      .def(py::init(&MakeDesign), py::kw_only(), py::arg("n"), py::arg("ts"), py::arg("deriv") = 1,
+           py::arg("order") = py::none(), py::arg("at") = "end",
+           "n: window length in sampling intervals (n+1 samples); ts: sampling time in seconds; "
+           "deriv: the derivative j; order: the polynomial order M >= j (default M = j); at: "
+           "\"end\" (newest sample), \"center\" or seconds after the oldest sample. "
+           "Raises ValueError naming the refused field.")
+      .def_property_readonly("weights",
+          [](const est::Design& d) { return ToArray(d.weights()); },
+          "FIR weights h, oldest sample first (n+1 of them), per second^deriv: the j-th "
+          "derivative of the least-squares polynomial, eq. (5) and (12). Equal to "
+          "scipy.signal.savgol_coeffs(n+1, order, deriv, delta=ts, pos=..., use=\"dot\").")
+      .def_property_readonly("noise_gain", &est::Design::NoiseGainExact,
+          "Exact variance gain Var(estimate)/sigma^2 = sum(h^2) = c^T (V^T V)^-1 c, eq. (7), (14).")
+      .def_property_readonly("noise_gain_approx", &est::Design::NoiseGainApprox,
+          "Approximate variance gain from the inverse of the Hilbert matrix, eq. (26)-(28).")
+      .def_property_readonly("crb_gain", &est::Design::CrbGain,
+          "Cramer-Rao bound of the j-th derivative per sigma^2 under white Gaussian noise, "
+          "eq. (16)-(17), from the Fisher information.")
+      .def_property_readonly("delay_s", &est::Design::DelayS,
+          "Predicted delay in seconds for a signal of degree j+1 (Section III, Theorem 1): T/2 "
+          "for M = j at the newest sample, 0 for M >= j+1.")
+      .def_property_readonly("bias_per_unit", &est::Design::BiasPerUnit,
+          "Leading bias per unit of the signal's (M+1)-th derivative: estimate - truth = "
+          "bias_per_unit * x^(M+1) for a signal of degree M+1 (Section III).")
+      .def("predicted_std", &est::Design::PredictedStd, py::arg("sigma"),
+           "Predicted standard deviation of the estimate for white sensor noise of standard "
+           "deviation sigma: sigma * sqrt(noise_gain), eq. (7).")
+      .def_property_readonly("n", [](const est::Design& d) { return d.spec().n; })
+      .def_property_readonly("ts", [](const est::Design& d) { return d.spec().ts_s; })
+      .def_property_readonly("deriv", [](const est::Design& d) { return d.spec().deriv; })
+      .def_property_readonly("order", [](const est::Design& d) { return d.spec().order; })
+      .def_property_readonly("window_s", [](const est::Design& d) { return d.spec().window_s(); })
+      .def_property_readonly("at", [](const est::Design& d) { return d.spec().at.ToString(); })
+      .def("__repr__", [](const est::Design& d) {
+        const est::DesignSpec& s = d.spec();
+        return "derivlab.Design(n=" + std::to_string(s.n) + ", ts=" + derivlab::text::Num(s.ts_s) +
+               ", deriv=" + std::to_string(s.deriv) + ", order=" + std::to_string(s.order) +
+               ", at=" + s.at.ToString() + ")";
+      });
+
+  m.def("estimate", &Estimate, py::arg("t"), py::arg("y"), py::kw_only(), py::arg("deriv") = 1,
+        py::arg("order") = py::none(), py::arg("window"), py::arg("at") = py::none(),
+        py::arg("mode") = "causal", py::arg("ts") = py::none(),
+        "estimate(t, y, *, deriv=1, order=None, window, at=None, mode=\"causal\", ts=None) -> "
+        "(estimates, t_eval, status)\n\n"
+        "The j-th derivative of a recorded signal y(t) (eq. (1)) on its actual, possibly "
+        "non-uniform timestamps, as `derivlab estimate` computes it: a least-squares fit of "
+        "order M (default M = j) on each window of `window` seconds (eq. (12)). ts: the nominal "
+        "sampling time (default: the median spacing of t). mode \"causal\": the window ends at "
+        "each sample, evaluated at `at` (\"end\", \"center\" or seconds after the window's "
+        "oldest sample; delayed by delay_s); \"offline\": the window is centred on each sample "
+        "(Section IV, no delay for M = j). Returns one entry per input sample: the estimate and "
+        "the instant it refers to (NaN where none) and a status (\"ready\", \"degraded\", "
+        "\"not-ready\" or \"rejected-not-finite\", \"rejected-duplicate-time\", "
+        "\"rejected-out-of-order\"). Raises ValueError for a bad design or input.");
+
+  py::class_<Streaming>(m, "Streaming",
+      "The online estimator: push (t, y) samples one at a time and read the derivatives 0..M of "
+      "the least-squares polynomial (eq. (2)-(5)) of the newest window at its evaluation point. "
+      "Non-uniform or gapped windows are fitted exactly on their timestamps; refused samples "
+      "(not finite, duplicate or older time) are counted and leave the state unchanged.")
+      .def(py::init<int, double, int, const At&, int, double>(), py::kw_only(), py::arg("n"),
+           py::arg("ts"), py::arg("order") = 1, py::arg("at") = "end",
+           py::arg("history_samples") = 0, py::arg("uniform_tolerance") = 1e-6,
+           "n: window length in sampling intervals; ts: nominal sampling time in seconds; order: "
+           "M; at: \"end\", \"center\" or seconds after the oldest sample. Raises ValueError.")
+      .def("push", &Streaming::Push, py::arg("t"), py::arg("y"),
+           "push(t, y) -> (d, t_eval, status): d[k] is the k-th derivative at t_eval for "
+           "k = 0..M (NaN while not ready or when the sample is refused).")
+      .def("push_many", &Streaming::PushMany, py::arg("t"), py::arg("y"),
+           "push_many(t, y) -> (d, t_eval, status) for arrays: d has shape (len(t), M+1), "
+           "row i as push(t[i], y[i]) returns it. Runs without the GIL.")
+      .def("reset", &Streaming::Reset, "Forgets the history (counters are kept).")
+      .def_property_readonly("order", [](const Streaming& s) { return s.config().order; })
+      .def_property_readonly("n", [](const Streaming& s) { return s.config().n; })
+      .def_property_readonly("ts", [](const Streaming& s) { return s.config().ts_s; })
+      .def_property_readonly("counters", [](const Streaming& s) {
+        const est::StreamCounters& c = s.counters();
+        py::dict d;
+        d["accepted"] = c.accepted;
+        d["rejected_non_finite"] = c.rejected_non_finite;
+        d["rejected_duplicate"] = c.rejected_duplicate;
+        d["rejected_out_of_order"] = c.rejected_out_of_order;
+        d["gaps"] = c.gaps;
+        d["degraded_estimates"] = c.degraded_estimates;
+        return d;
+      }, "What the stream saw, by outcome (nothing is dropped silently).");
+}

@@ -1,0 +1,129 @@
+"""derivlab.estimate on non-uniform timestamps against numpy.polyfit on each window, and the
+streaming estimator against the batch estimate."""
+from math import factorial
+
+import numpy as np
+import pytest
+
+import derivlab
+
+
+def jittered(count=400, ts=0.01, jitter=0.3, seed=7):
+    rng = np.random.default_rng(seed)
+    t = 1.0 + np.cumsum(ts * (1.0 + jitter * rng.uniform(-1.0, 1.0, count)))
+    y = np.sin(3.0 * t) + 0.5 * t ** 2 + 1e-3 * rng.standard_normal(count)
+    return t, y
+
+
+def polyfit_derivative(t_win, y_win, order, deriv, t_eval):
+    """The j-th derivative at t_eval of numpy.polyfit's order-M fit (times centred on t_eval
+    for conditioning)."""
+    coeffs = np.polynomial.polynomial.polyfit(t_win - t_eval, y_win, order)
+    return factorial(deriv) * coeffs[deriv]
+
+
+@pytest.mark.parametrize("order,deriv,at", [(1, 1, None), (2, 1, None), (2, 2, "center"),
+                                            (3, 1, 0.1), (2, 0, "end")])
+def test_causal_estimates_equal_polyfit_on_each_window(order, deriv, at):
+    ts, n = 0.01, 20
+    t, y = jittered(ts=ts)
+    kwargs = {} if at is None else {"at": at}
+    est, t_eval, status = derivlab.estimate(t, y, deriv=deriv, order=order, window=n * ts, ts=ts,
+                                            **kwargs)
+    assert est.shape == t_eval.shape == status.shape == t.shape
+    assert set(status) <= {"ready", "degraded", "not-ready"}
+    checked = 0
+    for k in np.flatnonzero(status != "not-ready"):
+        # The window of the sample k: every sample in [t_k - T - 0.01 Ts, t_k].
+        inside = (t >= t[k] - n * ts - 0.01 * ts) & (t <= t[k])
+        ref = polyfit_derivative(t[inside], y[inside], order, deriv, t_eval[k])
+        assert est[k] == pytest.approx(ref, rel=1e-7, abs=1e-7), k
+        checked += 1
+    assert checked > 300
+    assert np.all(np.isnan(est[status == "not-ready"]))
+
+
+def test_offline_estimates_equal_polyfit_on_the_window_reaching_past_them():
+    ts, n, order, deriv = 0.01, 20, 1, 1
+    t, y = jittered(ts=ts)
+    est, t_eval, status = derivlab.estimate(t, y, deriv=deriv, order=order, window=n * ts, ts=ts,
+                                            mode="offline")
+    lead = (n + 1) // 2
+    ready = np.flatnonzero(status != "not-ready")
+    assert ready.size > 300
+    for k in ready:
+        end = t[k + lead]  # the window ends lead samples after the one it is stamped at
+        inside = (t >= end - n * ts - 0.01 * ts) & (t <= end)
+        ref = polyfit_derivative(t[inside], y[inside], order, deriv, t_eval[k])
+        assert est[k] == pytest.approx(ref, rel=1e-7, abs=1e-7), k
+
+
+def test_ts_defaults_to_the_median_spacing():
+    t = np.arange(100) * 0.02
+    y = 3.0 * t
+    a = derivlab.estimate(t, y, window=0.2)
+    b = derivlab.estimate(t, y, window=0.2, ts=0.02)
+    np.testing.assert_allclose(a[0], b[0], rtol=1e-12)
+    np.testing.assert_allclose(a[0][10:], 3.0, rtol=1e-9)
+
+
+def test_bad_rows_are_refused_and_reported():
+    t = np.arange(50) * 0.01
+    y = np.sin(t)
+    t[20] = t[19]      # duplicate time
+    y[30] = np.nan     # missing value
+    t[40] = t[38]      # older than the row before
+    est, t_eval, status = derivlab.estimate(t, y, window=0.05, ts=0.01)
+    assert status[20] == "rejected-duplicate-time"
+    assert status[30] == "rejected-not-finite"
+    assert status[40] == "rejected-out-of-order"
+    assert np.isnan(est[[20, 30, 40]]).all() and np.isnan(t_eval[[20, 30, 40]]).all()
+
+
+@pytest.mark.parametrize("order,at", [(1, "end"), (2, "center"), (3, 0.05)])
+def test_streaming_and_batch_agree(order, at):
+    ts, n = 0.01, 12
+    t, y = jittered(count=200, ts=ts)
+    t = t.copy()
+    y = y.copy()
+    y[50] = np.inf
+    t[90] = t[89]
+    s = derivlab.Streaming(n=n, ts=ts, order=order, at=at)
+    d, t_eval, status = s.push_many(t, y)
+    assert d.shape == (t.size, order + 1)
+    for deriv in range(order + 1):
+        est, t_eval_b, status_b = derivlab.estimate(t, y, deriv=deriv, order=order,
+                                                    window=n * ts, ts=ts, at=at)
+        np.testing.assert_array_equal(d[:, deriv], est)
+        np.testing.assert_array_equal(t_eval, t_eval_b)
+        np.testing.assert_array_equal(status, status_b)
+    one = derivlab.Streaming(n=n, ts=ts, order=order, at=at)
+    for i in range(t.size):
+        d_i, t_i, status_i = one.push(t[i], y[i])
+        np.testing.assert_array_equal(d_i, d[i])
+        assert status_i == status[i]
+        assert t_i == t_eval[i] or (np.isnan(t_i) and np.isnan(t_eval[i]))
+    assert one.counters["rejected_non_finite"] == 1
+    assert one.counters["rejected_duplicate"] == 1
+    assert one.counters["accepted"] == t.size - 2
+
+
+@pytest.mark.parametrize("call,needle", [
+    (lambda: derivlab.estimate([0, 1, 2], [0, 1], window=1.0), "length"),
+    (lambda: derivlab.estimate(np.zeros((3, 2)), np.zeros((3, 2)), window=1.0), "dimensional"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=2.5), "whole number"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=2.5, ts=1.0), "window"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=0.0), "window"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=2, mode="later"), "mode"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=2, mode="offline",
+                               at="end"), "offline"),
+    (lambda: derivlab.estimate(np.arange(10.0), np.arange(10.0), window=2, deriv=3, order=2),
+     "order"),
+    (lambda: derivlab.estimate([0.0, np.nan], [1.0, 2.0], window=1.0), "usable"),
+    (lambda: derivlab.Streaming(n=0, ts=0.01, order=1), "n"),
+    (lambda: derivlab.Streaming(n=10, ts=-1.0), "ts_s"),
+    (lambda: derivlab.Streaming(n=10, ts=0.01).push_many([0.0, 1.0], [1.0]), "length"),
+])
+def test_bad_input_raises_value_error(call, needle):
+    with pytest.raises(ValueError, match=needle):
+        call()
