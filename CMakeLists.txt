@@ -31,8 +31,14 @@ if(NOT CLI11_FOUND)
 endif()
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(CycloneDDS REQUIRED)
-find_package(Protobuf REQUIRED)
+# OFF: the estimator and its libraries, their tests, the Python module and `derivlab design|
+# estimate|chen|montecarlo` only, without Cyclone DDS and protobuf (cmake/derivlab.cmake lists
+# the folders of the lab).
+option(DERIVLAB_LAB "Build the distributed lab (needs Cyclone DDS and protobuf)" ON)
+if(DERIVLAB_LAB)
+  find_package(CycloneDDS REQUIRED)
+  find_package(Protobuf REQUIRED)
+endif()
 
 if(DERIVLAB_BUILD_TESTS)
   enable_testing()

@@ -4,8 +4,19 @@
 # -DDERIVLAB_COMPONENTS="common/estimator;tests/estimator" restricts a (developer) build to the
 # listed folders, so one component can be built while another is half-written.
 set(DERIVLAB_COMPONENTS "" CACHE STRING "Only build these folders (empty: all)")
+# The folders of the distributed lab (they need Cyclone DDS or protobuf): left out when
+# DERIVLAB_LAB is OFF.
+set(DERIVLAB_LAB_FOLDERS
+  idl common/config common/dds common/lab common/monitor common/msg common/plant common/service
+  services/controller services/diagnosis services/estimator services/health services/monitor
+  services/plant
+  tests/config tests/dds tests/deploy tests/lab tests/monitor tests/msg tests/pendulum
+  tests/plant tests/service
+  bench/lab)
 function(derivlab_component_enabled path out)
-  if(NOT DERIVLAB_COMPONENTS OR path IN_LIST DERIVLAB_COMPONENTS)
+  if(NOT DERIVLAB_LAB AND path IN_LIST DERIVLAB_LAB_FOLDERS)
+    set(${out} FALSE PARENT_SCOPE)
+  elseif(NOT DERIVLAB_COMPONENTS OR path IN_LIST DERIVLAB_COMPONENTS)
     set(${out} TRUE PARENT_SCOPE)
   else()
     set(${out} FALSE PARENT_SCOPE)

@@ -1,9 +1,15 @@
 # The `derivlab` tool: flag parsing and printing; every cli_*.cpp is one subcommand group that
-# registers itself, and the work is a library call.
+# registers itself, and the work is a library call. Without the lab (DERIVLAB_LAB OFF) it has
+# no `lab` and `scenario` subcommands.
 file(GLOB derivlab_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli_*.cpp)
+if(NOT DERIVLAB_LAB)
+  list(FILTER derivlab_cli_sources EXCLUDE REGEX "/cli_(lab|scenario)[a-z_]*\\.cpp$")
+endif()
 add_executable(derivlab main.cpp ${derivlab_cli_sources})
 target_include_directories(derivlab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(derivlab PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
                       derivlab::estimator derivlab::analysis derivlab::chen derivlab::plot
-                      derivlab::pendulum derivlab::process derivlab::lab derivlab::msg derivlab::text
-                      derivlab::version)
+                      derivlab::pendulum derivlab::process derivlab::text derivlab::version)
+if(DERIVLAB_LAB)
+  target_link_libraries(derivlab PRIVATE derivlab::lab derivlab::msg)
+endif()
