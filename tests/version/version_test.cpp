@@ -20,7 +20,7 @@ struct RunResult {
   std::string out;
 };
 
-RunResult Run(const std::string& cmd) {
+RunResult RunCommand(const std::string& cmd) {
   RunResult r;
   FILE* pipe = popen((cmd + " 2>/dev/null").c_str(), "r");
   if (pipe == nullptr) return r;
@@ -51,7 +51,8 @@ TEST(Version, EveryBinaryPrintsItsNameAndTheVersion) {
   ASSERT_FALSE(names.empty());
   EXPECT_EQ(names.front(), "derivlab");
   for (const std::string& name : names) {
-    const RunResult r = Run(std::string("'") + DERIVLAB_BIN_DIR + "/" + name + "' --version");
+    const RunResult r =
+        RunCommand(std::string("'") + DERIVLAB_BIN_DIR + "/" + name + "' --version");
     EXPECT_EQ(r.rc, 0) << name;
     EXPECT_EQ(r.out, name + " " + derivlab::kVersion + "\n") << name;
   }
@@ -60,7 +61,7 @@ TEST(Version, EveryBinaryPrintsItsNameAndTheVersion) {
 TEST(Version, ServicesStillRequireTheirConfigWithoutVersion) {
   for (const std::string& name : Binaries()) {
     if (name == "derivlab") continue;
-    const RunResult r = Run(std::string("'") + DERIVLAB_BIN_DIR + "/" + name + "'");
+    const RunResult r = RunCommand(std::string("'") + DERIVLAB_BIN_DIR + "/" + name + "'");
     EXPECT_NE(r.rc, 0) << name << " ran without --config";
   }
 }
