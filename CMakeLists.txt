@@ -1,6 +1,6 @@
 # derivlab: least-squares derivative estimation and a distributed lab to compare estimators.
 cmake_minimum_required(VERSION 3.25)
-project(derivlab VERSION 0.1.0 LANGUAGES C CXX)
+project(derivlab VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,8 +31,14 @@ if(NOT CLI11_FOUND)
 endif()
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(CycloneDDS REQUIRED)
-find_package(Protobuf REQUIRED)
+# OFF: the estimator and its libraries, their tests, the Python module and `derivlab design|
+# estimate|chen|montecarlo` only, without Cyclone DDS and protobuf (cmake/derivlab.cmake lists
+# the folders of the lab).
+option(DERIVLAB_LAB "Build the distributed lab (needs Cyclone DDS and protobuf)" ON)
+if(DERIVLAB_LAB)
+  find_package(CycloneDDS REQUIRED)
+  find_package(Protobuf REQUIRED)
+endif()
 
 if(DERIVLAB_BUILD_TESTS)
   enable_testing()
@@ -46,6 +52,7 @@ include(cmake/derivlab.cmake)
 derivlab_add_subdirectories(idl)
 derivlab_add_subdirectories(common)
 derivlab_add_subdirectories(services)
+derivlab_add_subdirectories(python)
 if(DERIVLAB_BUILD_TESTS)
   derivlab_add_subdirectories(tests)
 endif()
@@ -53,3 +60,6 @@ if(DERIVLAB_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   derivlab_add_subdirectories(bench)
 endif()
+
+# The installable C++ package (cmake --install): config files, components, derivlab.pc.
+include(cmake/package.cmake)
