@@ -90,5 +90,26 @@ TEST(EventWriter, CutsALongTextToTheTopicsBoundButLogsAllOfIt) {
   EXPECT_EQ(msg::GetName(got[0].text), std::string(255, 'a'));
 }
 
+TEST(EventWriter, EndedPublishesTheExitCodeAndWhyAndReturnsTheCode) {
+  Fixture fx("ev-ended", "%l: %v");
+  EventWriter events(fx.svc);
+  const int code = events.Ended(EndReason::kPeerLost, "the plant's measurement writer lost its liveliness", 2.5);
+  EXPECT_EQ(code, 5);
+  EXPECT_EQ(fx.out.str(), "error: ended (peer lost): the plant's measurement writer lost its liveliness\n");
+  const auto got = fx.Heard(1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].kind, derivlab_msg_EVENT_ENDED);
+  EXPECT_EQ(got[0].code, 5);
+  EXPECT_DOUBLE_EQ(got[0].t_s, 2.5);
+  EXPECT_EQ(msg::GetName(got[0].text), "ended (peer lost): the plant's measurement writer lost its liveliness");
+}
+
+TEST(EventWriter, EndedCompletedIsLoggedAtInfoWithCodeZero) {
+  Fixture fx("ev-done", "%l: %v");
+  EventWriter events(fx.svc);
+  EXPECT_EQ(events.Ended(EndReason::kCompleted, "report published"), 0);
+  EXPECT_EQ(fx.out.str(), "info: ended (completed): report published\n");
+}
+
 }  // namespace
 }  // namespace derivlab::service

@@ -23,4 +23,14 @@ void EventWriter::Publish(spdlog::level::level_enum level, const EventFields& f,
   if (!writer_.Write(e)) svc_.health().write_timeouts++;
 }
 
+int EventWriter::Ended(EndReason reason, const std::string& why, double t_s) {
+  EventFields f{derivlab_msg_EVENT_ENDED};
+  f.t_s = t_s;
+  f.code = ExitCode(reason);
+  Publish(reason == EndReason::kCompleted ? spdlog::level::info : spdlog::level::err, f,
+          "ended (" + EndReasonName(f.code) + "): " + why);
+  WaitForAcks();
+  return f.code;
+}
+
 }  // namespace derivlab::service

@@ -9,6 +9,7 @@
 
 #include <spdlog/sinks/stdout_sinks.h>
 
+#include "derivlab/service/end_reason.h"
 #include "derivlab/config/textproto.h"
 #include "derivlab/process/environment.h"
 
@@ -73,10 +74,10 @@ int RunMain(const std::string& service_kind, const std::string& description, int
     return body(flags);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    return ExitCode(EndReason::kBadConfig);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: derivlab-%s: %s\n", service_kind.c_str(), e.what());
-    return 1;
+    return ExitCode(EndReason::kFailed);
   }
 }
 

@@ -13,6 +13,7 @@
 
 #include "derivlab/dds/topic.h"
 #include "derivlab/msg/topics.h"
+#include "derivlab/service/end_reason.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::service {
@@ -48,6 +49,13 @@ class EventWriter {
   /// Waits up to `timeout_s` until every matched reader acknowledged every event (call before
   /// the service ends, so a reader has the last ones). True when they did.
   bool WaitForAcks(double timeout_s = kEndAckTimeoutS) const { return writer_.WaitForAcks(timeout_s); }
+
+  /// The service's last event: publishes EVENT_ENDED with `code` = ExitCode(reason) and the text
+  /// "ended (<EndReasonName>): <why>" (logged at info for kCompleted, else at error; `t_s` the
+  /// plant time it refers to, NaN = none), waits up to kEndAckTimeoutS for its readers to
+  /// acknowledge every event, and returns the exit code: `return events_.Ended(reason, why);`.
+  int Ended(EndReason reason, const std::string& why,
+            double t_s = std::numeric_limits<double>::quiet_NaN());
 
   /// Events published so far.
   std::uint64_t published() const noexcept { return seq_; }

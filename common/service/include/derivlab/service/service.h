@@ -51,8 +51,9 @@ struct CommonFlags {
 };
 
 /// Parses the common flags (plus `extra` ones the service adds) and runs `body`, catching
-/// everything at the top: a config error prints "error: <message>" and returns 2, any other
-/// exception "error: <what>" and returns 1. `--help` prints the usage and returns 0.
+/// everything at the top: a config error prints "error: <message>" and returns
+/// ExitCode(EndReason::kBadConfig) (2), any other exception "error: <what>" and returns
+/// ExitCode(EndReason::kFailed) (1) (end_reason.h). `--help` prints the usage and returns 0.
 /// `description` is the first line of --help.
 int RunMain(const std::string& service_kind, const std::string& description, int argc,
             char** argv, const std::function<int(const CommonFlags&)>& body,
