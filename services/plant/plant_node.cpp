@@ -82,6 +82,7 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
       truth_(svc.participant(), dds::SensorStreamQos(settings.ts_s, DeliveryFor(settings.pacing)),
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName,
              dds::AlsoOnMatched(svc.LogEvents("ground-truth writer"), [this] { peers_matched_.Trigger(); })),
+      command_writer_(svc.participant(), "the controller's command writer"),
       hold_after_s_(dds::StreamDeadlineS(settings.ts_s)),
       events_(svc) {
   svc_.WatchWriter(measurements_.counters(), true);
@@ -89,9 +90,11 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
   if (model_->takes_input()) {
     commands_.emplace(svc.participant(), dds::CommandQos(kCommandQosDeadlineS),
                       dds::TopicTraits<derivlab_msg_ControlCommand>::kName,
-                      dds::AlsoOnMatched(svc.LogEvents("command reader"), [this] { peers_matched_.Trigger(); }));
+                      command_writer_.Wrap(dds::AlsoOnMatched(svc.LogEvents("command reader"),
+                                                              [this] { peers_matched_.Trigger(); })));
     svc_.WatchReader(commands_->counters(), true);
   }
+  if (settings_.pacing == config::LOCKSTEP) lab_events_.emplace(svc.participant(), dds::EventQos());
 }
 
 bool PlantNode::WaitForSubscribers() {
@@ -198,6 +201,7 @@ void PlantNode::TakeCommands() {
         svc_.health().rejected_other++;  // far ahead of the plant; a controller gone wrong
       } else {
         pending_.emplace(c.step, cmd);
+        commanded_by_ = source;
       }
       return;
     }
@@ -216,19 +220,48 @@ void PlantNode::TakeCommands() {
 PlantNode::Await PlantNode::AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out) {
   next_step_ = k;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.command_timeout_s);
+  const auto stops = [&](service::EndReason reason, std::string why) {
+    return Await{false, reason, std::move(why)};
+  };
   for (;;) {
+    // Commands first: a controller that ended normally sent its MODE_STOP before its end.
     TakeCommands();
     if (auto it = pending_.find(k); it != pending_.end()) {
       *out = it->second;
       pending_.erase(pending_.begin(), std::next(it));
-      return Await::kGot;
+      return Await{true};
     }
-    if (svc_.stop_requested()) return Await::kStopped;
+    if (svc_.stop_requested()) return stops(service::EndReason::kCompleted, "stop requested");
+    if (const std::string ended = ControllerEnded(); !ended.empty()) {
+      return stops(service::EndReason::kPeerEnded,
+                   fmt::format("the controller ended while step {} waited for its command: {}", k, ended));
+    }
+    if (const std::string lost = command_writer_.Lost(commands_->counters()); !lost.empty()) {
+      return stops(service::EndReason::kPeerLost, fmt::format("{} while step {} waited for its command", lost, k));
+    }
     const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
-    if (left_s <= 0) return Await::kTimeout;
-    ws.WaitOnce(std::min(left_s, settings_.health_period_s));
+    if (left_s <= 0) {
+      return stops(service::EndReason::kPeerSilent,
+                   fmt::format("no command for step {} (t = {} s) from {} within {} s (command_timeout_s)", k,
+                               static_cast<double>(k) * settings_.ts_s,
+                               settings_.controller.empty() ? "any controller" : settings_.controller,
+                               settings_.command_timeout_s));
+    }
+    // Woken by a command, the controller's events, a change of its writer, the stop, or the
+    // first of: the health period, the timeout, the end of the writer's liveliness grace.
+    ws.WaitOnce(std::min({left_s, settings_.health_period_s, command_writer_.DueInS().value_or(left_s)}));
     svc_.MaybePublishHealth();
   }
+}
+
+std::string PlantNode::ControllerEnded() {
+  lab_events_->Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+    if (!info.valid_data || e.kind != derivlab_msg_EVENT_ENDED) return;
+    const std::string& controller = settings_.controller.empty() ? commanded_by_ : settings_.controller;
+    if (controller.empty() || msg::GetName(e.source) != controller) return;
+    controller_end_ = fmt::format("{} ended with code {}: {}", controller, e.code, msg::GetName(e.text));
+  });
+  return controller_end_;
 }
 
 void PlantNode::ApplyHeldCommand(std::uint64_t k) {
@@ -273,37 +306,45 @@ int PlantNode::Fail(std::uint64_t k, const std::string& why) {
   hit.value = ChannelValue("x");
   events_.Publish(spdlog::level::err, hit, fmt::format("{}: experiment stopped", why));
   svc_.health().state = derivlab_msg_SERVICE_DEGRADED;  // the IDL has no FAILED state
-  return Finish(1);
+  return Finish(service::EndReason::kFailed, fmt::format("{} at step {}", why, k));
 }
 
 int PlantNode::RunLockstep(std::uint64_t last_k) {
   dds::WaitSet ws(svc_.participant());
   ws.Attach(commands_->condition(), [this] { TakeCommands(); });
+  ws.Attach(lab_events_->condition(), [this] { ControllerEnded(); });
+  ws.Attach(command_writer_.condition(), [this] { command_writer_.Reset(); });
   ws.AttachStop(svc_.stop_guard());
+  std::string done = "the simulated duration ended";
   for (std::uint64_t k = 0;; ++k) {
     const double t_s = static_cast<double>(k) * settings_.ts_s;
     Publish(k, t_s);
     svc_.MaybePublishHealth();
-    if (svc_.stop_requested() || k >= last_k) break;
+    if (svc_.stop_requested()) {
+      done = "stop requested";
+      break;
+    }
+    if (k >= last_k) break;
     Cmd cmd;
     const Await r = AwaitCommand(k, ws, &cmd);
-    if (r == Await::kStopped) break;
-    if (r == Await::kTimeout) {
-      svc_.log().error("no command for step {} (t = {} s) from {} within {} s (command_timeout_s): stopping",
-                       k, t_s, settings_.controller.empty() ? "any controller" : settings_.controller,
-                       settings_.command_timeout_s);
+    if (!r.got && r.end == service::EndReason::kCompleted) {
+      done = r.why;
+      break;
+    }
+    if (!r.got) {
       svc_.health().state = derivlab_msg_SERVICE_DEGRADED;
-      return Finish(1);
+      return Finish(r.end, r.why + ": stopping");
     }
     if (cmd.stop) {
       svc_.log().info("MODE_STOP received for step {} (t = {} s)", k, t_s);
+      done = fmt::format("MODE_STOP for step {}", k);
       break;
     }
     model_->SetInput(cmd.u, cmd.u_dot);
     model_->AdvanceTo(static_cast<double>(k + 1) * settings_.ts_s);
     if (auto why = model_->failure(); !why.empty()) return Fail(k + 1, why);
   }
-  return Finish(0);
+  return Finish(service::EndReason::kCompleted, done);
 }
 
 int PlantNode::RunPaced(std::uint64_t last_k) {
@@ -315,14 +356,19 @@ int PlantNode::RunPaced(std::uint64_t last_k) {
   } else {
     pacer = std::make_unique<FreeRunPacer>(stop);
   }
+  std::string done = "the simulated duration ended";
   for (std::uint64_t k = 0; k <= last_k; ++k) {
     stop = svc_.stop_requested();
-    if (!pacer->WaitForStep(k)) break;
+    if (!pacer->WaitForStep(k)) {
+      done = "stop requested";
+      break;
+    }
     const double t_s = static_cast<double>(k) * settings_.ts_s;
     if (commands_) {
       ApplyHeldCommand(k);
       if (stop_commanded_) {
         svc_.log().info("MODE_STOP received at step {} (t = {} s)", k, t_s);
+        done = fmt::format("MODE_STOP at step {}", k);
         break;
       }
     }
@@ -336,10 +382,10 @@ int PlantNode::RunPaced(std::uint64_t last_k) {
                     pacer->overruns());
   if (held_steps_ > 0)
     svc_.log().warn("{} step(s) held the cart still for lack of a command", held_steps_);
-  return Finish(0);
+  return Finish(service::EndReason::kCompleted, done);
 }
 
-int PlantNode::Finish(int code) {
+int PlantNode::Finish(service::EndReason reason, const std::string& why) {
   // The stream ended: dispose the instances (readers see NOT_ALIVE_DISPOSED and stop counting
   // deadline misses on them), and let reliable readers get everything before the writers go.
   derivlab_msg_Measurement mkey{};
@@ -349,12 +395,17 @@ int PlantNode::Finish(int code) {
   measurements_.Dispose(mkey);
   truth_.Dispose(gkey);
   const bool lossless = settings_.pacing != config::REALTIME;
-  const bool acked = measurements_.WaitForAcks(lossless ? 10.0 : 2.0) && truth_.WaitForAcks(2.0);
+  // A lost peer's readers never acknowledge (they stay matched until its participant's lease
+  // expires): wait no longer than for the events; the live readers acknowledged what was sent
+  // long before, while this plant waited out the lost writer's lease and grace.
+  const bool lost = reason == service::EndReason::kPeerLost;
+  const double ack_s = lost ? service::EventWriter::kLostPeerAckTimeoutS : lossless ? 10.0 : 2.0;
+  const bool acked = measurements_.WaitForAcks(ack_s) && truth_.WaitForAcks(std::min(ack_s, 2.0));
   const std::uint64_t last = last_published_k_.value_or(0);
   const std::string done = fmt::format("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
                                       static_cast<double>(last) * settings_.ts_s,
                                       acked ? "" : "; not every reader acknowledged them");
-  if (code == 0) {
+  if (reason == service::EndReason::kCompleted) {
     service::EventFields finished{derivlab_msg_EVENT_FINISHED};
     finished.t_s = static_cast<double>(last) * settings_.ts_s;
     finished.step = last;
@@ -363,13 +414,17 @@ int PlantNode::Finish(int code) {
   } else {
     svc_.log().info("{}", done);
   }
-  events_.WaitForAcks();
   svc_.PublishHealth();
-  return code;
+  return events_.Ended(reason, why, static_cast<double>(last) * settings_.ts_s);
 }
 
 int PlantNode::Run() {
-  if (!WaitForSubscribers()) return svc_.stop_requested() ? 0 : 1;
+  if (!WaitForSubscribers()) {
+    if (svc_.stop_requested()) return events_.Ended(service::EndReason::kCompleted, "stop requested before the start");
+    return events_.Ended(service::EndReason::kStartTimeout,
+                         fmt::format("its readers and writers did not match within start_timeout_s = {} s",
+                                     settings_.start_timeout_s));
+  }
   const std::uint64_t last_k =
       settings_.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))
                                : UINT64_MAX;

@@ -3,11 +3,19 @@
 /// derivlab-plant's node: steps a PlantModel at period Ts and publishes measurements (the
 /// model's own sensors, or the generic sensor noise) and ground truth on DDS. A model that takes
 /// an input (the pendulum) also reads ControlCommands:
-/// - LOCKSTEP: publish measurement k and truth k, wait for the command with step == k (up to
-///   command_timeout_s of wall time, else exit 1), apply it over [t_k, t_k + Ts], advance.
+/// - LOCKSTEP: publish measurement k and truth k, wait for the command with step == k, apply it
+///   over [t_k, t_k + Ts], advance. The wait ends the run when the controller is gone:
+///   its EVENT_ENDED on derivlab/lab_event (source `controller`, or the source of its commands)
+///   ends it with EndReason::kPeerEnded; its command writer unmatched, or not alive for longer
+///   than PeerWatch's grace (kPeerLost): after a kill -9 of the controller that is noticed within
+///   the command writer's liveliness lease (dds::kCommandLeaseS, 1 s) plus the grace (1 s), about
+///   2 s, and the plant has exited about 1 s later (the lost controller's readers get
+///   EventWriter::kLostPeerAckTimeoutS per ack wait), not after the participant lease (10 s);
+///   no command for command_timeout_s of wall time (kPeerSilent).
 /// - REALTIME / AS_FAST_AS_POSSIBLE: zero-order hold of the newest command; u = 0 (cart held
 ///   still) once none arrived for longer than the command deadline, counted in health `gaps`.
-/// A MODE_STOP command ends the run (exit 0); a model failure (rail hit) ends it with exit 1.
+/// A MODE_STOP command ends the run (kCompleted, exit 0); a model failure (rail hit) ends it with
+/// kFailed (exit 1). Every end is published as EVENT_ENDED with its code (end_reason.h).
 
 #include <chrono>
 #include <cstdint>
@@ -16,7 +24,9 @@
 #include <optional>
 #include <string>
 
+#include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/peer_watch.h"
 #include "derivlab/service/service.h"
 #include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
@@ -52,8 +62,10 @@ class PlantNode {
   /// dds::DdsError.
   PlantNode(service::Service& svc, const PlantSettings& settings,
             std::unique_ptr<PlantModel> model);
-  /// Runs until the simulated duration ends, a MODE_STOP command, a stop request (exit 0), or a
-  /// failure: start-up timeout, command timeout (LOCKSTEP), rail hit (exit 1).
+  /// Runs until the simulated duration ends, a MODE_STOP command, a stop request (kCompleted),
+  /// or: start-up timeout (kStartTimeout), rail hit (kFailed), and in LOCKSTEP the controller's
+  /// end (kPeerEnded), loss (kPeerLost) or silence for command_timeout_s (kPeerSilent).
+  /// Returns the exit code, ExitCode(reason), also published as EVENT_ENDED.
   int Run();
 
  private:
@@ -63,18 +75,27 @@ class PlantNode {
     bool stop = false;   ///< MODE_STOP
     bool bad = false;    ///< non-finite u or u_dot: applied as u = 0, u_dot = 0
   };
-  enum class Await { kGot, kTimeout, kStopped };
+  /// How waiting for a step's command ended.
+  struct Await {
+    bool got = false;                                   ///< the command is in `out`
+    service::EndReason end = service::EndReason::kCompleted;  ///< else why the run ends
+    std::string why;                                    ///< what ended it, for the event
+  };
 
   bool WaitForSubscribers();
   void Publish(std::uint64_t k, double t_s, bool with_measurement = true);
   void TakeCommands();
   Await AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out);
+  /// The controller's EVENT_ENDED text ("" when it has not ended); takes the lab events.
+  std::string ControllerEnded();
   void ApplyHeldCommand(std::uint64_t k);
   int RunLockstep(std::uint64_t last_k);
   int RunPaced(std::uint64_t last_k);
-  /// The model failed after stepping to step k: log, publish the last truth, exit code 1.
+  /// The model failed after stepping to step k: log, publish the last truth, end kFailed.
   int Fail(std::uint64_t k, const std::string& why);
-  int Finish(int code);
+  /// Disposes the streams, waits for their acknowledgement, publishes EVENT_FINISHED (kCompleted
+  /// only) and EVENT_ENDED; returns the exit code.
+  int Finish(service::EndReason reason, const std::string& why);
   /// The model's true value of channel `name` now; NaN when it has no such channel.
   double ChannelValue(const std::string& name) const;
 
@@ -85,7 +106,11 @@ class PlantNode {
   dds::GuardCondition peers_matched_;  // triggered when a match count of the three below changes
   dds::Writer<derivlab_msg_Measurement> measurements_;
   dds::Writer<derivlab_msg_GroundTruth> truth_;
+  service::PeerWatch command_writer_;  // the controller's command writer (LOCKSTEP waits on it)
   std::optional<dds::Reader<derivlab_msg_ControlCommand>> commands_;
+  std::optional<dds::Reader<derivlab_msg_LabEvent>> lab_events_;  // LOCKSTEP: the controller's end
+  std::string commanded_by_;  // source of the last accepted command
+  std::string controller_end_;  // the controller's EVENT_ENDED, once heard
   std::optional<std::uint64_t> last_published_k_;
 
   // LOCKSTEP: commands by step, the step awaited (older ones are rejected).

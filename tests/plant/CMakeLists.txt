@@ -6,7 +6,10 @@ derivlab_gtest(derivlab_plant_test
                LIBS derivlab::plant derivlab::config derivlab::config_proto
                LABELS plant TIMEOUT 60)
 # derivlab-plant as a real process in closed loop with a test-side controller (DDS domains
-# 86-89, one per test so that they may run in parallel).
-derivlab_gtest(derivlab_plant_node_test SOURCES plant_node_test.cpp LIBS derivlab::dds derivlab::msg
+# 86-89 and 92-93, one per test so that they may run in parallel).
+derivlab_gtest(derivlab_plant_node_test SOURCES plant_node_test.cpp LIBS derivlab::dds derivlab::msg derivlab::process
                LABELS plant integration TIMEOUT 120)
-add_dependencies(derivlab_plant_node_test derivlab-plant)
+# A stand-in controller process (answers every measurement) that plant_node_test kills.
+add_executable(derivlab_test_echo_controller echo_controller.cpp)
+target_link_libraries(derivlab_test_echo_controller PRIVATE derivlab::dds derivlab::msg)
+add_dependencies(derivlab_plant_node_test derivlab-plant derivlab_test_echo_controller)

@@ -1,5 +1,5 @@
 // derivlab-plant as a real process in closed loop with a test-side controller over loopback DDS
-// (domains 86-89, one per TEST so that ctest may run them in parallel).
+// (domains 86-89 and 92-93, one per TEST so that ctest may run them in parallel).
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -23,6 +23,7 @@
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
+#include "derivlab/process/child.h"
 
 namespace derivlab::plant {
 namespace {
@@ -340,7 +341,7 @@ TEST(PlantCommandLoss, LockstepTimesOutNamingTheStepAndRealTimeHoldsTheCart) {
     PlantProcess plant(Write(dir, "lockstep.textproto", PlantConfig("command_timeout_s: 0.5")), 88,
                        dir / "lockstep.log");
     ASSERT_EQ(ctl.Drive(0, 10, [](std::uint64_t) { return std::pair{0.0, 0.0}; }), 10u) << plant.Log();
-    EXPECT_EQ(plant.Wait(20), 1) << plant.Log();
+    EXPECT_EQ(plant.Wait(20), 6) << "EndReason::kPeerSilent\n" << plant.Log();
     const std::string log = plant.Log();
     EXPECT_NE(log.find("no command for step 10 (t = 0.01 s) from ctl within 0.5 s (command_timeout_s)"),
               std::string::npos) << log;
@@ -384,6 +385,71 @@ TEST(PlantCommandLoss, LockstepTimesOutNamingTheStepAndRealTimeHoldsTheCart) {
     EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
     EXPECT_NE(plant.Log().find("holding the cart still (u = 0)"), std::string::npos) << plant.Log();
   }
+}
+
+TEST(PlantLockstep, EndsSoonAfterItsControllerIsKilledNotAfterTheParticipantLease) {
+  // A controller killed with SIGKILL says nothing: its command writer stays matched until its
+  // participant's lease (10 s) expires. Its 1 s automatic liveliness lease (CommandQos) ends
+  // sooner; the plant must end then (lease + 1 s grace, about 2 s), with kPeerLost (5). The
+  // bound is half the participant lease: generous for a loaded machine, and a plant that only
+  // noticed the lost participant would miss it.
+  const fs::path dir = Scratch("controller_killed");
+  // This process only listens: a command writer of its own would be a live controller.
+  dds::Participant participant(92);
+  dds::Reader<derivlab_msg_Measurement> meas(participant, dds::SensorStreamQos(kTs, dds::Delivery::kLossless));
+  PlantProcess plant(Write(dir, "plant.textproto",
+                           "name: \"plant\"\nts_s: 0.001\npacing: LOCKSTEP\ncontroller: \"ctl\"\n"
+                           "wait_for_subscribers: 2\nstart_timeout_s: 30\ncommand_timeout_s: 60\npendulum { }\n"),
+                     92, dir / "plant.log");
+  process::ProcessSpec spec;
+  spec.name = "ctl";
+  spec.executable = std::string(DERIVLAB_BIN_DIR) + "/derivlab_test_echo_controller";
+  spec.env = {"DERIVLAB_DOMAIN=92"};
+  process::ChildProcess ctl(spec, dir / "ctl.log");
+  // Stepping in lockstep with the stand-in controller: 200 steps answered.
+  std::uint64_t seen = 0;
+  dds::WaitSet ws(participant);
+  ws.Attach(meas.condition(), [&] {
+    meas.Take([&](const derivlab_msg_Measurement&, const dds::SampleInfo& info) { seen += info.valid_data; });
+  });
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (seen < 200 && std::chrono::steady_clock::now() < give_up) ws.WaitOnce(0.1);
+  ASSERT_GE(seen, 200u) << plant.Log();
+  ctl.Signal(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  const int code = plant.Wait(30);
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  const std::string log = plant.Log();
+  EXPECT_EQ(code, 5) << "EndReason::kPeerLost\n" << log;
+  EXPECT_LT(took_s, 5.0) << "half the participant lease\n" << log;
+  EXPECT_NE(log.find("the controller's command writer lost its liveliness"), std::string::npos) << log;
+}
+
+TEST(PlantLockstep, EndsWhenItsControllerPublishesItsEnd) {
+  // A controller that ends without MODE_STOP (a stop, a lost plant stream) says so on
+  // derivlab/lab_event: the plant waiting for its next command ends at once with kPeerEnded (4),
+  // not after command_timeout_s, although the controller's writer is still alive.
+  const fs::path dir = Scratch("controller_ended");
+  TestController ctl(93);
+  PlantProcess plant(Write(dir, "plant.textproto", PlantConfig("command_timeout_s: 60")), 93, dir / "plant.log");
+  ASSERT_EQ(ctl.Drive(0, 10, [](std::uint64_t) { return std::pair{0.0, 0.0}; }), 10u) << plant.Log();
+  dds::Participant participant(93);
+  dds::Writer<derivlab_msg_LabEvent> events(participant, dds::EventQos());
+  derivlab_msg_LabEvent e{};
+  msg::SetName(e.source, "ctl");
+  e.seq = 1;
+  e.kind = derivlab_msg_EVENT_ENDED;
+  e.code = 5;
+  msg::SetName(e.text, "ended (peer lost): the plant's measurement writer lost its liveliness");
+  ASSERT_TRUE(events.WaitForReaders(1, 30.0));
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_TRUE(events.Write(e));
+  EXPECT_EQ(plant.Wait(30), 4) << "EndReason::kPeerEnded\n" << plant.Log();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 20.0);
+  const std::string log = plant.Log();
+  EXPECT_NE(log.find("the controller ended while step 10 waited for its command: ctl ended with code 5"),
+            std::string::npos)
+      << log;
 }
 
 TEST(PlantRail, HittingTheRailStopsTheExperimentWithExitOne) {

@@ -98,7 +98,7 @@ Qos EstimateQos(double ts_s, Delivery delivery) {
 Qos CommandQos(double deadline_s) {
   Qos q;
   q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).Volatile().Deadline(deadline_s)
-      .LivelinessAutomatic(1.0);
+      .LivelinessAutomatic(kCommandLeaseS);
   return q;
 }
 

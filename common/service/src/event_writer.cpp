@@ -29,7 +29,7 @@ int EventWriter::Ended(EndReason reason, const std::string& why, double t_s) {
   f.code = ExitCode(reason);
   Publish(reason == EndReason::kCompleted ? spdlog::level::info : spdlog::level::err, f,
           "ended (" + EndReasonName(f.code) + "): " + why);
-  WaitForAcks();
+  WaitForAcks(EndAckTimeoutS(reason));
   return f.code;
 }
 

@@ -93,8 +93,19 @@ Qos SensorStreamQos(double ts_s, Delivery delivery = Delivery::kLatest);
 /// Estimates of variants fed by a stream sampled every `ts_s` seconds (same shape, same
 /// `ts_s` <= 0 rule).
 Qos EstimateQos(double ts_s, Delivery delivery = Delivery::kLatest);
-/// Control commands: reliable, keep-all, with the given deadline (s) between commands.
+/// Control commands: reliable, keep-all, with the given deadline (s) between commands, and
+/// automatic liveliness with a kCommandLeaseS lease, so that a lockstep plant notices a killed
+/// controller long before the participant lease (Cyclone's default 10 s). How Cyclone (0.10)
+/// honours a writer's automatic lease shorter than the participant's: the writer's participant
+/// sends a liveliness message (PMD) every 0.8 x the shortest automatic lease of its writers, and
+/// the reader's side renews that lease on every message from that participant; once it runs
+/// out, the matched reader's writer turns not alive (liveliness-changed) while it stays matched
+/// until the participant lease ends. A killed controller's command writer is therefore not alive
+/// within kCommandLeaseS (1 s) of the kill; service::PeerWatch adds its grace (1 s) before the
+/// plant ends (tests/plant/plant_node_test.cpp measures it end to end).
 Qos CommandQos(double deadline_s);
+/// The automatic liveliness lease of CommandQos writers (s).
+inline constexpr double kCommandLeaseS = 1.0;
 /// Estimator control (and fault reports): reliable, transient-local, the newest sample per key,
 /// so that a late joiner gets the current configuration while the writer lives.
 Qos ControlQos();

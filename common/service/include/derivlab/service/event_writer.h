@@ -45,6 +45,15 @@ class EventWriter {
   /// loaded machine (a reader that is alive acknowledges within milliseconds; only a dead one
   /// makes the wait last), since a reader that has not got them when the service exits never will.
   static constexpr double kEndAckTimeoutS = 10.0;
+  /// The same wait when the service ends because a peer was lost (EndReason::kPeerLost): the
+  /// lost peer's readers stay matched until its participant's lease expires and never
+  /// acknowledge, so a longer wait would only delay the end; live readers ack within it.
+  static constexpr double kLostPeerAckTimeoutS = 0.5;
+
+  /// kLostPeerAckTimeoutS for kPeerLost, else kEndAckTimeoutS.
+  static constexpr double EndAckTimeoutS(EndReason reason) noexcept {
+    return reason == EndReason::kPeerLost ? kLostPeerAckTimeoutS : kEndAckTimeoutS;
+  }
 
   /// Waits up to `timeout_s` until every matched reader acknowledged every event (call before
   /// the service ends, so a reader has the last ones). True when they did.
@@ -52,8 +61,8 @@ class EventWriter {
 
   /// The service's last event: publishes EVENT_ENDED with `code` = ExitCode(reason) and the text
   /// "ended (<EndReasonName>): <why>" (logged at info for kCompleted, else at error; `t_s` the
-  /// plant time it refers to, NaN = none), waits up to kEndAckTimeoutS for its readers to
-  /// acknowledge every event, and returns the exit code: `return events_.Ended(reason, why);`.
+  /// plant time it refers to, NaN = none), waits up to EndAckTimeoutS(reason) for its readers
+  /// to acknowledge every event, and returns the exit code: `return events_.Ended(reason, why);`.
   int Ended(EndReason reason, const std::string& why,
             double t_s = std::numeric_limits<double>::quiet_NaN());
 
