@@ -14,5 +14,5 @@ target_include_directories(derivlab_lab PUBLIC include)
 target_link_libraries(derivlab_lab
   PUBLIC derivlab::pendulum derivlab::process derivlab::config derivlab::config_proto
          nlohmann_json::nlohmann_json
-  PRIVATE derivlab::dds derivlab::msg derivlab::estimator derivlab::plot)
+  PRIVATE derivlab::dds derivlab::msg derivlab::estimator derivlab::plot derivlab::service)
 add_library(derivlab::lab ALIAS derivlab_lab)

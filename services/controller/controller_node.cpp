@@ -112,6 +112,10 @@ ControllerSettings LoadControllerSettings(const std::string& file) {
   s.duration_s = c.duration_s();
   if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
   if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  if (c.has_plant_timeout_s()) s.plant_timeout_s = c.plant_timeout_s();
+  if (!(s.plant_timeout_s > 0.0) || !std::isfinite(s.plant_timeout_s)) {
+    config::FieldError(file, "plant_timeout_s", s.plant_timeout_s, "must be a positive number of seconds");
+  }
   return s;
 }
 
@@ -121,8 +125,11 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
       up_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SwingUpSpec())),
       writers_matched_(svc.participant()),
+      plant_writer_(svc.participant(), "the plant's measurement writer"),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.controller.ts_s, dds::Delivery::kLossless),
-                    dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName,
+                    plant_writer_.Wrap(svc.LogEvents("measurement reader"))),
+      plant_events_(svc.participant(), dds::EventQos()),
       estimates_(svc.participant(),
                  dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless)
                      .Deadline(settings.estimate_deadline_s),
@@ -152,6 +159,8 @@ void ControllerNode::OnMeasurements() {
   measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
     if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
+    plant_heard_at_ = std::chrono::steady_clock::now();
+    heard_plant_ = true;
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel:
@@ -303,6 +312,51 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   m.pub_time_ns = NowNs();
   if (!commands_->Write(m)) svc_.health().write_timeouts++;
   svc_.health().samples_out++;
+  plant_heard_at_ = std::chrono::steady_clock::now();  // the plant answers with its next measurement
+}
+
+void ControllerNode::EndRun(service::EndReason reason, const std::string& why) {
+  if (end_) return;
+  end_ = reason;
+  end_why_ = why;
+  svc_.RequestStop();
+}
+
+void ControllerNode::CheckPlant() {
+  if (finished_ || end_) return;
+  // Its events first: a plant that ended said so before its writer went away.
+  std::string ended;
+  plant_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+    if (!info.valid_data || msg::GetName(e.source) != settings_.source || !ended.empty()) return;
+    if (e.kind == derivlab_msg_EVENT_RAIL_HIT || e.kind == derivlab_msg_EVENT_FINISHED ||
+        e.kind == derivlab_msg_EVENT_ENDED) {
+      ended = fmt::format("the plant {} ended the experiment ({}{}): {}", settings_.source,
+                          e.kind == derivlab_msg_EVENT_RAIL_HIT ? "rail hit" :
+                          e.kind == derivlab_msg_EVENT_FINISHED ? "finished" : "ended",
+                          e.kind == derivlab_msg_EVENT_ENDED ? fmt::format(", code {}", e.code) : "",
+                          msg::GetName(e.text));
+    }
+  });
+  if (!ended.empty()) return EndRun(service::EndReason::kPeerEnded, ended);
+  if (const std::string lost = plant_writer_.Lost(measurements_.counters()); !lost.empty()) {
+    return EndRun(service::EndReason::kPeerLost, lost + " (waiting for step " + std::to_string(joiner_.next_seq()) + ")");
+  }
+  // Silence counts only while the controller waits for the plant: every measurement it has is
+  // answered (not waiting for estimates or for the fault report).
+  if (step_ || joiner_.WaitedS()) return;
+  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - plant_heard_at_).count();
+  if (!heard_plant_ && silent_s > settings_.start_timeout_s) {
+    svc_.health().startup_timeouts++;
+    return EndRun(service::EndReason::kStartTimeout,
+                  fmt::format("no measurement of {} within start_timeout_s = {} s of the command writer (is the "
+                              "plant running on DDS domain {}?)",
+                              settings_.source, settings_.start_timeout_s, svc_.participant().domain()));
+  }
+  if (heard_plant_ && silent_s > settings_.plant_timeout_s) {
+    return EndRun(service::EndReason::kPeerSilent,
+                  fmt::format("no measurement of step {} from {} for {:.1f} s (plant_timeout_s = {} s)",
+                              joiner_.next_seq(), settings_.source, silent_s, settings_.plant_timeout_s));
+  }
 }
 
 void ControllerNode::OnGap(const lab::Gap& g) {
@@ -423,17 +477,18 @@ int ControllerNode::Run(double duration_s) {
     start.AttachStop(svc_.stop_guard());
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.start_timeout_s);
     while (estimates_.matched() < settings_.wait_for_estimate_writers) {
-      if (svc_.stop_requested()) return 0;
       const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
-      if (left_s <= 0) {
-        svc_.log().error("only {} of {} estimate writers matched within start_timeout_s = {} s (are the estimators "
-                         "running on DDS domain {}?)",
-                         estimates_.matched(), settings_.wait_for_estimate_writers, settings_.start_timeout_s,
-                         svc_.participant().domain());
-        svc_.health().startup_timeouts++;
-        return 1;
+      if (svc_.stop_requested() || (left_s > 0 && !start.WaitOnce(left_s))) {
+        return events_.Ended(service::EndReason::kCompleted, "stop requested before the start");
       }
-      if (!start.WaitOnce(left_s)) return 0;
+      if (left_s <= 0) {
+        svc_.health().startup_timeouts++;
+        return events_.Ended(service::EndReason::kStartTimeout,
+                             fmt::format("only {} of {} estimate writers matched within start_timeout_s = {} s (are "
+                                         "the estimators running on DDS domain {}?)",
+                                         estimates_.matched(), settings_.wait_for_estimate_writers,
+                                         settings_.start_timeout_s, svc_.participant().domain()));
+      }
     }
   }
   commands_.emplace(svc_.participant(), dds::CommandQos(10.0));
@@ -445,16 +500,24 @@ int ControllerNode::Run(double duration_s) {
     OnReports();
     if (step_) Advance();  // the step that waits for the report
   });
+  ws.Attach(plant_events_.condition(), [this] { CheckPlant(); });
+  ws.Attach(plant_writer_.condition(), [this] {
+    plant_writer_.Reset();
+    CheckPlant();
+  });
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
+  plant_heard_at_ = std::chrono::steady_clock::now();  // start_timeout_s for the first measurement
   ws.Run(duration_s, 0.02, [this] {
     if (report_wait_end_ && std::chrono::steady_clock::now() >= *report_wait_end_) Advance();  // waited enough
     CheckDdsStatus();
     CheckTimeouts();
+    CheckPlant();  // also the end of a lost writer's grace and the plant's silence
     svc_.MaybePublishHealth();
   });
-  // Stopped while a step waited for the report: it is answered without (as after the wait).
-  if (step_ && !finished_) Advance();
+  // Stopped while a step waited for the report: it is answered without (as after the wait),
+  // unless the plant is gone.
+  if (step_ && !finished_ && !end_) Advance();
   const pendulum::Phase ph = ctrl_->phase();
   service::EventFields end{derivlab_msg_EVENT_FINISHED};
   end.mode = ToMode(ph);
@@ -462,8 +525,14 @@ int ControllerNode::Run(double duration_s) {
   events_.Publish(spdlog::level::info, end,
                   fmt::format("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
                               ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
-  events_.WaitForAcks();
-  return finished_ && ph == pendulum::Phase::kStabilise ? 0 : 1;
+  if (end_) return events_.Ended(*end_, end_why_);
+  if (finished_ && ph == pendulum::Phase::kStabilise) {
+    return events_.Ended(service::EndReason::kCompleted, fmt::format("sequence done after {} commands", cmd_seq_));
+  }
+  return events_.Ended(service::EndReason::kFailed,
+                       fmt::format("{} in phase {}{}", finished_ ? "the sequence ended" : "stopped before its end",
+                                   pendulum::ToString(ph),
+                                   ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
 }
 
 }  // namespace derivlab::controller_service

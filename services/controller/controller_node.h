@@ -13,6 +13,19 @@
 /// answers the newest measurement. The join and its gap policy are lab::StepJoiner's.
 /// A step due to use the fault report waits for it (report_wait_s) on the node's waitset,
 /// which keeps handling estimates, measurements and the stop meanwhile.
+///
+/// The controller always ends, and says why as its exit code and its EVENT_ENDED (code and
+/// text, service::EndReason), on the same waitset:
+/// - kCompleted: the sequence ran to its end in the stabilise phase (MODE_STOP sent);
+/// - kFailed: it ended in hold or safe stop, or was stopped (SIGINT/SIGTERM) before the end;
+/// - kStartTimeout: the estimate writers did not match, or no measurement of `source` came,
+///   within start_timeout_s;
+/// - kPeerEnded: the plant `source` published EVENT_RAIL_HIT, EVENT_FINISHED or EVENT_ENDED on
+///   derivlab/lab_event (the experiment is over);
+/// - kPeerLost: the plant's measurement writer is not matched any more after it was, or not
+///   alive past service::PeerWatch's grace (after a kill -9: its 1 s liveliness lease plus the
+///   1 s grace, SensorStreamQos);
+/// - kPeerSilent: no measurement for plant_timeout_s while every measurement was answered.
 
 #include <chrono>
 #include <cstdint>
@@ -23,7 +36,9 @@
 
 #include "derivlab/lab/step_joiner.h"
 #include "derivlab/pendulum/controller.h"
+#include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/peer_watch.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::controller_service {
@@ -46,6 +61,7 @@ struct ControllerSettings {
   double report_due_t_s = 0.0;
   double duration_s = 0.0;
   double health_period_s = 1.0;
+  double plant_timeout_s = 10.0;  ///< wall-clock s without a measurement while waiting for one
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value.
@@ -54,8 +70,9 @@ ControllerSettings LoadControllerSettings(const std::string& file);
 class ControllerNode {
  public:
   ControllerNode(service::Service& svc, const ControllerSettings& settings);
-  /// Runs until the stabilisation ended (MODE_STOP sent), a stop, or the duration; returns 0
-  /// when the sequence ran to its end in the stabilise phase, 1 otherwise (hold, safe stop).
+  /// Runs until the stabilisation ended (MODE_STOP sent), a stop, the duration, or one of the
+  /// ends above; returns the exit code of its EndReason (0 only when the sequence ran to its end
+  /// in the stabilise phase), also published as EVENT_ENDED.
   int Run(double duration_s);
 
  private:
@@ -65,6 +82,10 @@ class ControllerNode {
   void Advance();
   void OnGap(const lab::Gap& gap);
   void CheckTimeouts();
+  /// Ends the run (EndRun) when the plant reported its end, its measurement writer was lost,
+  /// or it was silent too long (plant_timeout_s; start_timeout_s before its first measurement).
+  void CheckPlant();
+  void EndRun(service::EndReason reason, const std::string& why);
   void CheckDdsStatus();
   bool WaitingFor(const std::string& variant) const;
   bool IsPrimary(const std::string& variant) const;
@@ -78,7 +99,9 @@ class ControllerNode {
   pendulum::Trajectory side_, up_;
   std::unique_ptr<pendulum::PendulumController> ctrl_;
   dds::GuardCondition writers_matched_;  // triggered when the estimate reader's matches change
+  service::PeerWatch plant_writer_;      // the plant's measurement writer
   dds::Reader<derivlab_msg_Measurement> measurements_;
+  dds::Reader<derivlab_msg_LabEvent> plant_events_;  // the plant's end (RAIL_HIT, FINISHED, ENDED)
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
   std::optional<dds::Writer<derivlab_msg_ControlCommand>> commands_;  // made in Run()
@@ -100,6 +123,10 @@ class ControllerNode {
   std::optional<pendulum::FaultReport> report_;
   derivlab_msg_FaultKind report_kind_ = derivlab_msg_FAULT_NONE;  // report_'s kind as received
   std::size_t events_logged_ = 0;
+  std::optional<service::EndReason> end_;  // why the run ends, once decided (EndRun)
+  std::string end_why_;
+  std::chrono::steady_clock::time_point plant_heard_at_;  // last measurement, or last command sent
+  bool heard_plant_ = false;  // a measurement of `source` arrived
   service::EventWriter events_;
 };
 

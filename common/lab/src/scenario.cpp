@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "derivlab/lab/scenario_configs.h"
+#include "derivlab/service/end_reason.h"
 #include "scenario_listener.h"
 #include "scenario_names.h"
 #include "scenario_result.h"
@@ -133,19 +134,20 @@ void FinishServices(Run& run) {
   run.services.Finish(failed_early);
   const process::ChildProcess* ctrl = run.services.Find("controller");
   const bool ctrl_finishes = ctrl != nullptr && ctrl->result() && ctrl->result()->term_signal == 0 &&
-                             (ctrl->result()->exit_code == 0 || ctrl->result()->exit_code == 1);
+                             service::IsExperimentEnd(ctrl->result()->exit_code);
   const auto until = Clock::now() + std::chrono::duration<double>(kLastEventsS);
   while (ctrl_finishes && !run.heard.Finished("controller") && Clock::now() < until) run.heard.Wait(kWakeS);
   while (run.heard.Wait(0.0) > 0) {
   }
 }
 
-/// The first service that failed at the end, unless one failed before (an exit code 1 of the
-/// controller or the plant is an outcome, not a failure).
+/// The first service that failed at the end, unless one failed before (an end of the
+/// experiment by the controller or the plant, service::IsExperimentEnd, is an outcome, not a
+/// failure).
 void FindFailedService(DistributedResult& out) {
   if (!out.failed_service.empty()) return;
   for (const auto& s : out.services) {
-    const bool outcome_exit = (s.name == "controller" || s.name == "plant") && s.exit_code == 1;
+    const bool outcome_exit = (s.name == "controller" || s.name == "plant") && service::IsExperimentEnd(s.exit_code);
     if (s.failed && !outcome_exit) {
       out.failed_name = s.name;
       out.failed_service = s.name + ": " + s.description;

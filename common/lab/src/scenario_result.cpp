@@ -10,6 +10,7 @@
 
 #include "derivlab/pendulum/diagnosis.h"
 #include "derivlab/pendulum/score.h"
+#include "derivlab/service/end_reason.h"
 #include "scenario_names.h"
 
 namespace derivlab::lab {
@@ -104,9 +105,12 @@ void AppendEvents(const std::vector<HeardEvent>& heard, const std::string& sourc
 }
 
 /// The controller's timeline (phases, the fault report it acted on, backup switch, safe stop,
-/// its end; not the steps it skipped), then the plant's rail hit.
+/// its finish; not the steps it skipped, nor its EVENT_ENDED: the exit code says that), then
+/// the plant's rail hit.
 void CollectEvents(const std::vector<HeardEvent>& heard, pd::ScenarioResult& r) {
-  AppendEvents(heard, "controller", [](auto kind) { return kind != derivlab_msg_EVENT_ESTIMATES_SKIPPED; }, r.events);
+  AppendEvents(heard, "controller", [](auto kind) {
+    return kind != derivlab_msg_EVENT_ESTIMATES_SKIPPED && kind != derivlab_msg_EVENT_ENDED;
+  }, r.events);
   const std::size_t before = r.events.size();
   AppendEvents(heard, "plant", [](auto kind) { return kind == derivlab_msg_EVENT_RAIL_HIT; }, r.events);
   r.rail_hit = r.events.size() > before;
@@ -129,9 +133,12 @@ std::string FailureOf(const DistributedResult& out, double t_end) {
     why << "failure: " << out.failed_service;
   } else if (r.rail_hit) {
     why << "failure: the cart hit the rail";
-  } else if (ctrl == nullptr || ctrl->exit_code != 0) {
+  } else if (ctrl == nullptr || ctrl->exit_code == service::ExitCode(service::EndReason::kFailed)) {
     why << "failure: the controller ended in hold/safe stop (exit " << (ctrl ? ctrl->exit_code : -1)
         << ", see controller.log)";
+  } else if (ctrl->exit_code != 0) {
+    why << "failure: the controller ended: " << service::EndReasonName(ctrl->exit_code) << " (exit "
+        << ctrl->exit_code << ", see controller.log)";
   } else if (t_last < t_end - 1e-6 - kTs) {
     why << "failure: stopped early at t = " << t_last << " s";
   }

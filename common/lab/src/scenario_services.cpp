@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include "derivlab/service/end_reason.h"
+
 namespace derivlab::lab {
 
 ScenarioServices::ScenarioServices(const DistributedSpec& spec) : spec_(spec) {
@@ -32,8 +34,9 @@ process::ChildProcess* ScenarioServices::FirstFailure(bool startup) {
     if (c->Running()) continue;
     const auto& r = c->result();
     if (startup) return c.get();  // nothing may end before the plant even started
-    if (c->name() == "controller" && r->exit_code == 1) continue;
-    if (c->name() == "plant" && r->exit_code == 1) continue;
+    // The controller's and the plant's ends of the experiment (hold, rail hit, a peer's end)
+    // are outcomes; what caused them is the failure, if any.
+    if ((c->name() == "controller" || c->name() == "plant") && service::IsExperimentEnd(r->exit_code)) continue;
     if (c->name() == "est" && killed_primary_) continue;  // killed on purpose
     if (r->failed) return c.get();
   }

@@ -25,8 +25,9 @@ class ScenarioServices {
   std::size_t size() const noexcept { return children_.size(); }
 
   /// The first process that ended unexpectedly (during start-up: any that ended at all).
-  /// Expected ends: the controller's and the plant's exit code 1 (an outcome: hold/safe stop,
-  /// rail hit), the primary estimator after KilledPrimary().
+  /// Expected ends: the controller's and the plant's ends of the experiment
+  /// (service::IsExperimentEnd: hold/safe stop, rail hit, a peer's end, loss or silence), the
+  /// primary estimator after KilledPrimary().
   process::ChildProcess* FirstFailure(bool startup = false);
   /// Sends SIGKILL to "est" and remembers that it was on purpose.
   void KillPrimary();
