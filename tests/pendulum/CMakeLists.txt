@@ -14,10 +14,11 @@ add_dependencies(pendulum_cli_test derivlab derivlab-plant derivlab-estimator de
 derivlab_gtest(pendulum_diagnosis_service_test SOURCES diagnosis_service_test.cpp
                LIBS derivlab::pendulum derivlab::msg derivlab::dds derivlab::process LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_diagnosis_service_test derivlab-diagnosis)
-# derivlab-controller as a separate process over DDS against a test plant (domain 65).
+# derivlab-controller as a separate process over DDS against a test plant or derivlab-plant (domains 64-65,
+# 94-96).
 derivlab_gtest(pendulum_controller_service_test SOURCES controller_service_test.cpp
                LIBS derivlab::msg derivlab::dds derivlab::process LABELS pendulum TIMEOUT 300)
-add_dependencies(pendulum_controller_service_test derivlab-controller)
+add_dependencies(pendulum_controller_service_test derivlab-controller derivlab-plant)
 # The whole lab as processes (real derivlab-plant in lockstep, estimators, diagnosis,
 # controller) through `derivlab scenario`; one ctest test per case, domains 66-77, in parallel.
 derivlab_gtest(pendulum_closed_loop_test SOURCES closed_loop_service_test.cpp
