@@ -66,6 +66,14 @@ DiagnosisSettings LoadDiagnosisSettings(const std::string& file) {
   if (!(s.duration_s >= 0.0)) config::FieldError(file, "duration_s", s.duration_s, "must be >= 0");
   if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
   if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  if (c.has_input_timeout_s()) s.input_timeout_s = c.input_timeout_s();
+  if (!(s.input_timeout_s > 0.0) || !std::isfinite(s.input_timeout_s)) {
+    config::FieldError(file, "input_timeout_s", s.input_timeout_s, "must be a positive number of seconds");
+  }
+  if (c.has_start_timeout_s()) s.start_timeout_s = c.start_timeout_s();
+  if (!(s.start_timeout_s > 0.0) || !std::isfinite(s.start_timeout_s)) {
+    config::FieldError(file, "start_timeout_s", s.start_timeout_s, "must be a positive number of seconds");
+  }
   const auto& sn = c.sensors();
   if (sn.has_angle_counts_per_rev()) s.sensors.angle_counts_per_rev = sn.angle_counts_per_rev();
   if (sn.has_cart_resolution_m()) s.sensors.cart_resolution_m = sn.cart_resolution_m();
@@ -88,8 +96,11 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
     : svc_(svc),
       settings_(settings),
       side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
+      plant_writer_(svc.participant(), "the plant's measurement writer"),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
-                    dds::TopicTraits<derivlab_msg_Measurement>::kName, svc.LogEvents("measurement reader")),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName,
+                    plant_writer_.Wrap(svc.LogEvents("measurement reader"))),
+      plant_events_(svc.participant(), dds::EventQos()),
       estimates_(svc.participant(), dds::EstimateQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       reports_(svc.participant(), dds::ControlQos()),
@@ -116,6 +127,8 @@ void DiagnosisNode::OnMeasurements() {
     if (!info.valid_data || reported_) return;
     if (msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
+    if (!heard_plant_) progress_at_ = std::chrono::steady_clock::now();  // input_timeout_s from here
+    heard_plant_ = true;
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel: svc_.health().rejected_other++; break;
@@ -156,6 +169,7 @@ void DiagnosisNode::Flush() {
   while (!reported_) {
     const std::optional<lab::JoinedStep> s = joiner_.Next();
     if (!s) break;  // may still arrive
+    progress_at_ = std::chrono::steady_clock::now();
     // Complete: both estimates are there (NaN where the estimator had none).
     const double xd = s->estimate(x_)->D(1), pd = s->estimate(phi_)->D(1), pdd = s->estimate(phi_)->D(2);
     const double t = s->t_s + settings_.time_offset_s;
@@ -202,18 +216,75 @@ void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
   }
 }
 
+void DiagnosisNode::EndRun(service::EndReason reason, const std::string& why) {
+  if (end_) return;
+  end_ = reason;
+  end_why_ = why;
+  svc_.RequestStop();
+}
+
+void DiagnosisNode::CheckInputs() {
+  if (end_) return;
+  // Its events first: a plant that ended said so before its writer went away.
+  std::string ended;
+  plant_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+    if (!info.valid_data || msg::GetName(e.source) != settings_.source || !ended.empty()) return;
+    if (e.kind == derivlab_msg_EVENT_RAIL_HIT || e.kind == derivlab_msg_EVENT_FINISHED ||
+        e.kind == derivlab_msg_EVENT_ENDED) {
+      ended = fmt::format("the plant {} ended: {}", settings_.source, msg::GetName(e.text));
+    }
+  });
+  // After the report the run is complete: the plant's end or loss only ends it.
+  const auto end_as = [&](service::EndReason before_report) {
+    return reported_ ? service::EndReason::kCompleted : before_report;
+  };
+  if (!ended.empty()) return EndRun(end_as(service::EndReason::kPeerEnded), ended);
+  if (const std::string lost = plant_writer_.Lost(measurements_.counters()); !lost.empty()) {
+    return EndRun(end_as(service::EndReason::kPeerLost), lost);
+  }
+  if (reported_) return;
+  const double quiet_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_at_).count();
+  if (!heard_plant_ && quiet_s > settings_.start_timeout_s) {
+    svc_.health().startup_timeouts++;
+    return EndRun(service::EndReason::kStartTimeout,
+                  fmt::format("no measurement of {} within start_timeout_s = {} s (is the plant running on DDS "
+                              "domain {}?)",
+                              settings_.source, settings_.start_timeout_s, svc_.participant().domain()));
+  }
+  if (heard_plant_ && quiet_s > settings_.input_timeout_s) {
+    return EndRun(service::EndReason::kPeerSilent,
+                  fmt::format("no complete step (measurement and estimates of {} and {}) for {:.1f} s, waiting "
+                              "for step {} (input_timeout_s = {} s)",
+                              settings_.x_variant, settings_.phi_variant, quiet_s, joiner_.next_seq(),
+                              settings_.input_timeout_s));
+  }
+}
+
 int DiagnosisNode::Run(double duration_s) {
   dds::WaitSet ws(svc_.participant());
   ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
   ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
+  ws.Attach(plant_events_.condition(), [this] { CheckInputs(); });
+  ws.Attach(plant_writer_.condition(), [this] {
+    plant_writer_.Reset();
+    CheckInputs();
+  });
+  ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
-  svc_.Run(ws, duration_s);
+  svc_.PublishHealth();
+  progress_at_ = std::chrono::steady_clock::now();  // start_timeout_s for the first measurement
+  // The tick checks the timeouts and a lost writer's grace, and publishes health.
+  ws.Run(duration_s, std::min(0.1, settings_.health_period_s), [this] {
+    CheckInputs();
+    svc_.MaybePublishHealth();
+  });
+  if (end_) return events_.Ended(*end_, end_why_);
   if (!reported_) {
-    svc_.log().error("stopped before a fault report could be made (decision needs t = {:.3f} s)",
-                     diag_->decision_time_s());
-    return 1;
+    return events_.Ended(service::EndReason::kFailed,
+                         fmt::format("stopped before a fault report could be made (decision needs t = {:.3f} s)",
+                                     diag_->decision_time_s()));
   }
-  return 0;
+  return events_.Ended(service::EndReason::kCompleted, "fault report published");
 }
 
 }  // namespace derivlab::diagnosis_service

@@ -1,4 +1,4 @@
-// Multi-process test of derivlab-diagnosis (DDS domains 61-63): this test process plays the
+// Multi-process test of derivlab-diagnosis (DDS domains 61-64, 97-98): this test process plays the
 // plant and the estimators (the pendulum library and StreamingEstimators), publishing
 // measurements and estimates on DDS; the real derivlab-diagnosis process must publish the
 // right FaultReport.
@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -183,6 +184,87 @@ TEST(DiagnosisService, BadConfigNamesFileFieldAndValue) {
   EXPECT_NE(log.find("bad.textproto"), std::string::npos) << log;
   EXPECT_NE(log.find("var_multiple"), std::string::npos) << log;
   EXPECT_NE(log.find("0.5"), std::string::npos) << log;
+}
+
+/// The first `steps` steps of a plant at rest, with both diagnosis estimates, on `domain`;
+/// then, with `end_kind`, that plant's end event. Returns how derivlab-diagnosis ended
+/// (its exit code, -100 if it had to be stopped) and its EVENT_ENDED text.
+std::pair<int, std::string> RunUntilThePlantStops(int domain, const std::string& name, const std::string& config,
+                                                  std::uint64_t steps,
+                                                  std::optional<derivlab_msg_LabEventKind> end_kind) {
+  const auto dir = TempDir(name);
+  std::ofstream(dir / "diagnosis.textproto") << config;
+  process::ChildProcess child = Diagnosis(dir / "diagnosis.textproto", domain, (dir / "diagnosis.log").string());
+  dds::Participant p(domain);
+  dds::Writer<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(1e-3, dds::Delivery::kLossless));
+  dds::Writer<derivlab_msg_Estimate> est(p, dds::EstimateQos(1e-3, dds::Delivery::kLossless));
+  dds::Writer<derivlab_msg_LabEvent> plant_events(p, dds::EventQos());
+  dds::Reader<derivlab_msg_LabEvent> events(p, dds::EventQos());
+  EXPECT_TRUE(meas.WaitForReaders(1, 60.0)) << "diagnosis did not subscribe";
+  EXPECT_TRUE(est.WaitForReaders(1, 60.0));
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    derivlab_msg_Measurement mm{};
+    msg::SetName(mm.source, "plant");
+    mm.seq = k;
+    mm.t_s = static_cast<double>(k) * 1e-3;
+    mm.ts_s = 1e-3;
+    mm.count = 2;
+    msg::SetName(mm.channels[0].name, "x");
+    mm.channels[0].value = 0.6;
+    msg::SetName(mm.channels[1].name, "phi");
+    mm.channels[1].value = 0.0;
+    EXPECT_TRUE(meas.Write(mm));
+    estimator::Estimate at_rest;
+    derivlab_msg_Estimate e;
+    FillEstimate(e, "diag-x", "x", 1, k + 1, k, mm.t_s, at_rest);
+    EXPECT_TRUE(est.Write(e));
+    FillEstimate(e, "diag-phi", "phi", 2, k + 1, k, mm.t_s, at_rest);
+    EXPECT_TRUE(est.Write(e));
+  }
+  if (end_kind) {
+    derivlab_msg_LabEvent e{};
+    msg::SetName(e.source, "plant");
+    e.seq = 1;
+    e.kind = *end_kind;
+    msg::SetName(e.text, "cart hit the rail at t = 0.1 s: experiment stopped");
+    EXPECT_TRUE(plant_events.Write(e));
+  }
+  int code = -100;
+  if (child.WaitFor(30.0)) {
+    code = child.result()->exit_code;
+  } else {
+    child.Stop(5.0);
+  }
+  std::string text;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (text.empty() && std::chrono::steady_clock::now() < end) {
+    events.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+      if (info.valid_data && e.kind == derivlab_msg_EVENT_ENDED && msg::GetName(e.source) == "diagnosis") {
+        text = std::string(msg::GetName(e.text)) + " (code " + std::to_string(e.code) + ")";
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return {code, text};
+}
+
+TEST(DiagnosisService, EndsWhenThePlantEndsBeforeTheReport) {
+  // The cart hit the rail before the decision time: no report will be possible, and the
+  // diagnosis must end with kPeerEnded (4) rather than wait for measurements for ever.
+  const auto [code, text] = RunUntilThePlantStops(97, "plant-ended", kConfig, 50, derivlab_msg_EVENT_RAIL_HIT);
+  EXPECT_EQ(code, 4) << text;
+  EXPECT_NE(text.find("ended (peer ended): the plant plant ended: cart hit the rail"), std::string::npos) << text;
+  EXPECT_NE(text.find("(code 4)"), std::string::npos) << text;
+}
+
+TEST(DiagnosisService, EndsWhenItsInputsStopForInputTimeout) {
+  // The plant (or an estimator) went silent before the report: kPeerSilent (6) after
+  // input_timeout_s without a new complete step.
+  const auto [code, text] =
+      RunUntilThePlantStops(98, "inputs-stopped", std::string(kConfig) + "input_timeout_s: 1\n", 50, std::nullopt);
+  EXPECT_EQ(code, 6) << text;
+  EXPECT_NE(text.find("ended (peer silent): no complete step"), std::string::npos) << text;
+  EXPECT_NE(text.find("input_timeout_s = 1 s"), std::string::npos) << text;
 }
 
 }  // namespace
