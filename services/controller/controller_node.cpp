@@ -125,11 +125,9 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
       up_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SwingUpSpec())),
       writers_matched_(svc.participant()),
-      plant_writer_(svc.participant(), "the plant's measurement writer"),
+      plant_(svc, settings.source),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.controller.ts_s, dds::Delivery::kLossless),
-                    dds::TopicTraits<derivlab_msg_Measurement>::kName,
-                    plant_writer_.Wrap(svc.LogEvents("measurement reader"))),
-      plant_events_(svc.participant(), dds::EventQos()),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName, plant_.Wrap(svc.LogEvents("measurement reader"))),
       estimates_(svc.participant(),
                  dds::EstimateQos(settings.controller.ts_s, dds::Delivery::kLossless)
                      .Deadline(settings.estimate_deadline_s),
@@ -324,22 +322,8 @@ void ControllerNode::EndRun(service::EndReason reason, const std::string& why) {
 
 void ControllerNode::CheckPlant() {
   if (finished_ || end_) return;
-  // Its events first: a plant that ended said so before its writer went away.
-  std::string ended;
-  plant_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
-    if (!info.valid_data || msg::GetName(e.source) != settings_.source || !ended.empty()) return;
-    if (e.kind == derivlab_msg_EVENT_RAIL_HIT || e.kind == derivlab_msg_EVENT_FINISHED ||
-        e.kind == derivlab_msg_EVENT_ENDED) {
-      ended = fmt::format("the plant {} ended the experiment ({}{}): {}", settings_.source,
-                          e.kind == derivlab_msg_EVENT_RAIL_HIT ? "rail hit" :
-                          e.kind == derivlab_msg_EVENT_FINISHED ? "finished" : "ended",
-                          e.kind == derivlab_msg_EVENT_ENDED ? fmt::format(", code {}", e.code) : "",
-                          msg::GetName(e.text));
-    }
-  });
-  if (!ended.empty()) return EndRun(service::EndReason::kPeerEnded, ended);
-  if (const std::string lost = plant_writer_.Lost(measurements_.counters()); !lost.empty()) {
-    return EndRun(service::EndReason::kPeerLost, lost + " (waiting for step " + std::to_string(joiner_.next_seq()) + ")");
+  if (const auto ended = plant_.Ended(measurements_.counters())) {
+    return EndRun(ended->reason, ended->why + " (waiting for step " + std::to_string(joiner_.next_seq()) + ")");
   }
   // Silence counts only while the controller waits for the plant: every measurement it has is
   // answered (not waiting for estimates or for the fault report).
@@ -500,11 +484,7 @@ int ControllerNode::Run(double duration_s) {
     OnReports();
     if (step_) Advance();  // the step that waits for the report
   });
-  ws.Attach(plant_events_.condition(), [this] { CheckPlant(); });
-  ws.Attach(plant_writer_.condition(), [this] {
-    plant_writer_.Reset();
-    CheckPlant();
-  });
+  plant_.Attach(ws, [this] { CheckPlant(); });
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
   plant_heard_at_ = std::chrono::steady_clock::now();  // start_timeout_s for the first measurement

@@ -38,7 +38,7 @@
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
-#include "derivlab/service/peer_watch.h"
+#include "derivlab/service/plant_watch.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::controller_service {
@@ -99,9 +99,8 @@ class ControllerNode {
   pendulum::Trajectory side_, up_;
   std::unique_ptr<pendulum::PendulumController> ctrl_;
   dds::GuardCondition writers_matched_;  // triggered when the estimate reader's matches change
-  service::PeerWatch plant_writer_;      // the plant's measurement writer
+  service::PlantWatch plant_;  // the plant's end events and its measurement writer
   dds::Reader<derivlab_msg_Measurement> measurements_;
-  dds::Reader<derivlab_msg_LabEvent> plant_events_;  // the plant's end (RAIL_HIT, FINISHED, ENDED)
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
   std::optional<dds::Writer<derivlab_msg_ControlCommand>> commands_;  // made in Run()

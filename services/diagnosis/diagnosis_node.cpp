@@ -96,11 +96,9 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
     : svc_(svc),
       settings_(settings),
       side_(pendulum::DesignTrajectory(pendulum::PendulumParams{}, pendulum::SideStepSpec())),
-      plant_writer_(svc.participant(), "the plant's measurement writer"),
+      plant_(svc, settings.source),
       measurements_(svc.participant(), dds::SensorStreamQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
-                    dds::TopicTraits<derivlab_msg_Measurement>::kName,
-                    plant_writer_.Wrap(svc.LogEvents("measurement reader"))),
-      plant_events_(svc.participant(), dds::EventQos()),
+                    dds::TopicTraits<derivlab_msg_Measurement>::kName, plant_.Wrap(svc.LogEvents("measurement reader"))),
       estimates_(svc.participant(), dds::EstimateQos(settings.diagnosis.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       reports_(svc.participant(), dds::ControlQos()),
@@ -225,22 +223,9 @@ void DiagnosisNode::EndRun(service::EndReason reason, const std::string& why) {
 
 void DiagnosisNode::CheckInputs() {
   if (end_) return;
-  // Its events first: a plant that ended said so before its writer went away.
-  std::string ended;
-  plant_events_.Take([&](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
-    if (!info.valid_data || msg::GetName(e.source) != settings_.source || !ended.empty()) return;
-    if (e.kind == derivlab_msg_EVENT_RAIL_HIT || e.kind == derivlab_msg_EVENT_FINISHED ||
-        e.kind == derivlab_msg_EVENT_ENDED) {
-      ended = fmt::format("the plant {} ended: {}", settings_.source, msg::GetName(e.text));
-    }
-  });
   // After the report the run is complete: the plant's end or loss only ends it.
-  const auto end_as = [&](service::EndReason before_report) {
-    return reported_ ? service::EndReason::kCompleted : before_report;
-  };
-  if (!ended.empty()) return EndRun(end_as(service::EndReason::kPeerEnded), ended);
-  if (const std::string lost = plant_writer_.Lost(measurements_.counters()); !lost.empty()) {
-    return EndRun(end_as(service::EndReason::kPeerLost), lost);
+  if (const auto ended = plant_.Ended(measurements_.counters())) {
+    return EndRun(reported_ ? service::EndReason::kCompleted : ended->reason, ended->why);
   }
   if (reported_) return;
   const double quiet_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_at_).count();
@@ -264,11 +249,7 @@ int DiagnosisNode::Run(double duration_s) {
   dds::WaitSet ws(svc_.participant());
   ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
   ws.Attach(estimates_.condition(), [this] { OnEstimates(); });
-  ws.Attach(plant_events_.condition(), [this] { CheckInputs(); });
-  ws.Attach(plant_writer_.condition(), [this] {
-    plant_writer_.Reset();
-    CheckInputs();
-  });
+  plant_.Attach(ws, [this] { CheckInputs(); });
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
   svc_.PublishHealth();

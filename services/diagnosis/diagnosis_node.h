@@ -23,7 +23,7 @@
 #include "derivlab/pendulum/diagnosis.h"
 #include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
-#include "derivlab/service/peer_watch.h"
+#include "derivlab/service/plant_watch.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::diagnosis_service {
@@ -71,9 +71,8 @@ class DiagnosisNode {
   DiagnosisSettings settings_;
   pendulum::Trajectory side_;
   std::unique_ptr<pendulum::SideStepDiagnosis> diag_;
-  service::PeerWatch plant_writer_;  // the plant's measurement writer
+  service::PlantWatch plant_;  // the plant's end events and its measurement writer
   dds::Reader<derivlab_msg_Measurement> measurements_;
-  dds::Reader<derivlab_msg_LabEvent> plant_events_;  // the plant's end (RAIL_HIT, FINISHED, ENDED)
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Writer<derivlab_msg_FaultReport> reports_;
   lab::StepJoiner joiner_;

@@ -253,7 +253,7 @@ TEST(DiagnosisService, EndsWhenThePlantEndsBeforeTheReport) {
   // diagnosis must end with kPeerEnded (4) rather than wait for measurements for ever.
   const auto [code, text] = RunUntilThePlantStops(97, "plant-ended", kConfig, 50, derivlab_msg_EVENT_RAIL_HIT);
   EXPECT_EQ(code, 4) << text;
-  EXPECT_NE(text.find("ended (peer ended): the plant plant ended: cart hit the rail"), std::string::npos) << text;
+  EXPECT_NE(text.find("ended (peer ended): the plant plant ended the experiment (rail hit): cart hit the rail"), std::string::npos) << text;
   EXPECT_NE(text.find("(code 4)"), std::string::npos) << text;
 }
 
