@@ -4,3 +4,9 @@ add_library(derivlab_msg INTERFACE)
 target_include_directories(derivlab_msg INTERFACE include)
 target_link_libraries(derivlab_msg INTERFACE derivlab::msg_types derivlab::dds)
 add_library(derivlab::msg ALIAS derivlab_msg)
+
+# derivlab/msg/validate.h: the one check of each message type a service runs before using a sample.
+add_library(derivlab_msg_validate STATIC src/validate.cpp)
+target_include_directories(derivlab_msg_validate PUBLIC include)
+target_link_libraries(derivlab_msg_validate PUBLIC derivlab::msg)
+add_library(derivlab::msg_validate ALIAS derivlab_msg_validate)
