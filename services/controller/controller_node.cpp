@@ -152,6 +152,7 @@ void ControllerNode::OnMeasurements() {
   measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
     if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
+    if (!svc_.Accept(msg::Validate(m), "measurement")) return;
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel:
@@ -172,6 +173,7 @@ void ControllerNode::OnEstimates() {
       if (info.instance_gone() && IsPrimary(id) && !finished_) gone = id;
       return;
     }
+    if (!svc_.Accept(msg::Validate(e), "estimate")) return;
     if (msg::GetName(e.source) != settings_.source) return;
     if (e.source_seq < joiner_.next_seq()) return;
     const auto id = msg::GetName(e.variant_id);
@@ -192,6 +194,7 @@ void ControllerNode::OnEstimates() {
 void ControllerNode::OnReports() {
   reports_.Take([&](const derivlab_msg_FaultReport& r, const dds::SampleInfo& info) {
     if (!info.valid_data || report_) return;
+    if (!svc_.Accept(msg::Validate(r), "fault report")) return;
     pendulum::FaultReport rep;
     rep.valid = std::isfinite(r.estimate) || r.kind == derivlab_msg_FAULT_NONE;
     rep.kind = FromMsg(r.kind);

@@ -116,6 +116,7 @@ void DiagnosisNode::OnMeasurements() {
     if (!info.valid_data || reported_) return;
     if (msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
+    if (!svc_.Accept(msg::Validate(m), "measurement")) return;
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel: svc_.health().rejected_other++; break;
@@ -129,6 +130,7 @@ void DiagnosisNode::OnMeasurements() {
 void DiagnosisNode::OnEstimates() {
   estimates_.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
     if (!info.valid_data || reported_) return;
+    if (!svc_.Accept(msg::Validate(e), "estimate")) return;
     const auto id = msg::GetName(e.variant_id);
     if (id != settings_.x_variant && id != settings_.phi_variant) return;
     if (msg::GetName(e.source) != settings_.source) return;

@@ -11,6 +11,7 @@
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
+#include "derivlab/msg/validate.h"
 
 namespace derivlab::health {
 namespace {
@@ -21,7 +22,8 @@ std::string Describe(const derivlab_msg_ServiceHealth& h, double age_s) {
       "liveliness lost {}, health {:.1f} s old",
       msg::GetName(h.service), msg::GetName(h.kind), msg::ServiceStateName(h.state), h.uptime_s,
       h.samples_in, h.samples_out,
-      h.rejected_non_finite + h.rejected_duplicate + h.rejected_out_of_order + h.rejected_other,
+      h.rejected_non_finite + h.rejected_duplicate + h.rejected_out_of_order + h.rejected_other +
+          h.rejected_bad_time + h.rejected_out_of_range + h.rejected_unknown_id,
       h.deadline_missed, h.liveliness_lost, age_s);
 }
 
@@ -48,7 +50,7 @@ HealthCheckResult CheckHealth(const HealthCheckOptions& options) {
   waitset.Attach(reader.condition(), [&] {
     reader.Take([&](const derivlab_msg_ServiceHealth& h, const dds::SampleInfo& info) {
       if (msg::GetName(h.service) != options.service) return;
-      if (info.valid_data) newest = h;
+      if (info.valid_data && msg::Validate(h).ok()) newest = h;  // a bad sample says nothing
       gone = info.instance_gone();
     });
   });

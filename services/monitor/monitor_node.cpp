@@ -42,6 +42,7 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
 }
 
 void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
+  if (!svc_.Accept(msg::Validate(s), "ground truth")) return;
   if (!settings_.source.empty() && msg::GetName(s.source) != settings_.source) return;
   ++truth_samples_;
   last_truth_rx_ns_ = dds::WallTimeNs();
@@ -59,8 +60,8 @@ void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
 void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info,
                              long long rx_ns) {
   const std::string id(msg::GetName(e.variant_id));
-  VariantLink& link = links_[id];
   if (!info.valid_data) {
+    VariantLink& link = links_[id];
     // An instance-state notification (seen when samples were still unread).
     if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
       if (!link.removed) svc_.log().info("variant {}: removed", id);
@@ -72,7 +73,10 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
     }
     return;
   }
+  // Before any bookkeeping: a bad sample creates no variant and no link.
+  if (!svc_.Accept(msg::Validate(e), "estimate")) return;
   if (!settings_.source.empty() && msg::GetName(e.source) != settings_.source) return;
+  VariantLink& link = links_[id];
   const long long stamp_ns = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : rx_ns;
   monitor::EstimateSample s;
   s.seq = e.seq;
@@ -169,6 +173,7 @@ void MonitorNode::CheckLiveliness(long long now_ns) {
 }
 
 void MonitorNode::OnControl(const derivlab_msg_EstimatorControl& c) {
+  if (!svc_.Accept(msg::Validate(c), "estimator control")) return;
   const std::string id(msg::GetName(c.variant_id));
   switch (c.action) {
     case derivlab_msg_CONTROL_REMOVE: {
@@ -192,6 +197,7 @@ void MonitorNode::OnControl(const derivlab_msg_EstimatorControl& c) {
 }
 
 void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
+  if (!svc_.Accept(msg::Validate(h), "health")) return;
   const std::string name(msg::GetName(h.service));
   EstimatorLink& est = estimators_[name];
   est.last_health_ns = dds::WallTimeNs();
@@ -213,6 +219,9 @@ void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
                      {"rejected_duplicate", h.rejected_duplicate},
                      {"rejected_out_of_order", h.rejected_out_of_order},
                      {"rejected_other", h.rejected_other},
+                     {"rejected_bad_time", h.rejected_bad_time},
+                     {"rejected_out_of_range", h.rejected_out_of_range},
+                     {"rejected_unknown_id", h.rejected_unknown_id},
                      {"gaps", h.gaps},
                      {"deadline_missed", h.deadline_missed},
                      {"deadline_missed_offered", h.deadline_missed_offered},

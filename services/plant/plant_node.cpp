@@ -171,6 +171,8 @@ void PlantNode::TakeCommands() {
   const auto now = std::chrono::steady_clock::now();
   commands_->Take([&](const derivlab_msg_ControlCommand& c, const dds::SampleInfo& info) {
     if (!info.valid_data) return;
+    // A non-finite input is judged below (lockstep holds the cart still for its step).
+    if (!svc_.Accept(msg::ValidateEnvelope(c), "control command")) return;
     const std::string source(msg::GetName(c.source));
     if (msg::GetName(c.plant) != settings_.name) return;  // for another plant
     if (!settings_.controller.empty() && source != settings_.controller) {

@@ -207,6 +207,9 @@ void Service::PublishHealth() {
   h.write_timeouts = health_.write_timeouts;
   h.startup_timeouts = health_.startup_timeouts;
   h.variants = health_.variants;
+  h.rejected_bad_time = health_.rejected_bad_time;
+  h.rejected_out_of_range = health_.rejected_out_of_range;
+  h.rejected_unknown_id = health_.rejected_unknown_id;
   for (const auto* r : readers_) {
     h.deadline_missed += r->deadline_missed;
     h.liveliness_lost += r->liveliness_lost;
@@ -220,6 +223,32 @@ void Service::PublishHealth() {
   h.pub_time_ns = dds::WallTimeNs();
   health_writer_->Write(h);
   last_health_ = std::chrono::steady_clock::now();
+}
+
+void HealthCounters::CountRejected(msg::SampleFault fault) noexcept {
+  switch (fault) {
+    case msg::SampleFault::kNone: return;
+    case msg::SampleFault::kNonFinite: ++rejected_non_finite; return;
+    case msg::SampleFault::kBadTime: ++rejected_bad_time; return;
+    case msg::SampleFault::kOutOfRange: ++rejected_out_of_range; return;
+    case msg::SampleFault::kUnknownId: ++rejected_unknown_id; return;
+  }
+  ++rejected_other;
+}
+
+std::uint64_t HealthCounters::rejected_total() const noexcept {
+  return rejected_non_finite + rejected_duplicate + rejected_out_of_order + rejected_other +
+         rejected_bad_time + rejected_out_of_range + rejected_unknown_id;
+}
+
+bool Service::Accept(const msg::SampleCheck& check, std::string_view what) {
+  if (check.ok()) return true;
+  health_.CountRejected(check.fault);
+  const auto n = ++faults_logged_[static_cast<std::size_t>(check.fault) % std::size(faults_logged_)];
+  if (n <= 5 || n % 1000 == 0)
+    logger_->warn("{} rejected: {} field {} ({} such so far)", what, msg::ToString(check.fault),
+                  check.field, n);
+  return false;
 }
 
 void Service::MaybePublishHealth() {

@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -32,6 +33,7 @@
 #include "derivlab/dds/qos.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
+#include "derivlab/msg/validate.h"
 
 namespace derivlab::service {
 
@@ -69,11 +71,19 @@ struct HealthCounters {
   std::atomic<std::uint64_t> rejected_duplicate{0};
   std::atomic<std::uint64_t> rejected_out_of_order{0};
   std::atomic<std::uint64_t> rejected_other{0};
+  std::atomic<std::uint64_t> rejected_bad_time{0};
+  std::atomic<std::uint64_t> rejected_out_of_range{0};
+  std::atomic<std::uint64_t> rejected_unknown_id{0};
   std::atomic<std::uint64_t> gaps{0};
   std::atomic<std::uint64_t> write_timeouts{0};
   std::atomic<std::uint32_t> startup_timeouts{0};
   std::atomic<std::uint32_t> variants{0};
   std::atomic<int> state{derivlab_msg_SERVICE_STARTING};
+
+  /// Counts one input rejected for `fault` in its counter (kNone: nothing).
+  void CountRejected(msg::SampleFault fault) noexcept;
+  /// All rejected inputs, whatever the reason.
+  std::uint64_t rejected_total() const noexcept;
 };
 
 /// What a Service is.
@@ -109,6 +119,11 @@ class Service {
   void RequestStop() noexcept;
 
   HealthCounters& health() noexcept { return health_; }
+  /// The gate of every reader callback: true when `check` is ok; otherwise counts the sample
+  /// in health by its reason and logs it (`what`, e.g. "measurement 12 from chen", the reason
+  /// and the field; the first 5 per reason, then every 1000th), and returns false: the caller
+  /// drops the sample. Thread-safe.
+  bool Accept(const msg::SampleCheck& check, std::string_view what);
   /// Adds a reader's DDS status counters (deadline misses, liveliness, lost/rejected) to the
   /// health totals; `main` makes its matched count the health's matched_writers.
   void WatchReader(const dds::StatusCounters& counters, bool main = false);
@@ -150,6 +165,7 @@ class Service {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_health_;
   std::atomic<std::int64_t> last_deadline_log_ns_{0};
+  std::atomic<std::uint64_t> faults_logged_[5] = {};  // per msg::SampleFault
 };
 
 }  // namespace derivlab::service
