@@ -188,6 +188,28 @@ TEST(VariantTracker, NonFiniteEstimatesAreCountedNotUsed) {
   EXPECT_NEAR(v.rmse, 0.0, 1e-12);
 }
 
+TEST(VariantTracker, AVariantWhoseEveryInputIsRejectedShowsItsDesignNotZeros) {
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < 100; ++k) m.OnTruth("x", ToneTruth(k, kTs));
+  EstimateSample e;
+  e.deriv = 1;
+  e.order = 2;
+  e.window_s = 0.05;
+  e.eval_offset_s = 0.05;
+  e.value = NAN;
+  e.quality = EstimateQuality::kRejected;
+  for (std::uint64_t s = 1; s <= 20; ++s) {
+    e.seq = e.source_seq = s;
+    m.OnEstimate("v", "x", e);
+  }
+  const auto v = m.Summaries().at(0);
+  EXPECT_EQ(v.rejected, 20u);
+  EXPECT_EQ(v.matched, 0u);
+  EXPECT_EQ(v.design.deriv, 1);
+  EXPECT_EQ(v.design.order, 2);
+  EXPECT_DOUBLE_EQ(v.design.window_s, 0.05);
+}
+
 TEST(VariantTracker, AHotSwapStartsANewSegmentWithTheNewDesignsDelay) {
   const std::size_t count = 24000;
   const double sigma = 0.005;

@@ -107,7 +107,12 @@ void VariantTracker::Offer(const EstimateSample& e) {
   switch (e.quality) {
     case EstimateQuality::kNotReady: ++counters_.not_ready; break;
     case EstimateQuality::kDegraded: ++counters_.degraded; break;
-    case EstimateQuality::kRejected: ++counters_.rejected; return;  // no value, input not used
+    case EstimateQuality::kRejected:
+      ++counters_.rejected;
+      // No value, input not used; but the estimate names the design it was asked for, which
+      // the summary shows until a used estimate gives one.
+      if (segments_.empty()) last_design_ = DesignKey{e.deriv, e.order, e.window_s, e.eval_offset_s};
+      return;
     case EstimateQuality::kReady: break;
   }
   if (have_source_) {

@@ -112,7 +112,9 @@ const char* ToString(Liveliness l);
 struct VariantSummary {
   std::string id;
   std::string channel;
-  DesignKey design;  ///< the newest estimate's design
+  /// The newest used estimate's design; before one, the design of the rejected estimates (a
+  /// variant whose every input is rejected shows the j, M, T it runs with, not zeros).
+  DesignKey design;
   std::uint64_t received = 0;
   std::uint64_t matched = 0;
   std::uint64_t not_ready = 0;
