@@ -1,6 +1,8 @@
 #include "estimator_node.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <ostream>
 
 #include "derivlab/config/textproto.h"
@@ -75,6 +77,23 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
     }
     s.variants.push_back(spec);
   }
+  for (int i = 0; i < cfg.channel_size(); ++i) {
+    const std::string f = "channel[" + std::to_string(i) + "]";
+    const std::string& c = cfg.channel(i);
+    if (c.empty()) FieldError(file, f, c, "is empty");
+    if (c.size() > msg::kMaxNameLength) FieldError(file, f, c, "is longer than 31 bytes");
+    if (std::find(s.channels.begin(), s.channels.end(), c) != s.channels.end())
+      FieldError(file, f, c, "is listed twice");
+    s.channels.push_back(c);
+  }
+  if (!s.channels.empty()) {
+    for (std::size_t i = 0; i < s.variants.size(); ++i) {
+      const std::string& c = s.variants[i].channel;
+      if (std::find(s.channels.begin(), s.channels.end(), c) == s.channels.end())
+        FieldError(file, "variant[" + std::to_string(i) + "].channel", c,
+                   "is not in the config's channel list");
+    }
+  }
   return s;
 }
 
@@ -98,6 +117,11 @@ derivlab_msg_EstimateStatus ToMsg(estimator::EstimateStatus s) {
   }
   return derivlab_msg_ESTIMATE_NOT_READY;
 }
+// A request refused because of its channel (counted as an unknown id).
+struct ChannelRefused : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
 std::string Describe(const estimator::VariantSpec& s) {
   return fmt::format("{} on {}: j={} M={} T={} s at {}", s.id, s.channel, s.deriv, s.order,
                      s.window_s, s.at.ToString());
@@ -117,7 +141,9 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
                  dds::EstimateQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
                                                                    : dds::Delivery::kLatest),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate writer")),
-      on_receive_thread_(!settings.lossless) {
+      replies_(svc.participant(), dds::ControlQos()),
+      on_receive_thread_(!settings.lossless),
+      known_channels_(settings.channels.begin(), settings.channels.end()) {
   for (const auto& v : settings.variants) {
     bank_.Add(v);
     svc_.log().info("variant {}", Describe(v));
@@ -161,9 +187,7 @@ int EstimatorNode::Run(double duration_s) {
   estimates_.WaitForAcks(1.0);
   svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
                   timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),
-                  svc_.health().samples_out.load(),
-                  svc_.health().rejected_non_finite + svc_.health().rejected_duplicate +
-                      svc_.health().rejected_out_of_order + svc_.health().rejected_other);
+                  svc_.health().samples_out.load(), svc_.health().rejected_total());
   return 0;
 }
 
@@ -195,6 +219,12 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
   if (!settings_.source.empty() && source != settings_.source) return;
   auto& h = svc_.health();
   h.samples_in++;
+  // A non-finite channel value is refused per variant below (a REJECTED estimate).
+  if (!svc_.Accept(msg::ValidateEnvelope(m), "measurement")) return;
+  for (int i = 0; i < m.count; ++i) {
+    const std::string_view name = msg::GetName(m.channels[i].name);
+    if (known_channels_.find(name) == known_channels_.end()) known_channels_.emplace(name);
+  }
   if (!got_data_) {
     got_data_ = true;
     h.state = derivlab_msg_SERVICE_RUNNING;
@@ -291,7 +321,8 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
 
 void EstimatorNode::OnControl() {
   control_.Take([this](const derivlab_msg_EstimatorControl& c, const dds::SampleInfo& info) {
-    if (info.valid_data) Apply(c);
+    if (!info.valid_data || !svc_.Accept(msg::Validate(c), "estimator control")) return;
+    Apply(c);
   });
 }
 
@@ -317,16 +348,22 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
           const estimator::VariantSpec* cur = bank_.Find(id);
           if (cur->channel == spec.channel && cur->deriv == spec.deriv &&
               cur->order == spec.order && std::abs(cur->window_s - spec.window_s) < 1e-12 &&
-              cur->at.ToString() == spec.at.ToString())
+              cur->at.ToString() == spec.at.ToString()) {
+            Reply(c, "");
             return;
+          }
         }
+        RequireKnownChannel(spec.channel);
         bank_.Add(spec);
         svc_.log().info("control {}: added variant {}", c.request_id, Describe(spec));
         break;
       }
       case derivlab_msg_CONTROL_CHANGE: {
         estimator::VariantChange ch;
-        if (c.channel[0] != '\0') ch.channel = std::string(msg::GetName(c.channel));
+        if (c.channel[0] != '\0') {
+          ch.channel = std::string(msg::GetName(c.channel));
+          RequireKnownChannel(*ch.channel);
+        }
         if (c.deriv >= 0) ch.deriv = c.deriv;
         if (c.order >= 0) ch.order = c.order;
         if (c.window_s > 0) ch.window_s = c.window_s;
@@ -350,11 +387,47 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
       default:
         throw std::invalid_argument("unknown action " + std::to_string(static_cast<int>(c.action)));
     }
+    Reply(c, "");
+  } catch (const ChannelRefused& e) {
+    h.rejected_unknown_id++;
+    svc_.log().error("control {} for variant {} rejected: {}", c.request_id, id, e.what());
+    Reply(c, e.what());
   } catch (const std::invalid_argument& e) {
     h.rejected_other++;
     svc_.log().error("control {} for variant {} rejected: {}", c.request_id, id, e.what());
+    Reply(c, e.what());
   }
   h.variants = static_cast<std::uint32_t>(bank_.size());
+}
+
+void EstimatorNode::RequireKnownChannel(const std::string& channel) const {
+  if (known_channels_.count(channel) != 0) return;
+  if (known_channels_.empty()) {
+    throw ChannelRefused("channel \"" + channel + "\" cannot be checked: estimator " + svc_.name() +
+                         " has received no measurement yet and its config lists no channel; "
+                         "retry once the plant runs, or list the plant's channels in its config");
+  }
+  std::string known;
+  for (const auto& k : known_channels_) known += (known.empty() ? "" : ", ") + k;
+  throw ChannelRefused("channel \"" + channel + "\" is not measured by the plant" +
+                       (settings_.source.empty() ? "" : " " + settings_.source) +
+                       " (known channels: " + known + ")");
+}
+
+void EstimatorNode::Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal) {
+  derivlab_msg_EstimatorControlReply r{};
+  msg::SetName(r.estimator, svc_.name());
+  std::memcpy(r.variant_id, c.variant_id, sizeof r.variant_id);
+  r.request_id = c.request_id;
+  r.action = c.action;
+  r.accepted = refusal.empty();
+  msg::SetName(r.reason, refusal);
+  for (const auto& k : known_channels_) {
+    if (r.channel_count == derivlab_msg_MAX_CHANNELS) break;
+    msg::SetName(r.channels[r.channel_count++], k);
+  }
+  r.pub_time_ns = dds::WallTimeNs();
+  replies_.Write(r);
 }
 
 }  // namespace derivlab::estimator_service

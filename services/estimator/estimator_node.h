@@ -3,6 +3,13 @@
 /// derivlab-estimator's node: measurements in, one estimate per variant and measurement out,
 /// variants added/changed/removed through the estimator-control topic, health published.
 ///
+/// Every control request this estimator hosts (ADD naming it, CHANGE/REMOVE of a variant it
+/// has) is answered on the estimator-control-reply topic: accepted, or refused with the reason
+/// and nothing changed. A request for a channel the plant does not publish is refused, the
+/// reply naming the channel and listing the known ones (the config's `channel` list plus the
+/// channels of every measurement received); before any measurement and without such a list
+/// it is refused as impossible to check (see idl/config/estimator.proto).
+///
 /// Threads: in the real-time case (`lossless: false`) measurements are handled on Cyclone's
 /// receive thread (a data-available listener): the estimates leave without waking another
 /// thread first, which is the estimator hop's latency. A lossless estimator's writer may block
@@ -11,7 +18,9 @@
 /// Control requests and the health tick always run on the waitset thread; `mu_` serialises them
 /// with the measurement handler.
 
+#include <functional>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -33,6 +42,8 @@ struct EstimatorSettings {
   double health_period_s = 1.0;
   double startup_timeout_s = 5.0;
   std::vector<estimator::VariantSpec> variants;
+  /// The plant's channels from the config ("channel"; empty: learnt from measurements only).
+  std::vector<std::string> channels;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value
@@ -51,6 +62,9 @@ class EstimatorNode {
   void OnControl();
   void Handle(const derivlab_msg_Measurement& m);
   void Apply(const derivlab_msg_EstimatorControl& c);
+  /// Throws ChannelRefused unless `channel` is one the config lists or a measurement carried.
+  void RequireKnownChannel(const std::string& channel) const;
+  void Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal);
   void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
   void Tick();
 
@@ -60,9 +74,12 @@ class EstimatorNode {
   dds::Reader<derivlab_msg_Measurement> measurements_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;
   dds::Writer<derivlab_msg_Estimate> estimates_;
+  dds::Writer<derivlab_msg_EstimatorControlReply> replies_;
   std::mutex mu_;                       // guards everything below and bank_
   const bool on_receive_thread_;        // measurements handled in the data-available listener
   std::vector<estimator::VariantOutput> outputs_;  // scratch, reused
+  // The channels a request may name: the config's list plus every channel measured so far.
+  std::set<std::string, std::less<>> known_channels_;
   bool got_data_ = false;
   bool warned_ts_ = false;
   bool startup_timeout_reported_ = false;

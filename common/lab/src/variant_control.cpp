@@ -72,6 +72,7 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   dds::Writer<derivlab_msg_EstimatorControl> writer(p, dds::ControlQos());
   // Subscribe to estimates first, so the confirmation cannot be missed.
   dds::Reader<derivlab_msg_Estimate> estimates(p, dds::EstimateQos(0.0, dds::Delivery::kLossless));
+  dds::Reader<derivlab_msg_EstimatorControlReply> answers(p, dds::ControlQos());
 
   VariantReply reply;
   if (!writer.WaitForReaders(1, timeout_s)) {
@@ -109,7 +110,16 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   // removal, its instance disposed).
   const dds_time_t end = dds_time() + dds::ToDuration(timeout_s);
   std::string seen;
-  while (!reply.confirmed && dds_time() < end) {
+  while (!reply.confirmed && !reply.refused && dds_time() < end) {
+    answers.Take([&](const derivlab_msg_EstimatorControlReply& a, const dds::SampleInfo& info) {
+      if (!info.valid_data || a.request_id != c.request_id || a.accepted || reply.refused) return;
+      reply.refused = true;
+      reply.message = "estimator " + std::string(msg::GetName(a.estimator)) + " refused variant " + r.id +
+                      ": " + std::string(msg::GetName(a.reason));
+      for (int i = 0; i < a.channel_count && i < derivlab_msg_MAX_CHANNELS; ++i)
+        reply.known_channels.emplace_back(msg::GetName(a.channels[i]));
+    });
+    if (reply.refused) break;
     estimates.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       if (reply.confirmed || msg::GetName(e.variant_id) != r.id) return;
       if (r.action == VariantRequest::Action::kRemove) {
@@ -134,7 +144,7 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
     });
     if (!reply.confirmed) dds_sleepfor(DDS_MSECS(20));
   }
-  if (!reply.confirmed) {
+  if (!reply.confirmed && !reply.refused) {
     reply.message = "request delivered to " + std::to_string(readers) +
                     " estimator(s), but no estimate of variant " + r.id + " showed it within " +
                     Fmt(timeout_s) +

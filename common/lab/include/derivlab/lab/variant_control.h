@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace derivlab::lab {
 
@@ -25,7 +26,10 @@ struct VariantRequest {
 struct VariantReply {
   bool delivered = false;   ///< a control reader matched and acknowledged the request
   bool confirmed = false;   ///< an estimate showed the change (or the removal) in time
-  std::string message;      ///< one line for the user
+  bool refused = false;     ///< the hosting estimator refused it (nothing changed): see message
+  std::string message;      ///< one line for the user (refused: the estimator's reason)
+  /// refused: the measurement channels the refusing estimator knows.
+  std::vector<std::string> known_channels;
 };
 
 /// Checks `request` against the estimator's own rules (estimator::DesignSpec::Validate for
@@ -36,7 +40,8 @@ void ValidateVariantRequest(const VariantRequest& request);
 /// ValidateVariantRequest(request) (throws std::invalid_argument), then publishes it
 /// on the current DDS domain (DERIVLAB_DOMAIN), waits up to `timeout_s` for a matched
 /// estimator-control reader and its acknowledgement, then up to `timeout_s` for an estimate
-/// that shows the effect.
+/// that shows the effect or for the hosting estimator's refusal (on the
+/// estimator-control-reply topic), whichever comes first.
 VariantReply SendVariantRequest(const VariantRequest& request, double timeout_s);
 
 }  // namespace derivlab::lab
