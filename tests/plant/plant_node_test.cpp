@@ -157,6 +157,12 @@ class TestController {
   }
   void Send(std::uint64_t step, double u, double u_dot, derivlab_msg_ControlMode mode = derivlab_msg_MODE_STABILIZE,
             const std::string& source = "ctl") {
+    Write(Command(step, u, u_dot, mode, source));
+  }
+  /// The command Send writes, to break one field of it first.
+  derivlab_msg_ControlCommand Command(std::uint64_t step, double u, double u_dot,
+                                      derivlab_msg_ControlMode mode = derivlab_msg_MODE_STABILIZE,
+                                      const std::string& source = "ctl") {
     derivlab_msg_ControlCommand c{};
     msg::SetName(c.source, source);
     msg::SetName(c.plant, "plant");
@@ -167,6 +173,9 @@ class TestController {
     c.u_dot = u_dot;
     c.mode = mode;
     c.pub_time_ns = dds::WallTimeNs();
+    return c;
+  }
+  void Write(const derivlab_msg_ControlCommand& c) {
     // Discovery is not symmetric: the plant's reader may have matched this writer (so the plant
     // started) before this writer learnt of that reader, and a volatile command written then
     // would never reach it. A controller must wait for its writer to match before the first send.
@@ -290,6 +299,50 @@ RampRun RunRamp(const fs::path& dir, const std::string& name, const std::string&
   ExpectContiguous(ctl.meas);
   EXPECT_EQ(ctl.truth.size(), ctl.meas.size());
   return {ctl.meas, ctl.truth};
+}
+
+TEST(PlantLockstep, BadCommandsAreCountedByReasonAndNeverMoveThePlant) {
+  const fs::path dir = Scratch("lockstep_bad_commands");
+  TestController ctl(85);
+  PlantProcess plant(Write(dir, "plant.textproto", PlantConfig("command_timeout_s: 30\nnoise { seed: 3 }")), 85,
+                     dir / "plant.log");
+  ASSERT_TRUE(ctl.WaitMeasurements(1, 30)) << plant.Log();
+  ctl.Send(0, -0.1, 0.0);
+  ASSERT_TRUE(ctl.WaitMeasurements(2, 30)) << plant.Log();
+  // Commands for step 1, each broken in one field: none may step the plant, nor be kept as
+  // the command for step 1. (An enum out of range cannot be sent: Cyclone refuses to write it.)
+  auto bad = [&] { return ctl.Command(1, 5.0, 0.0); };
+  auto c = bad();
+  c.t_s = 1e12;  // bad time
+  ctl.Write(c);
+  c = bad();
+  c.t_s = -1;
+  ctl.Write(c);
+  c = bad();
+  c.source[0] = '\0';  // unknown id
+  ctl.Write(c);
+  c = bad();
+  c.plant[0] = '\0';
+  ctl.Write(c);
+  ctl.Idle(0.5);
+  ASSERT_EQ(ctl.meas.size(), 2u) << "a bad command stepped the plant\n" << plant.Log();
+  // The good command for step 1 is then the one used: u = -0.1, not the bad ones' 5.
+  ctl.Send(1, -0.1, 0.0);
+  ASSERT_TRUE(ctl.WaitMeasurements(3, 30)) << plant.Log();
+  ASSERT_TRUE(ctl.WaitTruth(3, 30));
+  EXPECT_DOUBLE_EQ(ctl.truth[2].v_m_s, -0.1);
+  // Health counts each reason; the plant still runs.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < end &&
+         !(ctl.health && ctl.health->rejected_bad_time == 2 && ctl.health->rejected_unknown_id == 2))
+    ctl.Idle(0.1);
+  ASSERT_TRUE(ctl.health.has_value()) << plant.Log();
+  EXPECT_EQ(ctl.health->rejected_bad_time, 2u);
+  EXPECT_EQ(ctl.health->rejected_unknown_id, 2u);
+  EXPECT_EQ(ctl.health->rejected_non_finite, 0u);
+  EXPECT_EQ(plant.Wait(0.1), -2) << "the plant ended\n" << plant.Log();
+  ctl.Send(2, 0.0, 0.0, derivlab_msg_MODE_STOP);
+  EXPECT_EQ(plant.Wait(20), 0) << plant.Log();
 }
 
 TEST(PlantMeasurements, AreBitIdenticalPerSeedAndShowTheEncodersAndOffsets) {
