@@ -24,3 +24,10 @@ derivlab_gtest(derivlab_lab_scenario_test SOURCES scenario_test.cpp LIBS derivla
                LABELS lab pendulum multiprocess TIMEOUT 600)
 add_dependencies(derivlab_lab_scenario_test derivlab-plant derivlab-estimator derivlab-diagnosis
                  derivlab-controller derivlab-monitor)
+# Bad DDS samples of every reason reach each running service (domains 21-25), and a refused
+# add-variant on a live Chen lab.
+derivlab_gtest(derivlab_lab_bad_samples_test SOURCES bad_samples_test.cpp
+               LIBS derivlab_lab_harness nlohmann_json::nlohmann_json
+               LABELS lab integration multiprocess TIMEOUT 120)
+add_dependencies(derivlab_lab_bad_samples_test derivlab derivlab-plant derivlab-estimator derivlab-monitor
+                 derivlab-diagnosis derivlab-controller)
