@@ -31,3 +31,4 @@ derivlab_gtest(derivlab_lab_bad_samples_test SOURCES bad_samples_test.cpp
                LABELS lab integration multiprocess TIMEOUT 120)
 add_dependencies(derivlab_lab_bad_samples_test derivlab derivlab-plant derivlab-estimator derivlab-monitor
                  derivlab-diagnosis derivlab-controller)
+target_compile_definitions(derivlab_lab_bad_samples_test PRIVATE DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -291,6 +292,81 @@ TEST(BadSamples, MonitorCountsBadEstimatesTruthHealthAndControlsAndReportsNoGhos
     EXPECT_NE(s["service"], "nameless");
     if (s["service"] == "monitor") EXPECT_TRUE(s.contains("rejected_unknown_id")) << s.dump();
   }
+}
+
+}  // namespace
+}  // namespace derivlab::labtest
+
+namespace derivlab::labtest {
+namespace {
+
+std::pair<int, std::string> AddVariant(const std::filesystem::path& dir, const std::string& id,
+                                       const std::string& channel, const std::string& log) {
+  return RunToEnd({Bin("derivlab"), "lab", "add-variant", "--id", id, "--estimator", "est-m1", "--channel",
+                   channel, "--deriv", "1", "--order", "1", "--window", "0.05", "--timeout", "10"},
+                  40, dir / log);
+}
+
+TEST(RefusedVariant, AnUnknownChannelIsRefusedNamingTheKnownOnesAndNothingChanges) {
+  UseDomain(23);
+  const auto dir = ScratchDir("refused-variant");
+  setenv("DERIVLAB_OUT", dir.c_str(), 1);
+  std::filesystem::remove(dir / "report.json");
+  Collector col;
+  const std::string config_dir = std::string(DERIVLAB_SOURCE_DIR) + "/deploy/config/";
+  Process est({Bin("derivlab-estimator"), "--config", config_dir + "estimator-chen-m1.textproto"}, dir / "est.log");
+  Process mon({Bin("derivlab-monitor"), "--config",
+               WriteFile(dir, "mon.textproto",
+                         "name: \"monitor\"\nts_s: 0.001\nsource: \"chen\"\nplots: false\nhealth_period_s: 0.5\n")},
+              dir / "mon.log");
+  unsetenv("DERIVLAB_OUT");
+  ASSERT_TRUE(col.WaitForEstimators(1, 20)) << est.Log();
+
+  // No measurement yet and no channel list in its config: the channel cannot be checked.
+  auto [code, out] = AddVariant(dir, "early", "x1", "early.log");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("estimator est-m1 refused variant early: channel \"x1\" cannot be checked"), std::string::npos)
+      << out;
+
+  Process plant({Bin("derivlab-plant"), "--config", config_dir + "plant-chen.textproto", "--duration", "30"},
+                dir / "plant.log");
+  ASSERT_TRUE(col.WaitFor([&] { return col.Count("m1") > 100; }, 30)) << est.Log() << plant.Log();
+
+  std::tie(code, out) = AddVariant(dir, "bad", "nope", "bad.log");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("error: estimator est-m1 refused variant bad: channel \"nope\" is not measured by the plant "
+                     "chen (known channels: x1, x2, x3)"),
+            std::string::npos)
+      << out;
+  // The same request on a channel the plant publishes is accepted and confirmed.
+  std::tie(code, out) = AddVariant(dir, "good", "x2", "good.log");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("variant good on est-m1: j=1 M=1 T=0.05 s"), std::string::npos) << out;
+
+  const auto h = WaitHealth(col, "est-m1", [](const auto& h) { return h.variants == 2 && h.rejected_unknown_id == 2; });
+  EXPECT_EQ(h.variants, 2u);  // m1 and good
+  EXPECT_EQ(h.rejected_unknown_id, 2u);  // early and bad
+  EXPECT_EQ(col.Count("bad"), 0u);
+  EXPECT_EQ(col.Count("early"), 0u);
+
+  mon.Signal(SIGTERM);
+  ASSERT_TRUE(mon.Wait(30));
+  EXPECT_EQ(mon.exit_code(), 0) << mon.Log();
+  std::ifstream f(dir / "report.json");
+  ASSERT_TRUE(f) << mon.Log();
+  const auto report = nlohmann::json::parse(f);
+  std::vector<std::string> ids;
+  for (const auto& v : report["variants"]) ids.push_back(v["id"].get<std::string>());
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"good", "m1"})) << report["variants"].dump(1);
+  for (const auto& v : report["variants"]) {
+    EXPECT_EQ(v["deriv"], 1) << v.dump(1);  // no j = M = 0 entry
+    EXPECT_EQ(v["order"], 1) << v.dump(1);
+  }
+  est.Signal(SIGTERM);
+  plant.Signal(SIGTERM);
+  EXPECT_TRUE(est.Wait(20));
+  EXPECT_TRUE(plant.Wait(20));
 }
 
 }  // namespace
