@@ -371,3 +371,106 @@ TEST(RefusedVariant, AnUnknownChannelIsRefusedNamingTheKnownOnesAndNothingChange
 
 }  // namespace
 }  // namespace derivlab::labtest
+
+namespace derivlab::labtest {
+namespace {
+
+std::string ReadText(const std::string& path) {
+  std::ifstream f(path);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// The pendulum's measurement channels, and BadMeasurements plus one with a NaN value (6).
+std::vector<derivlab_msg_Measurement> BadPendulumMeasurements() {
+  const std::vector<std::pair<std::string, double>> ch{{"x", 0.6}, {"phi", 3.14}};
+  auto out = BadMeasurements("plant", 0, ch);
+  auto m = Sample("plant", 0, ch);
+  m.channels[1].value = kNaN;
+  out.push_back(m);
+  return out;
+}
+
+// Writes every sample of `samples` on a new writer once `readers` readers matched it.
+template <class T>
+void Publish(dds::Participant& p, const dds::Qos& qos, const std::vector<T>& samples, std::uint32_t readers) {
+  dds::Writer<T> w(p, qos);
+  ASSERT_TRUE(w.WaitForReaders(readers, 20));
+  for (const auto& s : samples) ASSERT_TRUE(w.Write(s));
+  ASSERT_TRUE(w.WaitForAcks(10));
+}
+
+TEST(BadSamples, DiagnosisCountsBadMeasurementsAndEstimatesAndReportsNothing) {
+  UseDomain(24);
+  const auto dir = ScratchDir("badsamples-diagnosis");
+  Collector col;
+  dds::Reader<derivlab_msg_FaultReport> reports(col.participant(), dds::ControlQos());
+  Process diag({Bin("derivlab-diagnosis"), "--config",
+                std::string(DERIVLAB_SOURCE_DIR) + "/deploy/config/diagnosis-pendulum.textproto"},
+               dir / "diag.log");
+  Publish(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless), BadPendulumMeasurements(), 1);
+  auto estimates = BadEstimates("diag-x");
+  Publish(col.participant(), dds::EstimateQos(kTs, dds::Delivery::kLossless), estimates, 2);
+  const auto h = WaitHealth(col, "diagnosis", [](const auto& h) {
+    return h.rejected_bad_time + h.rejected_out_of_range + h.rejected_unknown_id + h.rejected_non_finite >= 14;
+  });
+  EXPECT_EQ(h.rejected_bad_time, 4u) << diag.Log();
+  EXPECT_EQ(h.rejected_out_of_range, 3u);
+  EXPECT_EQ(h.rejected_unknown_id, 4u);
+  EXPECT_EQ(h.rejected_non_finite, 3u);
+  EXPECT_EQ(h.samples_out, 0u);
+  int got = 0;
+  reports.Take([&](const derivlab_msg_FaultReport&, const dds::SampleInfo& info) { got += info.valid_data; });
+  EXPECT_EQ(got, 0) << "a fault report from bad samples";
+  ASSERT_TRUE(diag.running()) << diag.Log();
+  diag.Signal(SIGTERM);
+  ASSERT_TRUE(diag.Wait(20));
+}
+
+TEST(BadSamples, ControllerCountsBadMeasurementsEstimatesAndReportsAndCommandsNothing) {
+  UseDomain(25);
+  const auto dir = ScratchDir("badsamples-controller");
+  Collector col;
+  dds::Reader<derivlab_msg_ControlCommand> commands(col.participant(), dds::CommandQos(10.0));
+  std::string cfg = ReadText(std::string(DERIVLAB_SOURCE_DIR) + "/deploy/config/controller-pendulum.textproto");
+  const std::string wait = "wait_for_estimate_writers: 2";
+  ASSERT_NE(cfg.find(wait), std::string::npos);
+  cfg.replace(cfg.find(wait), wait.size(), "wait_for_estimate_writers: 1");  // this test's writer
+  dds::Writer<derivlab_msg_Estimate> ew(col.participant(), dds::EstimateQos(kTs, dds::Delivery::kLossless));
+  Process ctl({Bin("derivlab-controller"), "--config", WriteFile(dir, "ctl.textproto", cfg).string()},
+              dir / "ctl.log");
+  ASSERT_TRUE(ew.WaitForReaders(2, 20)) << ctl.Log();
+  ASSERT_TRUE(commands.WaitForWriters(1, 20)) << ctl.Log();  // it runs its loop
+  Publish(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless), BadPendulumMeasurements(), 1);
+  for (const auto& e : BadEstimates("vel-x")) ASSERT_TRUE(ew.Write(e));
+  derivlab_msg_FaultReport r{};
+  msg::SetName(r.source, "diagnosis");
+  r.seq = 1;
+  r.kind = derivlab_msg_FAULT_ACTUATOR;
+  r.estimate = kNaN;  // a fault without a size
+  r.decision_t_s = 3;
+  std::vector<derivlab_msg_FaultReport> bad{r};
+  msg::SetName(r.source, "diagnosis-2");  // keep last 1 per source: one report per source
+  r.estimate = 0.8;
+  r.decision_t_s = -1;
+  bad.push_back(r);
+  r.decision_t_s = 3;
+  r.source[0] = '\0';
+  bad.push_back(r);
+  Publish(col.participant(), dds::ControlQos(), bad, 1);
+  const auto h = WaitHealth(col, "controller", [](const auto& h) {
+    return h.rejected_bad_time + h.rejected_out_of_range + h.rejected_unknown_id + h.rejected_non_finite >= 17;
+  });
+  EXPECT_EQ(h.rejected_bad_time, 5u) << ctl.Log();
+  EXPECT_EQ(h.rejected_out_of_range, 3u);
+  EXPECT_EQ(h.rejected_unknown_id, 5u);
+  EXPECT_EQ(h.rejected_non_finite, 4u);
+  int got = 0;
+  commands.Take([&](const derivlab_msg_ControlCommand&, const dds::SampleInfo& info) { got += info.valid_data; });
+  EXPECT_EQ(got, 0) << "a command from bad samples\n" << ctl.Log();
+  ASSERT_TRUE(ctl.running()) << ctl.Log();
+  ctl.Signal(SIGTERM);
+  ASSERT_TRUE(ctl.Wait(20));
+}
+
+}  // namespace
+}  // namespace derivlab::labtest
