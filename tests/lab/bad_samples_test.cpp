@@ -451,7 +451,7 @@ TEST(BadSamples, ControllerCountsBadMeasurementsEstimatesAndReportsAndCommandsNo
   std::vector<derivlab_msg_FaultReport> bad{r};
   msg::SetName(r.source, "diagnosis-2");  // keep last 1 per source: one report per source
   r.estimate = 0.8;
-  r.decision_t_s = -1;
+  r.decision_t_s = 1e12;
   bad.push_back(r);
   r.decision_t_s = 3;
   r.source[0] = '\0';

@@ -344,8 +344,12 @@ TEST(ValidateFaultReport, EveryReason) {
   r.estimate = kNaN;
   EXPECT_FAULT(Validate(r), kNonFinite, "estimate");
   r = GoodReport();
-  r.decision_t_s = -1;
+  r.decision_t_s = -0.22;  // scenario time, before its origin
+  EXPECT_TRUE(Validate(r).ok());
+  r.decision_t_s = 1e12;
   EXPECT_FAULT(Validate(r), kBadTime, "decision_t_s");
+  r.decision_t_s = kNaN;
+  EXPECT_FAULT(Validate(r), kNonFinite, "decision_t_s");
   r = GoodReport();
   r.kind = static_cast<derivlab_msg_FaultKind>(4);
   EXPECT_FAULT(Validate(r), kOutOfRange, "kind");

@@ -147,7 +147,9 @@ SampleCheck Validate(const derivlab_msg_FaultReport& r) noexcept {
   if (r.kind < derivlab_msg_FAULT_NONE || r.kind > derivlab_msg_FAULT_PHI_OFFSET)
     return {SampleFault::kOutOfRange, "kind"};
   if (r.kind != derivlab_msg_FAULT_NONE && !Finite(r.estimate)) return {SampleFault::kNonFinite, "estimate"};
-  if (auto s = SampleTime(r.decision_t_s, "decision_t_s"); !s.ok()) return s;
+  // Scenario time (plant time plus the controller's offset): it may be negative.
+  if (!Finite(r.decision_t_s)) return {SampleFault::kNonFinite, "decision_t_s"};
+  if (std::abs(r.decision_t_s) > kMaxSampleTime_s) return {SampleFault::kBadTime, "decision_t_s"};
   if (auto s = Stamp(r.pub_time_ns, "pub_time_ns"); !s.ok()) return s;
   return kOk;
 }

@@ -80,7 +80,8 @@ SampleCheck ValidateEnvelope(const derivlab_msg_ControlCommand& c) noexcept;
 SampleCheck Validate(const derivlab_msg_ControlCommand& c) noexcept;
 
 /// source non-empty; kind a known FaultKind; estimate finite unless kind is FAULT_NONE;
-/// decision_t_s in [0, kMaxSampleTime_s]; pub_time_ns >= 0. (The residual statistics are
+/// decision_t_s finite with |decision_t_s| <= kMaxSampleTime_s (scenario time: plant time plus
+/// the diagnosis's time offset, negative before the offset's origin); pub_time_ns >= 0. (The residual statistics are
 /// reported as computed, NaN included.)
 SampleCheck Validate(const derivlab_msg_FaultReport& r) noexcept;
 
