@@ -2,6 +2,6 @@
 add_library(derivlab_service STATIC src/service.cpp src/event_writer.cpp src/end_reason.cpp
             src/peer_watch.cpp src/plant_watch.cpp)
 target_include_directories(derivlab_service PUBLIC include)
-target_link_libraries(derivlab_service PUBLIC derivlab::dds derivlab::msg derivlab::config
+target_link_libraries(derivlab_service PUBLIC derivlab::dds derivlab::msg derivlab::msg_validate derivlab::config
                       spdlog::spdlog CLI11::CLI11 Threads::Threads PRIVATE derivlab::process derivlab::version)
 add_library(derivlab::service ALIAS derivlab_service)

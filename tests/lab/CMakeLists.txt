@@ -29,3 +29,11 @@ derivlab_gtest(derivlab_lab_event_watch_test SOURCES event_watch_test.cpp LIBS d
                LABELS lab cli TIMEOUT 300)
 target_compile_definitions(derivlab_lab_event_watch_test PRIVATE DERIVLAB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(derivlab_lab_event_watch_test derivlab)
+# Bad DDS samples of every reason reach each running service (domains 21-25), and a refused
+# add-variant on a live Chen lab.
+derivlab_gtest(derivlab_lab_bad_samples_test SOURCES bad_samples_test.cpp
+               LIBS derivlab_lab_harness nlohmann_json::nlohmann_json
+               LABELS lab integration multiprocess TIMEOUT 120)
+add_dependencies(derivlab_lab_bad_samples_test derivlab derivlab-plant derivlab-estimator derivlab-monitor
+                 derivlab-diagnosis derivlab-controller)
+target_compile_definitions(derivlab_lab_bad_samples_test PRIVATE DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -75,6 +75,7 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   dds::Writer<derivlab_msg_EstimatorControl> writer(p, dds::ControlQos());
   // Subscribe to estimates first, so the confirmation cannot be missed.
   dds::Reader<derivlab_msg_Estimate> estimates(p, dds::EstimateQos(0.0, dds::Delivery::kLossless));
+  dds::Reader<derivlab_msg_EstimatorControlReply> answers(p, dds::ControlQos());
 
   VariantReply reply;
   if (!writer.WaitForReaders(1, timeout_s)) {
@@ -109,13 +110,23 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   const std::uint32_t readers = writer.matched();
 
   // Confirmation: an estimate of the variant that shows the requested parameters (or, for a
-  // removal, its instance disposed).
-  // Woken by the estimates' read condition (no polling) until the confirmation or the timeout.
+  // removal, its instance disposed); refusal: the hosting estimator's reply. Woken by the
+  // replies' and the estimates' read conditions (no polling) until either, or the timeout.
   const dds_time_t end = dds_time() + dds::ToDuration(timeout_s);
   dds::WaitSet ws(p);
+  ws.Attach(answers.condition(), [&] {
+    answers.Take([&](const derivlab_msg_EstimatorControlReply& a, const dds::SampleInfo& info) {
+      if (!info.valid_data || a.request_id != c.request_id || a.accepted || reply.refused) return;
+      reply.refused = true;
+      reply.message = "estimator " + std::string(msg::GetName(a.estimator)) + " refused variant " + r.id +
+                      ": " + std::string(msg::GetName(a.reason));
+      for (int i = 0; i < a.channel_count && i < derivlab_msg_MAX_CHANNELS; ++i)
+        reply.known_channels.emplace_back(msg::GetName(a.channels[i]));
+    });
+  });
   ws.Attach(estimates.condition(), [&] {
     estimates.Take([&](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
-      if (reply.confirmed || msg::GetName(e.variant_id) != r.id) return;
+      if (reply.confirmed || reply.refused || msg::GetName(e.variant_id) != r.id) return;
       if (r.action == VariantRequest::Action::kRemove) {
         if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
           reply.confirmed = true;
@@ -137,10 +148,10 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
       }
     });
   });
-  for (dds_time_t now = dds_time(); !reply.confirmed && now < end; now = dds_time()) {
+  for (dds_time_t now = dds_time(); !reply.confirmed && !reply.refused && now < end; now = dds_time()) {
     ws.WaitOnce(static_cast<double>(end - now) * 1e-9);
   }
-  if (!reply.confirmed) {
+  if (!reply.confirmed && !reply.refused) {
     reply.message = "request delivered to " + std::to_string(readers) +
                     " estimator(s), but no estimate of variant " + r.id + " showed it within " +
                     Fmt(timeout_s) +

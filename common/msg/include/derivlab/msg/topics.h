@@ -14,6 +14,7 @@
 /// | derivlab_msg_ServiceHealth    | derivlab/health              | HealthQos(period)               |
 /// | derivlab_msg_LabEvent         | derivlab/lab_event           | EventQos()                      |
 /// | derivlab_msg_VariantSummary   | derivlab/variant_summary     | SummaryQos()                    |
+/// | derivlab_msg_EstimatorControlReply | derivlab/estimator_control_reply | ControlQos()         |
 
 #include <cstring>
 #include <string>
@@ -31,6 +32,7 @@ DERIVLAB_DDS_TOPIC(derivlab_msg_FaultReport, "derivlab/fault_report");
 DERIVLAB_DDS_TOPIC(derivlab_msg_ServiceHealth, "derivlab/health");
 DERIVLAB_DDS_TOPIC(derivlab_msg_LabEvent, "derivlab/lab_event");
 DERIVLAB_DDS_TOPIC(derivlab_msg_VariantSummary, "derivlab/variant_summary");
+DERIVLAB_DDS_TOPIC(derivlab_msg_EstimatorControlReply, "derivlab/estimator_control_reply");
 
 namespace derivlab::msg {
 
