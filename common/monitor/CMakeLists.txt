@@ -2,6 +2,7 @@
 # latency percentiles, report writing). Plain C++: no DDS in here; services/monitor adapts it.
 add_library(derivlab_monitor STATIC
   src/latency_stats.cpp
+  src/timing_figures.cpp
   src/alignment.cpp
   src/truth_store.cpp
   src/variant_tracker.cpp
