@@ -2,6 +2,7 @@
 // swing-up, LQR) and the compensation of the isolated fault, Section V-B: u -> u/f̂_a,
 // x_m -> x_m - f̂_x, φ_m -> φ_m - f̂_φ.
 #include "derivlab/pendulum/controller.h"
+#include "derivlab/pendulum/lqr.h"
 
 #include <gtest/gtest.h>
 
@@ -258,6 +259,91 @@ TEST(Phase, EveryPhaseHasItsWord) {
   EXPECT_STREQ(ToString(Phase::kStabilise), "stabilise");
   EXPECT_STREQ(ToString(Phase::kHold), "hold");
   EXPECT_STREQ(ToString(Phase::kSafeStop), "safe-stop");
+}
+
+// Plan(): what a free-running plant applies while the next commands are late.
+TEST(PendulumController, ThePlanOfTheOpenLoopPhasesIsWhatStepWillReturn) {
+  // Side-step into the swing-up (the report is in) and the swing-up: every planned entry is the
+  // command the controller then returns for that step, compensation included.
+  PendulumController c = Make();
+  c.OnFaultReport(Report(FaultKind::kActuator, 0.8), T(-400));
+  std::vector<Command> plan(256);
+  for (int k = -2000; k <= -100; ++k) c.Step(Nominal(T(k)));
+  ASSERT_EQ(c.Plan(plan), plan.size());
+  for (int i = 1; i < 256; ++i) {
+    const Command u = c.Step(Nominal(T(-100 + i)));
+    EXPECT_NEAR(plan[i].u_m_s, u.u_m_s, 1e-9) << i;  // t = t_last + i·Ts vs k·Ts: rounding
+    EXPECT_NEAR(plan[i].u_dot_m_s2, u.u_dot_m_s2, 1e-6) << i;
+  }
+  EXPECT_EQ(c.phase(), Phase::kSwingUp);
+  EXPECT_NEAR(plan[200].u_m_s, Up().CommandAt(T(100), kTs).u_m_s / 0.8, 1e-12);
+  // Planning changes nothing: a twin that never planned returns the same commands.
+  PendulumController twin = Make();
+  twin.OnFaultReport(Report(FaultKind::kActuator, 0.8), T(-400));
+  for (int k = -2000; k < 156; ++k) twin.Step(Nominal(T(k)));
+  const Command a = c.Step(Nominal(T(156)));
+  const Command b = twin.Step(Nominal(T(156)));
+  EXPECT_EQ(a.u_m_s, b.u_m_s);
+  EXPECT_EQ(a.u_dot_m_s2, b.u_dot_m_s2);
+}
+
+TEST(PendulumController, WithoutAReportThePlanHoldsTheCartFromTZeroOn) {
+  PendulumController c = Make();
+  for (int k = -2000; k <= -50; ++k) c.Step(Nominal(T(k)));
+  std::vector<Command> plan(256);
+  ASSERT_EQ(c.Plan(plan), plan.size());
+  // Up to t = 0 the side-step's feed-forward; from t = 0 on a deceleration to rest, as Step()
+  // will do when no report came (the side-step ends at rest, so the hold commands 0).
+  EXPECT_DOUBLE_EQ(plan[10].u_m_s, Side().CommandAt(T(-40), kTs).u_m_s);
+  for (int i = 1; i < 256; ++i) {
+    const Command u = c.Step(Nominal(T(-50 + i)));
+    EXPECT_NEAR(plan[i].u_m_s, u.u_m_s, 1e-9) << i;  // t = t_last + i·Ts vs k·Ts: rounding
+    EXPECT_NEAR(plan[i].u_dot_m_s2, u.u_dot_m_s2, 1e-6) << i;
+  }
+  EXPECT_EQ(c.phase(), Phase::kHold);
+}
+
+TEST(PendulumController, TheStabilisationPlansTheLqrPredictionForFeedbackPlanSteps) {
+  ControllerConfig cfg;
+  cfg.ts_s = kTs;
+  cfg.feedback_plan_steps = 40;
+  PendulumController c(PendulumParams{}, Side(), Up(), cfg);
+  c.OnFaultReport(Report(FaultKind::kNone, 0.0), T(-400));
+  for (int k = -2000; k <= 2200; ++k) c.Step(Nominal(T(k)));
+  ASSERT_EQ(c.phase(), Phase::kStabilise);
+  // Tilted by 0.02 rad at rest: the plan is the closed loop of the linear model from there.
+  ControlInput in = Nominal(T(2201));
+  in.phi_m = 0.02;
+  in.phidot_hat = 0.0;
+  in.xdot_hat = 0.0;
+  in.x_m = c.x_ref_m();
+  const Command first = c.Step(in);
+  std::vector<Command> plan(256);
+  ASSERT_EQ(c.Plan(plan), 41u);  // the command itself and 40 predicted steps
+  EXPECT_EQ(plan[0].u_dot_m_s2, first.u_dot_m_s2);
+  // Integrate the linear upright model under the planned accelerations: the prediction is the
+  // LQR's, so its state is the one the plan's next acceleration answers: a_i = -K s_i.
+  const LinearModel m = UprightModel(PendulumParams{});
+  Eigen::Vector4d s(0.0, 0.0, 0.02, 0.0);
+  for (int i = 0; i < 40; ++i) {
+    EXPECT_NEAR(plan[i].u_dot_m_s2, -c.gain().dot(s), 1e-3 * std::abs(first.u_dot_m_s2)) << i;
+    EXPECT_NEAR(plan[i + 1].u_m_s, plan[i].u_m_s + plan[i].u_dot_m_s2 * kTs, 1e-12) << i;
+    for (int sub = 0; sub < 100; ++sub) s += (m.a * s + m.b * plan[i].u_dot_m_s2) * (kTs / 100);  // Euler, 10 us
+  }
+  // Before any Step() there is no plan.
+  PendulumController fresh = Make();
+  EXPECT_EQ(fresh.Plan(plan), 0u);
+}
+
+TEST(PendulumController, ANegativeFeedbackPlanLengthIsRejected) {
+  ControllerConfig cfg;
+  cfg.feedback_plan_steps = -1;
+  try {
+    cfg.Validate();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feedback_plan_steps -1"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -8,7 +8,19 @@
 /// The LQR acts on the cart acceleration a = −K·[x_c − x_ref, ẋ̂, φ_c, φ̂']; the velocity command
 /// is carried on continuously (u_{k+1} = u_k + u̇_k·Ts), and the command sent is
 /// (u, u̇) = (u, a)/f̂_a.
+///
+/// Plan(): with each command the controller can tell what it will command over the next steps,
+/// for a free-running plant to apply when the next commands are late (a stall of the controller
+/// or of the estimators). The side-step, the swing-up and a hold are open loop: their plan is
+/// exactly what Step() will return for those steps whatever the measurements (the fault report
+/// decides at t = 0 between swing-up and hold; a plan made before the report says hold). The
+/// stabilisation plans the LQR's prediction: the closed loop of the linearised upright model
+/// (zero-order hold of the acceleration over each Ts, discretised exactly) from the last
+/// error state, for at most ControllerConfig::feedback_plan_steps steps, since the model
+/// ignores the estimates' delay and noise.
 
+#include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,6 +44,9 @@ struct ControllerConfig {
   bool compensate = true;       ///< apply the fault report's compensation
   double ts_s = 1e-3;
   double safe_stop_decel_m_s2 = 5.0;  ///< deceleration of a safe stop / hold
+  /// Steps of the stabilisation's predicted commands in a Plan() (≥ 0): how long the linear
+  /// prediction may stand in for the feedback (100 steps = 0.1 s at Ts = 1 ms).
+  int feedback_plan_steps = 100;
   /// Throws std::invalid_argument naming the field and value.
   void Validate() const;
 };
@@ -59,6 +74,14 @@ class PendulumController {
   void OnFaultReport(const FaultReport& report, double now_s);
   /// The command for the interval [t, t + Ts].
   Command Step(const ControlInput& in);
+  /// The commands planned for the steps from the last Step() on: out[0] is the command that
+  /// Step() returned (for t), out[i] the one for t + i·Ts. Fills a prefix of `out` and returns
+  /// its length: out.size() in the open-loop phases and a hold or safe stop, fewer when the
+  /// stabilisation's prediction reaches feedback_plan_steps, 0 before the first Step().
+  /// Does not change what the next Step() returns. Keeps the feed-forward entries it computed,
+  /// so that in the open-loop phases a step's plan costs one new entry (the next step's plan
+  /// is this one shifted by a step).
+  std::size_t Plan(std::span<Command> out);
   /// Stops the experiment safely (decelerate the cart, no more swing-up) and records why.
   void SafeStop(const std::string& why, double now_s);
 
@@ -75,7 +98,11 @@ class PendulumController {
 
  private:
   void Log(double t, const std::string& what);
-  Command Decelerate();
+  // One step's command of each kind; each carries the velocity command u_next on.
+  Command Decelerate(double& u_next) const;
+  Command Feedforward(const Trajectory& tr, double t_s, double& u_next) const;
+  Command Lqr(const Eigen::Vector4d& e, double& u_next) const;
+  Command Compute(const ControlInput& in);
   PendulumParams params_;
   Trajectory side_, up_;
   ControllerConfig config_;
@@ -87,6 +114,21 @@ class PendulumController {
   double x_shift_m_ = 0.0;   // swing-up started here relative to its design
   double x_ref_m_ = 0.0;
   double u_next_ = 0.0;      // velocity command carried on (plant units)
+  Eigen::Matrix4d phi_cl_;   // one step Ts of the LQR's closed loop, s_{k+1} = phi_cl_·s_k
+  bool stepped_ = false;     // the last Step(): its time, command and (stabilise) error state
+  double last_t_s_ = 0.0;
+  Command last_;
+  Eigen::Vector4d last_e_ = Eigen::Vector4d::Zero();
+  // Plan(): feed-forward entries by step index n = round(t/Ts), a ring indexed n mod size;
+  // valid for the compensation gain and report state they were computed with.
+  struct PlannedEntry {
+    long long step = 0;
+    bool valid = false;
+    Command c;
+  };
+  std::vector<PlannedEntry> planned_;
+  double planned_fa_ = 1.0;
+  bool planned_report_ = false;
   std::vector<std::string> events_;
   std::string stop_reason_;
 };
