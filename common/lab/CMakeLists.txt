@@ -13,6 +13,6 @@ target_include_directories(derivlab_lab PUBLIC include)
 # LoadDeployment throws config::ConfigError, so derivlab::config is public.
 target_link_libraries(derivlab_lab
   PUBLIC derivlab::pendulum derivlab::process derivlab::config derivlab::config_proto
-         nlohmann_json::nlohmann_json
+         nlohmann_json::nlohmann_json derivlab::monitor
   PRIVATE derivlab::dds derivlab::msg derivlab::estimator derivlab::plot)
 add_library(derivlab::lab ALIAS derivlab_lab)

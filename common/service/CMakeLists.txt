@@ -1,6 +1,6 @@
 # The skeleton every derivlab service shares: flags, logger, signals -> guard condition, health.
-add_library(derivlab_service STATIC src/service.cpp src/event_writer.cpp)
+add_library(derivlab_service STATIC src/service.cpp src/event_writer.cpp src/timing_writer.cpp)
 target_include_directories(derivlab_service PUBLIC include)
-target_link_libraries(derivlab_service PUBLIC derivlab::dds derivlab::msg derivlab::config
+target_link_libraries(derivlab_service PUBLIC derivlab::dds derivlab::msg derivlab::config derivlab::monitor
                       spdlog::spdlog CLI11::CLI11 Threads::Threads PRIVATE derivlab::process)
 add_library(derivlab::service ALIAS derivlab_service)

@@ -1,6 +1,7 @@
 #include "controller_node.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -134,7 +135,8 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       p_(joiner_.VariantIndex(settings.phi_variant)),
       bx_(settings.backup_x_variant.empty() ? x_ : joiner_.VariantIndex(settings.backup_x_variant)),
       bp_(settings.backup_phi_variant.empty() ? p_ : joiner_.VariantIndex(settings.backup_phi_variant)),
-      events_(svc) {
+      events_(svc),
+      timing_(svc) {
   ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
                                                           settings_.controller);
   svc_.WatchReader(measurements_.counters(), true);
@@ -152,6 +154,7 @@ void ControllerNode::OnMeasurements() {
   measurements_.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
     if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
+    meas_pub_ns_[m.seq % kPubRing] = {m.seq, m.pub_time_ns};
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel:
@@ -300,6 +303,18 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   m.u = c.u_m_s;
   m.u_dot = c.u_dot_m_s2;
   m.mode = finished_ ? derivlab_msg_MODE_STOP : ToMode(ctrl_->phase());
+  if (finished_) {
+    m.plan_count = 1;
+    m.plan_u[0] = m.u;
+    m.plan_u_dot[0] = m.u_dot;
+  } else {
+    std::array<pendulum::Command, derivlab_msg_PLAN_STEPS> plan;
+    m.plan_count = static_cast<std::uint16_t>(ctrl_->Plan(plan));
+    for (std::size_t i = 0; i < m.plan_count; ++i) {
+      m.plan_u[i] = plan[i].u_m_s;
+      m.plan_u_dot[i] = plan[i].u_dot_m_s2;
+    }
+  }
   m.pub_time_ns = NowNs();
   if (!commands_->Write(m)) svc_.health().write_timeouts++;
   svc_.health().samples_out++;
@@ -401,6 +416,9 @@ void ControllerNode::Advance() {
     in.xdot_hat = xd;
     in.phidot_hat = pd;
     in.estimates_ok = std::isfinite(xd) && std::isfinite(pd);
+    if (const auto& [seq, pub_ns] = meas_pub_ns_[s.seq % kPubRing]; seq == s.seq && pub_ns != 0) {
+      estimate_age_.Add(static_cast<double>(NowNs() - pub_ns) * 1e-9);
+    }
     const pendulum::Command c = ctrl_->Step(in);
     if (t >= t_end - 1e-9) finished_ = true;
     Send(s.seq, s.t_s, c);
@@ -462,7 +480,9 @@ int ControllerNode::Run(double duration_s) {
   events_.Publish(spdlog::level::info, end,
                   fmt::format("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
                               ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
+  timing_.Publish(monitor::FiguresOf("estimate_age", "ms", 1e-3, estimate_age_));
   events_.WaitForAcks();
+  timing_.WaitForAcks(service::EventWriter::kEndAckTimeoutS);
   return finished_ && ph == pendulum::Phase::kStabilise ? 0 : 1;
 }
 

@@ -13,6 +13,12 @@
 /// answers the newest measurement. The join and its gap policy are lab::StepJoiner's.
 /// A step due to use the fault report waits for it (report_wait_s) on the node's waitset,
 /// which keeps handling estimates, measurements and the stop meanwhile.
+/// Each command carries the controller's plan for the next steps (PendulumController::Plan,
+/// up to PLAN_STEPS = 256 steps: the open-loop side-step and swing-up in full, the LQR's
+/// prediction for feedback_plan_steps), which a free-running plant applies by step stamp while
+/// the next commands are late. At its end the controller publishes (TimingStats) and logs the
+/// distribution of the estimates' age at use: wall time from the measurement's pub_time_ns to
+/// the step's Step().
 
 #include <chrono>
 #include <cstdint>
@@ -20,10 +26,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "derivlab/lab/step_joiner.h"
+#include "derivlab/monitor/latency_stats.h"
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/timing_writer.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::controller_service {
@@ -101,6 +111,12 @@ class ControllerNode {
   derivlab_msg_FaultKind report_kind_ = derivlab_msg_FAULT_NONE;  // report_'s kind as received
   std::size_t events_logged_ = 0;
   service::EventWriter events_;
+  service::TimingWriter timing_;
+  // Measurements' pub_time_ns by seq (a ring of the last kPubRing) and the estimates' age at use.
+  static constexpr std::size_t kPubRing = 4096;
+  std::vector<std::pair<std::uint64_t, std::int64_t>> meas_pub_ns_ =
+      std::vector<std::pair<std::uint64_t, std::int64_t>>(kPubRing, {0, 0});
+  monitor::LatencyStats estimate_age_;
 };
 
 }  // namespace derivlab::controller_service

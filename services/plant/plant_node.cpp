@@ -83,7 +83,8 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName,
              dds::AlsoOnMatched(svc.LogEvents("ground-truth writer"), [this] { peers_matched_.Trigger(); })),
       hold_after_s_(dds::StreamDeadlineS(settings.ts_s)),
-      events_(svc) {
+      events_(svc),
+      timing_(svc) {
   svc_.WatchWriter(measurements_.counters(), true);
   svc_.WatchWriter(truth_.counters());
   if (model_->takes_input()) {
@@ -206,11 +207,36 @@ void PlantNode::TakeCommands() {
       return;
     }
     latest_ = cmd;
+    latest_step_ = c.step;
+    // The plan: entry 0 is the command itself; non-finite entries end it (never applied).
+    const std::size_t n = std::min<std::size_t>(c.plan_count, derivlab_msg_PLAN_STEPS);
+    plan_u_.assign(1, cmd.u);
+    plan_u_dot_.assign(1, cmd.u_dot);
+    for (std::size_t i = 1; i < n && std::isfinite(c.plan_u[i]) && std::isfinite(c.plan_u_dot[i]); ++i) {
+      plan_u_.push_back(c.plan_u[i]);
+      plan_u_dot_.push_back(c.plan_u_dot[i]);
+    }
     latest_source_ = source;
     latest_seq_ = c.seq;
     latest_at_ = now;
+    // Step c.step is applied at the start of step c.step + 1 (ApplyHeldCommand).
+    const std::uint64_t needed = c.step + 1;
+    if (needed <= current_step_) {
+      const auto late = current_step_ - needed < kStartRing
+                            ? now - StepStart(needed)
+                            : now - StepStart(current_step_) +
+                                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(
+                                      static_cast<double>(current_step_ - needed) * settings_.ts_s));
+      lateness_.Add(std::chrono::duration<double>(late).count());
+    } else {
+      lateness_.Add(0.0);  // here before its step started
+    }
     if (cmd.stop) stop_commanded_ = true;
   });
+}
+
+std::chrono::steady_clock::time_point PlantNode::StepStart(std::uint64_t k) const {
+  return step_start_[k % kStartRing];
 }
 
 PlantNode::Await PlantNode::AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out) {
@@ -235,22 +261,35 @@ void PlantNode::ApplyHeldCommand(std::uint64_t k) {
   TakeCommands();
   const auto now = std::chrono::steady_clock::now();
   if (stop_commanded_) return;  // the run ends here (RunPaced)
-  if (latest_ && std::chrono::duration<double>(now - latest_at_).count() <= hold_after_s_) {
+  if (!latest_) {
+    model_->SetInput(0.0, 0.0);
+    return;  // no controller yet: the cart is at rest anyway
+  }
+  // AdvanceTo(k * Ts) integrates [t_{k-1}, t_k]: the input of step j = k - 1.
+  const std::uint64_t j = k == 0 ? 0 : k - 1;
+  const std::uint64_t age = j > latest_step_ ? j - latest_step_ : 0;
+  command_age_.Add(static_cast<double>(age) * settings_.ts_s);
+  if (age < plan_u_.size()) {
+    model_->SetInput(plan_u_[age], plan_u_dot_[age]);  // its own command, or the plan for step j
+    ++(age == 0 ? applied_.own : applied_.planned);
+  } else if (std::chrono::duration<double>(now - latest_at_).count() <= hold_after_s_) {
     model_->SetInput(latest_->u, latest_->u_dot);  // zero-order hold
-    if (holding_) {
-      holding_ = false;
-      svc_.log().info("commands resumed at step {}", k);
+    ++applied_.held;
+  } else {
+    model_->SetInput(0.0, 0.0);
+    ++applied_.zero;
+    ++held_steps_;
+    svc_.health().gaps++;
+    if (!holding_) {
+      holding_ = true;
+      svc_.log().warn("no command for more than {} s at step {} (t = {} s): holding the cart still (u = 0)",
+                      hold_after_s_, k, static_cast<double>(k) * settings_.ts_s);
     }
     return;
   }
-  model_->SetInput(0.0, 0.0);
-  if (!latest_) return;  // no controller yet: the cart is at rest anyway
-  ++held_steps_;
-  svc_.health().gaps++;
-  if (!holding_) {
-    holding_ = true;
-    svc_.log().warn("no command for more than {} s at step {} (t = {} s): holding the cart still (u = 0)",
-                    hold_after_s_, k, static_cast<double>(k) * settings_.ts_s);
+  if (holding_) {
+    holding_ = false;
+    svc_.log().info("commands resumed at step {}", k);
   }
 }
 
@@ -318,6 +357,8 @@ int PlantNode::RunPaced(std::uint64_t last_k) {
   for (std::uint64_t k = 0; k <= last_k; ++k) {
     stop = svc_.stop_requested();
     if (!pacer->WaitForStep(k)) break;
+    current_step_ = k;
+    step_start_[k % kStartRing] = std::chrono::steady_clock::now();
     const double t_s = static_cast<double>(k) * settings_.ts_s;
     if (commands_) {
       ApplyHeldCommand(k);
@@ -363,7 +404,14 @@ int PlantNode::Finish(int code) {
   } else {
     svc_.log().info("{}", done);
   }
+  if (commands_ && settings_.pacing != config::LOCKSTEP) {
+    timing_.Publish(monitor::FiguresOf("command_lateness", "ms", 1e-3, lateness_));
+    monitor::TimingFigures age = monitor::FiguresOf("command_age", "steps", settings_.ts_s, command_age_);
+    age.steps = applied_;
+    timing_.Publish(age);
+  }
   events_.WaitForAcks();
+  timing_.WaitForAcks(service::EventWriter::kEndAckTimeoutS);
   svc_.PublishHealth();
   return code;
 }

@@ -5,8 +5,17 @@
 /// an input (the pendulum) also reads ControlCommands:
 /// - LOCKSTEP: publish measurement k and truth k, wait for the command with step == k (up to
 ///   command_timeout_s of wall time, else exit 1), apply it over [t_k, t_k + Ts], advance.
-/// - REALTIME / AS_FAST_AS_POSSIBLE: zero-order hold of the newest command; u = 0 (cart held
-///   still) once none arrived for longer than the command deadline, counted in health `gaps`.
+/// - REALTIME / AS_FAST_AS_POSSIBLE: the input of step j (the interval [t_j, t_j + Ts]) is, by
+///   the newest command's step stamp s: its own (u, u_dot) when s == j; else its plan entry for
+///   j while j - s < plan_count (the controller's planned inputs, ControlCommand.plan_u); else
+///   a zero-order hold of its (u, u_dot) while it arrived no longer than the stream deadline
+///   (50 ms) ago; else u = 0 (cart held still), counted in health `gaps`. A stall of the
+///   controller or the estimators shorter than the plan therefore leaves the open-loop
+///   side-step and swing-up exactly as designed.
+///   At its end the plant publishes (TimingStats) and logs the distribution of the commands'
+///   lateness (ms after the start of the step that applies them) and of the age of the
+///   command applied per step (steps), with the count of steps that applied their own
+///   command, a plan entry, a held command or u = 0.
 /// A MODE_STOP command ends the run (exit 0); a model failure (rail hit) ends it with exit 1.
 
 #include <chrono>
@@ -15,8 +24,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "derivlab/monitor/latency_stats.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/timing_writer.h"
 #include "derivlab/service/service.h"
 #include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
@@ -69,7 +81,10 @@ class PlantNode {
   void Publish(std::uint64_t k, double t_s, bool with_measurement = true);
   void TakeCommands();
   Await AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out);
+  /// Paced: sets the input of the interval that AdvanceTo(k * Ts) integrates, step k - 1.
   void ApplyHeldCommand(std::uint64_t k);
+  /// Paced: the wall-clock start of step k (when its input was needed, see RunPaced).
+  std::chrono::steady_clock::time_point StepStart(std::uint64_t k) const;
   int RunLockstep(std::uint64_t last_k);
   int RunPaced(std::uint64_t last_k);
   /// The model failed after stepping to step k: log, publish the last truth, exit code 1.
@@ -91,13 +106,23 @@ class PlantNode {
   // LOCKSTEP: commands by step, the step awaited (older ones are rejected).
   std::map<std::uint64_t, Cmd> pending_;
   std::uint64_t next_step_ = 0;
-  // Paced: the newest command and when it arrived; held steps.
+  // Paced: the newest command, its step stamp, plan and arrival; the steps' start times (a
+  // ring of the last kStartRing) and what the steps applied.
   std::optional<Cmd> latest_;
+  std::uint64_t latest_step_ = 0;
+  std::vector<double> plan_u_, plan_u_dot_;  // entry i for step latest_step_ + i
   std::string latest_source_;
   std::uint64_t latest_seq_ = 0;
   std::chrono::steady_clock::time_point latest_at_;
   double hold_after_s_ = 0.05;
   service::EventWriter events_;
+  service::TimingWriter timing_;
+  static constexpr std::size_t kStartRing = 4096;
+  std::vector<std::chrono::steady_clock::time_point> step_start_ = std::vector<std::chrono::steady_clock::time_point>(kStartRing);
+  std::uint64_t current_step_ = 0;
+  monitor::LatencyStats lateness_;     // s: command taken - start of the step that applies it
+  monitor::LatencyStats command_age_;  // s of simulated time: (step applied - command's step) * Ts
+  monitor::AppliedSteps applied_;
   bool holding_ = false;
   std::uint64_t held_steps_ = 0;
   bool stop_commanded_ = false;

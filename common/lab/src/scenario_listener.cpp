@@ -32,6 +32,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       commands_(participant_, dds::CommandQos(10.0)),
       reports_(participant_, dds::ControlQos()),
       lab_events_(participant_, dds::EventQos()),
+      timing_stats_(participant_, dds::EventQos()),
       ws_(participant_),
       joiner_(DiagnosisJoin()),
       diag_x_(joiner_.VariantIndex("diag-x")),
@@ -42,6 +43,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
   ws_.Attach(commands_.condition(), [this] { OnCommands(); });
   ws_.Attach(reports_.condition(), [this] { OnReports(); });
   ws_.Attach(lab_events_.condition(), [this] { OnEvents(); });
+  ws_.Attach(timing_stats_.condition(), [this] { OnTiming(); });
 }
 
 int ScenarioListener::Wait(double timeout_s) {
@@ -158,6 +160,24 @@ void ScenarioListener::OnEvents() {
     if (!i.valid_data) return;
     events_.push_back({std::string(msg::GetName(e.source)), e.seq, e.kind, e.t_s, e.value,
                        std::string(msg::GetName(e.text))});
+  });
+}
+
+void ScenarioListener::OnTiming() {
+  taken_ += timing_stats_.Take([&](const derivlab_msg_TimingStats& t, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    monitor::TimingFigures f;
+    f.source = msg::GetName(t.source);
+    f.quantity = msg::GetName(t.quantity);
+    f.unit = msg::GetName(t.unit);
+    f.count = t.count;
+    f.p50 = t.p50;
+    f.p90 = t.p90;
+    f.p99 = t.p99;
+    f.p999 = t.p999;
+    f.max = t.max;
+    f.steps = {t.steps_own, t.steps_planned, t.steps_held, t.steps_zero};
+    timing_.push_back(std::move(f));
   });
 }
 

@@ -2,7 +2,7 @@
 // What the scenario process hears on DDS during a distributed run: per plant step the
 // measurement, the ground truth, the estimates it traces and the command; the steps whose
 // measurement joined with both diagnosis estimates (lab::StepJoiner, the diagnosis service's
-// gap policy); the fault report; the services' LabEvents. One waitset with a read condition per reader, waited on with a
+// gap policy); the fault report; the services' LabEvents and timing figures. One waitset with a read condition per reader, waited on with a
 // timeout so that the caller can check its child processes on every wake-up.
 
 #include <cstdint>
@@ -15,6 +15,7 @@
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/lab/step_joiner.h"
+#include "derivlab/monitor/timing_figures.h"
 #include "derivlab/msg/topics.h"
 
 namespace derivlab::lab {
@@ -72,6 +73,8 @@ class ScenarioListener {
   const std::optional<derivlab_msg_FaultReport>& report() const noexcept { return report_; }
   /// Every event heard, in arrival order.
   const std::vector<HeardEvent>& events() const noexcept { return events_; }
+  /// The services' timing figures (TimingStats), in arrival order.
+  const std::vector<monitor::TimingFigures>& timing() const noexcept { return timing_; }
 
  private:
   StepData& At(std::uint64_t k);
@@ -81,6 +84,7 @@ class ScenarioListener {
   void OnCommands();
   void OnReports();
   void OnEvents();
+  void OnTiming();
   void FlushJoined();
 
   Say say_;
@@ -91,6 +95,7 @@ class ScenarioListener {
   dds::Reader<derivlab_msg_ControlCommand> commands_;
   dds::Reader<derivlab_msg_FaultReport> reports_;
   dds::Reader<derivlab_msg_LabEvent> lab_events_;
+  dds::Reader<derivlab_msg_TimingStats> timing_stats_;
   dds::WaitSet ws_;
   int taken_ = 0;
   std::vector<StepData> steps_;
@@ -99,6 +104,7 @@ class ScenarioListener {
   std::vector<DiagnosisStep> diagnosis_steps_;
   std::optional<derivlab_msg_FaultReport> report_;
   std::vector<HeardEvent> events_;
+  std::vector<monitor::TimingFigures> timing_;
   int last_mode_ = -1;
   std::uint64_t last_truth_ = 0;
 };

@@ -57,6 +57,22 @@ json MonitorJson(const std::vector<MonitoredVariant>& monitor) {
   return mj;
 }
 
+json TimingJson(const std::vector<monitor::TimingFigures>& timing) {
+  json tj = json::object();
+  for (const auto& t : timing) {
+    json q = {{"unit", t.unit},         {"count", t.count},       {"p50", Finite(t.p50)}, {"p90", Finite(t.p90)},
+              {"p99", Finite(t.p99)},   {"p99_9", Finite(t.p999)}, {"max", Finite(t.max)}};
+    if (t.steps.total() > 0) {
+      q["steps_own"] = t.steps.own;
+      q["steps_planned"] = t.steps.planned;
+      q["steps_held"] = t.steps.held;
+      q["steps_zero"] = t.steps.zero;
+    }
+    tj[t.source][t.quantity] = q;
+  }
+  return tj;
+}
+
 /// Every `step`-th point of a trace (plots of 9000 points per curve are slow for gnuplot).
 std::vector<double> Thin(const std::vector<double>& v, std::size_t step) {
   std::vector<double> out;
@@ -98,6 +114,7 @@ ProcessesFigures Processes(const ProcessRuns& p) {
   f.failed_service = d.failed_service;
   f.monitor = d.monitored;
   f.monitor_note = d.monitor_note;
+  if (p.realtime) f.timing = d.timing;
   return f;
 }
 
@@ -266,6 +283,7 @@ json ScenarioReport::ToJson() const {
     j["fault_report_received"] = p.fault_report_received;
     if (!p.failed_service.empty()) j["failed_service"] = p.failed_service;
     if (!p.monitor.empty()) j["monitor"] = MonitorJson(p.monitor);
+    if (!p.timing.empty()) j["timing"] = TimingJson(p.timing);
   }
   return j;
 }
@@ -342,6 +360,7 @@ std::string ScenarioReport::ToText() const {
     for (const auto& s : p.services) o << "  " << s.description << "\n";
     o << "  " << p.plant_steps << " plant steps in " << Fmt("%.1f", p.wall_s) << " s wall time\n";
     if (!p.failed_service.empty()) o << "FAILED: " << p.failed_service << "\n";
+    for (const auto& t : p.timing) o << "  timing of " << t.source << ": " << t.Summary() << "\n";
     if (!p.monitor.empty()) {
       o << "estimates against the ground truth (derivlab-monitor; delay = least-squares shift over the run,\n"
            "predicted by Theorem 1: T/2 for M = j, 0 for M = j + 1):\n"

@@ -169,6 +169,7 @@ void BuildResult(const DistributedSpec& spec, const pd::LabDesigns& designs, con
   const auto& steps = heard.steps();
   std::size_t n = 0;
   while (n < steps.size() && steps[n].truth) ++n;  // the contiguous run of observed steps
+  out.timing = heard.timing();
   out.steps = n;
   const int final_mode = FillTraces(designs, steps, n, r);
   FeedDiagnosis(heard.diagnosis_steps(), n, diag);

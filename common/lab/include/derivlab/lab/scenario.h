@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "derivlab/monitor/timing_figures.h"
 #include "derivlab/pendulum/scenario.h"
 
 namespace derivlab::lab {
@@ -79,6 +80,9 @@ struct DistributedResult {
   std::uint64_t steps = 0;           ///< plant steps observed
   std::vector<MonitoredVariant> monitored;  ///< from <dir>/monitor/report.json (empty without)
   std::string monitor_note;          ///< why there is no monitor table, if there is none
+  /// The services' timing figures: the plant's command_lateness and command_age (free-running
+  /// plant only), the controller's estimate_age (idl/dds/lab_types.idl, TimingStats).
+  std::vector<monitor::TimingFigures> timing;
 };
 
 /// Runs the scenario across processes; throws std::runtime_error when a config cannot be

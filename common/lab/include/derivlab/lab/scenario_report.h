@@ -105,6 +105,10 @@ struct ProcessesFigures {
   std::string failed_service;       ///< "" or the first process that failed and why
   std::vector<MonitoredVariant> monitor;  ///< empty: see monitor_note
   std::string monitor_note;         ///< why there is no monitor table
+  /// Real time only: the services' timing figures (the plant's command lateness and age, the
+  /// controller's estimate age); JSON "timing": {service: {quantity: {unit, count, p50, p90,
+  /// p99, p99_9, max[, steps_own, steps_planned, steps_held, steps_zero]}}}.
+  std::vector<monitor::TimingFigures> timing;
 };
 
 /// Every figure of one scenario report.

@@ -12,6 +12,8 @@
 /// | derivlab_msg_ControlCommand   | derivlab/control_command     | CommandQos(deadline)            |
 /// | derivlab_msg_FaultReport      | derivlab/fault_report        | ControlQos()                    |
 /// | derivlab_msg_ServiceHealth    | derivlab/health              | HealthQos(period)               |
+/// | derivlab_msg_LabEvent         | derivlab/lab_event           | EventQos()                      |
+/// | derivlab_msg_TimingStats      | derivlab/timing              | EventQos()                      |
 
 #include <cstring>
 #include <string>
@@ -28,6 +30,7 @@ DERIVLAB_DDS_TOPIC(derivlab_msg_ControlCommand, "derivlab/control_command");
 DERIVLAB_DDS_TOPIC(derivlab_msg_FaultReport, "derivlab/fault_report");
 DERIVLAB_DDS_TOPIC(derivlab_msg_ServiceHealth, "derivlab/health");
 DERIVLAB_DDS_TOPIC(derivlab_msg_LabEvent, "derivlab/lab_event");
+DERIVLAB_DDS_TOPIC(derivlab_msg_TimingStats, "derivlab/timing");
 
 namespace derivlab::msg {
 
