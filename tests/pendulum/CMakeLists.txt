@@ -28,3 +28,9 @@ add_dependencies(pendulum_closed_loop_test derivlab derivlab-plant derivlab-esti
 derivlab_gtest(pendulum_lab_up_test SOURCES lab_up_test.cpp LABELS pendulum TIMEOUT 300)
 add_dependencies(pendulum_lab_up_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
                  derivlab-controller derivlab-monitor)
+# The real-time swing-up 20 times with one core kept busy by the test (domain 91); long:
+# about 20 s per run here, label `long`.
+derivlab_gtest(pendulum_realtime_under_load_test SOURCES realtime_under_load_test.cpp
+               LIBS nlohmann_json::nlohmann_json LABELS pendulum long TIMEOUT 1800)
+add_dependencies(pendulum_realtime_under_load_test derivlab derivlab-plant derivlab-estimator derivlab-diagnosis
+                 derivlab-controller derivlab-monitor)
