@@ -37,8 +37,8 @@ class BusyCore {
     if (pid_ == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       alarm(kBusyBoundS);
-      for (volatile unsigned long i = 0;; i = i + 1) {
-      }
+      volatile unsigned long spins = 0;
+      for (;;) spins = spins + 1;
     }
   }
   BusyCore(const BusyCore&) = delete;
