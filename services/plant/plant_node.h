@@ -12,6 +12,12 @@
 ///   (50 ms) ago; else u = 0 (cart held still), counted in health `gaps`. A stall of the
 ///   controller or the estimators shorter than the plan therefore leaves the open-loop
 ///   side-step and swing-up exactly as designed.
+///   Why a plan of 256 steps: on this lab's 2-core machine, shared with other work, with one
+///   more core kept busy, the controller's command for a step came up to 100-400 ms late
+///   (p99.9 of the command lateness 96-396 ms over 9100 steps, while p50 stays below 1 ms);
+///   without the plan those steps held a stale u and the swing-up hit the rail at t = 4.2 s.
+///   The stabilisation's shorter prediction (100 steps) and the 50 ms hold after it are the
+///   fallbacks of a longer stall.
 ///   At its end the plant publishes (TimingStats) and logs the distribution of the commands'
 ///   lateness (ms after the start of the step that applies them) and of the age of the
 ///   command applied per step (steps), with the count of steps that applied their own

@@ -221,6 +221,50 @@ TEST(ScenarioReport, DistributedRunReportsItsProcesses) {
   EXPECT_FALSE(rep.Passed());
 }
 
+TEST(ScenarioReport, ARealTimeRunReportsTheServicesTimingALockstepOneDoesNot) {
+  Fixture f;
+  DistributedResult d;
+  d.result = f.run;
+  d.steps = 9101;
+  monitor::TimingFigures age;
+  age.source = "plant";
+  age.quantity = "command_age";
+  age.unit = "steps";
+  age.count = 9100;
+  age.p50 = 0;
+  age.p90 = 3;
+  age.p99 = 40;
+  age.p999 = 70;
+  age.max = 78;
+  age.steps = {5696, 3404, 0, 0};
+  monitor::TimingFigures est;
+  est.source = "controller";
+  est.quantity = "estimate_age";
+  est.unit = "ms";
+  est.count = 9101;
+  est.p50 = 0.6;
+  est.p90 = 2.3;
+  est.p99 = 28.5;
+  est.p999 = 69.4;
+  est.max = std::numeric_limits<double>::quiet_NaN();
+  d.timing = {age, est};
+  f.in.processes = ProcessRuns{&d, nullptr, nullptr, 155, true, true, "/reports/x"};
+  const ScenarioReport rep = ScenarioReport::From(f.in);
+  const nlohmann::json j = rep.ToJson();
+  EXPECT_EQ(j["timing"]["plant"]["command_age"]["unit"], "steps");
+  EXPECT_EQ(j["timing"]["plant"]["command_age"]["p99_9"], 70.0);
+  EXPECT_EQ(j["timing"]["plant"]["command_age"]["steps_planned"], 3404);
+  EXPECT_EQ(j["timing"]["controller"]["estimate_age"]["p50"], 0.6);
+  EXPECT_TRUE(j["timing"]["controller"]["estimate_age"]["max"].is_null());
+  EXPECT_FALSE(j["timing"]["controller"]["estimate_age"].contains("steps_own"));
+  EXPECT_TRUE(Has(rep.ToText(), "  timing of plant: command_age [steps]: n = 9100, p50 0, p90 3, p99 40, p99.9 70, "
+                                "max 78; steps applied: 5696 own command, 3404 planned, 0 held, 0 with u = 0\n"))
+      << rep.ToText();
+  // Lockstep: the plant waits for every command; its JSON stays as it was.
+  f.in.processes = ProcessRuns{&d, nullptr, nullptr, 155, false, true, "/reports/x"};
+  EXPECT_FALSE(ScenarioReport::From(f.in).ToJson().contains("timing"));
+}
+
 TEST(ScenarioReport, RefusesMissingRuns) {
   Fixture f;
   ScenarioReportInputs in = f.in;

@@ -58,6 +58,7 @@ TEST(TopicTraits, EachTypeHasItsTopicNameAndDescriptor) {
   EXPECT_STREQ(TopicTraits<derivlab_msg_FaultReport>::kName, "derivlab/fault_report");
   EXPECT_STREQ(TopicTraits<derivlab_msg_ServiceHealth>::kName, "derivlab/health");
   EXPECT_STREQ(TopicTraits<derivlab_msg_LabEvent>::kName, "derivlab/lab_event");
+  EXPECT_STREQ(TopicTraits<derivlab_msg_TimingStats>::kName, "derivlab/timing");
   EXPECT_EQ(TopicTraits<derivlab_msg_Measurement>::descriptor(), &derivlab_msg_Measurement_desc);
   EXPECT_STREQ(TopicTraits<derivlab_msg_Measurement>::descriptor()->m_typename, "derivlab::msg::Measurement");
   EXPECT_STREQ(TopicTraits<derivlab_msg_LabEvent>::descriptor()->m_typename, "derivlab::msg::LabEvent");
