@@ -15,7 +15,7 @@
 /// which keeps handling estimates, measurements and the stop meanwhile.
 /// Each command carries the controller's plan for the next steps (PendulumController::Plan,
 /// up to PLAN_STEPS = 256 steps: the open-loop side-step and swing-up in full, the LQR's
-/// prediction for feedback_plan_steps), which a free-running plant applies by step stamp while
+/// prediction for feedback_plan_steps = 256), which a free-running plant applies by step stamp while
 /// the next commands are late. At its end the controller publishes (TimingStats) and logs the
 /// distribution of the estimates' age at use: wall time from the measurement's pub_time_ns to
 /// the step's Step().

@@ -16,8 +16,7 @@
 ///   more core kept busy, the controller's command for a step came up to 100-400 ms late
 ///   (p99.9 of the command lateness 96-396 ms over 9100 steps, while p50 stays below 1 ms);
 ///   without the plan those steps held a stale u and the swing-up hit the rail at t = 4.2 s.
-///   The stabilisation's shorter prediction (100 steps) and the 50 ms hold after it are the
-///   fallbacks of a longer stall.
+///   The 50 ms hold after the plan is the fallback of a longer stall.
 ///   At its end the plant publishes (TimingStats) and logs the distribution of the commands'
 ///   lateness (ms after the start of the step that applies them) and of the age of the
 ///   command applied per step (steps), with the count of steps that applied their own

@@ -45,8 +45,12 @@ struct ControllerConfig {
   double ts_s = 1e-3;
   double safe_stop_decel_m_s2 = 5.0;  ///< deceleration of a safe stop / hold
   /// Steps of the stabilisation's predicted commands in a Plan() (≥ 0): how long the linear
-  /// prediction may stand in for the feedback (100 steps = 0.1 s at Ts = 1 ms).
-  int feedback_plan_steps = 100;
+  /// prediction may stand in for the feedback. 256 steps (0.256 s at Ts = 1 ms, the whole
+  /// plan of a ControlCommand): under load, stalls of 280-320 ms right after the LQR took over
+  /// outlasted a 100-step prediction and the 50 ms hold after it, and the cart hit the rail; the
+  /// open-loop prediction of the upright loop drifts far less in that time than a held or zero
+  /// input does.
+  int feedback_plan_steps = 256;
   /// Throws std::invalid_argument naming the field and value.
   void Validate() const;
 };
