@@ -14,6 +14,6 @@ target_include_directories(derivlab_lab PUBLIC include)
 # DDS reader of the LabEvent type (derivlab::dds, derivlab::msg).
 target_link_libraries(derivlab_lab
   PUBLIC derivlab::pendulum derivlab::process derivlab::config derivlab::config_proto
-         nlohmann_json::nlohmann_json derivlab::dds derivlab::msg
+         nlohmann_json::nlohmann_json derivlab::dds derivlab::msg derivlab::monitor
   PRIVATE derivlab::estimator derivlab::plot derivlab::text derivlab::service)
 add_library(derivlab::lab ALIAS derivlab_lab)

@@ -26,6 +26,12 @@
 ///   alive past service::PeerWatch's grace (after a kill -9: its 1 s liveliness lease plus the
 ///   1 s grace, SensorStreamQos);
 /// - kPeerSilent: no measurement for plant_timeout_s while every measurement was answered.
+/// Each command carries the controller's plan for the next steps (PendulumController::Plan,
+/// up to PLAN_STEPS = 256 steps: the open-loop side-step and swing-up in full, the LQR's
+/// prediction for feedback_plan_steps = 256), which a free-running plant applies by step stamp while
+/// the next commands are late. At its end the controller publishes (TimingStats) and logs the
+/// distribution of the estimates' age at use: wall time from the measurement's pub_time_ns to
+/// the step's Step().
 
 #include <chrono>
 #include <cstdint>
@@ -33,12 +39,16 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "derivlab/lab/step_joiner.h"
+#include "derivlab/monitor/latency_stats.h"
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
 #include "derivlab/service/plant_watch.h"
+#include "derivlab/service/timing_writer.h"
 #include "derivlab/service/service.h"
 
 namespace derivlab::controller_service {
@@ -127,6 +137,12 @@ class ControllerNode {
   std::chrono::steady_clock::time_point plant_heard_at_;  // last measurement, or last command sent
   bool heard_plant_ = false;  // a measurement of `source` arrived
   service::EventWriter events_;
+  service::TimingWriter timing_;
+  // Measurements' pub_time_ns by seq (a ring of the last kPubRing) and the estimates' age at use.
+  static constexpr std::size_t kPubRing = 4096;
+  std::vector<std::pair<std::uint64_t, std::int64_t>> meas_pub_ns_ =
+      std::vector<std::pair<std::uint64_t, std::int64_t>>(kPubRing, {0, 0});
+  monitor::LatencyStats estimate_age_;
 };
 
 }  // namespace derivlab::controller_service

@@ -33,6 +33,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       reports_(participant_, dds::ControlQos()),
       lab_events_(participant_, dds::EventQos()),
       variant_summaries_(participant_, dds::SummaryQos()),
+      timing_stats_(participant_, dds::EventQos()),
       ws_(participant_),
       joiner_(DiagnosisJoin()),
       diag_x_(joiner_.VariantIndex("diag-x")),
@@ -44,6 +45,7 @@ ScenarioListener::ScenarioListener(int domain, Say say)
   ws_.Attach(reports_.condition(), [this] { OnReports(); });
   ws_.Attach(lab_events_.condition(), [this] { OnEvents(); });
   ws_.Attach(variant_summaries_.condition(), [this] { OnSummaries(); });
+  ws_.Attach(timing_stats_.condition(), [this] { OnTiming(); });
 }
 
 int ScenarioListener::Wait(double timeout_s) {
@@ -167,6 +169,24 @@ void ScenarioListener::OnSummaries() {
     if (!i.valid_data) return;
     const auto [it, first] = summaries_.try_emplace(std::string(msg::GetName(v.variant_id)), v);
     if (!first && v.seq >= it->second.seq) it->second = v;
+  });
+}
+
+void ScenarioListener::OnTiming() {
+  taken_ += timing_stats_.Take([&](const derivlab_msg_TimingStats& t, const dds::SampleInfo& i) {
+    if (!i.valid_data) return;
+    monitor::TimingFigures f;
+    f.source = msg::GetName(t.source);
+    f.quantity = msg::GetName(t.quantity);
+    f.unit = msg::GetName(t.unit);
+    f.count = t.count;
+    f.p50 = t.p50;
+    f.p90 = t.p90;
+    f.p99 = t.p99;
+    f.p999 = t.p999;
+    f.max = t.max;
+    f.steps = {t.steps_own, t.steps_planned, t.steps_held, t.steps_zero};
+    timing_.push_back(std::move(f));
   });
 }
 

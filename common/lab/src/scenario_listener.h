@@ -2,8 +2,9 @@
 // What the scenario process hears on DDS during a distributed run: per plant step the
 // measurement, the ground truth, the estimates it traces and the command; the steps whose
 // measurement joined with both diagnosis estimates (lab::StepJoiner, the diagnosis service's
-// gap policy); the fault report; the services' LabEvents; the monitor's newest summary of each
-// variant (derivlab/variant_summary). One waitset with a read condition per reader, waited on with a
+// gap policy); the fault report; the services' LabEvents and timing figures; the monitor's
+// newest summary of each variant (derivlab/variant_summary). One waitset with a read condition
+// per reader, waited on with a
 // timeout so that the caller can check its child processes on every wake-up.
 
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include "derivlab/dds/waitset.h"
 #include "derivlab/lab/event_watch.h"
 #include "derivlab/lab/step_joiner.h"
+#include "derivlab/monitor/timing_figures.h"
 #include "derivlab/msg/topics.h"
 
 namespace derivlab::lab {
@@ -68,6 +70,8 @@ class ScenarioListener {
   const std::vector<HeardEvent>& events() const noexcept { return events_; }
   /// The monitor's newest summary of each variant, by variant id.
   const std::map<std::string, derivlab_msg_VariantSummary>& summaries() const noexcept { return summaries_; }
+  /// The services' timing figures (TimingStats), in arrival order.
+  const std::vector<monitor::TimingFigures>& timing() const noexcept { return timing_; }
 
  private:
   StepData& At(std::uint64_t k);
@@ -78,6 +82,7 @@ class ScenarioListener {
   void OnReports();
   void OnEvents();
   void OnSummaries();
+  void OnTiming();
   void FlushJoined();
 
   Say say_;
@@ -89,6 +94,7 @@ class ScenarioListener {
   dds::Reader<derivlab_msg_FaultReport> reports_;
   dds::Reader<derivlab_msg_LabEvent> lab_events_;
   dds::Reader<derivlab_msg_VariantSummary> variant_summaries_;
+  dds::Reader<derivlab_msg_TimingStats> timing_stats_;
   dds::WaitSet ws_;
   int taken_ = 0;
   std::vector<StepData> steps_;
@@ -98,6 +104,7 @@ class ScenarioListener {
   std::optional<derivlab_msg_FaultReport> report_;
   std::vector<HeardEvent> events_;
   std::map<std::string, derivlab_msg_VariantSummary> summaries_;
+  std::vector<monitor::TimingFigures> timing_;
   int last_mode_ = -1;
   std::uint64_t last_truth_ = 0;
 };

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "derivlab/monitor/timing_figures.h"
 #include "derivlab/pendulum/scenario.h"
 
 namespace derivlab::lab {
@@ -81,6 +82,9 @@ struct DistributedResult {
   /// final one when the run ended normally); sorted by id; empty without a monitor.
   std::vector<MonitoredVariant> monitored;
   std::string monitor_note;          ///< why there is no monitor table, or why it is not final
+  /// The services' timing figures: the plant's command_lateness and command_age (free-running
+  /// plant only), the controller's estimate_age (idl/dds/lab_types.idl, TimingStats).
+  std::vector<monitor::TimingFigures> timing;
 };
 
 /// Runs the scenario across processes; throws std::runtime_error when a config cannot be

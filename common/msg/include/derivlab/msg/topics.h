@@ -15,6 +15,7 @@
 /// | derivlab_msg_LabEvent         | derivlab/lab_event           | EventQos()                      |
 /// | derivlab_msg_VariantSummary   | derivlab/variant_summary     | SummaryQos()                    |
 /// | derivlab_msg_EstimatorControlReply | derivlab/estimator_control_reply | ControlQos()         |
+/// | derivlab_msg_TimingStats      | derivlab/timing              | EventQos()                      |
 
 #include <cstring>
 #include <string>
@@ -33,6 +34,7 @@ DERIVLAB_DDS_TOPIC(derivlab_msg_ServiceHealth, "derivlab/health");
 DERIVLAB_DDS_TOPIC(derivlab_msg_LabEvent, "derivlab/lab_event");
 DERIVLAB_DDS_TOPIC(derivlab_msg_VariantSummary, "derivlab/variant_summary");
 DERIVLAB_DDS_TOPIC(derivlab_msg_EstimatorControlReply, "derivlab/estimator_control_reply");
+DERIVLAB_DDS_TOPIC(derivlab_msg_TimingStats, "derivlab/timing");
 
 namespace derivlab::msg {
 
