@@ -66,6 +66,10 @@ pendulum_services=(pendulum-monitor pendulum-est pendulum-est-backup pendulum-di
 pendulum_oneshots=(pendulum-diagnosis pendulum-controller pendulum-plant)
 pendulum_variants=(diag-x diag-phi vel-x vel-phi fig4-phi vel-x-slow vel-phi-slow)
 pendulum_fault_gain=0.8
+# The host's `derivlab lab events` (the build's, ctest passes DERIVLAB_BIN_DIR) follows the
+# pendulum lab's LabEvents on its domain: the results are read there, not from the logs.
+derivlab_cli=${DERIVLAB_BIN_DIR:-$repo/build/bin}/derivlab
+events_pid=
 
 work=$(mktemp -d /tmp/derivlab-compose-test.XXXXXX)
 case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
@@ -139,6 +143,7 @@ teardown() {
 cleanup() {
   local rc=$?
   set +e
+  [[ -n $events_pid ]] && kill "$events_pid" 2>/dev/null
   ((lab_up)) && teardown lab compose "$rc"
   ((pendulum_up)) && teardown "pendulum lab" compose_pendulum "$rc"
   if ((engine_started)); then
@@ -557,6 +562,12 @@ ls "$reports" | sed 's/^/    reports: /'
 phase "pendulum lab"
 mkdir -p "$pendulum_reports"
 chown "$image_uid:$image_uid" "$pendulum_reports"
+[[ -x $derivlab_cli ]] || fail "no $derivlab_cli to follow the pendulum lab's events (build the derivlab target)"
+# Subscribed before any service starts, so it hears every event live (a service's events leave
+# with it); returns once the three one-shot services published their end.
+DERIVLAB_DOMAIN=$pendulum_domain "$derivlab_cli" lab events --until-ended diagnosis,controller,plant \
+  --timeout 300 --json >"$work/pendulum-events.jsonl" 2>"$work/pendulum-events.err" &
+events_pid=$!
 pendulum_up=1
 t_pendulum=$(now)
 "${compose_pendulum[@]}" up -d --no-build "${pendulum_services[@]}" >"$work/pendulum-up.log" 2>&1 ||
@@ -601,22 +612,39 @@ log "diagnosis, controller and plant exited 0, none restarted"
 docker logs "${pcids[pendulum-diagnosis]}" >"$work/pendulum-diagnosis.log" 2>&1
 docker logs "${pcids[pendulum-controller]}" >"$work/pendulum-controller.log" 2>&1
 docker logs "${pcids[pendulum-plant]}" >"$work/pendulum-plant.log" 2>&1
-# services/diagnosis: "fault report at t = -0.220 s: actuator (estimate 0.80123): ..."
-report=$(grep -o 'fault report at t = [-0-9.]* s: [^(]*(estimate [^)]*)' "$work/pendulum-diagnosis.log" | head -n 1)
-[[ -n $report ]] || fail "the pendulum diagnosis logged no fault report: $(tail -n 3 "$work/pendulum-diagnosis.log")"
-log "diagnosis: $report"
-read -r kind estimate <<<"$(sed -E 's/.* s: (.*) \(estimate (.*)\)$/\1 \2/' <<<"$report")"
-[[ $kind == actuator ]] || fail "the diagnosis found '$kind', not the plant's actuator loss: $report"
-awk -v e="$estimate" -v f="$pendulum_fault_gain" 'BEGIN { d = e - f; if (d < 0) d = -d; exit !(d <= 0.1 * f) }' ||
-  fail "the diagnosis sized the actuator loss at f_a = $estimate, not within 10 % of $pendulum_fault_gain"
-# services/controller: "finished in phase stabilise after N commands" (exit 0 only then).
-finished=$(grep -o 'finished in phase .*' "$work/pendulum-controller.log" | tail -n 1)
-[[ $finished == "finished in phase stabilise after "*" commands"* ]] ||
-  fail "the pendulum controller did not finish its stabilisation: ${finished:-no 'finished in phase' line}"
-log "controller: $finished"
-grep -q 'MODE_STOP received' "$work/pendulum-plant.log" ||
-  fail "the pendulum plant did not end on the controller's MODE_STOP: $(tail -n 3 "$work/pendulum-plant.log")"
-log "plant: $(grep -o 'MODE_STOP received.*' "$work/pendulum-plant.log" | head -n 1)"
+# Their results as they published them on derivlab/lab_event: the watcher exits 0 once all
+# three ended with code 0 (and names any that did not).
+events_rc=0
+wait "$events_pid" || events_rc=$?
+events_pid=
+((events_rc == 0)) || fail "derivlab lab events: not every one-shot service ended cleanly (rc $events_rc): $(tr '\n' ' ' <"$work/pendulum-events.err")"
+python3 - "$work/pendulum-events.jsonl" "$pendulum_fault_gain" <<'EOF2' || fail "the pendulum lab's events do not show the expected run"
+import json, sys
+events = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
+gain = float(sys.argv[2])
+def of(source, kind):
+    return [e for e in events if e["source"] == source and e["kind"] == kind]
+ok = True
+def check(cond, what):
+    global ok
+    print(f"[compose-test] events: {'ok' if cond else 'FAILED'}: {what}")
+    ok = ok and cond
+reports = of("diagnosis", "fault_report")
+check(len(reports) == 1, f"the diagnosis published one fault decision ({len(reports)})")
+if reports:
+    r = reports[0]
+    check(r.get("fault") == "actuator", f"it found the actuator loss: {r.get('text')}")
+    check(r.get("value") is not None and abs(r["value"] - gain) <= 0.1 * gain,
+          f"sized f_a = {r.get('value')} within 10 % of {gain}")
+phases = [e.get("mode") for e in of("controller", "phase")]
+check("swing-up" in phases and "stabilise" in phases, f"the controller swung up and stabilised: {phases}")
+check(not of("controller", "safe_stop") and not of("plant", "rail_hit"), "no safe stop, no rail hit")
+for s in ("diagnosis", "controller", "plant"):
+    end = of(s, "ended")
+    check(len(end) == 1 and end[0]["code"] == 0, f"{s} ended with code 0: {end[0]['text'] if end else 'no end'}")
+sys.exit(0 if ok else 1)
+EOF2
+log "pendulum lab events: $(wc -l <"$work/pendulum-events.jsonl") heard, all as expected"
 
 # The monitor and the estimators run until stopped; the monitor writes its report then.
 "${compose_pendulum[@]}" stop >"$work/pendulum-stop.log" 2>&1 || fail "docker-compose stop of the pendulum lab failed"

@@ -440,7 +440,11 @@ TEST(BadSamples, ControllerCountsBadMeasurementsEstimatesAndReportsAndCommandsNo
               dir / "ctl.log");
   ASSERT_TRUE(ew.WaitForReaders(2, 20)) << ctl.Log();
   ASSERT_TRUE(commands.WaitForWriters(1, 20)) << ctl.Log();  // it runs its loop
-  Publish(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless), BadPendulumMeasurements(), 1);
+  // The plant's writer stays for the whole test: a controller ends once its plant's measurement
+  // writer is gone (EndReason::kPeerLost).
+  dds::Writer<derivlab_msg_Measurement> mw(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless));
+  ASSERT_TRUE(mw.WaitForReaders(1, 20)) << ctl.Log();
+  for (const auto& m : BadPendulumMeasurements()) ASSERT_TRUE(mw.Write(m));
   for (const auto& e : BadEstimates("vel-x")) ASSERT_TRUE(ew.Write(e));
   derivlab_msg_FaultReport r{};
   msg::SetName(r.source, "diagnosis");
