@@ -160,8 +160,7 @@ void ControllerNode::OnMeasurements() {
     if (!info.valid_data || msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
     if (!svc_.Accept(msg::Validate(m), "measurement")) return;
-    plant_heard_at_ = std::chrono::steady_clock::now();
-    heard_plant_ = true;
+    plant_clock_.Progress();
     meas_pub_ns_[m.seq % kPubRing] = {m.seq, m.pub_time_ns};
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
@@ -328,7 +327,7 @@ void ControllerNode::Send(std::uint64_t k, double t_plant, const pendulum::Comma
   m.pub_time_ns = NowNs();
   if (!commands_->Write(m)) svc_.health().write_timeouts++;
   svc_.health().samples_out++;
-  plant_heard_at_ = std::chrono::steady_clock::now();  // the plant answers with its next measurement
+  plant_clock_.Start();  // the plant answers with its next measurement
 }
 
 void ControllerNode::EndRun(service::EndReason reason, const std::string& why) {
@@ -346,19 +345,18 @@ void ControllerNode::CheckPlant() {
   // Silence counts only while the controller waits for the plant: every measurement it has is
   // answered (not waiting for estimates or for the fault report).
   if (step_ || joiner_.WaitedS()) return;
-  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - plant_heard_at_).count();
-  if (!heard_plant_ && silent_s > settings_.start_timeout_s) {
+  const auto expired = plant_clock_.Expired();
+  if (!expired) return;
+  if (expired->reason == service::EndReason::kStartTimeout) {
     svc_.health().startup_timeouts++;
-    return EndRun(service::EndReason::kStartTimeout,
+    return EndRun(expired->reason,
                   fmt::format("no measurement of {} within start_timeout_s = {} s of the command writer (is the "
                               "plant running on DDS domain {}?)",
                               settings_.source, settings_.start_timeout_s, svc_.participant().domain()));
   }
-  if (heard_plant_ && silent_s > settings_.plant_timeout_s) {
-    return EndRun(service::EndReason::kPeerSilent,
-                  fmt::format("no measurement of step {} from {} for {:.1f} s (plant_timeout_s = {} s)",
-                              joiner_.next_seq(), settings_.source, silent_s, settings_.plant_timeout_s));
-  }
+  EndRun(expired->reason, fmt::format("no measurement of step {} from {} for {:.1f} s (plant_timeout_s = {} s)",
+                                      joiner_.next_seq(), settings_.source, expired->quiet_s,
+                                      settings_.plant_timeout_s));
 }
 
 void ControllerNode::OnGap(const lab::Gap& g) {
@@ -508,7 +506,7 @@ int ControllerNode::Run(double duration_s) {
   plant_.Attach(ws, [this] { CheckPlant(); });
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
-  plant_heard_at_ = std::chrono::steady_clock::now();  // start_timeout_s for the first measurement
+  plant_clock_.Start();  // start_timeout_s for the first measurement
   ws.Run(duration_s, 0.02, [this] {
     if (report_wait_end_ && std::chrono::steady_clock::now() >= *report_wait_end_) Advance();  // waited enough
     CheckDdsStatus();

@@ -47,6 +47,7 @@
 #include "derivlab/pendulum/controller.h"
 #include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/input_clock.h"
 #include "derivlab/service/plant_watch.h"
 #include "derivlab/service/timing_writer.h"
 #include "derivlab/service/service.h"
@@ -134,8 +135,9 @@ class ControllerNode {
   std::size_t events_logged_ = 0;
   std::optional<service::EndReason> end_;  // why the run ends, once decided (EndRun)
   std::string end_why_;
-  std::chrono::steady_clock::time_point plant_heard_at_;  // last measurement, or last command sent
-  bool heard_plant_ = false;  // a measurement of `source` arrived
+  // start_timeout_s for the first measurement, plant_timeout_s after the last one or the last
+  // command sent (the plant answers it with its next measurement)
+  service::InputClock plant_clock_{settings_.start_timeout_s, settings_.plant_timeout_s};
   service::EventWriter events_;
   service::TimingWriter timing_;
   // Measurements' pub_time_ns by seq (a ring of the last kPubRing) and the estimates' age at use.

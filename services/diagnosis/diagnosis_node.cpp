@@ -126,8 +126,7 @@ void DiagnosisNode::OnMeasurements() {
     if (msg::GetName(m.source) != settings_.source) return;
     svc_.health().samples_in++;
     if (!svc_.Accept(msg::Validate(m), "measurement")) return;
-    if (!heard_plant_) progress_at_ = std::chrono::steady_clock::now();  // input_timeout_s from here
-    heard_plant_ = true;
+    input_clock_.Heard();  // input_timeout_s from the first one
     switch (joiner_.AddMeasurement(m.seq, m.t_s, msg::ChannelValues(m))) {
       case lab::Added::kLate: svc_.health().rejected_out_of_order++; break;
       case lab::Added::kMissingChannel: svc_.health().rejected_other++; break;
@@ -169,7 +168,7 @@ void DiagnosisNode::Flush() {
   while (!reported_) {
     const std::optional<lab::JoinedStep> s = joiner_.Next();
     if (!s) break;  // may still arrive
-    progress_at_ = std::chrono::steady_clock::now();
+    input_clock_.Progress();
     // Complete: both estimates are there (NaN where the estimator had none).
     const double xd = s->estimate(x_)->D(1), pd = s->estimate(phi_)->D(1), pdd = s->estimate(phi_)->D(2);
     const double t = s->t_s + settings_.time_offset_s;
@@ -230,21 +229,20 @@ void DiagnosisNode::CheckInputs() {
     return EndRun(reported_ ? service::EndReason::kCompleted : ended->reason, ended->why);
   }
   if (reported_) return;
-  const double quiet_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_at_).count();
-  if (!heard_plant_ && quiet_s > settings_.start_timeout_s) {
+  const auto expired = input_clock_.Expired();
+  if (!expired) return;
+  if (expired->reason == service::EndReason::kStartTimeout) {
     svc_.health().startup_timeouts++;
-    return EndRun(service::EndReason::kStartTimeout,
+    return EndRun(expired->reason,
                   fmt::format("no measurement of {} within start_timeout_s = {} s (is the plant running on DDS "
                               "domain {}?)",
                               settings_.source, settings_.start_timeout_s, svc_.participant().domain()));
   }
-  if (heard_plant_ && quiet_s > settings_.input_timeout_s) {
-    return EndRun(service::EndReason::kPeerSilent,
-                  fmt::format("no complete step (measurement and estimates of {} and {}) for {:.1f} s, waiting "
-                              "for step {} (input_timeout_s = {} s)",
-                              settings_.x_variant, settings_.phi_variant, quiet_s, joiner_.next_seq(),
-                              settings_.input_timeout_s));
-  }
+  EndRun(expired->reason,
+         fmt::format("no complete step (measurement and estimates of {} and {}) for {:.1f} s, waiting for step {} "
+                     "(input_timeout_s = {} s)",
+                     settings_.x_variant, settings_.phi_variant, expired->quiet_s, joiner_.next_seq(),
+                     settings_.input_timeout_s));
 }
 
 int DiagnosisNode::Run(double duration_s) {
@@ -255,7 +253,7 @@ int DiagnosisNode::Run(double duration_s) {
   ws.AttachStop(svc_.stop_guard());
   svc_.health().state = derivlab_msg_SERVICE_RUNNING;
   svc_.PublishHealth();
-  progress_at_ = std::chrono::steady_clock::now();  // start_timeout_s for the first measurement
+  input_clock_.Start();  // start_timeout_s for the first measurement
   // The tick checks the timeouts and a lost writer's grace, and publishes health.
   ws.Run(duration_s, std::min(0.1, settings_.health_period_s), [this] {
     CheckInputs();

@@ -23,6 +23,7 @@
 #include "derivlab/pendulum/diagnosis.h"
 #include "derivlab/service/end_reason.h"
 #include "derivlab/service/event_writer.h"
+#include "derivlab/service/input_clock.h"
 #include "derivlab/service/plant_watch.h"
 #include "derivlab/service/service.h"
 
@@ -81,8 +82,8 @@ class DiagnosisNode {
   std::uint64_t rejected_estimates_ = 0;
   std::optional<service::EndReason> end_;  // why the run ends, once decided (EndRun)
   std::string end_why_;
-  std::chrono::steady_clock::time_point progress_at_;  // start, first measurement, last joined step
-  bool heard_plant_ = false;
+  // start_timeout_s for the first measurement, input_timeout_s after it or the last joined step
+  service::InputClock input_clock_{settings_.start_timeout_s, settings_.input_timeout_s};
   service::EventWriter events_;
 };
 

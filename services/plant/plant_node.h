@@ -9,7 +9,7 @@
 ///   ends it with EndReason::kPeerEnded; its command writer unmatched, or not alive for longer
 ///   than PeerWatch's grace (kPeerLost): after a kill -9 of the controller that is noticed within
 ///   the command writer's liveliness lease (dds::kCommandLeaseS, 1 s) plus the grace (1 s), about
-///   2 s, and the plant has exited about 1 s later (the lost controller's readers get
+///   2 s, and the plant has exited about 1.5 s later (the lost controller's readers get
 ///   EventWriter::kLostPeerAckTimeoutS per ack wait), not after the participant lease (10 s);
 ///   no command for command_timeout_s of wall time (kPeerSilent).
 /// - REALTIME / AS_FAST_AS_POSSIBLE: the input of step j (the interval [t_j, t_j + Ts]) is, by
@@ -21,7 +21,8 @@
 ///   side-step and swing-up exactly as designed.
 ///   Why a plan of 256 steps: on this lab's 2-core machine, shared with other work, with one
 ///   more core kept busy, the controller's command for a step came up to 100-400 ms late
-///   (p99.9 of the command lateness 96-396 ms over 9100 steps, while p50 stays below 1 ms);
+///   (command lateness over 9100 steps: p50 below 1 ms, p99.9 34-174 ms, the longest stall
+///   seen 398 ms);
 ///   without the plan those steps held a stale u and the swing-up hit the rail at t = 4.2 s.
 ///   The 50 ms hold after the plan is the fallback of a longer stall.
 ///   At its end the plant publishes (TimingStats) and logs the distribution of the commands'

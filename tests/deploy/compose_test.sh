@@ -563,8 +563,9 @@ phase "pendulum lab"
 mkdir -p "$pendulum_reports"
 chown "$image_uid:$image_uid" "$pendulum_reports"
 [[ -x $derivlab_cli ]] || fail "no $derivlab_cli to follow the pendulum lab's events (build the derivlab target)"
-# Subscribed before any service starts, so it hears every event live (a service's events leave
-# with it); returns once the three one-shot services published their end.
+# Started before the services, so it hears their events while they run (events are
+# transient-local: a reader that matches a running service late still gets its earlier ones; a
+# service's events leave with it); returns once the three one-shot services published their end.
 DERIVLAB_DOMAIN=$pendulum_domain "$derivlab_cli" lab events --until-ended diagnosis,controller,plant \
   --timeout 300 --json >"$work/pendulum-events.jsonl" 2>"$work/pendulum-events.err" &
 events_pid=$!

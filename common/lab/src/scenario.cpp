@@ -68,7 +68,7 @@ bool AwaitDiscovery(Run& run) {
       run.out.failed_service = "start-up: the services did not match within 60 s (" + missing + ")";
       return false;
     }
-    run.heard.Wait(kWakeS / 5);
+    run.heard.Wait(kWakeS);  // woken by data and by every change of the matches
   }
   return true;
 }

@@ -28,9 +28,13 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       participant_(static_cast<dds_domainid_t>(domain)),
       meas_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
       truth_(participant_, dds::SensorStreamQos(kTs, dds::Delivery::kLossless)),
-      est_(participant_, dds::EstimateQos(kTs, dds::Delivery::kLossless)),
-      commands_(participant_, dds::CommandQos(10.0)),
-      reports_(participant_, dds::ControlQos()),
+      matched_(participant_),
+      est_(participant_, dds::EstimateQos(kTs, dds::Delivery::kLossless), dds::TopicTraits<derivlab_msg_Estimate>::kName,
+           dds::AlsoOnMatched({}, [this] { matched_.Trigger(); })),
+      commands_(participant_, dds::CommandQos(10.0), dds::TopicTraits<derivlab_msg_ControlCommand>::kName,
+                dds::AlsoOnMatched({}, [this] { matched_.Trigger(); })),
+      reports_(participant_, dds::ControlQos(), dds::TopicTraits<derivlab_msg_FaultReport>::kName,
+               dds::AlsoOnMatched({}, [this] { matched_.Trigger(); })),
       lab_events_(participant_, dds::EventQos()),
       variant_summaries_(participant_, dds::SummaryQos()),
       timing_stats_(participant_, dds::EventQos()),
@@ -38,6 +42,10 @@ ScenarioListener::ScenarioListener(int domain, Say say)
       joiner_(DiagnosisJoin()),
       diag_x_(joiner_.VariantIndex("diag-x")),
       diag_phi_(joiner_.VariantIndex("diag-phi")) {
+  ws_.Attach(matched_.get(), [this] {
+    matched_.Reset();
+    ++taken_;  // a wake-up the caller acts on (Unmatched() changed)
+  });
   ws_.Attach(meas_.condition(), [this] { OnMeasurements(); });
   ws_.Attach(truth_.condition(), [this] { OnTruth(); });
   ws_.Attach(est_.condition(), [this] { OnEstimates(); });

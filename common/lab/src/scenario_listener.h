@@ -4,8 +4,8 @@
 // measurement joined with both diagnosis estimates (lab::StepJoiner, the diagnosis service's
 // gap policy); the fault report; the services' LabEvents and timing figures; the monitor's
 // newest summary of each variant (derivlab/variant_summary). One waitset with a read condition
-// per reader, waited on with a
-// timeout so that the caller can check its child processes on every wake-up.
+// per reader and a guard condition for changes of the matches, waited on with a timeout so
+// that the caller can check its child processes on every wake-up.
 
 #include <cstdint>
 #include <functional>
@@ -49,7 +49,8 @@ class ScenarioListener {
   /// events are transient-local anyway). `say` prints a progress line. Throws dds::DdsError.
   ScenarioListener(int domain, Say say);
 
-  /// Waits up to `timeout_s` for data and takes what arrived; returns the samples taken.
+  /// Waits up to `timeout_s` for data or a change of the matches Unmatched() counts, and takes
+  /// what arrived; returns the samples taken (plus one for a change of the matches).
   int Wait(double timeout_s);
   /// Takes what arrives until `duration_s` passed.
   void Drain(double duration_s);
@@ -89,6 +90,7 @@ class ScenarioListener {
   dds::Participant participant_;
   dds::Reader<derivlab_msg_Measurement> meas_;
   dds::Reader<derivlab_msg_GroundTruth> truth_;
+  dds::GuardCondition matched_;  // triggered when the estimates', commands' or reports' matches change
   dds::Reader<derivlab_msg_Estimate> est_;
   dds::Reader<derivlab_msg_ControlCommand> commands_;
   dds::Reader<derivlab_msg_FaultReport> reports_;

@@ -84,8 +84,8 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
                     " s): is the lab running, with the same DERIVLAB_DOMAIN?";
     return reply;
   }
-  // Give every estimator of a running lab a moment to match too (all are on loopback).
-  dds_sleepfor(DDS_MSECS(300));
+  // No wait for the other estimators of the lab to match: the request is transient-local, so
+  // an estimator that matches the writer later still gets it while this waits for the effect.
 
   derivlab_msg_EstimatorControl c{};
   msg::SetName(c.variant_id, r.id);

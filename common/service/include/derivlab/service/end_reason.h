@@ -12,7 +12,9 @@ namespace derivlab::service {
 /// Why a service ended. The value is the process exit code and the LabEvent's `code`.
 enum class EndReason : int {
   /// It ran its course: the controller's sequence ended (MODE_STOP sent), the plant's duration
-  /// or a MODE_STOP, the diagnosis' report is out, or a stop (SIGINT/SIGTERM) was requested.
+  /// or a MODE_STOP, the diagnosis' report is out; or a stop (SIGINT/SIGTERM) was requested
+  /// before its run began or after its result (a controller or a diagnosis stopped in the middle
+  /// of its run ends with kFailed; the servers, estimator and monitor, end with 0 on a stop).
   kCompleted = 0,
   /// Its run ended in a failure of its own: the controller ended in hold or safe stop, the
   /// plant's cart hit the rail; also an unexpected exception (RunMain).
@@ -29,8 +31,8 @@ enum class EndReason : int {
   /// noticed within the writer's liveliness lease plus PeerWatch's grace) or is not matched any
   /// more after it was (deleted, or its participant's lease expired).
   kPeerLost = 5,
-  /// No sample from the peer for longer than the configured timeout (the controller's and the
-  /// diagnosis' plant_timeout_s, the lockstep plant's command_timeout_s) while it waited for one.
+  /// No sample from the peer for longer than the configured timeout (the controller's
+  /// plant_timeout_s, the diagnosis' input_timeout_s, the lockstep plant's command_timeout_s) while it waited for one.
   kPeerSilent = 6,
 };
 
