@@ -407,7 +407,11 @@ TEST(BadSamples, DiagnosisCountsBadMeasurementsAndEstimatesAndReportsNothing) {
   Process diag({Bin("derivlab-diagnosis"), "--config",
                 std::string(DERIVLAB_SOURCE_DIR) + "/deploy/config/diagnosis-pendulum.textproto"},
                dir / "diag.log");
-  Publish(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless), BadPendulumMeasurements(), 1);
+  // The plant's writer stays for the whole test: the diagnosis ends once its plant's measurement
+  // writer is gone (EndReason::kPeerLost), and the counts below would then be cut short.
+  dds::Writer<derivlab_msg_Measurement> mw(col.participant(), dds::SensorStreamQos(kTs, dds::Delivery::kLossless));
+  ASSERT_TRUE(mw.WaitForReaders(1, 20)) << diag.Log();
+  for (const auto& m : BadPendulumMeasurements()) ASSERT_TRUE(mw.Write(m));
   auto estimates = BadEstimates("diag-x");
   Publish(col.participant(), dds::EstimateQos(kTs, dds::Delivery::kLossless), estimates, 2);
   const auto h = WaitHealth(col, "diagnosis", [](const auto& h) {
