@@ -132,6 +132,9 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   set->request.action = lab::VariantRequest::Action::kChange;
   sub = lab->add_subcommand("set-variant", "change a running variant's order, window or evaluation point");
   AddVariantFlags(sub, set, true);
+  sub->add_option("--estimator", set->request.estimator,
+                  "service name of the hosting estimator (default: whichever hosts --id; named, it "
+                  "refuses an id it does not host)");
   sub->callback([set] { RunVariant(*set); });
 
   auto add = std::make_shared<VariantArgs>();
@@ -145,6 +148,9 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   rm->request.action = lab::VariantRequest::Action::kRemove;
   sub = lab->add_subcommand("remove-variant", "remove a variant from the running lab");
   AddVariantFlags(sub, rm, false);
+  sub->add_option("--estimator", rm->request.estimator,
+                  "service name of the hosting estimator (default: whichever hosts --id; named, it "
+                  "refuses an id it does not host)");
   sub->callback([rm] { RunVariant(*rm); });
 
   AddLabEventsCommand(lab);

@@ -374,7 +374,12 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
       }
       case derivlab_msg_CONTROL_REMOVE: {
         const estimator::VariantSpec* spec = bank_.Find(id);
-        if (spec == nullptr) return;
+        if (spec == nullptr) {  // only when named: a request to whoever hosts it reaches only hosts
+          std::string hosted;
+          for (const auto& v : bank_.Ids()) hosted += (hosted.empty() ? "" : ", ") + v;
+          throw std::invalid_argument("estimator " + svc_.name() + " hosts no variant \"" + id +
+                                      "\" (hosted: " + (hosted.empty() ? "none" : hosted) + ")");
+        }
         derivlab_msg_Estimate key{};
         msg::SetName(key.variant_id, id);
         msg::SetName(key.channel, spec->channel);

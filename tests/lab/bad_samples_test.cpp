@@ -103,7 +103,9 @@ TEST(BadSamples, EstimatorCountsBadMeasurementsAndControlsAndUsesNone) {
   for (std::size_t i = 0; i < e.size(); ++i) {
     EXPECT_EQ(e[i].source_seq, i);
     EXPECT_NE(e[i].status, derivlab_msg_ESTIMATE_REJECTED) << i;
-    if (e[i].status == derivlab_msg_ESTIMATE_READY) EXPECT_NEAR(e[i].value, 2.0, 1e-9) << i;  // x1 = 2t
+    if (e[i].status == derivlab_msg_ESTIMATE_READY) {
+      EXPECT_NEAR(e[i].value, 2.0, 1e-9) << i;  // x1 = 2t
+    }
   }
   EXPECT_EQ(h.rejected_bad_time, 2u);
   EXPECT_EQ(h.rejected_out_of_range, 1u);
@@ -290,7 +292,9 @@ TEST(BadSamples, MonitorCountsBadEstimatesTruthHealthAndControlsAndReportsNoGhos
   for (const auto& s : report["services"]) {
     EXPECT_NE(s["service"], "impostor");
     EXPECT_NE(s["service"], "nameless");
-    if (s["service"] == "monitor") EXPECT_TRUE(s.contains("rejected_unknown_id")) << s.dump();
+    if (s["service"] == "monitor") {
+      EXPECT_TRUE(s.contains("rejected_unknown_id")) << s.dump();
+    }
   }
 }
 
@@ -343,9 +347,28 @@ TEST(RefusedVariant, AnUnknownChannelIsRefusedNamingTheKnownOnesAndNothingChange
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("variant good on est-m1: j=1 M=1 T=0.05 s"), std::string::npos) << out;
 
-  const auto h = WaitHealth(col, "est-m1", [](const auto& h) { return h.variants == 2 && h.rejected_unknown_id == 2; });
+  // Removing an id the named estimator does not host is refused naming what it hosts; the same
+  // change to it too.
+  std::tie(code, out) = RunToEnd({Bin("derivlab"), "lab", "remove-variant", "--id", "nope", "--estimator", "est-m1",
+                                  "--timeout", "10"},
+                                 40, dir / "remove.log");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("error: estimator est-m1 refused variant nope: estimator est-m1 hosts no variant \"nope\" "
+                     "(hosted: good, m1)"),
+            std::string::npos)
+      << out;
+  std::tie(code, out) = RunToEnd({Bin("derivlab"), "lab", "set-variant", "--id", "nope", "--estimator", "est-m1",
+                                  "--order", "2", "--timeout", "10"},
+                                 40, dir / "change.log");
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("error: estimator est-m1 refused variant nope: "), std::string::npos) << out;
+
+  const auto h = WaitHealth(col, "est-m1", [](const auto& h) {
+    return h.variants == 2 && h.rejected_unknown_id == 2 && h.rejected_other == 2;
+  });
   EXPECT_EQ(h.variants, 2u);  // m1 and good
   EXPECT_EQ(h.rejected_unknown_id, 2u);  // early and bad
+  EXPECT_EQ(h.rejected_other, 2u);       // the removal and the change of nope
   EXPECT_EQ(col.Count("bad"), 0u);
   EXPECT_EQ(col.Count("early"), 0u);
 
