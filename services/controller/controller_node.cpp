@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -521,19 +522,31 @@ int ControllerNode::Run(double duration_s) {
   service::EventFields end{derivlab_msg_EVENT_FINISHED};
   end.mode = ToMode(ph);
   end.value = static_cast<double>(cmd_seq_);
+  // FINISHED carries the last phase and the command count in every case; its text says whether
+  // the run got there by itself or was cut short by a peer (then ENDED says why).
   events_.Publish(spdlog::level::info, end,
-                  fmt::format("finished in phase {} after {} commands{}", pendulum::ToString(ph), cmd_seq_,
+                  fmt::format("{} in phase {} after {} commands{}", end_ ? "stopped" : "finished",
+                              pendulum::ToString(ph), cmd_seq_,
                               ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
   timing_.Publish(monitor::FiguresOf("estimate_age", "ms", 1e-3, estimate_age_));
-  timing_.WaitForAcks(service::EventWriter::EndAckTimeoutS(end_.value_or(service::EndReason::kCompleted)));
-  if (end_) return events_.Ended(*end_, end_why_);
-  if (finished_ && ph == pendulum::Phase::kStabilise) {
-    return events_.Ended(service::EndReason::kCompleted, fmt::format("sequence done after {} commands", cmd_seq_));
+  // One wait for the acks of both writers: the timing's, then the events' in what is left of it.
+  const auto reason = end_ ? *end_
+                      : finished_ && ph == pendulum::Phase::kStabilise ? service::EndReason::kCompleted
+                                                                         : service::EndReason::kFailed;
+  const auto wait_start = std::chrono::steady_clock::now();
+  const double budget_s = service::EventWriter::EndAckTimeoutS(reason);
+  timing_.WaitForAcks(budget_s);
+  const double left_s =
+      std::max(0.0, budget_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_start).count());
+  if (end_) return events_.Ended(reason, end_why_, kNaN, left_s);
+  if (reason == service::EndReason::kCompleted) {
+    return events_.Ended(reason, fmt::format("sequence done after {} commands", cmd_seq_), kNaN, left_s);
   }
-  return events_.Ended(service::EndReason::kFailed,
+  return events_.Ended(reason,
                        fmt::format("{} in phase {}{}", finished_ ? "the sequence ended" : "stopped before its end",
                                    pendulum::ToString(ph),
-                                   ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()));
+                                   ctrl_->stop_reason().empty() ? "" : ": " + ctrl_->stop_reason()),
+                       kNaN, left_s);
 }
 
 }  // namespace derivlab::controller_service

@@ -209,8 +209,7 @@ void DiagnosisNode::Publish(const pendulum::FaultReport& r) {
                   "bad samples {}, missing {}",
                   r.r1.var, r.r1.predicted_var, r.r2.var, r.r2.predicted_var, r.bad_samples, r.missing_samples);
   if (settings_.exit_after_report) {
-    reports_.WaitForAcks(2.0);
-    events_.WaitForAcks();
+    reports_.WaitForAcks(2.0);  // the events' acks: EventWriter::Ended, at the end of Run
     svc_.RequestStop();
   }
 }

@@ -257,7 +257,7 @@ PlantNode::Await PlantNode::AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd*
     if (auto it = pending_.find(k); it != pending_.end()) {
       *out = it->second;
       pending_.erase(pending_.begin(), std::next(it));
-      return Await{true};
+      return Await{true, service::EndReason::kCompleted, {}};
     }
     if (svc_.stop_requested()) return stops(service::EndReason::kCompleted, "stop requested");
     if (const std::string ended = ControllerEnded(); !ended.empty()) {

@@ -248,6 +248,9 @@ TEST(ControllerService, EndsSoonWhenThePlantIsKilled) {
   EXPECT_EQ(controller->result()->exit_code, 5) << log;
   EXPECT_LT(took_s, 8.0) << "before the participant lease (10 s)\n" << log;
   EXPECT_NE(log.find("the plant's measurement writer lost its liveliness"), std::string::npos) << log;
+  // Cut short by the lost plant: its last phase is "stopped in", not "finished in".
+  EXPECT_NE(log.find("stopped in phase"), std::string::npos) << log;
+  EXPECT_EQ(log.find("finished in phase"), std::string::npos) << log;
 }
 
 TEST(ControllerService, EndsWhenThePlantIsSilentForPlantTimeout) {

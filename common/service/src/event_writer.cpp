@@ -23,13 +23,13 @@ void EventWriter::Publish(spdlog::level::level_enum level, const EventFields& f,
   if (!writer_.Write(e)) svc_.health().write_timeouts++;
 }
 
-int EventWriter::Ended(EndReason reason, const std::string& why, double t_s) {
+int EventWriter::Ended(EndReason reason, const std::string& why, double t_s, double ack_timeout_s) {
   EventFields f{derivlab_msg_EVENT_ENDED};
   f.t_s = t_s;
   f.code = ExitCode(reason);
   Publish(reason == EndReason::kCompleted ? spdlog::level::info : spdlog::level::err, f,
           "ended (" + EndReasonName(f.code) + "): " + why);
-  WaitForAcks(EndAckTimeoutS(reason));
+  WaitForAcks(ack_timeout_s < 0 ? EndAckTimeoutS(reason) : ack_timeout_s);
   return f.code;
 }
 

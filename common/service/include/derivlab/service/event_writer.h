@@ -61,10 +61,12 @@ class EventWriter {
 
   /// The service's last event: publishes EVENT_ENDED with `code` = ExitCode(reason) and the text
   /// "ended (<EndReasonName>): <why>" (logged at info for kCompleted, else at error; `t_s` the
-  /// plant time it refers to, NaN = none), waits up to EndAckTimeoutS(reason) for its readers
-  /// to acknowledge every event, and returns the exit code: `return events_.Ended(reason, why);`.
+  /// plant time it refers to, NaN = none), waits up to `ack_timeout_s` (negative: the whole
+  /// EndAckTimeoutS(reason); a caller that already waited for another writer's acks passes what
+  /// is left of it) for its readers to acknowledge every event, and returns the exit code:
+  /// `return events_.Ended(reason, why);`.
   int Ended(EndReason reason, const std::string& why,
-            double t_s = std::numeric_limits<double>::quiet_NaN());
+            double t_s = std::numeric_limits<double>::quiet_NaN(), double ack_timeout_s = -1.0);
 
   /// Events published so far.
   std::uint64_t published() const noexcept { return seq_; }
