@@ -173,10 +173,26 @@ int DesignSpec::SamplesForWindow(double window_s, double ts_s) {
 }
 
 std::vector<std::vector<double>> FitWeights(std::span<const double> times_s, int order,
-                                            int max_deriv, double eval_time_s) {
+                                            int max_deriv, double eval_time_s,
+                                            std::span<const double> sample_weights) {
   CheckTimes(times_s, order, max_deriv, eval_time_s);
+  const bool weighted = !sample_weights.empty();
+  if (weighted && sample_weights.size() != times_s.size()) {
+    Refuse(std::to_string(sample_weights.size()) + " sample weights for " +
+           std::to_string(times_s.size()) + " samples");
+  }
+  Eigen::VectorXd root_w;
+  if (weighted) {
+    root_w.resize(static_cast<Eigen::Index>(times_s.size()));
+    for (std::size_t i = 0; i < sample_weights.size(); ++i) {
+      const double w = sample_weights[i];
+      if (!std::isfinite(w) || w <= 0.0) Refuse("sample weight " + Num(w) + " is not positive");
+      root_w[static_cast<Eigen::Index>(i)] = std::sqrt(w);
+    }
+  }
   const Scaling sc = ScaleFor(times_s);
-  const Eigen::MatrixXd p = ScaledVandermonde(times_s, order, sc);
+  Eigen::MatrixXd p = ScaledVandermonde(times_s, order, sc);
+  if (weighted) p = root_w.asDiagonal() * p;
   // P = QR with Householder reflections; the weights of a linear functional e on the fitted
   // coefficients are h = P (PᵀP)⁻¹ e = Q R⁻ᵀ e, with no normal equations formed.
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(p);
@@ -189,7 +205,8 @@ std::vector<std::vector<double>> FitWeights(std::span<const double> times_s, int
   for (int k = 0; k <= max_deriv; ++k) {
     const Eigen::VectorXd e = DerivativeFunctional(order, k, u_e, sc.half);
     const Eigen::VectorXd z = r.transpose().triangularView<Eigen::Lower>().solve(e);
-    const Eigen::VectorXd h = q * z;
+    Eigen::VectorXd h = q * z;
+    if (weighted) h = root_w.cwiseProduct(h);
     rows.emplace_back(h.data(), h.data() + h.size());
   }
   return rows;

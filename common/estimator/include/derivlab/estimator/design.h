@@ -131,9 +131,13 @@ class Design {
 /// increasing `times_s`, evaluated at `eval_time_s`: returns the weights, one row per
 /// derivative 0..max_deriv (max_deriv ≤ order), so that x̂^(k)(eval) = row_k · y.
 /// Numerically stable: QR of a centred and scaled Vandermonde matrix.
+/// `sample_weights` (empty: all 1) makes it a weighted fit, minimising Σ w_i (y_i − p(t_i))²,
+/// one positive finite weight per sample (the Jacobi family, jacobi.h); the QR is then of
+/// diag(√w)·V and h = diag(√w)·Q·R⁻ᵀ·e.
 /// Throws std::invalid_argument when there are fewer than order+1 samples or bad arguments.
 std::vector<std::vector<double>> FitWeights(std::span<const double> times_s, int order,
-                                            int max_deriv, double eval_time_s);
+                                            int max_deriv, double eval_time_s,
+                                            std::span<const double> sample_weights = {});
 
 /// Exact Cramér-Rao bound per σ² for x^(deriv)(eval_time_s) given samples at `times_s`, from the
 /// Fisher information (normal matrix in a centred, scaled basis, Cholesky-inverted).

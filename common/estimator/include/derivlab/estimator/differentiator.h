@@ -57,7 +57,7 @@ struct DifferentiatorSpec {
   double beta = 0.0;   ///< β > −1
 
   // kKalman: state (x, ẋ, ..., x^(r−1)), x^(r) = w white with intensity q.
-  int chain_order = 2;   ///< r ≥ j+1 (r = 2: a constant-velocity model for j = 1)
+  int chain_order = 2;   ///< r, j+1 ≤ r ≤ kMaxOrder+1 (r = 2: a constant-velocity model for j = 1)
   double q = 1e4;        ///< process noise intensity of x^(r) (units of x² / s^(2r−1)), > 0
   double r_var = 1e-4;   ///< measurement noise variance σ² (units of x²), > 0
 
@@ -71,11 +71,17 @@ struct DifferentiatorSpec {
   int filter_order = 2;    ///< 1 ≤ order ≤ 8
   double cutoff_hz = 20.0;  ///< 0 < cutoff < Nyquist (1 / (2 Ts))
 
-  /// Throws std::invalid_argument naming the field and value for a bad common parameter or a
-  /// bad parameter of `family` ("kalman: q -1 is not positive").
+  /// Throws std::invalid_argument naming the family, the field and the value for a bad common
+  /// parameter or a bad parameter of `family` ("kalman: q -1 is not positive"). Checked in this
+  /// order: deriv (0..kMaxOrder), ts_s (> 0, finite), then the family's own: kLeastSquares as
+  /// DesignSpec::Validate; kJacobi the same with at = end, α, β > −1; kKalman
+  /// j+1 ≤ chain_order ≤ kMaxOrder+1, q, r_var > 0; kLevant j ≤ levant_order ≤ 5,
+  /// lipschitz > 0, lambdas empty or levant_order+1 positive values; kButterworth
+  /// 1 ≤ filter_order ≤ 8, 0 < cutoff_hz < 1/(2·ts_s). Every real number must be finite.
   void Validate() const;
-  /// The family's parameters as text, for reports: "M=1 T=0.05s at=end", "alpha=1 beta=0 T=0.05s",
-  /// "r=2 q=10000 r_var=0.0001", "order=2 L=1", "order=2 fc=20Hz".
+  /// The family's parameters as text, for reports: "M=1 T=0.05s at=end",
+  /// "M=1 alpha=1 beta=0 T=0.05s", "r=2 q=10000 r_var=0.0001", "order=2 L=1" (with
+  /// " lambdas=a,b,c" when given), "order=2 fc=20Hz".
   std::string ParamsText() const;
 };
 
