@@ -3,3 +3,8 @@ derivlab_gtest(derivlab_estimator_tests
           variant_bank_test.cpp
   LIBS derivlab::estimator
   LABELS unit)
+derivlab_gtest(derivlab_differentiator_tests
+  SOURCES differentiator_spec_test.cpp least_squares_differentiator_test.cpp jacobi_test.cpp
+          butterworth_test.cpp theory_test.cpp
+  LIBS derivlab::estimator
+  LABELS unit)

@@ -218,7 +218,7 @@ std::optional<std::vector<double>> ButterworthDifferentiator::ImpulseResponse(in
   }
   std::vector<double> g, h;
   double peak = 0.0;
-  int quiet = 0;  // consecutive taps with output and states below 1e-12 of the peak
+  int quiet = 0;  // consecutive taps whose weighted output and states are below 1e-12 of the peak
   for (int k = 0; k < max_taps; ++k) {
     const double gk = probe.Filter(k == 0 ? 1.0 : 0.0);
     g.push_back(gk);
@@ -228,7 +228,9 @@ std::optional<std::vector<double>> ButterworthDifferentiator::ImpulseResponse(in
     peak = std::max(peak, std::abs(gk));
     double state = std::abs(gk);
     for (const State& z : probe.states_) state = std::max({state, std::abs(z.z1), std::abs(z.z2)});
-    quiet = state < 1e-12 * peak ? quiet + 1 : 0;
+    // Weighted by k^{j+1}: the tail must not matter to the moments up to order j+1.
+    const double weight = std::pow(std::max(1.0, static_cast<double>(k)), j + 1);
+    quiet = state * weight < 1e-12 * peak ? quiet + 1 : 0;
     if (quiet > j) break;  // the differences of the last j+1 taps have decayed too
   }
   return h;

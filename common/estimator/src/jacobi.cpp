@@ -20,6 +20,12 @@ const DifferentiatorSpec& Checked(const DifferentiatorSpec& spec) {
   return spec;
 }
 
+/// Samples held: the window's n+1 and two more, so that a jittered window still finds a sample
+/// at or before its start.
+std::size_t Capacity(const DifferentiatorSpec& spec) {
+  return static_cast<std::size_t>(spec.n) + 3;
+}
+
 }  // namespace
 
 double JacobiWeight(double tau, double alpha, double beta) {
@@ -46,7 +52,7 @@ std::vector<std::vector<double>> JacobiFirWeights(const DifferentiatorSpec& spec
 
 JacobiDifferentiator::JacobiDifferentiator(const DifferentiatorSpec& spec)
     : spec_(Checked(spec)), fir_(JacobiFirWeights(spec_)) {
-  Resize(static_cast<std::size_t>(spec_.n) + 1);
+  Resize(Capacity(spec_));
 }
 
 const JacobiDifferentiator::Sample& JacobiDifferentiator::FromNewest(std::size_t k) const {
@@ -160,7 +166,8 @@ const Estimate& JacobiDifferentiator::Current() {
   } else {
     current_.t_s = last_t_;
     current_.newest_t_s = last_t_;
-    if (uniform_run_ >= static_cast<std::size_t>(spec_.n) + 1 && size_ == ring_.size()) {
+    const std::size_t window = static_cast<std::size_t>(spec_.n) + 1;
+    if (uniform_run_ >= window && size_ >= window) {
       ComputeUniform();
     } else {
       ComputeNonUniform();
@@ -181,7 +188,7 @@ void JacobiDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
   const bool ts_changed = spec.ts_s != spec_.ts_s;
   spec_ = spec;
   fir_ = std::move(fir);
-  Resize(static_cast<std::size_t>(spec_.n) + 1);
+  Resize(Capacity(spec_));
   if (ts_changed) {
     // The run was judged against the old sampling time: re-judge it on the samples held.
     uniform_run_ = size_ > 0 ? 1 : 0;

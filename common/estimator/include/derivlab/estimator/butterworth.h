@@ -68,7 +68,9 @@ class ButterworthDifferentiator final : public Differentiator {
   const StreamCounters& counters() const noexcept override { return counters_; }
   /// The low-pass's impulse response g (from zero state) followed by the differences,
   /// h_k = Σ_m (−1)^m C(j, m) g_{k−m} / Ts^j, newest first; truncated after `max_taps` taps or
-  /// once the low-pass's output and states have all stayed below 1e-12 of its peak output.
+  /// once the low-pass's output and states, multiplied by k^{j+1}, have stayed below 1e-12 of
+  /// its peak output for j+1 taps (so the tail cut off cannot shift the moments up to order j+1
+  /// that theory.h's gain and delay are made of).
   std::optional<std::vector<double>> ImpulseResponse(int max_taps = 100000) const override;
 
   const std::vector<SecondOrderSection>& sections() const noexcept { return sections_; }

@@ -109,7 +109,8 @@ class Differentiator {
 
   /// A linear time-invariant family's impulse response from the measurement to the j-th
   /// derivative estimate on the uniform grid Ts, h[0] for the newest sample, truncated after
-  /// `max_taps` taps or where it has decayed below 1e-12 of its peak (recursive families);
+  /// `max_taps` taps or where it has decayed below 1e-12 of its peak (recursive families; the
+  /// family's header states its exact rule);
   /// std::nullopt for a nonlinear family (kLevant).
   virtual std::optional<std::vector<double>> ImpulseResponse(int max_taps = 100000) const = 0;
 };

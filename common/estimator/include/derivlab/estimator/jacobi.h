@@ -31,7 +31,7 @@
 /// [t_new − T, t_new] gets τ = (t − t_new + T + Ts/2)/(T + Ts), the same rule on the actual times.
 ///
 /// Online: on a uniform grid (spacings within 1e-6·Ts of Ts) the estimate is the FIR of the
-/// uniform design over a ring of the last n+1 samples, O(n·M) per estimate; otherwise it is the
+/// uniform design over the last n+1 samples (a ring of n+3), O(n·M) per estimate; otherwise it is the
 /// exact weighted fit on the actual times of the samples in the window (FitWeights with sample
 /// weights), status kDegraded when the window has a gap (a spacing above 1.5·Ts inside it or
 /// at its start). kNotReady until the samples cover a full window.
@@ -64,7 +64,7 @@ class JacobiDifferentiator final : public Differentiator {
   Refusal Push(double t_s, double y) override;
   /// d[0..M] at the newest sample.
   const Estimate& Current() override;
-  /// New weights from the next estimate on; the samples held are kept (at most the new n+1), so
+  /// New weights from the next estimate on; the samples held are kept (at most the new n+3), so
   /// a window no longer than the old one is ready at once and a longer one is kDegraded until
   /// it has filled.
   void Reconfigure(const DifferentiatorSpec& spec) override;
@@ -87,7 +87,7 @@ class JacobiDifferentiator final : public Differentiator {
   DifferentiatorSpec spec_;
   StreamCounters counters_;
   std::vector<std::vector<double>> fir_;  // rows 0..M, oldest first
-  std::vector<Sample> ring_;              // the newest n+1 samples
+  std::vector<Sample> ring_;              // the newest n+3 samples
   std::size_t head_ = 0;                  // next write
   std::size_t size_ = 0;
   double last_t_ = 0.0;
