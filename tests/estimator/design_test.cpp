@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -360,6 +362,40 @@ TEST(Design, NonUniformFitDifferentiatesPolynomialsExactly) {
   EXPECT_NEAR(CrbGainAt(t, 3, 1, t.back()),
               std::inner_product(rows[1].begin(), rows[1].end(), rows[1].begin(), 0.0),
               1e-9 * CrbGainAt(t, 3, 1, t.back()));
+}
+
+// The weighted fit (the Jacobi family's): the weights solve the weighted normal equations,
+// h_k = W·V·(VᵀWV)⁻¹·e_k, and equal weights are the plain fit.
+TEST(Design, WeightedFitSolvesTheWeightedNormalEquations) {
+  const std::vector<double> t{-0.007, -0.006, -0.0045, -0.004, -0.003, -0.002, -0.001, 0.0};
+  const std::vector<double> w{0.1, 0.5, 2.0, 1.0, 3.0, 0.7, 0.2, 1.5};
+  const int order = 2;
+  const auto rows = FitWeights(t, order, order, 0.0, w);
+  Eigen::MatrixXd v(t.size(), order + 1);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    for (int l = 0; l <= order; ++l) v(i, l) = std::pow(t[i], l);
+  }
+  const Eigen::VectorXd wv = Eigen::Map<const Eigen::VectorXd>(w.data(), w.size());
+  const Eigen::MatrixXd normal = v.transpose() * wv.asDiagonal() * v;
+  for (int k = 0; k <= order; ++k) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(order + 1);
+    e[k] = k == 2 ? 2.0 : 1.0;  // d^k/dt^k t^k at 0 is k!
+    const Eigen::VectorXd h = wv.asDiagonal() * v * normal.ldlt().solve(e);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      EXPECT_NEAR(rows[k][i], h[i], 1e-9 * h.cwiseAbs().maxCoeff()) << "k=" << k << " i=" << i;
+    }
+  }
+  const std::vector<double> ones(t.size(), 1.0);
+  const auto plain = FitWeights(t, order, 1, 0.0);
+  const auto unit = FitWeights(t, order, 1, 0.0, ones);
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(unit[1][i], plain[1][i], 1e-9);
+  const std::vector<double> short_w{1.0, 2.0};
+  EXPECT_THROW(FitWeights(t, order, 1, 0.0, short_w), std::invalid_argument);
+  std::vector<double> bad = w;
+  bad[3] = 0.0;
+  EXPECT_THROW(FitWeights(t, order, 1, 0.0, bad), std::invalid_argument);
+  bad[3] = std::nan("");
+  EXPECT_THROW(FitWeights(t, order, 1, 0.0, bad), std::invalid_argument);
 }
 
 // The one check of j and M every caller uses (the CLI, the services, the variant bank, the
