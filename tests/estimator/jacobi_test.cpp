@@ -110,6 +110,27 @@ TEST(Jacobi, IrregularTimesUseTheExactWeightedFit) {
   EXPECT_NEAR(e.d[2], Poly(t, 2, 2), 1e-5);
 }
 
+TEST(Jacobi, ExactFitOnNearlyUniformTimesAgreesWithTheFir) {
+  // Jitter of 3e-6·Ts is above the uniform tolerance (1e-6·Ts), so this window takes the exact
+  // fit on the actual times; its sample weights follow the same τ rule, so it must agree with
+  // the uniform FIR to the size of the jitter.
+  const DifferentiatorSpec spec = Jacobi(1, 2, 30, 2.0, 0.5);
+  JacobiDifferentiator uniform(spec), jittered(spec);
+  for (int i = 0; i < 60; ++i) {
+    const double t = i * kTs;
+    const double y = std::sin(20.0 * t) + 0.2 * std::cos(90.0 * t);
+    uniform.Push(t, y);
+    jittered.Push(t + ((i % 2) ? 3e-6 * kTs : 0.0), y);
+  }
+  const Estimate& a = uniform.Current();
+  const Estimate& b = jittered.Current();
+  ASSERT_EQ(a.status, EstimateStatus::kReady);
+  ASSERT_EQ(b.status, EstimateStatus::kReady);
+  for (int k = 0; k <= 2; ++k) {
+    EXPECT_NEAR(b.d[k], a.d[k], 1e-6 * std::max(1.0, std::abs(a.d[k]))) << k;
+  }
+}
+
 TEST(Jacobi, NotReadyUntilTheWindowThenDegradedOnAGap) {
   JacobiDifferentiator d(Jacobi(1, 1, 10, 0.5, 0.5));
   for (int i = 0; i < 10; ++i) {
