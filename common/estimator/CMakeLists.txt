@@ -2,7 +2,7 @@
 # variant bank a service hosts. Plain C++ with Eigen: no DDS, no protobuf. Installed as the
 # package component derivlab::estimator (cmake/package.cmake).
 add_library(derivlab_estimator STATIC src/design.cpp src/design_error.cpp src/refusal.cpp
-            src/streaming.cpp src/variant_bank.cpp)
+            src/streaming.cpp src/variant_bank.cpp src/kalman.cpp src/levant.cpp)
 target_include_directories(derivlab_estimator PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(derivlab_estimator PUBLIC Eigen3::Eigen PRIVATE derivlab::text)

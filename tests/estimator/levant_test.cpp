@@ -1,0 +1,2 @@
+#include "derivlab/estimator/levant.h"
+#include <gtest/gtest.h>
