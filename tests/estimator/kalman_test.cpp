@@ -186,6 +186,7 @@ TEST(Kalman, TracksAPolynomialOfDegreeBelowTheChainOrderExactly) {
     KalmanDifferentiator kf(s);
     // x(t) = Σ c_m t^m, m < r.
     const double c[4] = {1.5, -2.0, 4.0, 3.0};
+    const double x_max = 600.0;  // above |x(t)| for t ≤ 5.25 s
     auto deriv = [&](int a, double t) {
       double v = 0.0;
       for (int m = a; m < r; ++m) {
@@ -205,10 +206,8 @@ TEST(Kalman, TracksAPolynomialOfDegreeBelowTheChainOrderExactly) {
       }
       if (!e.ready()) continue;
       for (int a = 0; a < r; ++a) {
-        // Rounding grows as 1/Ts^a: allow 1e-9 relative to the scale of x^(a)'s terms.
-        double scale = 0.0;
-        for (int m = a; m < r; ++m) scale += std::abs(c[m]) * std::pow(10.0, m);
-        EXPECT_NEAR(e.d[a], deriv(a, t), 1e-9 * scale / std::pow(kTs, a)) << r << " " << a;
+        // Rounding: a few ulps of x on the scaled state x^(a)·Ts^a (seen: below 1e-15·x_max).
+        EXPECT_NEAR(e.d[a], deriv(a, t), 1e-13 * x_max / std::pow(kTs, a)) << r << " " << a;
       }
     }
     EXPECT_TRUE(kf.Current().ready()) << r;
