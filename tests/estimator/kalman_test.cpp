@@ -214,6 +214,52 @@ TEST(Kalman, TracksAPolynomialOfDegreeBelowTheChainOrderExactly) {
   }
 }
 
+// The start from the first r samples is the filter's posterior under an infinitely wide prior:
+// a plain physical-units filter from a very wide prior κ on every state reaches the same mean
+// and covariance, process noise between the samples included. Non-uniform times.
+TEST(Kalman, StartIsTheDiffusePosterior) {
+  const int r = 3;
+  DifferentiatorSpec s;
+  s.family = Family::kKalman;
+  s.deriv = 2;
+  s.chain_order = r;
+  s.ts_s = 0.1;
+  s.r_var = 1.0;
+  s.q = 0.5 / std::pow(s.ts_s, 2 * r - 1);  // λ = 0.5: the process noise counts
+  const double t[3] = {0.0, 0.1, 0.25};
+  const double y[3] = {1.0, 1.7, 1.2};
+  KalmanDifferentiator kf(s);
+  for (int k = 0; k < 3; ++k) kf.Push(t[k], y[k]);
+  const Eigen::MatrixXd mine = kf.Covariance();
+  ASSERT_EQ(mine.rows(), r);
+  // The reference's distance from the diffuse limit falls as 1/κ (seen: 2e-3, 2e-5, 2e-7 for
+  // κ = 1e7, 1e9, 1e11).
+  const double kappa = 1e11;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(r);
+  Eigen::MatrixXd p = kappa * Eigen::MatrixXd::Identity(r, r);
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0) {
+      const Eigen::MatrixXd phi = KalmanTransition(r, t[k] - t[k - 1]);
+      x = phi * x;
+      p = phi * p * phi.transpose() + KalmanProcessNoise(r, s.q, t[k] - t[k - 1]);
+    }
+    const Eigen::VectorXd gain = p.col(0) / (p(0, 0) + s.r_var);
+    x += gain * (y[k] - x[0]);
+    p = p - gain * p.row(0);
+  }
+  EXPECT_LT(RelDiff(mine, p), 2e-6);
+  const Eigen::VectorXd state = kf.State();
+  ASSERT_EQ(state.size(), r);
+  for (int a = 0; a < r; ++a) EXPECT_NEAR(state[a], x[a], 1e-6 * (1.0 + std::abs(x[a]))) << a;
+  // The test can tell: interpolation with the measurement noise alone, W r_var Wᵀ, is far off.
+  Eigen::MatrixXd v(r, r);
+  for (int k = 0; k < r; ++k) {
+    for (int a = 0; a < r; ++a) v(k, a) = std::pow(t[k] - t[r - 1], a) / std::tgamma(a + 1.0);
+  }
+  const Eigen::MatrixXd w = v.inverse();
+  EXPECT_GT(RelDiff(s.r_var * w * w.transpose(), p), 1e-2);
+}
+
 // One step of 2·Ts equals the reference filter that predicts twice by Ts and skips the middle
 // measurement (a plain physical-units filter written here).
 TEST(Kalman, AGapIsAnExactLongerPrediction) {

@@ -332,6 +332,13 @@ Eigen::MatrixXd KalmanDifferentiator::Covariance() const {
   return Unscale(p_, spec_.ts_s, spec_.r_var);
 }
 
+Eigen::VectorXd KalmanDifferentiator::State() const {
+  if (!initialised_) return {};
+  Eigen::VectorXd x = z_;
+  for (int a = 0; a < r_; ++a) x[a] /= std::pow(spec_.ts_s, a);
+  return x;
+}
+
 std::optional<std::vector<double>> KalmanDifferentiator::ImpulseResponse(int max_taps) const {
   const ScaledSteady sc = SolveScaled(r_, Lambda(spec_));
   Eigen::MatrixXd f = Eigen::MatrixXd::Identity(r_, r_);

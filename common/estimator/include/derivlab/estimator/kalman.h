@@ -93,6 +93,9 @@ class KalmanDifferentiator final : public Differentiator {
   /// The a-posteriori error covariance after the newest sample (physical units); empty before
   /// the filter is initialised.
   Eigen::MatrixXd Covariance() const;
+  /// The state (x̂, x̂', ..., x̂^(r−1)) after the newest sample (physical units), whatever the
+  /// status; empty before the filter is initialised.
+  Eigen::VectorXd State() const;
   /// The steady state the readiness rule compares with.
   const KalmanSteady& steady() const noexcept { return steady_; }
 
