@@ -67,15 +67,46 @@ Eigen::MatrixXd Lyapunov(Eigen::MatrixXd a, Eigen::MatrixXd m) {
   return 0.5 * (m + m.transpose());
 }
 
-// Joseph-form measurement update of the normalised covariance (r_var = 1), H = e₀ᵀ.
-Eigen::VectorXd Update(Eigen::MatrixXd& p) {
+// Joseph-form measurement update of the normalised covariance (r_var = 1), H = e₀ᵀ; returns K.
+template <class M>
+auto Update(M& p) {
+  using V = decltype(p.col(0).eval());
   const int r = static_cast<int>(p.rows());
-  const Eigen::VectorXd k = p.col(0) / (p(0, 0) + 1.0);
-  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(r, r);
+  const V k = p.col(0) / (p(0, 0) + 1.0);
+  M a = M::Identity(r, r);
   a.col(0) -= k;
   p = a * p * a.transpose() + k * k.transpose();
-  p = 0.5 * (p + p.transpose());
+  const M sym = 0.5 * (p + p.transpose());
+  p = sym;
   return k;
+}
+
+// Φ̃(u) and λ·Q₁(u) into fixed-capacity matrices (no allocation).
+template <class M>
+void FillPhi(M& phi, int r, double u) {
+  double c[kMaxOrder + 1];
+  c[0] = 1.0;
+  for (int m = 1; m < r; ++m) c[m] = c[m - 1] * u / m;
+  phi.setZero(r, r);
+  for (int a = 0; a < r; ++a) {
+    for (int b = a; b < r; ++b) phi(a, b) = c[b - a];
+  }
+}
+template <class M>
+void FillQ(M& q, int r, double lambda, double u) {
+  double inv_fact[kMaxOrder + 1];
+  inv_fact[0] = 1.0;
+  for (int m = 1; m < r; ++m) inv_fact[m] = inv_fact[m - 1] / m;
+  double pw[2 * kMaxOrder + 2];
+  pw[0] = 1.0;
+  for (int m = 1; m < 2 * r; ++m) pw[m] = pw[m - 1] * u;
+  q.resize(r, r);
+  for (int a = 0; a < r; ++a) {
+    for (int b = 0; b < r; ++b) {
+      const int p = 2 * r - 1 - a - b;
+      q(a, b) = lambda * pw[p] * inv_fact[r - 1 - a] * inv_fact[r - 1 - b] / p;
+    }
+  }
 }
 
 // The r×r steady state in scaled, normalised coordinates.
@@ -184,9 +215,16 @@ std::unique_ptr<Differentiator> MakeKalman(const DifferentiatorSpec& spec) {
 KalmanDifferentiator::KalmanDifferentiator(const DifferentiatorSpec& spec) : spec_(spec) {
   CheckSpec(spec_);
   r_ = spec_.chain_order;
+  Rebuild();
+}
+
+void KalmanDifferentiator::Rebuild() {
   steady_ = KalmanSteadyState(spec_);
-  const ScaledSteady sc = SolveScaled(r_, Lambda(spec_));
+  lambda_ = Lambda(spec_);
+  const ScaledSteady sc = SolveScaled(r_, lambda_);
   steady_diag_ = sc.filt.diagonal();
+  FillPhi(phi1_, r_, 1.0);
+  FillQ(q1_, r_, lambda_, 1.0);
 }
 
 void KalmanDifferentiator::Reset() {
@@ -202,8 +240,6 @@ void KalmanDifferentiator::Reset() {
 
 void KalmanDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
   CheckSpec(spec);  // throws, leaving the old spec in force
-  KalmanSteady steady = KalmanSteadyState(spec);
-  const ScaledSteady sc = SolveScaled(spec.chain_order, Lambda(spec));
   if (spec.chain_order != r_) {
     Reset();
   } else if (initialised_) {
@@ -218,8 +254,7 @@ void KalmanDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
   }
   spec_ = spec;
   r_ = spec.chain_order;
-  steady_ = std::move(steady);
-  steady_diag_ = sc.filt.diagonal();
+  Rebuild();
   ++counters_.reconfigurations;
   current_valid_ = false;
 }
@@ -298,11 +333,21 @@ void KalmanDifferentiator::Initialise() {
 
 void KalmanDifferentiator::Step(double dt_s, double y) {
   const double u = dt_s / spec_.ts_s;
-  const Eigen::MatrixXd phi = Phi(r_, u);
-  z_ = phi * z_;
-  p_ = phi * p_ * phi.transpose() + ScaledQ(r_, Lambda(spec_), u);
+  Mat phi_u, q_u;
+  const Mat* phi = &phi1_;
+  const Mat* q = &q1_;
+  if (std::abs(u - 1.0) > 1e-9) {
+    FillPhi(phi_u, r_, u);
+    FillQ(q_u, r_, lambda_, u);
+    phi = &phi_u;
+    q = &q_u;
+  }
+  const Vec predicted = *phi * z_;
+  z_ = predicted;
+  const Mat p_pred = *phi * p_ * phi->transpose() + *q;
+  p_ = p_pred;
   const double innovation = y - z_[0];
-  const Eigen::VectorXd k = Update(p_);
+  const Vec k = Update(p_);
   z_ += k * innovation;
   if (!converged_ && (p_.diagonal().array() <= 2.0 * steady_diag_.array()).all()) {
     converged_ = true;

@@ -1,6 +1,7 @@
 #include "derivlab/estimator/levant.h"
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -122,7 +123,7 @@ void LevantDifferentiator::Step(double tau) {
   const int n = spec_.levant_order;
   const double l = spec_.lipschitz;
   // The recursive form's v_i on z(t_(k−1)) and f(t_(k−1)).
-  std::vector<double> v(n + 1);
+  std::array<double, kMaxLevantOrder + 1> v{};
   double prev = last_y_;  // f for i = 0, then v_(i−1)
   for (int i = 0; i <= n; ++i) {
     const double s = z_[i] - prev;
@@ -139,7 +140,7 @@ void LevantDifferentiator::Step(double tau) {
     prev = v[i];
   }
   // z_i += τ v_i + Σ_(l=2)^(n−i) τ^l/l! z_(i+l), all on the old z (Livne & Levant 2014).
-  std::vector<double> next(n + 1);
+  std::array<double, kMaxLevantOrder + 1> next{};
   for (int i = 0; i <= n; ++i) {
     double s = z_[i] + tau * v[i];
     double c = tau;
@@ -149,7 +150,7 @@ void LevantDifferentiator::Step(double tau) {
     }
     next[i] = s;
   }
-  z_ = std::move(next);
+  std::copy(next.begin(), next.begin() + n + 1, z_.begin());
 }
 
 const Estimate& LevantDifferentiator::Current() {

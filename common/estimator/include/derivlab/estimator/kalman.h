@@ -8,7 +8,8 @@
 ///   Φ(dt)_ab = dt^(b−a) / (b−a)!                                      (b ≥ a, else 0)
 ///   Q(dt)_ab = q · dt^(2r−1−a−b) / ((r−1−a)! (r−1−b)! (2r−1−a−b))     (a, b = 0..r−1)
 /// (Q = ∫₀^dt Φ(s) e_{r−1} q e_{r−1}ᵀ Φ(s)ᵀ ds; Φ(s)e_{r−1} has entries s^(r−1−a)/(r−1−a)!).
-/// A gap (dt > 1.5·Ts) is only a longer prediction; it is counted in StreamCounters::gaps.
+/// A gap (dt > 1.5·Ts) is only a longer prediction; it is counted in StreamCounters::gaps. (A
+/// spacing within 1e-9·Ts of Ts uses the cached Φ(Ts), Q(Ts): timestamps carry more rounding.)
 ///
 /// Numerics: the filter runs on the states z_a = x^(a)·Ts^a with covariances divided by r_var,
 /// so every entry is O(1) on the nominal grid for any Ts, and updates in Joseph form
@@ -100,8 +101,13 @@ class KalmanDifferentiator final : public Differentiator {
   const KalmanSteady& steady() const noexcept { return steady_; }
 
  private:
+  // At most kMaxOrder+1 states: the hot path allocates nothing.
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                            kMaxOrder + 1, kMaxOrder + 1>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxOrder + 1, 1>;
   void Initialise();
   void Step(double dt_s, double y);
+  void Rebuild();
 
   DifferentiatorSpec spec_;
   StreamCounters counters_;
@@ -109,8 +115,10 @@ class KalmanDifferentiator final : public Differentiator {
   Eigen::VectorXd steady_diag_;  // diag of the normalised steady P⁺
   int r_ = 2;
   // Normalised state z_a = x^(a)·Ts^a and covariance P/r_var of z, valid once initialised_.
-  Eigen::VectorXd z_;
-  Eigen::MatrixXd p_;
+  Vec z_;
+  Mat p_;
+  Mat phi1_, q1_;        // Φ and Q of the scaled states for one step of Ts
+  double lambda_ = 0.0;  // q·Ts^(2r−1)/r_var
   bool initialised_ = false;
   bool converged_ = false;
   std::vector<double> start_t_, start_y_;  // the first r samples
