@@ -55,7 +55,7 @@ TEST(Kalman, DiscretisationIsExact) {
 }
 
 TEST(Kalman, SteadyStateSolvesTheRiccatiEquation) {
-  for (int r = 1; r <= 4; ++r) {
+  for (int r = 1; r <= kMaxOrder + 1; ++r) {
     const DifferentiatorSpec s = Spec(r, 0, 1e-6);
     const KalmanSteady st = KalmanSteadyState(s);
     const Eigen::MatrixXd phi = KalmanTransition(r, kTs);

@@ -104,6 +104,25 @@ TEST(Levant, BoundedNoiseGivesABoundedError) {
   }
 }
 
+// Order 0 (z' = −λ_0 L sign(z − f)) holds a constant exactly and tracks a ramp of slope below
+// λ_0·L with an error of at most one step λ_0·L·τ plus the ramp's advance in one step.
+TEST(Levant, OrderZeroIsTheSignFilter) {
+  const double tau = 1e-3, lipschitz = 10.0;
+  LevantDifferentiator lev(Spec(0, 0, lipschitz, tau));
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = k * tau;
+    const double f = t < 1.0 ? 2.0 : 2.0 + 5.0 * (t - 1.0);
+    lev.Push(t, f);
+    if (k < 1000 && lev.Current().ready()) {
+      EXPECT_EQ(lev.Current().d[0], 2.0);
+    }
+    if (t > 1.5) worst = std::max(worst, std::abs(lev.Current().d[0] - f));
+  }
+  // z(t_k) has seen f up to t_(k−1): one step of the ramp on top of the sign step.
+  EXPECT_LE(worst, (1.1 * lipschitz + 5.0) * tau * (1 + 1e-9));
+}
+
 TEST(Levant, NotReadyDuringTheWarmUpThenReady) {
   const DifferentiatorSpec s = Spec(2, 1, 10.0, 1e-3);
   LevantDifferentiator lev(s);
