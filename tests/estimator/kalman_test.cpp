@@ -214,6 +214,29 @@ TEST(Kalman, TracksAPolynomialOfDegreeBelowTheChainOrderExactly) {
   }
 }
 
+// Jittered timestamps (±30 % of Ts, no gap): each step is discretised for its own dt, so a
+// polynomial of degree r−1 is still tracked at rounding level.
+TEST(Kalman, JitteredTimesKeepExactTracking) {
+  const int r = 3;
+  const DifferentiatorSpec s = Spec(r, 2, 1e-6);
+  KalmanDifferentiator kf(s);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  double t = 0.0, worst[3] = {0, 0, 0};
+  for (int k = 0; k < 5000; ++k) {
+    t += kTs * (1.0 + jitter(rng));
+    kf.Push(t, 1.0 - 2.0 * t + 0.75 * t * t);
+    const Estimate& e = kf.Current();
+    if (!e.ready()) continue;
+    worst[0] = std::max(worst[0], std::abs(e.d[0] - (1.0 - 2.0 * t + 0.75 * t * t)));
+    worst[1] = std::max(worst[1], std::abs(e.d[1] - (-2.0 + 1.5 * t)));
+    worst[2] = std::max(worst[2], std::abs(e.d[2] - 1.5));
+  }
+  EXPECT_TRUE(kf.Current().ready());
+  EXPECT_EQ(kf.counters().gaps, 0u);
+  for (int a = 0; a < r; ++a) EXPECT_LT(worst[a], 1e-13 * 20.0 / std::pow(kTs, a)) << a;
+}
+
 // The start from the first r samples is the filter's posterior under an infinitely wide prior:
 // a plain physical-units filter from a very wide prior κ on every state reaches the same mean
 // and covariance, process noise between the samples included. Non-uniform times.
