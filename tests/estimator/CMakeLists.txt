@@ -5,6 +5,7 @@ derivlab_gtest(derivlab_estimator_tests
   LABELS unit)
 derivlab_gtest(derivlab_differentiator_tests
   SOURCES differentiator_spec_test.cpp least_squares_differentiator_test.cpp jacobi_test.cpp
-          butterworth_test.cpp theory_test.cpp
+          butterworth_test.cpp kalman_test.cpp levant_test.cpp theory_test.cpp
+          differentiator_test.cpp
   LIBS derivlab::estimator
   LABELS unit)
