@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <utility>
 
 #include <spdlog/sinks/stdout_sinks.h>
 
@@ -40,6 +41,16 @@ std::shared_ptr<spdlog::logger> MakeLogger(const std::string& name) {
 }
 }  // namespace
 
+std::optional<spdlog::level::level_enum> ParseLogLevel(std::string_view name) {
+  using spdlog::level::level_enum;
+  for (const auto& [text, level] : {std::pair{"trace", level_enum::trace},
+                                    {"debug", level_enum::debug}, {"info", level_enum::info},
+                                    {"warn", level_enum::warn}, {"error", level_enum::err}}) {
+    if (name == text) return level;
+  }
+  return std::nullopt;
+}
+
 std::string CommonFlags::Name(const std::string& config_name, const std::string& fallback) const {
   if (!name.empty()) return name;
   if (const char* env = std::getenv("DERIVLAB_SERVICE_NAME"); env != nullptr && *env != '\0')
@@ -59,19 +70,37 @@ int RunMain(const std::string& service_kind, const std::string& description, int
   app.add_option("--duration", flags.duration_s,
                  "run for this many seconds, then exit (overrides the config's duration_s)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn or error")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  CLI::Option* log_level_flag = app.add_option(
+      "--log-level", flags.log_level,
+      "trace, debug, info, warn or error (default: $DERIVLAB_LOG_LEVEL, else info)");
   app.set_version_flag("--version", "derivlab-" + service_kind + " " + kVersion);
   app.footer(
       "Environment: DERIVLAB_DOMAIN (DDS domain id, default 0), CYCLONEDDS_URI (use the\n"
-      "loopback profile deploy/cyclonedds/loopback.xml here), DERIVLAB_OUT (output folder).");
+      "loopback profile deploy/cyclonedds/loopback.xml here), DERIVLAB_OUT (output folder),\n"
+      "DERIVLAB_LOG_LEVEL (the log level when --log-level is not given).");
   if (extra) extra(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  // The flag wins over the variable; a misspelt level from either is refused here, before the
+  // body creates any DDS entity.
+  std::string level_source = "--log-level";
+  if (log_level_flag->count() == 0) {
+    if (const char* env = std::getenv("DERIVLAB_LOG_LEVEL"); env != nullptr && *env != '\0') {
+      flags.log_level = env;
+      level_source = "DERIVLAB_LOG_LEVEL";
+    }
+  }
+  const std::optional<spdlog::level::level_enum> level = ParseLogLevel(flags.log_level);
+  if (!level) {
+    std::fprintf(stderr, "error: derivlab-%s: %s \"%s\" is not a log level (%s)\n",
+                 service_kind.c_str(), level_source.c_str(), flags.log_level.c_str(),
+                 kLogLevels);
+    return ExitCode(EndReason::kBadConfig);
+  }
+  spdlog::set_level(*level);
   try {
     return body(flags);
   } catch (const config::ConfigError& e) {

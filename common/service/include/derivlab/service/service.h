@@ -42,7 +42,8 @@ struct CommonFlags {
   std::string config;      ///< --config FILE (required)
   std::string name;        ///< --name NAME, overrides the config's name
   double duration_s = -1;  ///< --duration S, overrides the config's duration (< 0: not given)
-  std::string log_level = "info";  ///< --log-level trace|debug|info|warn|error
+  /// --log-level trace|debug|info|warn|error, else $DERIVLAB_LOG_LEVEL, else info
+  std::string log_level = "info";
 
   /// Service name: --name, else $DERIVLAB_SERVICE_NAME, else `config_name`, else `fallback`.
   std::string Name(const std::string& config_name, const std::string& fallback) const;
@@ -52,10 +53,20 @@ struct CommonFlags {
   }
 };
 
+/// The log levels a service accepts, as its error message lists them.
+inline constexpr const char* kLogLevels = "trace, debug, info, warn or error";
+
+/// The spdlog level named `name` (one of kLogLevels); nullopt for any other text, where
+/// spdlog::level::from_str would silently answer "off".
+std::optional<spdlog::level::level_enum> ParseLogLevel(std::string_view name);
+
 /// Parses the common flags (plus `extra` ones the service adds) and runs `body`, catching
 /// everything at the top: a config error prints "error: <message>" and returns
 /// ExitCode(EndReason::kBadConfig) (2), any other exception "error: <what>" and returns
-/// ExitCode(EndReason::kFailed) (1) (end_reason.h). `--help` prints the usage and returns 0;
+/// ExitCode(EndReason::kFailed) (1) (end_reason.h). The log level is --log-level, else
+/// $DERIVLAB_LOG_LEVEL, else info; a value from either that is not in kLogLevels prints an error
+/// naming the flag or the variable and the value, and returns ExitCode(EndReason::kBadConfig)
+/// without running `body` (so before any DDS entity exists). `--help` prints the usage and returns 0;
 /// `--version` prints "derivlab-<service_kind> <version>" and returns 0.
 /// `description` is the first line of --help.
 int RunMain(const std::string& service_kind, const std::string& description, int argc,
