@@ -25,6 +25,13 @@ add_custom_command(TARGET derivlab_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/derivlab.pyi
           ${CMAKE_BINARY_DIR}/python/derivlab.pyi)
 
+# `cmake --build build --target derivlab_python_speed`: bench/python/speed.py on 10^6 samples,
+# derivlab beside scipy (a benchmark to read; needs python3-scipy).
+add_custom_target(derivlab_python_speed
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+          ${DERIVLAB_PYTHON} ${PROJECT_SOURCE_DIR}/bench/python/speed.py
+  DEPENDS derivlab_python USES_TERMINAL VERBATIM)
+
 if(DERIVLAB_BUILD_TESTS)
   execute_process(COMMAND ${DERIVLAB_PYTHON} -c "import pytest, numpy, scipy"
                   RESULT_VARIABLE derivlab_python_test_deps OUTPUT_QUIET ERROR_QUIET)
@@ -32,6 +39,12 @@ if(DERIVLAB_BUILD_TESTS)
     add_test(NAME derivlab_python_tests
              COMMAND ${DERIVLAB_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(derivlab_python_tests PROPERTIES LABELS "unit;python" TIMEOUT 300
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+    # The speed benchmark on a small size, for its agreement check only (no timing is judged).
+    add_test(NAME derivlab_python_speed_check
+             COMMAND ${DERIVLAB_PYTHON} ${PROJECT_SOURCE_DIR}/bench/python/speed.py
+                     --samples 5000 --loop-samples 500 --repeats 1)
+    set_tests_properties(derivlab_python_speed_check PROPERTIES LABELS "unit;python" TIMEOUT 120
                          ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
   else()
     message(STATUS "derivlab Python tests: not run (needs python3-pytest, python3-numpy and "

@@ -1,8 +1,11 @@
 // The `derivlab` Python module: the estimator's designs, batch estimates of recorded signals
 // and the streaming estimator, on numpy arrays. Errors of the C++ library reach Python as
 // ValueError with the library's message; long computations run without the GIL.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -54,22 +57,40 @@ est::EvalPoint ParseAt(const At& at, double window_s) {
   return point;
 }
 
-std::vector<double> ToVector(const Array& a, const char* name) {
+// The length of `a`; ValueError naming it unless it is one-dimensional.
+std::size_t OneDimensional(const Array& a, const char* name) {
   if (a.ndim() != 1) {
     throw py::value_error(std::string(name) + " must be one-dimensional, not " +
                           std::to_string(a.ndim()) + "-dimensional");
   }
-  return {a.data(), a.data() + a.shape(0)};
+  return static_cast<std::size_t>(a.shape(0));
+}
+
+std::vector<double> ToVector(const Array& a, const char* name) {
+  const std::size_t count = OneDimensional(a, name);
+  return {a.data(), a.data() + count};
 }
 
 py::array_t<double> ToArray(const std::vector<double>& v) {
   return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
+// The statuses as a numpy array of fixed-width strings (dtype "<U<longest>"), written straight
+// into its buffer: a Python str per sample, then numpy.array of the list, cost more than the
+// estimate itself (about 160 ns a sample).
 py::array Strings(const std::vector<const char*>& v) {
-  py::list list;
-  for (const char* s : v) list.append(s);
-  return py::module_::import("numpy").attr("array")(list);
+  std::size_t width = 1;
+  for (const char* s : v) width = std::max(width, std::strlen(s));
+  py::array out(py::dtype("<U" + std::to_string(width)),
+                py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
+  auto* chars = static_cast<std::uint32_t*>(out.mutable_data());  // UCS-4, as numpy stores "U"
+  std::fill(chars, chars + v.size() * width, 0u);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    for (std::size_t k = 0; v[i][k] != '\0'; ++k) {
+      chars[i * width + k] = static_cast<unsigned char>(v[i][k]);
+    }
+  }
+  return out;
 }
 
 // The refusal of a sample as the status text of derivlab estimate's CSV.
@@ -97,7 +118,8 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
     throw py::value_error("t and y differ in length: " + std::to_string(columns.values[0].size()) +
                           " and " + std::to_string(columns.values[1].size()));
   }
-  for (std::size_t r = 0; r < columns.values[0].size(); ++r) columns.lines.push_back(r + 1);
+  columns.lines.resize(columns.values[0].size());
+  for (std::size_t r = 0; r < columns.lines.size(); ++r) columns.lines[r] = r + 1;
   est::BatchMode batch_mode = est::BatchMode::kCausal;
   if (mode == "offline") {
     batch_mode = est::BatchMode::kOffline;
@@ -136,14 +158,18 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
           std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
     });
   }
-  std::vector<double> value(rows.size()), t_eval(rows.size());
+  // Straight into the numpy arrays: every extra copy of a million samples costs page faults.
+  py::array_t<double> value(static_cast<py::ssize_t>(rows.size()));
+  py::array_t<double> t_eval(static_cast<py::ssize_t>(rows.size()));
   std::vector<const char*> status(rows.size());
+  double* out_value = value.mutable_data();
+  double* out_t = t_eval.mutable_data();
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    value[r] = rows[r].value;
-    t_eval[r] = rows[r].t_eval_s;
+    out_value[r] = rows[r].value;
+    out_t[r] = rows[r].t_eval_s;
     status[r] = rows[r].status;
   }
-  return py::make_tuple(ToArray(value), ToArray(t_eval), Strings(status));
+  return py::make_tuple(value, t_eval, Strings(status));
 }
 
 // The streaming estimator with its last estimate, as Python sees it.
@@ -177,28 +203,32 @@ class Streaming {
   }
 
   py::tuple PushMany(const Array& t_in, const Array& y_in) {
-    const std::vector<double> t = ToVector(t_in, "t"), y = ToVector(y_in, "y");
-    if (t.size() != y.size()) {
-      throw py::value_error("t and y differ in length: " + std::to_string(t.size()) + " and " +
-                            std::to_string(y.size()));
+    // Read in place (no copy): forcecast made them contiguous doubles already.
+    const std::size_t count = OneDimensional(t_in, "t"), y_count = OneDimensional(y_in, "y");
+    if (count != y_count) {
+      throw py::value_error("t and y differ in length: " + std::to_string(count) + " and " +
+                            std::to_string(y_count));
     }
     const int m = estimator_.config().order;
-    py::array_t<double> d({static_cast<py::ssize_t>(t.size()), static_cast<py::ssize_t>(m + 1)});
-    std::vector<double> t_eval(t.size(), NAN);
-    std::vector<const char*> status(t.size());
+    py::array_t<double> d({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(m + 1)});
+    py::array_t<double> t_eval(static_cast<py::ssize_t>(count));
+    std::vector<const char*> status(count);
     {
-      auto out = d.mutable_unchecked<2>();
+      const double* t = t_in.data();
+      const double* y = y_in.data();
+      double* out = d.mutable_data();
+      double* out_t = t_eval.mutable_data();
       py::gil_scoped_release release;
-      for (std::size_t i = 0; i < t.size(); ++i) {
+      for (std::size_t i = 0; i < count; ++i) {
         est::Refusal refusal = est::Refusal::kNone;
         const est::Estimate& e = estimator_.Update(t[i], y[i], &refusal);
         const bool ok = refusal == est::Refusal::kNone && e.ready();
-        for (int k = 0; k <= m; ++k) out(i, k) = ok ? e.d[k] : NAN;
-        if (ok) t_eval[i] = e.t_s;
+        for (int k = 0; k <= m; ++k) out[i * (m + 1) + k] = ok ? e.d[k] : NAN;
+        out_t[i] = ok ? e.t_s : NAN;
         status[i] = Status(refusal, e);
       }
     }
-    return py::make_tuple(d, ToArray(t_eval), Strings(status));
+    return py::make_tuple(d, t_eval, Strings(status));
   }
 
   const est::StreamConfig& config() const { return estimator_.config(); }
