@@ -30,14 +30,14 @@ if(NOT CLI11_FOUND)
   add_library(CLI11::CLI11 INTERFACE IMPORTED)
 endif()
 find_package(nlohmann_json 3 REQUIRED)
-find_package(spdlog REQUIRED)
 # OFF: the estimator and its libraries, their tests, the Python module and `derivlab design|
-# estimate|chen|montecarlo` only, without Cyclone DDS and protobuf (cmake/derivlab.cmake lists
-# the folders of the lab).
-option(DERIVLAB_LAB "Build the distributed lab (needs Cyclone DDS and protobuf)" ON)
+# estimate|chen|montecarlo` only, without Cyclone DDS, protobuf and spdlog (cmake/derivlab.cmake
+# lists the folders of the lab; the test derivlab_package_no_lab_build proves it).
+option(DERIVLAB_LAB "Build the distributed lab (needs Cyclone DDS, protobuf and spdlog)" ON)
 if(DERIVLAB_LAB)
   find_package(CycloneDDS REQUIRED)
   find_package(Protobuf REQUIRED)
+  find_package(spdlog REQUIRED)  # the services' logs (common/service)
 endif()
 
 if(DERIVLAB_BUILD_TESTS)

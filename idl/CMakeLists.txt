@@ -10,9 +10,11 @@ get_target_property(derivlab_msg_sources derivlab_msg_gen INTERFACE_SOURCES)
 # The topic traits (derivlab::msg, common/msg) put these types to use.
 add_library(derivlab_msg_types STATIC ${derivlab_msg_sources})
 add_dependencies(derivlab_msg_types derivlab_msg_gen_generate)
-target_include_directories(derivlab_msg_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+# Installed as derivlab/msg/lab_types.h beside topics.h, which includes it as "lab_types.h".
+target_include_directories(derivlab_msg_types PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 target_link_libraries(derivlab_msg_types PUBLIC CycloneDDS::ddsc)
-set_target_properties(derivlab_msg_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(derivlab_msg_types PROPERTIES POSITION_INDEPENDENT_CODE ON
+                      EXPORT_NAME msg_types)
 add_library(derivlab::msg_types ALIAS derivlab_msg_types)
 
 # --- Config schemas: protoc -> C++ ------------------------------------------------------------

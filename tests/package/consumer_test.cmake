@@ -1,7 +1,9 @@
 # cmake -DDERIVLAB_BUILD=<build dir> -DCONSUMER=<consumer source> -DWORK=<scratch dir>
-#       -DMODE=cmake|pkgconfig -DCXX=<compiler> -P consumer_test.cmake
+#       -DMODE=cmake|pkgconfig -DCXX=<compiler> [-DFORBID=<package>;...] -P consumer_test.cmake
 # Installs the derivlab build into WORK/prefix, then builds the consumer against that prefix
-# only, with find_package (MODE cmake) or with pkg-config (MODE pkgconfig), and runs it.
+# only, with find_package (MODE cmake) or with pkg-config (MODE pkgconfig), and runs it. The
+# packages in FORBID may not be found while the consumer is configured (the components it asks
+# for must not need them).
 foreach(var DERIVLAB_BUILD CONSUMER WORK MODE CXX)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "consumer_test.cmake: -D${var}= is missing")
@@ -28,8 +30,13 @@ endif()
 
 if(MODE STREQUAL "cmake")
   # Only the install prefix: the consumer must not see derivlab's source or build tree.
+  set(forbidden)
+  foreach(p IN LISTS FORBID)
+    list(APPEND forbidden -DCMAKE_DISABLE_FIND_PACKAGE_${p}=TRUE)
+  endforeach()
   run("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/build
-      -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release)
+      -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release
+      ${forbidden})
   run("build the consumer" ${CMAKE_COMMAND} --build ${WORK}/build)
   set(exe ${WORK}/build/consumer)
   # The package refuses what it does not have: another minor version, an unknown component.
