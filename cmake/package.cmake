@@ -1,6 +1,7 @@
 # `cmake --install build --prefix P`: the installable C++ package. find_package(derivlab 0.2
-# REQUIRED COMPONENTS estimator) gives derivlab::estimator (needs only Eigen3), with
-# derivlab::version; pkg-config --cflags --libs derivlab gives the same library. A lab build
+# REQUIRED COMPONENTS estimator) gives derivlab::estimator (static, needs only Eigen3) and
+# derivlab::estimator_shared, with derivlab::version; pkg-config --cflags --libs derivlab gives
+# the same library (the shared one, where the linker finds both). A lab build
 # (DERIVLAB_LAB ON) adds the components dds (derivlab::dds, the RAII layer over Cyclone DDS's C
 # API, with its QoS presets) and msg (derivlab::msg, the lab's DDS types and their topics, and
 # derivlab::msg_validate, the check of each sample); derivlabConfig.cmake looks for Cyclone DDS
@@ -14,10 +15,35 @@ include(CMakePackageConfigHelpers)
 
 set(DERIVLAB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/derivlab)
 
-# Component estimator: the estimator library, its headers and the header-only helpers it uses.
-install(TARGETS derivlab_estimator derivlab_text derivlab_version
+# derivlab_shared_twin(<static target>): <static target>_shared, the same sources and usage
+# requirements as a shared library of the same name, with the SONAME lib<name>.so.<major>.<minor>
+# (0.x: a minor version may break the ABI), exported as derivlab::<export name>_shared.
+function(derivlab_shared_twin target)
+  get_target_property(dir ${target} SOURCE_DIR)
+  get_target_property(sources ${target} SOURCES)
+  list(TRANSFORM sources PREPEND ${dir}/ REGEX "^[^/$]")
+  add_library(${target}_shared SHARED ${sources})
+  foreach(prop INCLUDE_DIRECTORIES INTERFACE_INCLUDE_DIRECTORIES COMPILE_DEFINITIONS
+               COMPILE_OPTIONS COMPILE_FEATURES INTERFACE_COMPILE_FEATURES LINK_LIBRARIES
+               INTERFACE_LINK_LIBRARIES)
+    get_target_property(value ${target} ${prop})
+    if(value)
+      set_property(TARGET ${target}_shared PROPERTY ${prop} "${value}")
+    endif()
+  endforeach()
+  get_target_property(export_name ${target} EXPORT_NAME)
+  set_target_properties(${target}_shared PROPERTIES OUTPUT_NAME ${target}
+    EXPORT_NAME ${export_name}_shared VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+endfunction()
+
+# Component estimator: the estimator library (static: derivlab::estimator; shared:
+# derivlab::estimator_shared), its headers and the header-only helpers it uses.
+derivlab_shared_twin(derivlab_estimator)
+install(TARGETS derivlab_estimator derivlab_estimator_shared derivlab_text derivlab_version
         EXPORT derivlab-estimator-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/common/estimator/include/
                   ${PROJECT_SOURCE_DIR}/common/text/include/

@@ -6,7 +6,7 @@ foreach(mode IN ITEMS cmake pkgconfig)
            COMMAND ${CMAKE_COMMAND} -DDERIVLAB_BUILD=${PROJECT_BINARY_DIR}
                    -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${mode}
-                   -DMODE=${mode} -DCXX=${CMAKE_CXX_COMPILER}
+                   -DMODE=${mode} -DCXX=${CMAKE_CXX_COMPILER} -DVERSION=${PROJECT_VERSION}
                    "-DFORBID=CycloneDDS;Protobuf;spdlog"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
   set_tests_properties(derivlab_package_${mode}_consumer PROPERTIES LABELS package TIMEOUT 300)
@@ -17,7 +17,8 @@ if(DERIVLAB_LAB)
   add_test(NAME derivlab_package_lab_consumer
            COMMAND ${CMAKE_COMMAND} -DDERIVLAB_BUILD=${PROJECT_BINARY_DIR}
                    -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/lab_consumer
-                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/lab -DMODE=cmake -DCXX=${CMAKE_CXX_COMPILER}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/lab -DMODE=cmake
+                   -DCXX=${CMAKE_CXX_COMPILER} -DVERSION=${PROJECT_VERSION}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
   set_tests_properties(derivlab_package_lab_consumer PROPERTIES LABELS package TIMEOUT 300
                        ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}")

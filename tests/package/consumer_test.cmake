@@ -1,10 +1,11 @@
 # cmake -DDERIVLAB_BUILD=<build dir> -DCONSUMER=<consumer source> -DWORK=<scratch dir>
-#       -DMODE=cmake|pkgconfig -DCXX=<compiler> [-DFORBID=<package>;...] -P consumer_test.cmake
+#       -DMODE=cmake|pkgconfig -DCXX=<compiler> -DVERSION=<derivlab version>
+#       [-DFORBID=<package>;...] -P consumer_test.cmake
 # Installs the derivlab build into WORK/prefix, then builds the consumer against that prefix
 # only, with find_package (MODE cmake) or with pkg-config (MODE pkgconfig), and runs it. The
 # packages in FORBID may not be found while the consumer is configured (the components it asks
 # for must not need them).
-foreach(var DERIVLAB_BUILD CONSUMER WORK MODE CXX)
+foreach(var DERIVLAB_BUILD CONSUMER WORK MODE CXX VERSION)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "consumer_test.cmake: -D${var}= is missing")
   endif()
@@ -16,6 +17,7 @@ function(run what)
     message(FATAL_ERROR "${what} failed (${rc}):\n${ARGN}\n${out}\n${err}")
   endif()
   message(STATUS "${what}: ok\n${out}")
+  set(out "${out}" PARENT_SCOPE)
 endfunction()
 
 file(REMOVE_RECURSE ${WORK})
@@ -26,6 +28,23 @@ file(GLOB_RECURSE config_files ${prefix}/*/derivlabConfig.cmake ${prefix}/*/deri
 list(LENGTH config_files n_config)
 if(NOT pc_files OR NOT n_config EQUAL 2 OR NOT EXISTS ${prefix}/include/derivlab/version.h)
   message(FATAL_ERROR "the install in ${prefix} lacks derivlab.pc, the config files or version.h")
+endif()
+
+# The shared estimator carries its SONAME (0.x: major.minor), beside the static one.
+file(GLOB_RECURSE shared_libs ${prefix}/*/libderivlab_estimator.so)
+file(GLOB_RECURSE static_libs ${prefix}/*/libderivlab_estimator.a)
+if(NOT shared_libs OR NOT static_libs)
+  message(FATAL_ERROR "the install in ${prefix} lacks libderivlab_estimator.so or .a")
+endif()
+list(GET shared_libs 0 shared_lib)
+get_filename_component(libdir ${shared_lib} DIRECTORY)
+run("readelf -d libderivlab_estimator.so" readelf -d ${shared_lib})
+string(REGEX MATCH "Library soname: \\[([^]]*)\\]" soname "${out}")
+set(soname "${CMAKE_MATCH_1}")
+string(REGEX MATCH "^[0-9]+\\.[0-9]+" major_minor "${VERSION}")
+if(NOT soname STREQUAL "libderivlab_estimator.so.${major_minor}")
+  message(FATAL_ERROR "${shared_lib}: SONAME '${soname}', expected "
+                      "libderivlab_estimator.so.${major_minor}")
 endif()
 
 if(MODE STREQUAL "cmake")
@@ -72,7 +91,16 @@ elseif(MODE STREQUAL "pkgconfig")
   set(exe ${WORK}/consumer)
   run("compile the consumer with pkg-config's flags" ${CXX} -std=c++20 ${CONSUMER}/main.cpp
       ${flags} -o ${exe})
+  # -lderivlab_estimator is the shared library where both are: found through the loader's path.
+  set(ENV{LD_LIBRARY_PATH} ${libdir})
 else()
   message(FATAL_ERROR "consumer_test.cmake: MODE ${MODE} is not cmake or pkgconfig")
 endif()
 run("run the consumer" ${exe})
+if(EXISTS ${WORK}/build/consumer_shared)
+  run("readelf -d consumer_shared" readelf -d ${WORK}/build/consumer_shared)
+  if(NOT out MATCHES "NEEDED[^\n]*libderivlab_estimator\\.so\\.${major_minor}")
+    message(FATAL_ERROR "consumer_shared does not need libderivlab_estimator.so.${major_minor}:\n${out}")
+  endif()
+  run("run the consumer on the shared library" ${WORK}/build/consumer_shared)
+endif()
