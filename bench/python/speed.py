@@ -10,7 +10,7 @@ estimator of 251 taps (n = 250) and polynomial order M = 1, 2, 3:
     (a centred estimate: timed only, it refers to other instants)
   - derivlab.Streaming(...).push_many(t, y)
   - a Python loop over Streaming.push, on K samples (default 10^4), scaled to N
-and prints a Markdown table. It checks that estimate equals lfilter to 1e-9 of the largest
+and prints a Markdown table of CPU times (best of --repeats). It checks that estimate equals lfilter to 1e-9 of the largest
 |lfilter| where both are defined (from the 251st sample on), and push_many's derivative too;
 exit code 1 when they differ. A benchmark to read, not a timed test.
 """
@@ -32,12 +32,14 @@ TOLERANCE = 1e-9
 
 
 def best_of(repeats, f):
-    """The shortest wall time of `repeats` calls of f, and f's last result."""
+    """The shortest CPU time of `repeats` calls of f, and f's last result. CPU time (user and
+    system, page faults included) rather than wall time: on a machine shared with builds the
+    wall time mostly measures the wait for a core."""
     best, result = float("inf"), None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         result = f()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best, result
 
 
@@ -56,7 +58,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--samples", type=int, default=1_000_000)
     parser.add_argument("--loop-samples", type=int, default=10_000)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     if args.samples <= TAPS or args.loop_samples <= 0 or args.repeats <= 0:
         sys.exit(f"--samples must exceed {TAPS}, --loop-samples and --repeats be positive")
@@ -116,8 +118,9 @@ def main():
 
     print(f"derivlab {derivlab.__version__}, numpy {np.__version__}, scipy {scipy.__version__}, "
           f"Python {platform.python_version()}; {cpu_name()}, {os.cpu_count()} CPUs; "
-          f"{args.samples} samples, {TAPS} taps, j = 1, best of {args.repeats}\n")
-    print("| method | M | samples | seconds | ns/sample | ratio vs lfilter |")
+          f"{args.samples} samples, {TAPS} taps, j = 1, best of {args.repeats}; ratio: the "
+          f"time over lfilter's at the same M (below 1 is faster)\n")
+    print("| method | M | samples | seconds (CPU) | ns/sample | ratio vs lfilter |")
     print("|---|---|---|---|---|---|")
     lfilter_s = {r[1]: r[3] for r in rows if r[0] == "scipy.signal.lfilter"}
     for method, order, samples, seconds, note in rows:
