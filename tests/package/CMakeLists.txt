@@ -37,7 +37,8 @@ if(DERIVLAB_LAB)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/no-lab -DCXX=${CMAKE_CXX_COMPILER}
                    -DCC=${CMAKE_C_COMPILER} ${derivlab_no_lab_launcher}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/no_lab_build.cmake)
-  # A build from nothing took 22 min at -j1 beside another build on the 2-core machine.
-  set_tests_properties(derivlab_package_no_lab_build PROPERTIES LABELS package TIMEOUT 1800
+  # A build from nothing took 22 min at -j1 beside another build on the 2-core machine. It runs
+  # alone (RUN_SERIAL): two compilers beside a real-time test would be load no test asked for.
+  set_tests_properties(derivlab_package_no_lab_build PROPERTIES LABELS package TIMEOUT 1800 RUN_SERIAL TRUE
                        ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}")
 endif()
