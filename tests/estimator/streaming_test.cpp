@@ -161,6 +161,61 @@ TEST(Streaming, AfterALongGapItIsNotReadyThenDegradedThenReady) {
   EXPECT_EQ(s.Current().status, EstimateStatus::kReady);
 }
 
+// Samples closer together than Ts (twice as dense, or irregular and denser): a window of n·Ts
+// holds more than n+1 samples, and the history must grow to span it. Until it does, the
+// estimate says why it is not ready.
+TEST(Streaming, SamplesDenserThanTsStillFillTheWindow) {
+  auto x = [](double t) { return 1.0 + 2.0 * t - 30.0 * t * t; };
+  auto dx = [](double t) { return 2.0 - 60.0 * t; };
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> spacing(0.1, 0.9);  // in units of Ts
+  for (const bool irregular : {false, true}) {
+    StreamingEstimator s(Config(2, 20));
+    double t = 0.0;
+    int ready = 0;
+    for (int i = 0; i < 400; ++i) {
+      t += (irregular ? spacing(rng) : 0.5) * kTs;
+      const Estimate& e = s.Update(t, x(t));
+      if (t < 20 * kTs - 1e-12) {
+        EXPECT_EQ(e.status, EstimateStatus::kNotReady) << i;
+        EXPECT_EQ(e.why, NotReady::kFilling) << i;
+        continue;
+      }
+      if (t < 21 * kTs) continue;  // the window reaches the first sample about now
+      ASSERT_EQ(e.status, EstimateStatus::kReady) << "irregular " << irregular << " i " << i;
+      EXPECT_EQ(e.why, NotReady::kNone);
+      EXPECT_GT(e.samples, 21);  // more than n+1 samples in the window
+      EXPECT_NEAR(e.d[1], dx(t), 1e-8) << i;
+      ++ready;
+    }
+    EXPECT_GT(ready, 200) << "irregular " << irregular;
+  }
+}
+
+// A stream so dense that the window would need more samples than the history may hold is not
+// ready, and says so, instead of growing without bound.
+TEST(Streaming, TooDenseForTheHistoryLimitSaysWhy) {
+  StreamConfig c = Config(1, 10);
+  c.max_samples_held = 64;
+  StreamingEstimator s(c);
+  for (int i = 0; i < 500; ++i) s.Update(i * 0.1 * kTs, 1.0);  // 101 samples per window
+  EXPECT_EQ(s.Current().status, EstimateStatus::kNotReady);
+  EXPECT_EQ(s.Current().why, NotReady::kTooDense);
+  EXPECT_STREQ(ToString(NotReady::kTooDense), "too-dense");
+  StreamConfig bad = Config(1, 10);
+  bad.max_samples_held = 0;
+  EXPECT_THROW(StreamingEstimator{bad}, std::invalid_argument);
+}
+
+TEST(Streaming, NotReadyAtStartUpSaysItIsFilling) {
+  StreamingEstimator s(Config(1, 10));
+  EXPECT_EQ(s.Current().why, NotReady::kFilling);
+  EXPECT_EQ(s.Update(0.0, 1.0).why, NotReady::kFilling);
+  for (int i = 1; i <= 10; ++i) s.Update(i * kTs, 1.0);
+  EXPECT_EQ(s.Current().why, NotReady::kNone);
+  EXPECT_STREQ(ToString(NotReady::kFilling), "filling");
+}
+
 // Hot swap: change order and window between two samples; the output has no gap and equals the
 // new design's FIR from the first sample after the change.
 TEST(Streaming, DesignChangeMidStreamHasNoGap) {

@@ -105,11 +105,25 @@ const char* ToString(EstimateStatus s) {
   return "?";
 }
 
+const char* ToString(NotReady r) {
+  switch (r) {
+    case NotReady::kNone: return "none";
+    case NotReady::kFilling: return "filling";
+    case NotReady::kTooFewSamples: return "too-few-samples";
+    case NotReady::kTooDense: return "too-dense";
+  }
+  return "?";
+}
+
 void StreamConfig::Validate() const {
   AsDesign(0).Validate();
   if (history_samples < 0) {
     throw std::invalid_argument("history_samples " + std::to_string(history_samples) +
                                 " is negative");
+  }
+  if (max_samples_held < 1) {
+    throw std::invalid_argument("max_samples_held " + std::to_string(max_samples_held) +
+                                " is below 1");
   }
   if (!(uniform_tolerance >= 0.0 && uniform_tolerance < 0.5)) {
     throw std::invalid_argument("uniform_tolerance " + std::to_string(uniform_tolerance) +
@@ -135,17 +149,11 @@ void StreamingEstimator::Rebuild() {
   const std::size_t want =
       std::max<std::size_t>(static_cast<std::size_t>(window_) + 1,
                             static_cast<std::size_t>(config_.history_samples) + 1);
-  const std::size_t cap = std::bit_ceil(want);
-  if (cap != ring_.size()) {
-    std::vector<Sample> fresh(cap);
-    const std::size_t keep = std::min(size_, cap);
-    for (std::size_t k = 0; k < keep; ++k) fresh[keep - 1 - k] = FromNewest(static_cast<int>(k));
-    ring_ = std::move(fresh);
-    size_ = keep;
-    head_ = keep & (cap - 1);
-  }
-
-  mask_ = ring_.size() - 1;
+  // Never smaller than the ring already is: it may have grown to span a window of dense
+  // samples, and shrinking would lose that history.
+  const std::size_t cap = std::max(std::bit_ceil(want), ring_.size());
+  if (cap != ring_.size()) Relayout(cap);
+  max_ring_ = std::max(cap, std::bit_floor(static_cast<std::size_t>(config_.max_samples_held)));
   interval_ = config_.resync_interval > 0 ? config_.resync_interval : window_;
   tolerance_s_ = config_.uniform_tolerance * config_.ts_s;
   // Uniform window in index units: v = (i − n/2)/scale ∈ [−1, 1], scale = n/2.
@@ -181,6 +189,22 @@ void StreamingEstimator::Rebuild() {
   }
   moments_valid_ = false;
   current_valid_ = false;
+}
+
+void StreamingEstimator::Relayout(std::size_t capacity) {
+  std::vector<Sample> fresh(capacity);
+  const std::size_t keep = std::min(size_, capacity);
+  for (std::size_t k = 0; k < keep; ++k) fresh[keep - 1 - k] = FromNewest(static_cast<int>(k));
+  ring_ = std::move(fresh);
+  size_ = keep;
+  head_ = keep & (capacity - 1);
+  mask_ = capacity - 1;
+}
+
+bool StreamingEstimator::CoversWindow(std::size_t held, double newest_t_s) const {
+  // The history covers the window when a sample lies at (or before) its start.
+  const double oldest = FromNewest(static_cast<int>(held - 1)).t;
+  return oldest <= newest_t_s - config_.n * config_.ts_s + 0.01 * config_.ts_s;
 }
 
 void StreamingEstimator::Reconfigure(const StreamConfig& config) {
@@ -239,6 +263,12 @@ Refusal StreamingEstimator::Push(double t_s, double y) {
   } else {
     uniform_run_ = 1;
   }
+  // A full ring overwrites its oldest sample. When the samples left would no longer reach back
+  // a whole window (samples closer together than Ts), grow instead, up to max_ring_.
+  if (size_ == ring_.size() && size_ >= 2 && ring_.size() < max_ring_ &&
+         !CoversWindow(size_ - 1, t_s)) {
+    Relayout(2 * ring_.size());
+  }
   ++counters_.accepted;
   last_t_ = t_s;
   ring_[head_] = {t_s, y};
@@ -285,6 +315,7 @@ void StreamingEstimator::ComputeUniform() {
   CombineAny(config_.order, a_.data(), mu_.data(), delta, current_.d.data());
   current_.d[0] += y_ref_;
   current_.status = EstimateStatus::kReady;
+  current_.why = NotReady::kNone;
   current_.samples = window_;
 }
 
@@ -295,10 +326,11 @@ void StreamingEstimator::ComputeNonUniform() {
   const double start = newest - window_s - 0.01 * config_.ts_s;
   // The history covers the window when a sample lies at (or before) its start. Checked first:
   // while a stream fills up, nothing else needs computing.
-  const double oldest = FromNewest(static_cast<int>(size_ - 1)).t;
-  const bool covered = oldest <= newest - window_s + 0.01 * config_.ts_s;
+  const bool covered = CoversWindow(size_, newest);
   if (!covered && !warm_) {
     current_.status = EstimateStatus::kNotReady;
+    current_.why = size_ == ring_.size() && ring_.size() >= max_ring_ ? NotReady::kTooDense
+                                                                      : NotReady::kFilling;
     current_.samples = static_cast<int>(size_);
     return;
   }
@@ -313,6 +345,7 @@ void StreamingEstimator::ComputeNonUniform() {
   std::reverse(y.begin(), y.end());
   if (t.size() < static_cast<std::size_t>(m) + 1) {
     current_.status = EstimateStatus::kNotReady;
+    current_.why = NotReady::kTooFewSamples;
     current_.samples = static_cast<int>(t.size());
     return;
   }
@@ -336,6 +369,7 @@ void StreamingEstimator::ComputeNonUniform() {
   }
   const bool degraded = !covered || max_gap > 1.5 * config_.ts_s || leading_gap;
   current_.status = degraded ? EstimateStatus::kDegraded : EstimateStatus::kReady;
+  current_.why = NotReady::kNone;
   if (degraded) ++counters_.degraded_estimates;
 }
 
@@ -344,6 +378,7 @@ const Estimate& StreamingEstimator::Current() {
   current_.order = config_.order;
   if (size_ == 0) {
     current_.status = EstimateStatus::kNotReady;
+    current_.why = NotReady::kFilling;
     current_.samples = 0;
   } else {
     current_.newest_t_s = last_t_;

@@ -20,9 +20,21 @@ enum class EstimateStatus : std::uint8_t {
 };
 const char* ToString(EstimateStatus s);
 
+/// Why an estimate is not ready; kNone when it is ready (or degraded).
+enum class NotReady : std::uint8_t {
+  kNone,
+  kFilling,        ///< the history does not yet reach back a whole window (start-up)
+  kTooFewSamples,  ///< the window holds fewer than M+1 samples (after a long gap)
+  kTooDense,       ///< samples so close together that a window needs more than
+                   ///< StreamConfig::max_samples_held of them
+};
+/// "none", "filling", "too-few-samples" or "too-dense".
+const char* ToString(NotReady r);
+
 /// Derivatives 0..M of the fitted polynomial at the evaluation point.
 struct Estimate {
   EstimateStatus status = EstimateStatus::kNotReady;
+  NotReady why = NotReady::kFilling;  ///< why status is kNotReady (kNone otherwise)
   double t_s = 0.0;        ///< the instant the derivatives refer to (evaluation point)
   double newest_t_s = 0.0; ///< timestamp of the newest sample in the window
   int order = 0;           ///< M; valid entries of `d` are 0..order
@@ -54,6 +66,10 @@ struct StreamConfig {
   /// Samples of history kept beyond the window so that a later, longer design can start at once
   /// (hot swap without a gap). 0 keeps exactly the window.
   int history_samples = 0;
+  /// Samples arriving closer together than Ts need more than n+1 of them to span the window:
+  /// the history then grows (doubling) up to this many samples; a window that needs more
+  /// is not ready (NotReady::kTooDense). Must be ≥ 1; the window itself is always held.
+  int max_samples_held = 1 << 20;
   /// A spacing that differs from Ts by more than this fraction of Ts makes the window
   /// non-uniform (exact fit on the actual times); more than 1.5·Ts is a gap.
   double uniform_tolerance = 1e-6;
@@ -69,7 +85,9 @@ struct StreamConfig {
 
 /// Online least-squares derivative estimator.
 ///
-/// On a uniform window it costs O(M²) per sample, independent of the window length: it keeps
+/// The history holds the window plus one sample (and `history_samples`); when samples arrive
+/// closer together than Ts it grows until it spans the window, so after that (and on a
+/// uniform stream always) a push allocates nothing. On a uniform window it costs O(M²) per sample, independent of the window length: it keeps
 /// running moments Σ y·u^k of the window about a fixed origin, adds the newest sample and
 /// removes the oldest, and re-computes the moments exactly from the history every
 /// `resync_interval` samples so rounding cannot accumulate. A window with a gap or with
@@ -104,6 +122,8 @@ class StreamingEstimator {
     double y;
   };
   void Rebuild();
+  void Relayout(std::size_t capacity);
+  bool CoversWindow(std::size_t held, double newest_t_s) const;
   void Resync();
   void ComputeUniform();
   void ComputeNonUniform();
@@ -116,6 +136,7 @@ class StreamingEstimator {
   std::size_t head_ = 0;   // index of the next write
   std::size_t size_ = 0;   // samples held
   std::size_t mask_ = 0;   // ring_.size() − 1 (a power of two minus one)
+  std::size_t max_ring_ = 0;  // the ring may grow up to this many samples (a power of two)
   double last_t_ = 0.0;    // timestamp of the newest accepted sample
   // Uniform-window state.
   int window_ = 0;                    // n+1
