@@ -2,6 +2,7 @@
 #include "derivlab/text/number.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -28,6 +29,20 @@ TEST(Num, KeepsTheDigitsAsked) {
   EXPECT_EQ(Num(1.0 / 3.0, 12), "0.333333333333");
   EXPECT_EQ(Num(1.0 / 3.0, 6), "0.333333");
   EXPECT_EQ(Num(0.1 + 0.2, 17), "0.30000000000000004");
+}
+
+TEST(RoundTrip, ReadsBackAsExactlyTheSameDouble) {
+  // An epoch timestamp in microseconds needs 16 digits: %.12g would write 1735689600.12.
+  EXPECT_EQ(RoundTrip(1735689600.123456), "1735689600.123456");
+  EXPECT_EQ(RoundTrip(0.1), "0.1");
+  EXPECT_EQ(RoundTrip(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(RoundTrip(-2.0), "-2");
+  for (const double v : {1.0 / 3.0, 1735689600.123456 + 1e-6, -4.9e-324, 1.7976931348623157e308,
+                         2.2250738585072014e-308, 123456.789e-20}) {
+    EXPECT_EQ(std::strtod(RoundTrip(v).c_str(), nullptr), v) << RoundTrip(v);
+  }
+  EXPECT_EQ(RoundTrip(std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(RoundTrip(-std::numeric_limits<double>::infinity()), "-inf");
 }
 
 }  // namespace
