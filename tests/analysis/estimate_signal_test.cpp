@@ -184,5 +184,53 @@ TEST(EstimateSignal, SamplesOnSpacingAcceptsOnlyAWholeNumberOfSpacings) {
   EXPECT_EQ(SamplesOnSpacing(0.05, 0.0), std::nullopt);        // infinite ratio
 }
 
+// What the output CSV says reads back exactly: epoch timestamps keep their microseconds, the
+// estimates are the same doubles, and with `all` every derivative d0..dM has its column; the
+// file reads back with the same reader, quoted names and another delimiter included.
+TEST(EstimateSignal, OutputCsvReadsBackExactlyWithAllDerivatives) {
+  std::string text = "t;\"pos; m\"\n";
+  for (int i = 0; i < 30; ++i) {
+    const double t = 1735689600.123456 + i * 0.001;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.17g;%.17g\n", t, 0.5 * i - 0.01 * i * i);
+    text += buf;
+  }
+  std::istringstream in(text);
+  const CsvColumns csv = ReadCsvColumns(in, "rec.csv", {"t", "pos; m"}, ';');
+  SignalSpec spec = Spec(1, 2, 10, estimator::BatchMode::kCausal);
+  spec.all = true;
+  const SignalEstimate e = EstimateSignal(SortSignalRows(csv, "t", "pos; m"), spec);
+  EXPECT_EQ(e.not_ready, 10u);
+  EXPECT_EQ(e.not_ready_why.at(estimator::NotReady::kFilling), 10u);
+
+  std::ostringstream out;
+  WriteSignalEstimateCsv(out, e, "t", "pos; m", ';');
+  EXPECT_EQ(out.str().substr(0, out.str().find('\n')), "t;\"pos; m\";t_eval;d0;d1;d2;status");
+  EXPECT_NE(out.str().find("\n1735689600.123456;0;;;;;not-ready\n"), std::string::npos)
+      << out.str().substr(0, 200);
+  std::istringstream back(out.str());
+  const CsvColumns r =
+      ReadCsvColumns(back, "out.csv", {"t", "pos; m", "t_eval", "d0", "d1", "d2"}, ';');
+  ASSERT_EQ(r.rows(), 30u);
+  EXPECT_EQ(r.column("t"), csv.column("t"));  // bit for bit
+  EXPECT_EQ(r.column("pos; m"), csv.column("pos; m"));
+  int estimated = 0;
+  for (std::size_t k = 0; k < 30; ++k) {
+    if (e.used.status[k] == EstimateStatus::kNotReady) {
+      EXPECT_TRUE(std::isnan(r.column("d1")[k]));
+      continue;
+    }
+    ++estimated;
+    EXPECT_EQ(r.column("t_eval")[k], e.used.t_s[k]);
+    EXPECT_EQ(r.column("d1")[k], e.used.value[k]);
+    for (int d = 0; d <= 2; ++d) {
+      EXPECT_EQ(r.column("d" + std::to_string(d))[k], e.used.all[3 * k + d]) << k << " d" << d;
+    }
+    // y = 0.5 i − 0.01 i², i = (t − t0)/1 ms: dy/dt = (0.5 − 0.02 i)·1000, d²y/dt² = −2e4.
+    EXPECT_NEAR(e.used.all[3 * k + 2], -2e4, 1e-2 * 2e4);
+  }
+  EXPECT_EQ(estimated, 20);
+}
+
 }  // namespace
 }  // namespace derivlab::analysis

@@ -313,5 +313,45 @@ TEST(Batch, BadSamplesAreMarkedNotReady) {
   EXPECT_NEAR(r.value[6], 1000.0, 1e-9);
 }
 
+// All derivatives d0..dM at once, and why each entry without an estimate has none.
+TEST(Batch, AllDerivativesAndWhyNotReady) {
+  auto x = [](double t) { return 1.0 + 2.0 * t - 30.0 * t * t; };
+  std::vector<double> t, y;
+  for (int i = 0; i < 60; ++i) {
+    t.push_back(i * kTs);
+    y.push_back(x(i * kTs));
+  }
+  t[30] = t[29];  // a duplicate: refused, with no NotReady reason of its own
+  const int n = 10;
+  for (const BatchMode mode : {BatchMode::kCausal, BatchMode::kOffline}) {
+    const BatchResult r = EstimateBatch(t, y, Config(2, n), 1, mode, true);
+    ASSERT_EQ(r.order, 2);
+    ASSERT_EQ(r.all.size(), 3 * t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (r.status[k] == EstimateStatus::kNotReady) {
+        EXPECT_TRUE(std::isnan(r.all[3 * k + 1])) << k;
+        continue;
+      }
+      EXPECT_EQ(r.why[k], NotReady::kNone);
+      const double te = r.t_s[k];
+      EXPECT_NEAR(r.all[3 * k + 0], x(te), 1e-9) << k;
+      EXPECT_NEAR(r.all[3 * k + 1], 2.0 - 60.0 * te, 1e-7) << k;
+      EXPECT_NEAR(r.all[3 * k + 2], -60.0, 1e-3) << k;
+      EXPECT_EQ(r.all[3 * k + 1], r.value[k]);
+    }
+    EXPECT_EQ(r.why[30], NotReady::kNone);
+    EXPECT_EQ(r.status[30], EstimateStatus::kNotReady);
+    if (mode == BatchMode::kCausal) {
+      EXPECT_EQ(r.why[0], NotReady::kFilling);
+      EXPECT_EQ(r.why[n - 1], NotReady::kFilling);
+      EXPECT_EQ(r.status[n], EstimateStatus::kReady);
+    } else {
+      EXPECT_EQ(r.why[59], NotReady::kPastTheEnd);
+      EXPECT_EQ(r.why[0], NotReady::kFilling);  // the window centred on it starts before t = 0
+    }
+  }
+  EXPECT_TRUE(EstimateBatch(t, y, Config(2, n), 1, BatchMode::kCausal).all.empty());
+}
+
 }  // namespace
 }  // namespace derivlab::estimator

@@ -56,11 +56,16 @@ std::optional<int> SamplesOnSpacing(double window_s, double spacing_s) {
 SignalEstimate EstimateSignal(SignalRows rows, const SignalSpec& spec) {
   SignalEstimate e;
   e.deriv = spec.deriv;
-  e.used = estimator::EstimateBatch(rows.used_t_s, rows.used_y, spec.config, spec.deriv, spec.mode);
+  e.all = spec.all;
+  e.used = estimator::EstimateBatch(rows.used_t_s, rows.used_y, spec.config, spec.deriv, spec.mode,
+                                    spec.all);
   e.rows = std::move(rows);
-  for (const estimator::EstimateStatus s : e.used.status) {
-    switch (s) {
-      case estimator::EstimateStatus::kNotReady: ++e.not_ready; break;
+  for (std::size_t k = 0; k < e.used.status.size(); ++k) {
+    switch (e.used.status[k]) {
+      case estimator::EstimateStatus::kNotReady:
+        ++e.not_ready;
+        ++e.not_ready_why[e.used.why[k]];
+        break;
       case estimator::EstimateStatus::kDegraded: ++e.degraded; break;
       case estimator::EstimateStatus::kReady: ++e.ready; break;
     }
@@ -84,7 +89,7 @@ namespace {
 
 std::string CsvNumber(double v) {
   if (!std::isfinite(v)) return std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf");
-  return text::Num(v, 12);
+  return text::RoundTrip(v);
 }
 
 }  // namespace
@@ -110,14 +115,32 @@ std::vector<RowEstimate> RowEstimates(const SignalEstimate& e) {
 }
 
 void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
-                            const std::string& time_column, const std::string& column) {
-  out << time_column << "," << column << ",t_eval,d" << e.deriv << ",status\n";
+                            const std::string& time_column, const std::string& column,
+                            char delimiter) {
+  const int first = e.all ? 0 : e.deriv;
+  const int last = e.all ? e.used.order : e.deriv;
+  const std::size_t width = static_cast<std::size_t>(e.used.order) + 1;
+  out << CsvField(time_column, delimiter) << delimiter << CsvField(column, delimiter)
+      << delimiter << "t_eval";
+  for (int k = first; k <= last; ++k) out << delimiter << "d" << k;
+  out << delimiter << "status\n";
   const std::vector<RowEstimate> rows = RowEstimates(e);
+  std::size_t used = 0;  // index into the used rows
   for (std::size_t r = 0; r < rows.size(); ++r) {
+    const bool is_used = e.rows.fate[r] == estimator::Refusal::kNone;
     // CsvNumber writes NaN as an empty field: refused and not-ready rows have no estimate.
-    out << CsvNumber(e.rows.t_s[r]) << "," << CsvNumber(e.rows.y[r]) << ","
-        << CsvNumber(rows[r].t_eval_s) << "," << CsvNumber(rows[r].value) << "," << rows[r].status
-        << "\n";
+    out << CsvNumber(e.rows.t_s[r]) << delimiter << CsvNumber(e.rows.y[r]) << delimiter
+        << CsvNumber(rows[r].t_eval_s);
+    if (!e.all) {
+      out << delimiter << CsvNumber(rows[r].value);
+    } else {
+      for (int k = first; k <= last; ++k) {
+        out << delimiter
+            << (is_used ? CsvNumber(e.used.all[used * width + static_cast<std::size_t>(k)]) : "");
+      }
+    }
+    out << delimiter << rows[r].status << "\n";
+    used += is_used;
   }
 }
 

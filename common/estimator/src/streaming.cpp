@@ -111,6 +111,7 @@ const char* ToString(NotReady r) {
     case NotReady::kFilling: return "filling";
     case NotReady::kTooFewSamples: return "too-few-samples";
     case NotReady::kTooDense: return "too-dense";
+    case NotReady::kPastTheEnd: return "past-the-end";
   }
   return "?";
 }
@@ -405,7 +406,8 @@ const Estimate& StreamingEstimator::Update(double t_s, double y, Refusal* refusa
 }
 
 BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y,
-                          const StreamConfig& config, int deriv, BatchMode mode) {
+                          const StreamConfig& config, int deriv, BatchMode mode,
+                          bool all_derivatives) {
   if (t_s.size() != y.size()) {
     throw std::invalid_argument("batch: " + std::to_string(t_s.size()) + " timestamps but " +
                                 std::to_string(y.size()) + " values");
@@ -426,31 +428,40 @@ BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y
   out.t_s.assign(t_s.begin(), t_s.end());
   out.value.assign(count, nan);
   out.status.assign(count, EstimateStatus::kNotReady);
+  out.why.assign(count, NotReady::kNone);
+  out.order = config.order;
+  const std::size_t width = static_cast<std::size_t>(config.order) + 1;
+  if (all_derivatives) out.all.assign(count * width, nan);
+  auto put = [&](std::size_t k, const Estimate& e) {
+    if (!e.ready()) {
+      out.why[k] = e.why;
+      return;
+    }
+    out.t_s[k] = e.t_s;
+    out.value[k] = e.d[deriv];
+    out.status[k] = e.status;
+    out.why[k] = NotReady::kNone;
+    if (all_derivatives) std::copy_n(e.d.begin(), width, out.all.begin() + k * width);
+  };
   if (mode == BatchMode::kCausal) {
     for (std::size_t k = 0; k < count; ++k) {
       if (stream.Push(t_s[k], y[k]) != Refusal::kNone) continue;
-      const Estimate& e = stream.Current();
-      if (!e.ready()) continue;
-      out.t_s[k] = e.t_s;
-      out.value[k] = e.d[deriv];
-      out.status[k] = e.status;
+      put(k, stream.Current());
     }
     return out;
   }
   // Offline: the estimate made when sample k arrives is centred on the accepted sample `lead`
-  // places earlier; a ring of the last lead+1 accepted indices finds it.
+  // places earlier; a ring of the last lead+1 accepted indices finds it. The last `lead`
+  // accepted samples have no window centred on them.
   std::vector<std::size_t> recent(static_cast<std::size_t>(lead) + 1);
   std::size_t accepted = 0;
   for (std::size_t k = 0; k < count; ++k) {
     if (stream.Push(t_s[k], y[k]) != Refusal::kNone) continue;
+    out.why[k] = NotReady::kPastTheEnd;
     recent[accepted % recent.size()] = k;
     ++accepted;
-    const Estimate& e = stream.Current();
-    if (!e.ready() || accepted <= static_cast<std::size_t>(lead)) continue;
-    const std::size_t at = recent[(accepted - 1 - lead) % recent.size()];
-    out.t_s[at] = e.t_s;
-    out.value[at] = e.d[deriv];
-    out.status[at] = e.status;
+    if (accepted <= static_cast<std::size_t>(lead)) continue;
+    put(recent[(accepted - 1 - lead) % recent.size()], stream.Current());
   }
   return out;
 }

@@ -51,6 +51,7 @@ struct SignalSpec {
   estimator::StreamConfig config;  ///< the design (order, n, Ts, evaluation point), validated
   int deriv = 1;                   ///< derivative j ≤ config.order
   estimator::BatchMode mode = estimator::BatchMode::kCausal;
+  bool all = false;                ///< also estimate d0..dM (SignalEstimate::used.all)
 };
 
 /// The estimate of every used row, counted by status.
@@ -58,7 +59,10 @@ struct SignalEstimate {
   SignalRows rows;
   estimator::BatchResult used;  ///< one entry per used row (rows.used_t_s)
   int deriv = 1;
+  bool all = false;  ///< used.all holds d0..dM of every used row
   std::size_t ready = 0, degraded = 0, not_ready = 0;
+  /// The not-ready used rows, by why they have no estimate.
+  std::map<estimator::NotReady, std::size_t> not_ready_why;
   std::size_t estimated() const { return ready + degraded; }
 };
 
@@ -79,9 +83,13 @@ std::vector<RowEstimate> RowEstimates(const SignalEstimate& e);
 /// The status column of a refused row in the output CSV ("rejected-not-finite", ...).
 const char* CsvStatus(estimator::Refusal r);
 
-/// Writes one line per input row: `<time_column>,<column>,t_eval,d<j>,status`; values with
-/// %.12g, empty for NaN, inf/-inf; refused and not-ready rows have empty t_eval and d<j>.
+/// Writes a header and one line per input row: `<time_column>,<column>,t_eval,d<j>,status`, or
+/// with e.all `<time_column>,<column>,t_eval,d0,...,d<M>,status`, fields separated by
+/// `delimiter` (names quoted by CsvField when they need it). Numbers in their shortest exact
+/// form (text::RoundTrip: they read back as the same double), empty for NaN, inf/-inf;
+/// refused and not-ready rows have empty t_eval and estimates.
 void WriteSignalEstimateCsv(std::ostream& out, const SignalEstimate& e,
-                            const std::string& time_column, const std::string& column);
+                            const std::string& time_column, const std::string& column,
+                            char delimiter = ',');
 
 }  // namespace derivlab::analysis

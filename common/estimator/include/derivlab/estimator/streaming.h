@@ -27,8 +27,9 @@ enum class NotReady : std::uint8_t {
   kTooFewSamples,  ///< the window holds fewer than M+1 samples (after a long gap)
   kTooDense,       ///< samples so close together that a window needs more than
                    ///< StreamConfig::max_samples_held of them
+  kPastTheEnd,     ///< batch, offline: the window centred on the sample runs past the record
 };
-/// "none", "filling", "too-few-samples" or "too-dense".
+/// "none", "filling", "too-few-samples", "too-dense" or "past-the-end".
 const char* ToString(NotReady r);
 
 /// Derivatives 0..M of the fitted polynomial at the evaluation point.
@@ -165,6 +166,13 @@ struct BatchResult {
   std::vector<double> t_s;        ///< instant each estimate refers to
   std::vector<double> value;      ///< x̂^(j) at t_s (NaN where no estimate exists)
   std::vector<EstimateStatus> status;
+  /// Why an entry is kNotReady: a NotReady reason for an accepted sample, kNone for a ready or
+  /// degraded entry and for a sample a stream refuses (CheckSample says why).
+  std::vector<NotReady> why;
+  int order = 0;             ///< M of the fit
+  /// With all_derivatives: d0..dM at t_s of every entry, M+1 values per entry (entry k at
+  /// all[k·(M+1) + i]), NaN where no estimate exists; empty otherwise.
+  std::vector<double> all;
 };
 
 /// How a batch estimate is placed in time.
@@ -178,9 +186,10 @@ enum class BatchMode {
 /// ending at that sample. Offline: each output refers to its sample itself, computed from the
 /// window centred on it (non-causal, zero delay for M = j). Samples that a stream would reject
 /// are reported with status kNotReady and value NaN. Throws std::invalid_argument for a bad
-/// design or mismatched lengths.
+/// design or mismatched lengths. `all_derivatives` also fills BatchResult::all.
 BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y,
-                          const StreamConfig& config, int deriv, BatchMode mode);
+                          const StreamConfig& config, int deriv, BatchMode mode,
+                          bool all_derivatives = false);
 
 /// Fast batch path for a uniformly sampled signal: out[k] = h·y[k-n..k] for k ≥ n, NaN before.
 std::vector<double> FilterUniform(const Design& design, std::span<const double> y);
