@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_flags.h"
 #include "command.h"
 #include "derivlab/analysis/csv.h"
@@ -32,6 +34,9 @@ struct EstimateArgs {
   double ts_s = NAN;
   std::string at = "end";
   std::string mode = "causal";
+  std::string delimiter = ",";
+  bool all = false;
+  bool json = false;
 };
 
 // "lines 5, 9, 12 and 3 more"
@@ -41,6 +46,19 @@ std::string LineList(const std::vector<std::size_t>& lines) {
   for (std::size_t i = 0; i < shown; ++i) s += (i ? ", " : "") + std::to_string(lines[i]);
   if (lines.size() > shown) s += " and " + std::to_string(lines.size() - shown) + " more";
   return s;
+}
+
+// The field delimiter of --delimiter, or UsageError naming the flag and the value.
+char Delimiter(const std::string& text) {
+  try {
+    return analysis::ParseCsvDelimiter(text);
+  } catch (const std::invalid_argument& e) {
+    std::string shown;
+    for (const char c : text) {
+      shown += c == '\n' ? "\\n" : c == '\r' ? "\\r" : c == '\t' ? "\\t" : std::string(1, c);
+    }
+    throw UsageError("--delimiter '" + shown + "' " + e.what());
+  }
 }
 
 // --mode, after the checks of the flags that need no input.
@@ -61,14 +79,19 @@ estimator::BatchMode CheckFlags(const EstimateArgs& a, bool ts_given, bool at_gi
   if (a.time_column == a.column) {
     throw UsageError("--column " + a.column + " is the same as --time-column");
   }
+  if (a.json && a.output == "-") {
+    throw UsageError("--json prints the summary on stdout: write the CSV to a file with --output");
+  }
   return mode;
 }
 
-analysis::CsvColumns ReadInput(const EstimateArgs& a) {
-  if (a.input == "-") return analysis::ReadCsvColumns(std::cin, "stdin", {a.time_column, a.column});
+analysis::CsvColumns ReadInput(const EstimateArgs& a, char delimiter) {
+  if (a.input == "-") {
+    return analysis::ReadCsvColumns(std::cin, "stdin", {a.time_column, a.column}, delimiter);
+  }
   std::ifstream in(a.input);
   if (!in) throw UsageError("--input " + a.input + ": cannot open (" + std::strerror(errno) + ")");
-  return analysis::ReadCsvColumns(in, a.input, {a.time_column, a.column});
+  return analysis::ReadCsvColumns(in, a.input, {a.time_column, a.column}, delimiter);
 }
 
 // The design: Ts from --ts, or the median spacing of the used rows' timestamps.
@@ -97,7 +120,7 @@ estimator::StreamConfig Design(const EstimateArgs& a, bool ts_given,
   return config;
 }
 
-void WriteOutput(const EstimateArgs& a, const analysis::SignalEstimate& e) {
+void WriteOutput(const EstimateArgs& a, const analysis::SignalEstimate& e, char delimiter) {
   std::ofstream file;
   std::ostream* out = &std::cout;
   if (a.output != "-") {
@@ -107,19 +130,24 @@ void WriteOutput(const EstimateArgs& a, const analysis::SignalEstimate& e) {
     }
     out = &file;
   }
-  analysis::WriteSignalEstimateCsv(*out, e, a.time_column, a.column);
+  analysis::WriteSignalEstimateCsv(*out, e, a.time_column, a.column, delimiter);
   out->flush();
   if (!*out) throw std::runtime_error("writing " + (a.output == "-" ? std::string("stdout") : a.output) + " failed");
 }
 
 // The report: everything counted, nothing dropped silently.
 void Report(const analysis::SignalEstimate& e, const estimator::StreamConfig& c, bool ts_given) {
+  std::string why;
+  for (const auto& [reason, count] : e.not_ready_why) {
+    why += (why.empty() ? " (" : ", ") + std::to_string(count) + " " + estimator::ToString(reason);
+  }
+  if (!why.empty()) why += ")";
   std::fprintf(stderr,
                "estimate: %s: %zu rows; design j=%d M=%d n=%d Ts=%g s T=%g s (%s); %zu estimated "
-               "(%zu ready, %zu degraded by gaps or non-uniform spacing), %zu not ready\n",
+               "(%zu ready, %zu degraded by gaps or non-uniform spacing), %zu not ready%s\n",
                e.rows.source.c_str(), e.rows.rows(), e.deriv, c.order, c.n, c.ts_s, c.n * c.ts_s,
                ts_given ? "Ts from --ts" : "Ts = median spacing", e.estimated(), e.ready,
-               e.degraded, e.not_ready);
+               e.degraded, e.not_ready, why.c_str());
   if (e.rows.rejected() == 0) return;
   std::fprintf(stderr, "estimate: %zu rows rejected (left without estimate):\n", e.rows.rejected());
   for (const auto& [refusal, what] :
@@ -132,22 +160,65 @@ void Report(const analysis::SignalEstimate& e, const estimator::StreamConfig& c,
   }
 }
 
+// The --json summary: what was read, what became of every row, and the design used.
+nlohmann::json Summary(const EstimateArgs& a, const analysis::SignalEstimate& e,
+                       const estimator::StreamConfig& c, bool ts_given) {
+  nlohmann::json j;
+  j["input"] = e.rows.source;
+  j["output"] = a.output;
+  j["rows"] = e.rows.rows();
+  j["estimated"] = e.estimated();
+  j["ready"] = e.ready;
+  j["degraded"] = e.degraded;
+  j["not_ready"] = e.not_ready;
+  nlohmann::json why = nlohmann::json::object();
+  for (const auto& [reason, count] : e.not_ready_why) why[estimator::ToString(reason)] = count;
+  j["not_ready_by_reason"] = why;
+  j["refused"] = e.rows.rejected();
+  nlohmann::json refused = nlohmann::json::object();
+  for (const estimator::Refusal r : {estimator::Refusal::kNonFinite, estimator::Refusal::kDuplicate,
+                                     estimator::Refusal::kOutOfOrder}) {
+    const auto it = e.rows.rejected_lines.find(r);
+    const std::vector<std::size_t> none;
+    const auto& lines = it == e.rows.rejected_lines.end() ? none : it->second;
+    refused[analysis::CsvStatus(r)] = {{"count", lines.size()}, {"lines", lines}};
+  }
+  j["refused_by_reason"] = refused;
+  j["columns"] = {{"time", a.time_column}, {"signal", a.column}};
+  j["design"] = {{"deriv", e.deriv},
+                 {"order", c.order},
+                 {"n", c.n},
+                 {"samples", c.n + 1},
+                 {"ts_s", c.ts_s},
+                 {"ts_from", ts_given ? "--ts" : "median spacing"},
+                 {"window_s", c.n * c.ts_s},
+                 {"at", c.at.ToString()},
+                 {"eval_offset_s", c.at.OffsetIn(c.n * c.ts_s)},
+                 {"mode", a.mode},
+                 {"all", a.all}};
+  return j;
+}
+
 void RunEstimate(const EstimateArgs& a, bool ts_given, bool at_given) {
   const estimator::BatchMode mode = CheckFlags(a, ts_given, at_given);
-  analysis::SignalRows rows = analysis::SortSignalRows(ReadInput(a), a.time_column, a.column);
+  const char delimiter = Delimiter(a.delimiter);
+  analysis::SignalRows rows =
+      analysis::SortSignalRows(ReadInput(a, delimiter), a.time_column, a.column);
   const estimator::StreamConfig config = Design(a, ts_given, rows);
-  const analysis::SignalEstimate e =
-      analysis::EstimateSignal(std::move(rows), {.config = config, .deriv = a.deriv, .mode = mode});
-  WriteOutput(a, e);
+  const analysis::SignalEstimate e = analysis::EstimateSignal(
+      std::move(rows), {.config = config, .deriv = a.deriv, .mode = mode, .all = a.all});
+  WriteOutput(a, e, delimiter);
   Report(e, config, ts_given);
+  if (a.json) std::cout << Summary(a, e, config, ts_given).dump(2) << "\n";
 }
 
 const bool kRegistered = RegisterCommand("estimate", [](CLI::App& app) {
   auto args = std::make_shared<EstimateArgs>();
   CLI::App* sub = app.add_subcommand(
       "estimate",
-      "Estimate a derivative of a recorded signal: CSV in (file or - for stdin), CSV out with "
-      "columns <time>,<column>,t_eval,d<J>,status; timestamps may be non-uniform");
+      "Estimate a derivative of a recorded signal: CSV in (file or - for stdin, RFC 4180 quoting), "
+      "CSV out with columns <time>,<column>,t_eval,d<J>,status (with --all d0..d<M>); numbers "
+      "are written in their shortest exact form; timestamps may be non-uniform");
   sub->add_option("--input", args->input, "input CSV file, or - for stdin")->required();
   sub->add_option("--output", args->output, "output CSV file, or - for stdout")
       ->capture_default_str();
@@ -167,6 +238,13 @@ const bool kRegistered = RegisterCommand("estimate", [](CLI::App& app) {
                   "causal (online, window ends at each sample) or offline (delay removed, "
                   "window centred on each sample)")
       ->capture_default_str();
+  sub->add_option("--delimiter", args->delimiter,
+                  "field delimiter of the input and the output: one character, or tab")
+      ->capture_default_str();
+  sub->add_flag("--all", args->all, "write every derivative d0..d<M> of the fit, not only d<J>");
+  sub->add_flag("--json", args->json,
+                "print a summary as JSON on stdout (rows, ready, degraded, not ready and refused "
+                "by reason, the design); needs --output FILE for the CSV");
   sub->callback([args, ts, at] { RunEstimate(*args, ts->count() > 0, at->count() > 0); });
 });
 

@@ -397,6 +397,188 @@ TEST(CliEstimate, NonNumericValueIsAnErrorNamingTheLine) {
   EXPECT_NE(missing.err.find("'pos'"), std::string::npos) << missing.err;
 }
 
+// Writes `text` to a scratch file and returns its path.
+fs::path WriteFile(const std::string& name, const std::string& text) {
+  const fs::path p = TempDir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+// Epoch timestamps to the microsecond, y = 5·(t − t0): rows as a user's logger writes them.
+std::string EpochCsv(int rows, const std::string& header = "t,y", char delimiter = ',') {
+  std::string s = header + "\n";
+  for (int i = 0; i < rows; ++i) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "1735689600.%06d%c%.17g\n", 123456 + 1000 * i, delimiter,
+                  5.0 * i * 0.001);
+    s += buf;
+  }
+  return s;
+}
+
+TEST(CliEstimate, TimesAndEstimatesReadBackExactly) {
+  const fs::path in = WriteFile("epoch.csv", EpochCsv(40));
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --window 0.01 --ts 0.001");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto input = Lines(Slurp(in));
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 41u);
+  int ready = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = Fields(lines[i]);
+    const auto given = Fields(input[i]);
+    EXPECT_EQ(f[0], given[0]) << "the time column is written as it was read";
+    EXPECT_EQ(std::stod(f[1]), std::stod(given[1]));
+    if (f[4] != "ready" && f[4] != "degraded") continue;
+    ++ready;
+    EXPECT_EQ(f[2], given[0]) << "--at end: t_eval is the newest sample's time";
+    // The estimate, written and read back, is the double the estimator made: it prints again
+    // as the same text, and it is the slope (5) up to the timestamps' rounding (2.4e-7 s).
+    char again[40];
+    std::snprintf(again, sizeof again, "%.17g", std::stod(f[3]));
+    EXPECT_EQ(std::stod(again), std::stod(f[3]));
+    EXPECT_NEAR(std::stod(f[3]), 5.0, 1e-3) << lines[i];
+  }
+  EXPECT_EQ(ready, 30);
+  EXPECT_NE(r.out.find("\n1735689600.123456,0,,,not-ready\n"), std::string::npos) << r.out;
+}
+
+TEST(CliEstimate, AllWritesEveryDerivativeOfTheFit) {
+  const fs::path in = WriteNonUniformCsv("all.csv", 100);
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --time-column time "
+                               "--column pos --deriv 1 --order 2 --window 0.02 --ts 0.001 --all");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 101u);
+  EXPECT_EQ(lines[0], "time,pos,t_eval,d0,d1,d2,status");
+  int estimated = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = Fields(lines[i]);
+    ASSERT_EQ(f.size(), 7u) << lines[i];
+    if (f[6] == "not-ready") {
+      EXPECT_TRUE(f[3].empty() && f[4].empty() && f[5].empty()) << lines[i];
+      continue;
+    }
+    ++estimated;
+    const double t = std::stod(f[2]);
+    EXPECT_NEAR(std::stod(f[3]), 2 + 3 * t - 4 * t * t, 1e-9) << lines[i];
+    EXPECT_NEAR(std::stod(f[4]), 3 - 8 * t, 1e-6) << lines[i];
+    EXPECT_NEAR(std::stod(f[5]), -8.0, 1e-3) << lines[i];
+  }
+  EXPECT_GT(estimated, 70);
+}
+
+TEST(CliEstimate, JsonSummaryOnStdoutCsvInTheFile) {
+  std::string text = EpochCsv(50);
+  text += "1735689600.173456,nan\n";   // line 52: not finite
+  text += "1735689600.170456,1\n";     // line 53: older than line 51
+  const fs::path in = WriteFile("summary.csv", text);
+  const fs::path out = TempDir() / "summary_out.csv";
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --output '" + out.string() +
+                               "' --window 0.01 --ts 0.001 --json");
+  const auto j = Json(r);
+  EXPECT_EQ(j["rows"], 52);
+  EXPECT_EQ(j["ready"].get<int>() + j["degraded"].get<int>(), 40);
+  EXPECT_EQ(j["estimated"], 40);
+  EXPECT_EQ(j["not_ready"], 10);
+  EXPECT_EQ(j["not_ready_by_reason"]["filling"], 10);
+  EXPECT_EQ(j["refused"], 2);
+  EXPECT_EQ(j["refused_by_reason"]["rejected-not-finite"]["count"], 1);
+  EXPECT_EQ(j["refused_by_reason"]["rejected-not-finite"]["lines"][0], 52);
+  EXPECT_EQ(j["refused_by_reason"]["rejected-out-of-order"]["lines"][0], 53);
+  EXPECT_EQ(j["refused_by_reason"]["rejected-duplicate-time"]["count"], 0);
+  EXPECT_EQ(j["design"]["n"], 10);
+  EXPECT_EQ(j["design"]["order"], 1);
+  EXPECT_DOUBLE_EQ(j["design"]["ts_s"].get<double>(), 0.001);
+  EXPECT_EQ(j["design"]["ts_from"], "--ts");
+  EXPECT_EQ(Lines(Slurp(out)).size(), 53u);  // the CSV still went to the file
+
+  const RunResult to_stdout = Derivlab("estimate --input '" + in.string() +
+                                       "' --window 0.01 --ts 0.001 --json");
+  EXPECT_EQ(to_stdout.rc, 2);
+  EXPECT_NE(to_stdout.err.find("--json"), std::string::npos) << to_stdout.err;
+  EXPECT_NE(to_stdout.err.find("--output"), std::string::npos) << to_stdout.err;
+}
+
+TEST(CliEstimate, DelimiterAppliesToInputAndOutput) {
+  const fs::path in = WriteFile("semicolon.csv", EpochCsv(30, "\"time; s\";y", ';'));
+  const RunResult r = Derivlab("estimate --input '" + in.string() + "' --time-column 'time; s' "
+                               "--window 0.01 --ts 0.001 --delimiter ';'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 31u);
+  EXPECT_EQ(lines[0], "\"time; s\";y;t_eval;d1;status");
+  EXPECT_EQ(lines[1], "1735689600.123456;0;;;not-ready");
+  EXPECT_EQ(lines.back().substr(lines.back().rfind(';') + 1), "ready");
+
+  const fs::path tsv = WriteFile("tab.csv", EpochCsv(30, "t\ty", '\t'));
+  const RunResult tab = Derivlab("estimate --input '" + tsv.string() +
+                                 "' --window 0.01 --ts 0.001 --delimiter tab");
+  ASSERT_EQ(tab.rc, 0) << tab.err;
+  EXPECT_EQ(Lines(tab.out)[0], "t\ty\tt_eval\td1\tstatus");
+
+  for (const auto& [flag, shown] : {std::pair{"';;'", "';;'"}, std::pair{"'\"'", "'\"'"},
+                                    std::pair{"''", "''"}, std::pair{"'#'", "'#'"}}) {
+    const RunResult bad = Derivlab("estimate --input '" + in.string() +
+                                   "' --window 0.01 --delimiter " + flag);
+    EXPECT_EQ(bad.rc, 2) << flag;
+    EXPECT_NE(bad.err.find(std::string("--delimiter ") + shown), std::string::npos) << bad.err;
+  }
+  // A line break cannot be a delimiter (CLI11 trims one at either end of a value, leaving '').
+  const RunResult newline = Derivlab("estimate --input '" + in.string() +
+                                     "' --window 0.01 --delimiter \"$(printf 'a\\nb')\"");
+  EXPECT_EQ(newline.rc, 2);
+  EXPECT_NE(newline.err.find("--delimiter 'a\\nb'"), std::string::npos) << newline.err;
+}
+
+TEST(CliEstimate, QuotedFieldsAreReadOrRefusedWithTheLine) {
+  const fs::path good = WriteFile("quoted.csv",
+                                  "\"t\",\"y\",\"note, with comma\"\n"
+                                  "0,\"0\",\"said \"\"start\"\"\"\n"
+                                  "0.001,1,\"two\nlines\"\n"
+                                  "0.002,2,\n"
+                                  "0.003,3,x\n");
+  const RunResult r = Derivlab("estimate --input '" + good.string() + "' --window 0.002 --ts 0.001");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 5u);
+  const auto last = Fields(lines[4]);
+  EXPECT_EQ(last[0], "0.003");
+  EXPECT_EQ(last[2], "0.003");
+  EXPECT_EQ(last[4], "ready");
+  EXPECT_NEAR(std::stod(last[3]), 1000.0, 1e-9);
+
+  const fs::path open = WriteFile("open_quote.csv", "t,y\n0,0\n0.001,\"1\n0.002,2\n");
+  const RunResult o = Derivlab("estimate --input '" + open.string() + "' --window 0.002 --ts 0.001");
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_NE(o.err.find("open_quote.csv:3"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("never closed"), std::string::npos) << o.err;
+
+  const fs::path junk = WriteFile("junk_quote.csv", "t,y\n0,0\n0.001,\"1\"5\n");
+  const RunResult g = Derivlab("estimate --input '" + junk.string() + "' --window 0.002 --ts 0.001");
+  EXPECT_EQ(g.rc, 1);
+  EXPECT_NE(g.err.find("junk_quote.csv:3"), std::string::npos) << g.err;
+  EXPECT_NE(g.err.find("after its closing double quote"), std::string::npos) << g.err;
+}
+
+TEST(CliEstimate, SamplesDenserThanTsAreEstimated) {
+  // Samples every 1 ms with --ts 0.002: a window of 10·Ts = 20 ms holds 21 samples, not 11.
+  std::string text = "t,y\n";
+  for (int i = 0; i < 100; ++i) text += std::to_string(i * 0.001) + "," + std::to_string(7.0 * i * 0.001) + "\n";
+  const fs::path in = WriteFile("dense.csv", text);
+  const fs::path out = TempDir() / "dense_out.csv";
+  const auto j = Json(Derivlab("estimate --input '" + in.string() + "' --output '" + out.string() +
+                               "' --window 0.02 --ts 0.002 --json"));
+  EXPECT_EQ(j["estimated"], 80);
+  EXPECT_EQ(j["not_ready_by_reason"]["filling"], 20);
+  for (const auto& line : Lines(Slurp(out))) {
+    const auto f = Fields(line);
+    if (f[4] == "ready") {
+      EXPECT_NEAR(std::stod(f[3]), 7.0, 1e-6) << line;
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // chen
 
