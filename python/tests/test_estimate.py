@@ -108,6 +108,27 @@ def test_streaming_and_batch_agree(order, at):
     assert one.counters["accepted"] == t.size - 2
 
 
+@pytest.mark.parametrize("spacing", [0.5, "irregular"])
+def test_samples_denser_than_ts_fill_the_window(spacing):
+    """Samples closer together than ts: the window of n*ts holds more than n+1 of them, and
+    every estimate once the window is spanned equals numpy.polyfit on the samples in it."""
+    ts, n, order = 0.01, 10, 2
+    rng = np.random.default_rng(4)
+    steps = np.full(300, 0.5 * ts) if spacing == 0.5 else ts * rng.uniform(0.1, 0.9, 300)
+    t = 2.0 + np.cumsum(steps)
+    y = np.sin(3.0 * t) + 0.5 * t ** 2
+    d, t_eval, status = derivlab.Streaming(n=n, ts=ts, order=order).push_many(t, y)
+    spanned = t - t[0] >= n * ts - 0.01 * ts  # a sample at the window start, within 1% of ts
+    assert np.all(status[spanned] == "ready")
+    assert np.all(status[~spanned] == "not-ready")
+    for i in np.flatnonzero(spanned)[::7]:
+        win = t >= t[i] - n * ts - 0.01 * ts
+        win &= t <= t[i]
+        assert win.sum() > n + 1
+        assert d[i, 1] == pytest.approx(polyfit_derivative(t[win], y[win], order, 1, t[i]),
+                                        rel=1e-7, abs=1e-9)
+
+
 @pytest.mark.parametrize("call,needle", [
     (lambda: derivlab.estimate([0, 1, 2], [0, 1], window=1.0), "length"),
     (lambda: derivlab.estimate(np.zeros((3, 2)), np.zeros((3, 2)), window=1.0), "dimensional"),
