@@ -267,7 +267,7 @@ Refusal StreamingEstimator::Push(double t_s, double y) {
   // A full ring overwrites its oldest sample. When the samples left would no longer reach back
   // a whole window (samples closer together than Ts), grow instead, up to max_ring_.
   if (size_ == ring_.size() && size_ >= 2 && ring_.size() < max_ring_ &&
-         !CoversWindow(size_ - 1, t_s)) {
+      !CoversWindow(size_ - 1, t_s)) {
     Relayout(2 * ring_.size());
   }
   ++counters_.accepted;
