@@ -161,6 +161,61 @@ TEST(Streaming, AfterALongGapItIsNotReadyThenDegradedThenReady) {
   EXPECT_EQ(s.Current().status, EstimateStatus::kReady);
 }
 
+// Samples closer together than Ts (twice as dense, or irregular and denser): a window of n·Ts
+// holds more than n+1 samples, and the history must grow to span it. Until it does, the
+// estimate says why it is not ready.
+TEST(Streaming, SamplesDenserThanTsStillFillTheWindow) {
+  auto x = [](double t) { return 1.0 + 2.0 * t - 30.0 * t * t; };
+  auto dx = [](double t) { return 2.0 - 60.0 * t; };
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> spacing(0.1, 0.9);  // in units of Ts
+  for (const bool irregular : {false, true}) {
+    StreamingEstimator s(Config(2, 20));
+    double t = 0.0;
+    int ready = 0;
+    for (int i = 0; i < 400; ++i) {
+      t += (irregular ? spacing(rng) : 0.5) * kTs;
+      const Estimate& e = s.Update(t, x(t));
+      if (t < 20 * kTs - 1e-12) {
+        EXPECT_EQ(e.status, EstimateStatus::kNotReady) << i;
+        EXPECT_EQ(e.why, NotReady::kFilling) << i;
+        continue;
+      }
+      if (t < 21 * kTs) continue;  // the window reaches the first sample about now
+      ASSERT_EQ(e.status, EstimateStatus::kReady) << "irregular " << irregular << " i " << i;
+      EXPECT_EQ(e.why, NotReady::kNone);
+      EXPECT_GT(e.samples, 21);  // more than n+1 samples in the window
+      EXPECT_NEAR(e.d[1], dx(t), 1e-8) << i;
+      ++ready;
+    }
+    EXPECT_GT(ready, 200) << "irregular " << irregular;
+  }
+}
+
+// A stream so dense that the window would need more samples than the history may hold is not
+// ready, and says so, instead of growing without bound.
+TEST(Streaming, TooDenseForTheHistoryLimitSaysWhy) {
+  StreamConfig c = Config(1, 10);
+  c.max_samples_held = 64;
+  StreamingEstimator s(c);
+  for (int i = 0; i < 500; ++i) s.Update(i * 0.1 * kTs, 1.0);  // 101 samples per window
+  EXPECT_EQ(s.Current().status, EstimateStatus::kNotReady);
+  EXPECT_EQ(s.Current().why, NotReady::kTooDense);
+  EXPECT_STREQ(ToString(NotReady::kTooDense), "too-dense");
+  StreamConfig bad = Config(1, 10);
+  bad.max_samples_held = 0;
+  EXPECT_THROW(StreamingEstimator{bad}, std::invalid_argument);
+}
+
+TEST(Streaming, NotReadyAtStartUpSaysItIsFilling) {
+  StreamingEstimator s(Config(1, 10));
+  EXPECT_EQ(s.Current().why, NotReady::kFilling);
+  EXPECT_EQ(s.Update(0.0, 1.0).why, NotReady::kFilling);
+  for (int i = 1; i <= 10; ++i) s.Update(i * kTs, 1.0);
+  EXPECT_EQ(s.Current().why, NotReady::kNone);
+  EXPECT_STREQ(ToString(NotReady::kFilling), "filling");
+}
+
 // Hot swap: change order and window between two samples; the output has no gap and equals the
 // new design's FIR from the first sample after the change.
 TEST(Streaming, DesignChangeMidStreamHasNoGap) {
@@ -256,6 +311,46 @@ TEST(Batch, BadSamplesAreMarkedNotReady) {
   // 0.003 was lost: the window at 0.004 has a gap and is fitted on the actual times.
   EXPECT_EQ(r.status[6], EstimateStatus::kDegraded);
   EXPECT_NEAR(r.value[6], 1000.0, 1e-9);
+}
+
+// All derivatives d0..dM at once, and why each entry without an estimate has none.
+TEST(Batch, AllDerivativesAndWhyNotReady) {
+  auto x = [](double t) { return 1.0 + 2.0 * t - 30.0 * t * t; };
+  std::vector<double> t, y;
+  for (int i = 0; i < 60; ++i) {
+    t.push_back(i * kTs);
+    y.push_back(x(i * kTs));
+  }
+  t[30] = t[29];  // a duplicate: refused, with no NotReady reason of its own
+  const int n = 10;
+  for (const BatchMode mode : {BatchMode::kCausal, BatchMode::kOffline}) {
+    const BatchResult r = EstimateBatch(t, y, Config(2, n), 1, mode, true);
+    ASSERT_EQ(r.order, 2);
+    ASSERT_EQ(r.all.size(), 3 * t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (r.status[k] == EstimateStatus::kNotReady) {
+        EXPECT_TRUE(std::isnan(r.all[3 * k + 1])) << k;
+        continue;
+      }
+      EXPECT_EQ(r.why[k], NotReady::kNone);
+      const double te = r.t_s[k];
+      EXPECT_NEAR(r.all[3 * k + 0], x(te), 1e-9) << k;
+      EXPECT_NEAR(r.all[3 * k + 1], 2.0 - 60.0 * te, 1e-7) << k;
+      EXPECT_NEAR(r.all[3 * k + 2], -60.0, 1e-3) << k;
+      EXPECT_EQ(r.all[3 * k + 1], r.value[k]);
+    }
+    EXPECT_EQ(r.why[30], NotReady::kNone);
+    EXPECT_EQ(r.status[30], EstimateStatus::kNotReady);
+    if (mode == BatchMode::kCausal) {
+      EXPECT_EQ(r.why[0], NotReady::kFilling);
+      EXPECT_EQ(r.why[n - 1], NotReady::kFilling);
+      EXPECT_EQ(r.status[n], EstimateStatus::kReady);
+    } else {
+      EXPECT_EQ(r.why[59], NotReady::kPastTheEnd);
+      EXPECT_EQ(r.why[0], NotReady::kFilling);  // the window centred on it starts before t = 0
+    }
+  }
+  EXPECT_TRUE(EstimateBatch(t, y, Config(2, n), 1, BatchMode::kCausal).all.empty());
 }
 
 }  // namespace
