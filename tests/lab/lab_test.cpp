@@ -141,7 +141,11 @@ TEST(LabHotSwap, NoMissingSequenceNumbersAndTheNewDesignTakesOver) {
   EXPECT_NEAR(seg[2].back().predicted_delay_s, 0.025, 1e-12);
   const auto truth = col.Truth(0, 1);
   EXPECT_NEAR(BestShift(seg[0], truth, 60), 25, 2);
-  EXPECT_LT(BestShift(seg[1], truth, 60), 3);
+  // M = 2 has no T/2 delay, but on Chen's x1 its bias (the third-derivative term) is best
+  // matched by a shift of 1-4 samples, depending on which seconds of the orbit the segment holds
+  // (offline, `derivlab chen --duration 10 --noise 0.01 --seed 7`, every 2000-sample segment: 2
+  // or 3, once 4); where the swap falls is up to the real-time plant. Far from M = 1's 25.
+  EXPECT_LE(BestShift(seg[1], truth, 60), 5);
   EXPECT_NEAR(BestShift(seg[2], truth, 60), 25, 2);
   est.Signal(SIGTERM);
   ASSERT_TRUE(est.Wait(20));
