@@ -4,6 +4,9 @@
 //   BM_Batch       EstimateBatch over a recorded uniform signal (causal), per sample
 //   BM_FilterUniform FilterUniform (the j = 1 FIR over a uniform signal, Eigen dot), per sample
 //   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1)
+//   BM_Family/<f>  Differentiator::Push + Current of each family (differentiator.h), j = 1, at a
+//                  setting of its own (f: 0 ls M=2 n=50, 1 jacobi α=1 β=0 M=2 n=50, 2 kalman
+//                  r=3, 3 levant n_L=2, 4 butterworth order 2 at 20 Hz)
 // Run: derivlab_bench --benchmark_min_time=0.5 ; the per_sample counter (CPU time per sample)
 // is the figure.
 #include <cmath>
@@ -14,6 +17,7 @@
 #include <benchmark/benchmark.h>
 
 #include "derivlab/estimator/design.h"
+#include "derivlab/estimator/differentiator.h"
 #include "derivlab/estimator/streaming.h"
 
 namespace {
@@ -116,6 +120,38 @@ void BM_DirectFir(benchmark::State& state) {
   PerSample(state, samples);
 }
 
+void BM_Family(benchmark::State& state) {
+  using derivlab::estimator::Family;
+  derivlab::estimator::DifferentiatorSpec spec;
+  spec.family = static_cast<Family>(state.range(0));
+  spec.deriv = 1;
+  spec.ts_s = kTs;
+  spec.order = 2;
+  spec.n = 50;
+  spec.alpha = 1.0;
+  spec.chain_order = 3;
+  spec.q = 1e3;
+  spec.r_var = 1e-4;
+  spec.levant_order = 2;
+  spec.lipschitz = 100.0;
+  spec.filter_order = 2;
+  spec.cutoff_hz = 20.0;
+  const auto d = derivlab::estimator::MakeDifferentiator(spec);
+  state.SetLabel(derivlab::estimator::ToString(spec.family));
+  const auto& y = Signal();
+  std::int64_t k = 0;
+  for (; k < 2000; ++k) d->Push(k * kTs, y[k]);  // past every family's start-up
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    d->Push(static_cast<double>(k) * kTs, y[k & (kSignal - 1)]);
+    benchmark::DoNotOptimize(d->Current().d[1]);
+    ++k;
+    ++samples;
+  }
+  if (!d->Current().ready()) state.SkipWithError("not ready");
+  PerSample(state, samples);
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   for (int window : {51, 251, 1001}) {
     for (int order : {1, 2, 3}) b->Args({window, order});
@@ -128,3 +164,4 @@ BENCHMARK(BM_Stream)->Apply(Sizes);
 BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectFir)->Apply(Sizes);
+BENCHMARK(BM_Family)->DenseRange(0, 4);
