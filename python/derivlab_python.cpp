@@ -2,11 +2,13 @@
 // and the streaming estimator, on numpy arrays. Errors of the C++ library reach Python as
 // ValueError with the library's message; long computations run without the GIL.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -66,36 +68,67 @@ std::size_t OneDimensional(const Array& a, const char* name) {
   return static_cast<std::size_t>(a.shape(0));
 }
 
-std::vector<double> ToVector(const Array& a, const char* name) {
-  const std::size_t count = OneDimensional(a, name);
-  return {a.data(), a.data() + count};
-}
-
 py::array_t<double> ToArray(const std::vector<double>& v) {
   return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
-// The statuses as a numpy array of fixed-width strings (dtype "<U<longest>"), written straight
-// into its buffer: a Python str per sample, then numpy.array of the list, cost more than the
-// estimate itself (about 160 ns a sample).
-py::array Strings(const std::vector<const char*>& v) {
+// The status texts by code: an EstimateStatus value (0..2), then kStatusRefused + a Refusal.
+constexpr std::uint8_t kStatusRefused = 3;
+constexpr std::size_t kStatusCodes = kStatusRefused + 5;
+
+const char* StatusName(std::uint8_t code) {
+  if (code < kStatusRefused) return est::ToString(static_cast<est::EstimateStatus>(code));
+  return analysis::CsvStatus(static_cast<est::Refusal>(code - kStatusRefused));
+}
+
+// The status code of a pushed sample (the text of derivlab estimate's CSV).
+std::uint8_t StatusCode(est::Refusal r, const est::Estimate& e) {
+  return r == est::Refusal::kNone ? static_cast<std::uint8_t>(e.status)
+                                  : static_cast<std::uint8_t>(kStatusRefused + static_cast<int>(r));
+}
+
+// The statuses as a numpy array of fixed-width strings (dtype "<U<longest present>"), written
+// straight into its buffer, one precomputed UCS-4 row per code (a Python str per sample, then
+// numpy.array of the list, cost more than the estimate itself). Fills without the GIL. The
+// array is a view of a uint32 array (status.base), so it does not own its data.
+py::array Strings(const std::vector<std::uint8_t>& codes) {
+  std::array<bool, kStatusCodes> present{};
+  for (const std::uint8_t c : codes) present[c] = true;
   std::size_t width = 1;
-  for (const char* s : v) width = std::max(width, std::strlen(s));
-  py::array out(py::dtype("<U" + std::to_string(width)),
-                py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
-  auto* chars = static_cast<std::uint32_t*>(out.mutable_data());  // UCS-4, as numpy stores "U"
-  std::fill(chars, chars + v.size() * width, 0u);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (std::size_t k = 0; v[i][k] != '\0'; ++k) {
-      chars[i * width + k] = static_cast<unsigned char>(v[i][k]);
+  for (std::size_t c = 0; c < kStatusCodes; ++c) {
+    if (present[c]) width = std::max(width, std::strlen(StatusName(static_cast<std::uint8_t>(c))));
+  }
+  // Allocated as UCS-4 code points (numpy stores "U" so), then viewed as strings: numpy
+  // zero-fills a new "U" array with calloc, which on Linux costs a 4 KiB page fault per 114
+  // samples, while a numeric array of that size gets transparent huge pages.
+  py::array_t<std::uint32_t> buffer(static_cast<py::ssize_t>(codes.size() * width));
+  auto* chars = buffer.mutable_data();
+  py::array out = buffer.attr("view")(py::dtype("<U" + std::to_string(width)));
+  std::vector<std::uint32_t> rows(kStatusCodes * width, 0u);     // zero-padded, as numpy pads
+  for (std::size_t c = 0; c < kStatusCodes; ++c) {
+    const char* name = StatusName(static_cast<std::uint8_t>(c));
+    for (std::size_t k = 0; k < width && name[k] != '\0'; ++k) {
+      rows[c * width + k] = static_cast<unsigned char>(name[k]);
+    }
+  }
+  {
+    py::gil_scoped_release release;
+    const std::size_t bytes = width * sizeof(std::uint32_t);
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+      std::memcpy(chars + i * width, rows.data() + codes[i] * width, bytes);
     }
   }
   return out;
 }
 
-// The refusal of a sample as the status text of derivlab estimate's CSV.
-const char* Status(est::Refusal r, const est::Estimate& e) {
-  return r == est::Refusal::kNone ? est::ToString(e.status) : analysis::CsvStatus(r);
+// The status code of a RowEstimate's text (the general path of estimate).
+std::uint8_t CodeOf(const char* status) {
+  for (std::size_t c = 0; c < kStatusCodes; ++c) {
+    if (std::strcmp(status, StatusName(static_cast<std::uint8_t>(c))) == 0) {
+      return static_cast<std::uint8_t>(c);
+    }
+  }
+  throw std::logic_error(std::string("unknown status ") + status);
 }
 
 est::Design MakeDesign(int n, double ts_s, int deriv, std::optional<int> order, const At& at) {
@@ -107,19 +140,27 @@ est::Design MakeDesign(int n, double ts_s, int deriv, std::optional<int> order, 
   });
 }
 
+// True when every sample is finite and newer than the one before, so that no row is refused
+// (the rule of analysis::SortSignalRows, estimator::CheckSample against the newest used row)
+// and the used rows are the input itself.
+bool AllUsable(const double* t, const double* y, std::size_t count) {
+  if (count < 2) return false;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::optional<double> newest = k == 0 ? std::nullopt : std::optional(t[k - 1]);
+    if (est::CheckSample(t[k], y[k], newest) != est::Refusal::kNone) return false;
+  }
+  return true;
+}
+
 py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optional<int> order,
                    double window_s, std::optional<At> at, const std::string& mode,
                    std::optional<double> ts_s) {
-  analysis::CsvColumns columns;
-  columns.source = "estimate";
-  columns.names = {"t", "y"};
-  columns.values = {ToVector(t_in, "t"), ToVector(y_in, "y")};
-  if (columns.values[0].size() != columns.values[1].size()) {
-    throw py::value_error("t and y differ in length: " + std::to_string(columns.values[0].size()) +
-                          " and " + std::to_string(columns.values[1].size()));
+  // Read in place (no copy): forcecast made them contiguous doubles already.
+  const std::size_t count = OneDimensional(t_in, "t"), y_count = OneDimensional(y_in, "y");
+  if (count != y_count) {
+    throw py::value_error("t and y differ in length: " + std::to_string(count) + " and " +
+                          std::to_string(y_count));
   }
-  columns.lines.resize(columns.values[0].size());
-  for (std::size_t r = 0; r < columns.lines.size(); ++r) columns.lines[r] = r + 1;
   est::BatchMode batch_mode = est::BatchMode::kCausal;
   if (mode == "offline") {
     batch_mode = est::BatchMode::kOffline;
@@ -131,43 +172,70 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
   if (!(window_s > 0.0) || !std::isfinite(window_s)) {
     throw py::value_error("window " + derivlab::text::Num(window_s) + " s is not positive and finite");
   }
-  std::vector<analysis::RowEstimate> rows;
+  // One entry per input row, written straight into the numpy arrays: every extra copy of a
+  // million samples costs page faults.
+  py::array_t<double> value(static_cast<py::ssize_t>(count));
+  py::array_t<double> t_eval(static_cast<py::ssize_t>(count));
+  std::vector<std::uint8_t> status(count);
   {
+    const double* t = t_in.data();
+    const double* y = y_in.data();
+    double* out_value = value.mutable_data();
+    double* out_t = t_eval.mutable_data();
     py::gil_scoped_release release;
-    rows = ValueErrors([&] {
-      analysis::SignalRows signal = analysis::SortSignalRows(columns, "t", "y");
-      est::StreamConfig config;
-      config.order = order.value_or(deriv);
-      est::ValidateDerivOrder(deriv, config.order);
-      if (ts_s) {
-        config.ts_s = *ts_s;
-        config.n = est::DesignSpec::SamplesForWindow(window_s, *ts_s);
-      } else {
-        config.ts_s = analysis::MedianSpacing(signal.used_t_s);
-        const std::optional<int> n = analysis::SamplesOnSpacing(window_s, config.ts_s);
-        if (!n) {
-          throw std::invalid_argument(
-              "window " + derivlab::text::Num(window_s) + " s is not a whole number of the "
-              "median sample spacing " + derivlab::text::Num(config.ts_s) + " s; pass ts");
+    ValueErrors([&] {
+      // The design on the used times (the median spacing when ts is not given).
+      auto configure = [&](std::span<const double> used_t_s) {
+        est::StreamConfig config;
+        config.order = order.value_or(deriv);
+        est::ValidateDerivOrder(deriv, config.order);
+        if (ts_s) {
+          config.ts_s = *ts_s;
+          config.n = est::DesignSpec::SamplesForWindow(window_s, *ts_s);
+        } else {
+          config.ts_s = analysis::MedianSpacing({used_t_s.begin(), used_t_s.end()});
+          const std::optional<int> n = analysis::SamplesOnSpacing(window_s, config.ts_s);
+          if (!n) {
+            throw std::invalid_argument(
+                "window " + derivlab::text::Num(window_s) + " s is not a whole number of the "
+                "median sample spacing " + derivlab::text::Num(config.ts_s) + " s; pass ts");
+          }
+          config.n = *n;
         }
-        config.n = *n;
+        config.at = ParseAt(at.value_or(At{"end"}), config.n * config.ts_s);
+        config.Validate();
+        return config;
+      };
+      if (batch_mode == est::BatchMode::kCausal && AllUsable(t, y, count)) {
+        // Fast path, the same computation as the general one below when no row is refused
+        // (estimator::EstimateBatch, causal, then analysis::RowEstimates) without its copies.
+        est::StreamingEstimator stream(configure({t, count}));
+        for (std::size_t k = 0; k < count; ++k) {
+          const est::Refusal refusal = stream.Push(t[k], y[k]);
+          if (refusal != est::Refusal::kNone) throw std::logic_error("estimate: a usable row refused");
+          const est::Estimate& e = stream.Current();
+          status[k] = static_cast<std::uint8_t>(e.ready() ? e.status : est::EstimateStatus::kNotReady);
+          out_value[k] = e.ready() ? e.d[deriv] : NAN;
+          out_t[k] = e.ready() ? e.t_s : NAN;
+        }
+        return;
       }
-      config.at = ParseAt(at.value_or(At{"end"}), config.n * config.ts_s);
-      config.Validate();
-      return analysis::RowEstimates(analysis::EstimateSignal(
+      analysis::CsvColumns columns;
+      columns.source = "estimate";
+      columns.names = {"t", "y"};
+      columns.values = {std::vector<double>(t, t + count), std::vector<double>(y, y + count)};
+      columns.lines.resize(count);
+      for (std::size_t r = 0; r < count; ++r) columns.lines[r] = r + 1;
+      analysis::SignalRows signal = analysis::SortSignalRows(columns, "t", "y");
+      const est::StreamConfig config = configure(signal.used_t_s);
+      const std::vector<analysis::RowEstimate> rows = analysis::RowEstimates(analysis::EstimateSignal(
           std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
+      for (std::size_t r = 0; r < count; ++r) {
+        out_value[r] = rows[r].value;
+        out_t[r] = rows[r].t_eval_s;
+        status[r] = CodeOf(rows[r].status);
+      }
     });
-  }
-  // Straight into the numpy arrays: every extra copy of a million samples costs page faults.
-  py::array_t<double> value(static_cast<py::ssize_t>(rows.size()));
-  py::array_t<double> t_eval(static_cast<py::ssize_t>(rows.size()));
-  std::vector<const char*> status(rows.size());
-  double* out_value = value.mutable_data();
-  double* out_t = t_eval.mutable_data();
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    out_value[r] = rows[r].value;
-    out_t[r] = rows[r].t_eval_s;
-    status[r] = rows[r].status;
   }
   return py::make_tuple(value, t_eval, Strings(status));
 }
@@ -199,7 +267,7 @@ class Streaming {
       for (int k = 0; k <= m; ++k) d[k] = e.d[k];
       t_eval = e.t_s;
     }
-    return py::make_tuple(ToArray(d), t_eval, Status(refusal, e));
+    return py::make_tuple(ToArray(d), t_eval, StatusName(StatusCode(refusal, e)));
   }
 
   py::tuple PushMany(const Array& t_in, const Array& y_in) {
@@ -212,7 +280,7 @@ class Streaming {
     const int m = estimator_.config().order;
     py::array_t<double> d({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(m + 1)});
     py::array_t<double> t_eval(static_cast<py::ssize_t>(count));
-    std::vector<const char*> status(count);
+    std::vector<std::uint8_t> status(count);
     {
       const double* t = t_in.data();
       const double* y = y_in.data();
@@ -223,9 +291,15 @@ class Streaming {
         est::Refusal refusal = est::Refusal::kNone;
         const est::Estimate& e = estimator_.Update(t[i], y[i], &refusal);
         const bool ok = refusal == est::Refusal::kNone && e.ready();
-        for (int k = 0; k <= m; ++k) out[i * (m + 1) + k] = ok ? e.d[k] : NAN;
-        out_t[i] = ok ? e.t_s : NAN;
-        status[i] = Status(refusal, e);
+        double* row = out + i * static_cast<std::size_t>(m + 1);
+        if (ok) {
+          std::copy_n(e.d.begin(), m + 1, row);
+          out_t[i] = e.t_s;
+        } else {
+          std::fill_n(row, m + 1, NAN);
+          out_t[i] = NAN;
+        }
+        status[i] = StatusCode(refusal, e);
       }
     }
     return py::make_tuple(d, t_eval, Strings(status));
