@@ -148,3 +148,53 @@ def test_samples_denser_than_ts_fill_the_window(spacing):
 def test_bad_input_raises_value_error(call, needle):
     with pytest.raises(ValueError, match=needle):
         call()
+
+
+@pytest.mark.parametrize("order,deriv,at,ts", [(1, 1, None, 0.01), (2, 1, "center", 0.01),
+                                               (3, 2, 0.05, None), (2, 0, None, None)])
+def test_estimate_without_refused_rows_equals_the_general_path_bit_for_bit(order, deriv, at, ts):
+    """Input with no refused row takes the fast path (no sorting or copies); the same input with
+    a NaN, a duplicate and an out-of-order row added takes the general one. A refused row leaves
+    the estimator as it was, so every other row must come out exactly the same, in value,
+    instant and status, gaps (degraded windows) and start-up included."""
+    n = 12
+    # Without ts the window must be a whole number of the median spacing: little jitter then.
+    t, y = jittered(count=300, ts=0.01, jitter=0.3 if ts else 1e-4)
+    t = np.concatenate([t[:150], t[150:] + 0.05])  # a gap: degraded estimates after it
+    kwargs = {} if at is None else {"at": at}
+    fast = derivlab.estimate(t, y, deriv=deriv, order=order, window=n * 0.01, ts=ts, **kwargs)
+    t2, y2 = list(t), list(y)
+    for k, (tk, yk) in ((200, (t[199] - 0.003, 1.0)),   # older than the row before
+                        (100, (t[99], 2.0)),             # the same time as the row before
+                        (40, (t[39] + 0.001, np.nan))):  # not finite
+        t2.insert(k, tk)
+        y2.insert(k, yk)
+    general = derivlab.estimate(np.array(t2), np.array(y2), deriv=deriv, order=order,
+                                window=n * 0.01, ts=ts, **kwargs)
+    inserted = [40, 101, 202]  # where the three rows ended up
+    assert list(general[2][inserted]) == ["rejected-not-finite", "rejected-duplicate-time",
+                                          "rejected-out-of-order"]
+    kept = np.setdiff1d(np.arange(len(t2)), inserted)
+    assert set(fast[2]) == {"not-ready", "ready", "degraded"}
+    for a, b in zip(fast, general):
+        np.testing.assert_array_equal(a, b[kept])  # NaN where NaN, every other value equal
+    assert np.array_equal(fast[0].view(np.uint64), general[0][kept].view(np.uint64))
+    assert fast[2].dtype == np.dtype("<U9") and general[2].dtype == np.dtype("<U23")
+    assert np.all(fast[2] == general[2][kept])
+
+
+def test_push_many_equals_push_bit_for_bit_with_every_status():
+    ts, n, order = 0.01, 12, 2
+    t, y = jittered(count=300, ts=ts)
+    t = np.concatenate([t[:150], t[150:] + 0.05]).copy()
+    y = y.copy()
+    y[40], t[100], t[200] = np.nan, t[99], t[199] - 0.003
+    d, t_eval, status = derivlab.Streaming(n=n, ts=ts, order=order).push_many(t, y)
+    one = derivlab.Streaming(n=n, ts=ts, order=order)
+    rows = [one.push(t[i], y[i]) for i in range(t.size)]
+    assert np.array_equal(d.view(np.uint64), np.array([r[0] for r in rows]).view(np.uint64))
+    assert np.array_equal(t_eval.view(np.uint64), np.array([r[1] for r in rows]).view(np.uint64))
+    assert list(status) == [r[2] for r in rows]
+    assert {"not-ready", "ready", "degraded", "rejected-not-finite", "rejected-duplicate-time",
+            "rejected-out-of-order"} == set(status)
+    assert status.dtype == np.dtype("<U23")
