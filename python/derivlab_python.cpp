@@ -113,9 +113,20 @@ py::array Strings(const std::vector<std::uint8_t>& codes) {
   }
   {
     py::gil_scoped_release release;
+    // Runs of one status (the "ready" rows of a whole record) are filled by doubling copies:
+    // a few large memcpy calls instead of one per row.
     const std::size_t bytes = width * sizeof(std::uint32_t);
-    for (std::size_t i = 0; i < codes.size(); ++i) {
-      std::memcpy(chars + i * width, rows.data() + codes[i] * width, bytes);
+    for (std::size_t i = 0; i < codes.size();) {
+      std::size_t end = i + 1;
+      while (end < codes.size() && codes[end] == codes[i]) ++end;
+      std::uint32_t* run = chars + i * width;
+      std::memcpy(run, rows.data() + codes[i] * width, bytes);
+      for (std::size_t filled = 1; filled < end - i;) {
+        const std::size_t more = std::min(filled, end - i - filled);
+        std::memcpy(run + filled * width, run, more * bytes);
+        filled += more;
+      }
+      i = end;
     }
   }
   return out;
