@@ -223,9 +223,12 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
         est::StreamingEstimator stream(configure({t, count}));
         for (std::size_t k = 0; k < count; ++k) {
           const est::Refusal refusal = stream.Push(t[k], y[k]);
-          if (refusal != est::Refusal::kNone) throw std::logic_error("estimate: a usable row refused");
+          if (refusal != est::Refusal::kNone) {
+            throw std::logic_error("estimate: a usable row was refused");
+          }
           const est::Estimate& e = stream.Current();
-          status[k] = static_cast<std::uint8_t>(e.ready() ? e.status : est::EstimateStatus::kNotReady);
+          status[k] = static_cast<std::uint8_t>(e.ready() ? e.status
+                                                          : est::EstimateStatus::kNotReady);
           out_value[k] = e.ready() ? e.d[deriv] : NAN;
           out_t[k] = e.ready() ? e.t_s : NAN;
         }
@@ -239,8 +242,9 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
       for (std::size_t r = 0; r < count; ++r) columns.lines[r] = r + 1;
       analysis::SignalRows signal = analysis::SortSignalRows(columns, "t", "y");
       const est::StreamConfig config = configure(signal.used_t_s);
-      const std::vector<analysis::RowEstimate> rows = analysis::RowEstimates(analysis::EstimateSignal(
-          std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
+      const std::vector<analysis::RowEstimate> rows =
+          analysis::RowEstimates(analysis::EstimateSignal(
+              std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
       for (std::size_t r = 0; r < count; ++r) {
         out_value[r] = rows[r].value;
         out_t[r] = rows[r].t_eval_s;
