@@ -15,5 +15,5 @@ target_include_directories(derivlab_lab PUBLIC include)
 target_link_libraries(derivlab_lab
   PUBLIC derivlab::pendulum derivlab::process derivlab::config derivlab::config_proto
          nlohmann_json::nlohmann_json derivlab::dds derivlab::msg derivlab::monitor
-  PRIVATE derivlab::estimator derivlab::plot derivlab::text derivlab::service)
+  PRIVATE derivlab::estimator derivlab::plot derivlab::text derivlab::service derivlab::version)
 add_library(derivlab::lab ALIAS derivlab_lab)

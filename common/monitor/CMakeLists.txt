@@ -10,7 +10,7 @@ add_library(derivlab_monitor STATIC
   src/report.cpp)
 target_include_directories(derivlab_monitor PUBLIC include)
 target_link_libraries(derivlab_monitor PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE derivlab::plot)
+                      PRIVATE derivlab::plot derivlab::version)
 add_library(derivlab::monitor ALIAS derivlab_monitor)
 
 # The monitor service's settings from its protobuf config, validated (no DDS).

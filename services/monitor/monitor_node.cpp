@@ -266,6 +266,7 @@ void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
   }
   services_[name] = {{"service", name},
                      {"kind", msg::GetName(h.kind)},
+                     {"version", msg::GetName(h.version)},
                      {"pid", h.pid},
                      {"state", msg::ServiceStateName(h.state)},
                      {"uptime_s", h.uptime_s},

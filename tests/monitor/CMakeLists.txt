@@ -3,7 +3,7 @@ derivlab_gtest(derivlab_monitor_test
   SOURCES latency_stats_test.cpp timing_figures_test.cpp alignment_test.cpp variant_tracker_test.cpp report_test.cpp
           monitor_test.cpp truth_store_test.cpp settings_test.cpp
   LIBS derivlab::monitor derivlab::monitor_settings derivlab::config derivlab::plot
-       nlohmann_json::nlohmann_json
+       nlohmann_json::nlohmann_json derivlab::version
   LABELS monitor unit)
 
 # Real processes on loopback DDS (and a derivlab/variant_summary reader in the test); each test
@@ -11,7 +11,7 @@ derivlab_gtest(derivlab_monitor_test
 # 2-core machine.
 derivlab_gtest(derivlab_monitor_lab_test
   SOURCES monitor_lab_test.cpp
-  LIBS nlohmann_json::nlohmann_json derivlab::dds derivlab::msg
+  LIBS nlohmann_json::nlohmann_json derivlab::dds derivlab::msg derivlab::version
   LABELS monitor lab multiprocess
   TIMEOUT 240
   SERIAL)

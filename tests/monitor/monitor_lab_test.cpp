@@ -19,6 +19,7 @@
 
 #include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
+#include "derivlab/version.h"
 #include "derivlab/msg/topics.h"
 #include "lab_process.h"
 
@@ -226,7 +227,9 @@ TEST(MonitorLab, EveryVariantsSummaryIsPublishedWhileRunningAndFinallyAsInTheRep
     reader.Take([&](const derivlab_msg_VariantSummary& v, const dds::SampleInfo& info) {
       if (!info.valid_data) return;
       const std::string id(msg::GetName(v.variant_id));
-      if (newest.count(id)) EXPECT_GE(v.seq, newest[id].seq) << id;
+      if (newest.count(id)) {
+        EXPECT_GE(v.seq, newest[id].seq) << id;
+      }
       newest[id] = v;
       if (!v.final_summary) ++running[id];
     });
@@ -248,6 +251,10 @@ TEST(MonitorLab, EveryVariantsSummaryIsPublishedWhileRunningAndFinallyAsInTheRep
   EXPECT_GE(running["m2"], 1) << lab.Logs();
   ASSERT_TRUE(report.contains("variants")) << lab.Logs();
   ASSERT_EQ(newest.size(), 2u) << lab.Logs();
+  // Which derivlab wrote the report, and which each service runs (from its health messages).
+  EXPECT_EQ(report["derivlab_version"], kVersion);
+  ASSERT_FALSE(report["services"].empty()) << report.dump(1);
+  for (const auto& s : report["services"]) EXPECT_EQ(s["version"], kVersion) << s.dump();
   for (const char* id : {"m1", "m2"}) {
     SCOPED_TRACE(id);
     const derivlab_msg_VariantSummary& v = newest.at(id);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "derivlab/plot/plot.h"
+#include "derivlab/version.h"
 #include "synthetic.h"
 
 namespace derivlab::monitor {
@@ -43,6 +44,7 @@ TEST(Report, JsonCarriesEveryRequiredFieldWithNullForUnknown) {
   m.OnEstimate("orphan", "nothing", e);
   const auto j = ReportJson(m.Summaries(), {{"duration_s", 4.0}});
   EXPECT_EQ(j.at("duration_s"), 4.0);
+  EXPECT_EQ(j.at("derivlab_version"), kVersion);  // which derivlab wrote it
   ASSERT_EQ(j.at("variants").size(), 3u);
   for (const char* key :
        {"id", "deriv", "order", "window_s", "received", "rmse", "delay_measured_s",

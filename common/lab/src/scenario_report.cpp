@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "derivlab/plot/plot.h"
+#include "derivlab/version.h"
 
 namespace derivlab::lab {
 namespace {
@@ -232,6 +233,7 @@ ScenarioReport ScenarioReport::From(const ScenarioReportInputs& in) {
 json ScenarioReport::ToJson() const {
   const pd::FaultReport& d = decision;
   json j;
+  j["derivlab_version"] = kVersion;
   j["mode"] = mode;
   j["seed"] = seed;
   j["fault_injected"] = fault_injected;

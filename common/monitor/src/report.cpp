@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "derivlab/plot/plot.h"
+#include "derivlab/version.h"
 
 namespace derivlab::monitor {
 namespace {
@@ -115,6 +116,7 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
   }
   nlohmann::json out = extra.is_object() ? extra : nlohmann::json::object();
   out["variants"] = list;
+  out["derivlab_version"] = kVersion;
   return out;
 }
 

@@ -226,6 +226,7 @@ void Service::PublishHealth() {
   derivlab_msg_ServiceHealth h{};
   msg::SetName(h.service, options_.name);
   msg::SetName(h.kind, options_.kind);
+  msg::SetName(h.version, kVersion);
   h.pid = static_cast<int32_t>(getpid());
   h.state = static_cast<derivlab_msg_ServiceState>(health_.state.load());
   h.uptime_s = uptime_s();
