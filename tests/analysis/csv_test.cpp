@@ -151,7 +151,7 @@ TEST(CsvDelimiter, OneCharacterThatCannotBeConfused) {
   EXPECT_EQ(ParseCsvDelimiter("tab"), '\t');
   EXPECT_EQ(ParseCsvDelimiter("\\t"), '\t');
   EXPECT_EQ(ParseCsvDelimiter("\t"), '\t');
-  for (const char* bad : {"", ";;", "\"", "\n", "\r", "#"}) {
+  for (const char* bad : {"", ";;", "\"", "\n", "\r", "#", ".", "5", "e", "n", "-", "+"}) {
     EXPECT_THROW(ParseCsvDelimiter(bad), std::invalid_argument) << bad;
   }
 }

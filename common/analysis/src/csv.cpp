@@ -1,6 +1,7 @@
 #include "derivlab/analysis/csv.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cstdlib>
 #include <cmath>
@@ -59,6 +60,11 @@ char ParseCsvDelimiter(std::string_view text) {
   if (c == '\n' || c == '\r') throw std::invalid_argument("is a line break, which ends records");
   if (c == '\0') throw std::invalid_argument("is a NUL character");
   if (c == '#') throw std::invalid_argument("is '#', which starts a comment line");
+  // A character that can be part of a number would split numbers silently ("0.5" at '.').
+  if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-') {
+    throw std::invalid_argument(std::string("is '") + c +
+                                "', which can be part of a number (digits, letters, '.', '+', '-')");
+  }
   return c;
 }
 
