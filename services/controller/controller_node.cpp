@@ -536,8 +536,11 @@ int ControllerNode::Run(double duration_s) {
   const auto wait_start = std::chrono::steady_clock::now();
   const double budget_s = service::EventWriter::EndAckTimeoutS(reason);
   timing_.WaitForAcks(budget_s);
+  // ENDED goes out after the timing's acks (a reader that stops at ENDED has the timing), and
+  // keeps at least the short wait even when a dead timing reader used up the budget.
   const double left_s =
-      std::max(0.0, budget_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_start).count());
+      std::max(service::EventWriter::kLostPeerAckTimeoutS,
+               budget_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_start).count());
   if (end_) return events_.Ended(reason, end_why_, kNaN, left_s);
   if (reason == service::EndReason::kCompleted) {
     return events_.Ended(reason, fmt::format("sequence done after {} commands", cmd_seq_), kNaN, left_s);
