@@ -15,15 +15,6 @@ namespace {
 
 constexpr double kUniformTolerance = 1e-6;  // of Ts, as StreamConfig's default
 
-const DifferentiatorSpec& Checked(const DifferentiatorSpec& spec) {
-  if (spec.family != Family::kButterworth) {
-    throw std::invalid_argument(std::string("butterworth: family ") + ToString(spec.family) +
-                                " is not butterworth");
-  }
-  spec.Validate();
-  return spec;
-}
-
 double Binomial(int n, int k) {
   double b = 1.0;
   for (int i = 1; i <= k; ++i) b = b * (n - k + i) / i;
@@ -90,7 +81,7 @@ std::vector<SecondOrderSection> ButterworthSections(int order, double cutoff_hz,
 }
 
 ButterworthDifferentiator::ButterworthDifferentiator(const DifferentiatorSpec& spec)
-    : spec_(Checked(spec)),
+    : spec_(CheckedFor(Family::kButterworth, spec)),
       sections_(ButterworthSections(spec_.filter_order, spec_.cutoff_hz, spec_.ts_s)),
       states_(sections_.size()) {}
 
@@ -119,13 +110,7 @@ void ButterworthDifferentiator::SteadyState(double x) {
 Refusal ButterworthDifferentiator::Push(double t_s, double y) {
   const bool any = accepted_ > 0;
   const Refusal refusal = CheckSample(t_s, y, any ? std::optional(t_[0]) : std::nullopt);
-  switch (refusal) {
-    case Refusal::kNone: break;
-    case Refusal::kNonFinite: ++counters_.rejected_non_finite; return refusal;
-    case Refusal::kDuplicate: ++counters_.rejected_duplicate; return refusal;
-    case Refusal::kOutOfOrder: ++counters_.rejected_out_of_order; return refusal;
-    case Refusal::kNoChannel: return refusal;
-  }
+  if (CountRefusal(refusal, counters_)) return refusal;
   if (!any) {
     SteadyState(y);
   } else if (t_s - t_[0] > 1.5 * spec_.ts_s) {
@@ -188,7 +173,7 @@ const Estimate& ButterworthDifferentiator::Current() {
 }
 
 void ButterworthDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
-  Checked(spec);
+  CheckedFor(Family::kButterworth, spec);
   auto sections = ButterworthSections(spec.filter_order, spec.cutoff_hz, spec.ts_s);
   spec_ = spec;
   sections_ = std::move(sections);

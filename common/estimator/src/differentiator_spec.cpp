@@ -152,4 +152,24 @@ std::string DifferentiatorSpec::ParamsText() const {
   return "";
 }
 
+const DifferentiatorSpec& CheckedFor(Family f, const DifferentiatorSpec& spec) {
+  if (spec.family != f) {
+    throw std::invalid_argument(std::string(ToString(f)) + ": family " + ToString(spec.family) +
+                                " is not " + ToString(f));
+  }
+  spec.Validate();
+  return spec;
+}
+
+bool CountRefusal(Refusal r, StreamCounters& counters) {
+  switch (r) {
+    case Refusal::kNone: return false;
+    case Refusal::kNonFinite: ++counters.rejected_non_finite; break;
+    case Refusal::kDuplicate: ++counters.rejected_duplicate; break;
+    case Refusal::kOutOfOrder: ++counters.rejected_out_of_order; break;
+    case Refusal::kNoChannel: break;  // not a verdict on a (time, value) sample
+  }
+  return true;
+}
+
 }  // namespace derivlab::estimator

@@ -11,15 +11,6 @@ namespace {
 
 constexpr double kUniformTolerance = 1e-6;  // of Ts, as StreamConfig's default
 
-const DifferentiatorSpec& Checked(const DifferentiatorSpec& spec) {
-  if (spec.family != Family::kJacobi) {
-    throw std::invalid_argument(std::string("jacobi: family ") + ToString(spec.family) +
-                                " is not jacobi");
-  }
-  spec.Validate();
-  return spec;
-}
-
 /// Samples held: the window's n+1 and two more, so that a jittered window still finds a sample
 /// at or before its start.
 std::size_t Capacity(const DifferentiatorSpec& spec) {
@@ -43,7 +34,7 @@ std::vector<double> JacobiSampleWeights(int n, double alpha, double beta) {
 }
 
 std::vector<std::vector<double>> JacobiFirWeights(const DifferentiatorSpec& spec) {
-  Checked(spec);
+  CheckedFor(Family::kJacobi, spec);
   std::vector<double> t(static_cast<std::size_t>(spec.n) + 1);
   for (int i = 0; i <= spec.n; ++i) t[i] = i * spec.ts_s;
   const std::vector<double> w = JacobiSampleWeights(spec.n, spec.alpha, spec.beta);
@@ -51,7 +42,7 @@ std::vector<std::vector<double>> JacobiFirWeights(const DifferentiatorSpec& spec
 }
 
 JacobiDifferentiator::JacobiDifferentiator(const DifferentiatorSpec& spec)
-    : spec_(Checked(spec)), fir_(JacobiFirWeights(spec_)) {
+    : spec_(CheckedFor(Family::kJacobi, spec)), fir_(JacobiFirWeights(spec_)) {
   Resize(Capacity(spec_));
 }
 
@@ -70,13 +61,7 @@ void JacobiDifferentiator::Resize(std::size_t capacity) {
 
 Refusal JacobiDifferentiator::Push(double t_s, double y) {
   const Refusal refusal = CheckSample(t_s, y, size_ > 0 ? std::optional(last_t_) : std::nullopt);
-  switch (refusal) {
-    case Refusal::kNone: break;
-    case Refusal::kNonFinite: ++counters_.rejected_non_finite; return refusal;
-    case Refusal::kDuplicate: ++counters_.rejected_duplicate; return refusal;
-    case Refusal::kOutOfOrder: ++counters_.rejected_out_of_order; return refusal;
-    case Refusal::kNoChannel: return refusal;
-  }
+  if (CountRefusal(refusal, counters_)) return refusal;
   if (size_ > 0) {
     const double dt = t_s - last_t_;
     if (std::abs(dt - spec_.ts_s) <= kUniformTolerance * spec_.ts_s) {
@@ -183,7 +168,7 @@ const Estimate& JacobiDifferentiator::Current() {
 }
 
 void JacobiDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
-  Checked(spec);
+  CheckedFor(Family::kJacobi, spec);
   auto fir = JacobiFirWeights(spec);
   const bool ts_changed = spec.ts_s != spec_.ts_s;
   spec_ = spec;

@@ -10,16 +10,6 @@
 namespace derivlab::estimator {
 namespace {
 
-[[noreturn]] void Bad(const std::string& what) { throw std::invalid_argument("kalman: " + what); }
-
-// The family, then DifferentiatorSpec::Validate: one validation of every family's fields.
-void CheckSpec(const DifferentiatorSpec& spec) {
-  if (spec.family != Family::kKalman) {
-    Bad(std::string("family ") + ToString(spec.family) + " is not kalman");
-  }
-  spec.Validate();
-}
-
 double Factorial(int k) {
   double f = 1.0;
   for (int i = 2; i <= k; ++i) f *= i;
@@ -171,7 +161,7 @@ KalmanSteady KalmanSteadyState(const DifferentiatorSpec& spec) {
   DifferentiatorSpec s = spec;
   s.family = Family::kKalman;
   s.deriv = 0;  // the steady state does not depend on j
-  CheckSpec(s);
+  CheckedFor(Family::kKalman, s);
   const int r = s.chain_order;
   const ScaledSteady sc = SolveScaled(r, Lambda(s));
   KalmanSteady out;
@@ -194,7 +184,7 @@ std::unique_ptr<Differentiator> MakeKalman(const DifferentiatorSpec& spec) {
 }
 
 KalmanDifferentiator::KalmanDifferentiator(const DifferentiatorSpec& spec) : spec_(spec) {
-  CheckSpec(spec_);
+  CheckedFor(Family::kKalman, spec_);
   r_ = spec_.chain_order;
   Rebuild();
 }
@@ -220,7 +210,7 @@ void KalmanDifferentiator::Reset() {
 }
 
 void KalmanDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
-  CheckSpec(spec);  // throws, leaving the old spec in force
+  CheckedFor(Family::kKalman, spec);  // throws, leaving the old spec in force
   if (spec.chain_order != r_) {
     Reset();
   } else if (initialised_) {
@@ -242,13 +232,7 @@ void KalmanDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
 
 Refusal KalmanDifferentiator::Push(double t_s, double y) {
   const Refusal refusal = CheckSample(t_s, y, last_t_);
-  switch (refusal) {
-    case Refusal::kNone: break;
-    case Refusal::kNonFinite: ++counters_.rejected_non_finite; return refusal;
-    case Refusal::kDuplicate: ++counters_.rejected_duplicate; return refusal;
-    case Refusal::kOutOfOrder: ++counters_.rejected_out_of_order; return refusal;
-    case Refusal::kNoChannel: return refusal;
-  }
+  if (CountRefusal(refusal, counters_)) return refusal;
   if (last_t_ && t_s - *last_t_ > 1.5 * spec_.ts_s) ++counters_.gaps;
   ++counters_.accepted;
   ++samples_;

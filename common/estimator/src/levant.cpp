@@ -13,16 +13,6 @@ namespace {
 
 constexpr int kMaxLevantOrder = 5;
 
-[[noreturn]] void Bad(const std::string& what) { throw std::invalid_argument("levant: " + what); }
-
-// The family, then DifferentiatorSpec::Validate: one validation of every family's fields.
-void CheckSpec(const DifferentiatorSpec& spec) {
-  if (spec.family != Family::kLevant) {
-    Bad(std::string("family ") + ToString(spec.family) + " is not levant");
-  }
-  spec.Validate();
-}
-
 std::vector<double> LambdasFor(const DifferentiatorSpec& spec) {
   if (!spec.lambdas.empty()) return spec.lambdas;
   return {kLevantLambdas, kLevantLambdas + spec.levant_order + 1};
@@ -39,7 +29,7 @@ std::unique_ptr<Differentiator> MakeLevant(const DifferentiatorSpec& spec) {
 }
 
 LevantDifferentiator::LevantDifferentiator(const DifferentiatorSpec& spec) : spec_(spec) {
-  CheckSpec(spec_);
+  CheckedFor(Family::kLevant, spec_);
   lambdas_ = LambdasFor(spec_);
   z_.assign(spec_.levant_order + 1, 0.0);
 }
@@ -54,7 +44,7 @@ void LevantDifferentiator::Reset() {
 }
 
 void LevantDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
-  CheckSpec(spec);  // throws, leaving the old spec in force
+  CheckedFor(Family::kLevant, spec);  // throws, leaving the old spec in force
   if (spec.levant_order != spec_.levant_order) {
     z_.resize(spec.levant_order + 1, 0.0);
     warm_ = 0;
@@ -67,13 +57,7 @@ void LevantDifferentiator::Reconfigure(const DifferentiatorSpec& spec) {
 
 Refusal LevantDifferentiator::Push(double t_s, double y) {
   const Refusal refusal = CheckSample(t_s, y, last_t_);
-  switch (refusal) {
-    case Refusal::kNone: break;
-    case Refusal::kNonFinite: ++counters_.rejected_non_finite; return refusal;
-    case Refusal::kDuplicate: ++counters_.rejected_duplicate; return refusal;
-    case Refusal::kOutOfOrder: ++counters_.rejected_out_of_order; return refusal;
-    case Refusal::kNoChannel: return refusal;
-  }
+  if (CountRefusal(refusal, counters_)) return refusal;
   if (!last_t_) {
     std::fill(z_.begin(), z_.end(), 0.0);
     z_[0] = y;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// A digital Butterworth low-pass followed by j backward differences: the engineer's plain
-/// differentiator.
+/// A digital Butterworth low-pass followed by j backward differences: the plain low-pass-then-
+/// difference differentiator.
 ///
 /// The low-pass of order N and cutoff f_c is designed as scipy.signal.butter(N, f_c, fs=1/Ts,
 /// output='sos') designs it: the analog prototype's poles p_m = −exp(iπm/(2N)),

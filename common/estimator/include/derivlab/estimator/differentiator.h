@@ -115,6 +115,15 @@ class Differentiator {
   virtual std::optional<std::vector<double>> ImpulseResponse(int max_taps = 100000) const = 0;
 };
 
+/// `spec` when it is of family `f` and valid (DifferentiatorSpec::Validate): what each family
+/// checks before it takes a spec. Throws std::invalid_argument "<f>: family <g> is not <f>" or
+/// Validate's message.
+const DifferentiatorSpec& CheckedFor(Family f, const DifferentiatorSpec& spec);
+
+/// Counts `r` in `counters` by its reason (kNonFinite, kDuplicate, kOutOfOrder); true when `r`
+/// refuses the sample (anything but kNone), so that Push returns at once.
+bool CountRefusal(Refusal r, StreamCounters& counters);
+
 /// A differentiator for `spec` (spec.Validate() first: throws std::invalid_argument).
 std::unique_ptr<Differentiator> MakeDifferentiator(const DifferentiatorSpec& spec);
 
