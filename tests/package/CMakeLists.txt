@@ -7,6 +7,7 @@ foreach(mode IN ITEMS cmake pkgconfig)
                    -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${mode}
                    -DMODE=${mode} -DCXX=${CMAKE_CXX_COMPILER} -DVERSION=${PROJECT_VERSION}
+                   -DLIBS=derivlab_estimator -DNEEDED=derivlab_estimator
                    "-DFORBID=CycloneDDS;Protobuf;spdlog"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
   set_tests_properties(derivlab_package_${mode}_consumer PROPERTIES LABELS package TIMEOUT 300)
@@ -19,6 +20,8 @@ if(DERIVLAB_LAB)
                    -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/lab_consumer
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/lab -DMODE=cmake
                    -DCXX=${CMAKE_CXX_COMPILER} -DVERSION=${PROJECT_VERSION}
+                   "-DLIBS=derivlab_dds;derivlab_process;derivlab_msg_types;derivlab_msg_validate"
+                   "-DNEEDED=derivlab_dds;derivlab_msg_validate"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
   set_tests_properties(derivlab_package_lab_consumer PROPERTIES LABELS package TIMEOUT 300
                        ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}")

@@ -1,11 +1,14 @@
 # cmake -DDERIVLAB_BUILD=<build dir> -DCONSUMER=<consumer source> -DWORK=<scratch dir>
 #       -DMODE=cmake|pkgconfig -DCXX=<compiler> -DVERSION=<derivlab version>
-#       [-DFORBID=<package>;...] -P consumer_test.cmake
+#       -DLIBS=<library>;... -DNEEDED=<library>;... [-DFORBID=<package>;...]
+#       -P consumer_test.cmake
 # Installs the derivlab build into WORK/prefix, then builds the consumer against that prefix
-# only, with find_package (MODE cmake) or with pkg-config (MODE pkgconfig), and runs it. The
+# only, with find_package (MODE cmake) or with pkg-config (MODE pkgconfig), and runs it. Each
+# library of LIBS must be installed static and shared with its SONAME; the consumer's
+# consumer_shared, where it builds one, must need each library of NEEDED by that SONAME. The
 # packages in FORBID may not be found while the consumer is configured (the components it asks
 # for must not need them).
-foreach(var DERIVLAB_BUILD CONSUMER WORK MODE CXX VERSION)
+foreach(var DERIVLAB_BUILD CONSUMER WORK MODE CXX VERSION LIBS NEEDED)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "consumer_test.cmake: -D${var}= is missing")
   endif()
@@ -30,22 +33,24 @@ if(NOT pc_files OR NOT n_config EQUAL 2 OR NOT EXISTS ${prefix}/include/derivlab
   message(FATAL_ERROR "the install in ${prefix} lacks derivlab.pc, the config files or version.h")
 endif()
 
-# The shared estimator carries its SONAME (0.x: major.minor), beside the static one.
-file(GLOB_RECURSE shared_libs ${prefix}/*/libderivlab_estimator.so)
-file(GLOB_RECURSE static_libs ${prefix}/*/libderivlab_estimator.a)
-if(NOT shared_libs OR NOT static_libs)
-  message(FATAL_ERROR "the install in ${prefix} lacks libderivlab_estimator.so or .a")
-endif()
-list(GET shared_libs 0 shared_lib)
-get_filename_component(libdir ${shared_lib} DIRECTORY)
-run("readelf -d libderivlab_estimator.so" readelf -d ${shared_lib})
-string(REGEX MATCH "Library soname: \\[([^]]*)\\]" soname "${out}")
-set(soname "${CMAKE_MATCH_1}")
+# Each library in LIBS is installed static and shared, the shared one with its SONAME (0.x:
+# major.minor).
 string(REGEX MATCH "^[0-9]+\\.[0-9]+" major_minor "${VERSION}")
-if(NOT soname STREQUAL "libderivlab_estimator.so.${major_minor}")
-  message(FATAL_ERROR "${shared_lib}: SONAME '${soname}', expected "
-                      "libderivlab_estimator.so.${major_minor}")
-endif()
+foreach(lib IN LISTS LIBS)
+  file(GLOB_RECURSE shared_libs ${prefix}/*/lib${lib}.so)
+  file(GLOB_RECURSE static_libs ${prefix}/*/lib${lib}.a)
+  if(NOT shared_libs OR NOT static_libs)
+    message(FATAL_ERROR "the install in ${prefix} lacks lib${lib}.so or lib${lib}.a")
+  endif()
+  list(GET shared_libs 0 shared_lib)
+  get_filename_component(libdir ${shared_lib} DIRECTORY)
+  run("readelf -d lib${lib}.so" readelf -d ${shared_lib})
+  string(REGEX MATCH "Library soname: \\[([^]]*)\\]" soname "${out}")
+  set(soname "${CMAKE_MATCH_1}")
+  if(NOT soname STREQUAL "lib${lib}.so.${major_minor}")
+    message(FATAL_ERROR "${shared_lib}: SONAME '${soname}', expected lib${lib}.so.${major_minor}")
+  endif()
+endforeach()
 
 if(MODE STREQUAL "cmake")
   # Only the install prefix: the consumer must not see derivlab's source or build tree.
@@ -99,8 +104,10 @@ endif()
 run("run the consumer" ${exe})
 if(EXISTS ${WORK}/build/consumer_shared)
   run("readelf -d consumer_shared" readelf -d ${WORK}/build/consumer_shared)
-  if(NOT out MATCHES "NEEDED[^\n]*libderivlab_estimator\\.so\\.${major_minor}")
-    message(FATAL_ERROR "consumer_shared does not need libderivlab_estimator.so.${major_minor}:\n${out}")
-  endif()
+  foreach(lib IN LISTS NEEDED)
+    if(NOT out MATCHES "NEEDED[^\n]*lib${lib}\\.so\\.${major_minor}")
+      message(FATAL_ERROR "consumer_shared does not need lib${lib}.so.${major_minor}:\n${out}")
+    endif()
+  endforeach()
   run("run the consumer on the shared library" ${WORK}/build/consumer_shared)
 endif()
