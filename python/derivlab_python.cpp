@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -91,9 +92,10 @@ std::uint8_t StatusCode(est::Refusal r, const est::Estimate& e) {
 // straight into its buffer, one precomputed UCS-4 row per code (a Python str per sample, then
 // numpy.array of the list, cost more than the estimate itself). Fills without the GIL. The
 // array is a view of a uint32 array (status.base), so it does not own its data.
-py::array Strings(const std::vector<std::uint8_t>& codes) {
+template <class Code>
+py::array Strings(const std::vector<Code>& codes) {
   std::array<bool, kStatusCodes> present{};
-  for (const std::uint8_t c : codes) present[c] = true;
+  for (const Code c : codes) present[static_cast<std::uint8_t>(c)] = true;
   std::size_t width = 1;
   for (std::size_t c = 0; c < kStatusCodes; ++c) {
     if (present[c]) width = std::max(width, std::strlen(StatusName(static_cast<std::uint8_t>(c))));
@@ -120,7 +122,7 @@ py::array Strings(const std::vector<std::uint8_t>& codes) {
       std::size_t end = i + 1;
       while (end < codes.size() && codes[end] == codes[i]) ++end;
       std::uint32_t* run = chars + i * width;
-      std::memcpy(run, rows.data() + codes[i] * width, bytes);
+      std::memcpy(run, rows.data() + static_cast<std::uint8_t>(codes[i]) * width, bytes);
       for (std::size_t filled = 1; filled < end - i;) {
         const std::size_t more = std::min(filled, end - i - filled);
         std::memcpy(run + filled * width, run, more * bytes);
@@ -187,7 +189,8 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
   // million samples costs page faults.
   py::array_t<double> value(static_cast<py::ssize_t>(count));
   py::array_t<double> t_eval(static_cast<py::ssize_t>(count));
-  std::vector<std::uint8_t> status(count);
+  std::vector<std::uint8_t> status;             // the general path's status codes
+  std::vector<est::EstimateStatus> fast_status;  // the fast path's (no row is refused)
   {
     const double* t = t_in.data();
     const double* y = y_in.data();
@@ -217,22 +220,18 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
         config.Validate();
         return config;
       };
-      if (batch_mode == est::BatchMode::kCausal && AllUsable(t, y, count)) {
-        // Fast path, the same computation as the general one below when no row is refused
-        // (estimator::EstimateBatch, causal, then analysis::RowEstimates) without its copies.
+      // Fast path, the same computation as the general one below when no row is refused
+      // (estimator::EstimateBatch, causal, then analysis::RowEstimates) without its copies.
+      // With ts given the design does not depend on the times, so the rows are checked by the
+      // stream itself: the general path starts over when it refused one.
+      if (batch_mode == est::BatchMode::kCausal && count >= 2 && (ts_s || AllUsable(t, y, count))) {
         est::StreamingEstimator stream(configure({t, count}));
-        for (std::size_t k = 0; k < count; ++k) {
-          const est::Refusal refusal = stream.Push(t[k], y[k]);
-          if (refusal != est::Refusal::kNone) {
-            throw std::logic_error("estimate: a usable row was refused");
-          }
-          const est::Estimate& e = stream.Current();
-          status[k] = static_cast<std::uint8_t>(e.ready() ? e.status
-                                                          : est::EstimateStatus::kNotReady);
-          out_value[k] = e.ready() ? e.d[deriv] : NAN;
-          out_t[k] = e.ready() ? e.t_s : NAN;
-        }
-        return;
+        fast_status.resize(count);
+        stream.PushMany({t, count}, {y, count},
+                        {.d = out_value, .stride = 1, .first = deriv, .last = deriv,
+                         .t_eval = out_t, .status = fast_status.data()});
+        if (stream.counters().accepted == count) return;
+        fast_status.clear();
       }
       analysis::CsvColumns columns;
       columns.source = "estimate";
@@ -245,6 +244,7 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
       const std::vector<analysis::RowEstimate> rows =
           analysis::RowEstimates(analysis::EstimateSignal(
               std::move(signal), {.config = config, .deriv = deriv, .mode = batch_mode}));
+      status.resize(count);
       for (std::size_t r = 0; r < count; ++r) {
         out_value[r] = rows[r].value;
         out_t[r] = rows[r].t_eval_s;
@@ -252,7 +252,7 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
       }
     });
   }
-  return py::make_tuple(value, t_eval, Strings(status));
+  return py::make_tuple(value, t_eval, fast_status.empty() ? Strings(status) : Strings(fast_status));
 }
 
 // The streaming estimator with its last estimate, as Python sees it.
@@ -273,6 +273,7 @@ class Streaming {
         })) {}
 
   py::tuple Push(double t_s, double y) {
+    const std::unique_lock lock = Lock();
     est::Refusal refusal = est::Refusal::kNone;
     const est::Estimate& e = estimator_.Update(t_s, y, &refusal);
     const int m = estimator_.config().order;
@@ -302,30 +303,50 @@ class Streaming {
       double* out = d.mutable_data();
       double* out_t = t_eval.mutable_data();
       py::gil_scoped_release release;
+      // Taken without the GIL, and given back before the GIL is taken again (end of scope).
+      const std::lock_guard lock(mutex_);
+      std::vector<est::Refusal> refusals(count);
+      std::vector<est::EstimateStatus> statuses(count);
+      estimator_.PushMany({t, count}, {y, count},
+                          {.d = out, .stride = static_cast<std::size_t>(m + 1), .first = 0,
+                           .last = m, .t_eval = out_t, .refusal = refusals.data(),
+                           .status = statuses.data()});
       for (std::size_t i = 0; i < count; ++i) {
-        est::Refusal refusal = est::Refusal::kNone;
-        const est::Estimate& e = estimator_.Update(t[i], y[i], &refusal);
-        const bool ok = refusal == est::Refusal::kNone && e.ready();
-        double* row = out + i * static_cast<std::size_t>(m + 1);
-        if (ok) {
-          std::copy_n(e.d.begin(), m + 1, row);
-          out_t[i] = e.t_s;
-        } else {
-          std::fill_n(row, m + 1, NAN);
-          out_t[i] = NAN;
-        }
-        status[i] = StatusCode(refusal, e);
+        status[i] = refusals[i] == est::Refusal::kNone
+                        ? static_cast<std::uint8_t>(statuses[i])
+                        : static_cast<std::uint8_t>(kStatusRefused + static_cast<int>(refusals[i]));
       }
     }
     return py::make_tuple(d, t_eval, Strings(status));
   }
 
+  // The configuration is fixed at construction: read without the lock.
   const est::StreamConfig& config() const { return estimator_.config(); }
-  const est::StreamCounters& counters() const { return estimator_.counters(); }
-  void Reset() { estimator_.Reset(); }
+  est::StreamCounters counters() const {
+    const std::unique_lock lock = Lock();
+    return estimator_.counters();
+  }
+  void Reset() {
+    const std::unique_lock lock = Lock();
+    estimator_.Reset();
+  }
 
  private:
+  // push_many runs without the GIL, so two Python threads may use one Streaming at once: every
+  // call that reads or changes the estimator holds mutex_. Called with the GIL held: when
+  // another thread's push_many has the lock, waits for it without the GIL, which that thread
+  // needs to return.
+  std::unique_lock<std::mutex> Lock() const {
+    std::unique_lock lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      py::gil_scoped_release release;
+      lock.lock();
+    }
+    return lock;
+  }
+
   est::StreamingEstimator estimator_;
+  mutable std::mutex mutex_;
 };
 
 }  // namespace
@@ -414,13 +435,14 @@ PYBIND11_MODULE(derivlab, m) {
            "k = 0..M (NaN while not ready or when the sample is refused).")
       .def("push_many", &Streaming::PushMany, py::arg("t"), py::arg("y"),
            "push_many(t, y) -> (d, t_eval, status) for arrays: d has shape (len(t), M+1), "
-           "row i as push(t[i], y[i]) returns it. Runs without the GIL.")
+           "row i as push(t[i], y[i]) returns it. Runs without the GIL; calls on one Streaming "
+           "from several threads take turns (each call whole).")
       .def("reset", &Streaming::Reset, "Forgets the history (counters are kept).")
       .def_property_readonly("order", [](const Streaming& s) { return s.config().order; })
       .def_property_readonly("n", [](const Streaming& s) { return s.config().n; })
       .def_property_readonly("ts", [](const Streaming& s) { return s.config().ts_s; })
       .def_property_readonly("counters", [](const Streaming& s) {
-        const est::StreamCounters& c = s.counters();
+        const est::StreamCounters c = s.counters();
         py::dict d;
         d["accepted"] = c.accepted;
         d["rejected_non_finite"] = c.rejected_non_finite;

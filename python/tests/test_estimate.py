@@ -198,3 +198,34 @@ def test_push_many_equals_push_bit_for_bit_with_every_status():
     assert {"not-ready", "ready", "degraded", "rejected-not-finite", "rejected-duplicate-time",
             "rejected-out-of-order"} == set(status)
     assert status.dtype == np.dtype("<U23")
+
+
+def test_push_many_from_several_threads_counts_every_sample_once():
+    # push_many runs without the GIL: threads sharing one Streaming take turns, so each of
+    # their samples is accepted or refused exactly once and the result of each call is whole.
+    import threading
+
+    threads, per_thread, ts = 4, 200_000, 1e-3
+    stream = derivlab.Streaming(n=50, ts=ts, order=2)
+    results = [None] * threads
+
+    def work(k):
+        # Each thread's block of times lies after the previous thread's block, so a block is
+        # accepted whole when it comes after the blocks before it and refused whole (out of
+        # order) when a later block already went in.
+        t = (k * per_thread + np.arange(per_thread)) * ts
+        results[k] = stream.push_many(t, np.sin(t))
+
+    workers = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    c = stream.counters
+    assert c["accepted"] + c["rejected_out_of_order"] == threads * per_thread
+    for _, _, status in results:
+        # a call saw either only its own samples, in order, or only refusals
+        refused = status == "rejected-out-of-order"
+        assert refused.all() or not refused.any()
+    assert c["accepted"] == per_thread * sum(
+        1 for _, _, status in results if not (status == "rejected-out-of-order").any())

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <deque>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 namespace derivlab::estimator {
 namespace {
@@ -351,6 +353,96 @@ TEST(Batch, AllDerivativesAndWhyNotReady) {
     }
   }
   EXPECT_TRUE(EstimateBatch(t, y, Config(2, n), 1, BatchMode::kCausal).all.empty());
+}
+
+// PushMany is Push then Current for every sample, bit for bit: through the uniform steady
+// state (its fast path), the resynchronisations, a gap, jitter, refused samples (NaN,
+// duplicate, older) and samples denser than Ts that make the ring grow, for every order.
+TEST(Streaming, PushManyEqualsPushThenCurrentBitForBit) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<double> t, y;
+  double now = 3.0;
+  auto add = [&](double dt, double value) {
+    now += dt;
+    t.push_back(now);
+    y.push_back(value);
+  };
+  for (int k = 0; k < 700; ++k) add(1e-3, std::sin(now) + noise(rng));     // uniform
+  add(5e-3, 0.2);                                                            // a gap
+  for (int k = 0; k < 300; ++k) add(1e-3 * (1.0 + 0.2 * noise(rng)), std::cos(now));  // jitter
+  y.push_back(NAN), t.push_back(now + 1e-3);                                 // not finite
+  t.push_back(now), y.push_back(1.0);                                        // duplicate
+  t.push_back(now - 1e-3), y.push_back(1.0);                                 // older
+  for (int k = 0; k < 400; ++k) add(1e-3, 0.5 * now * now + noise(rng));    // uniform again
+  for (int k = 0; k < 600; ++k) add(2.5e-4, now + noise(rng));              // denser than Ts
+  for (int k = 0; k < 900; ++k) add(1e-3, std::exp(-now) + noise(rng));     // uniform again
+
+  for (int order = 0; order <= kMaxOrder; ++order) {
+    StreamConfig config;
+    config.order = order;
+    config.n = 40 + 10 * order;
+    config.ts_s = 1e-3;
+    StreamingEstimator one(config), many(config);
+    const std::size_t count = t.size(), width = static_cast<std::size_t>(order) + 1;
+    std::vector<double> d(count * width), t_eval(count);
+    std::vector<Refusal> refusal(count);
+    std::vector<EstimateStatus> status(count);
+    // Two calls, so that the second starts in the middle of a stream.
+    const std::size_t split = 333;
+    for (std::size_t begin : {std::size_t{0}, split}) {
+      const std::size_t end = begin == 0 ? split : count;
+      many.PushMany({t.data() + begin, end - begin}, {y.data() + begin, end - begin},
+                    {.d = d.data() + begin * width, .stride = width, .first = 0, .last = order,
+                     .t_eval = t_eval.data() + begin, .refusal = refusal.data() + begin,
+                     .status = status.data() + begin});
+    }
+    std::size_t ready = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Refusal r = one.Push(t[i], y[i]);
+      const Estimate& e = one.Current();
+      ASSERT_EQ(refusal[i], r) << "order " << order << " sample " << i;
+      ASSERT_EQ(status[i], e.status) << "order " << order << " sample " << i;
+      const bool ok = r == Refusal::kNone && e.ready();
+      ready += ok;
+      for (int k = 0; k <= order; ++k) {
+        const double want = ok ? e.d[k] : NAN;
+        const double got = d[i * width + static_cast<std::size_t>(k)];
+        // Bit for bit (NaN where no estimate exists).
+        ASSERT_TRUE(std::isnan(want) ? std::isnan(got) : got == want)
+            << "order " << order << " sample " << i << " d" << k << ": " << got << " vs " << want;
+      }
+      ASSERT_TRUE(ok ? t_eval[i] == e.t_s : std::isnan(t_eval[i])) << "sample " << i;
+    }
+    EXPECT_GT(ready, count / 2) << "order " << order;
+    EXPECT_EQ(many.counters().accepted, one.counters().accepted);
+    EXPECT_EQ(many.counters().rejected(), one.counters().rejected());
+    EXPECT_EQ(many.counters().gaps, one.counters().gaps);
+    EXPECT_EQ(many.counters().degraded_estimates, one.counters().degraded_estimates);
+    // The state after PushMany is the state after the loop: the next estimate agrees too.
+    ASSERT_EQ(many.Push(now + 1e-3, 0.25), one.Push(now + 1e-3, 0.25));
+    for (int k = 0; k <= order; ++k) EXPECT_EQ(many.Current().d[k], one.Current().d[k]);
+  }
+}
+
+TEST(Streaming, PushManyWritesOnlyTheDerivativesAskedFor) {
+  StreamConfig config;
+  config.order = 3;
+  config.n = 30;
+  StreamingEstimator one(config), many(config);
+  std::vector<double> t(200), y(200), d1(200);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    t[i] = 1e-3 * static_cast<double>(i);
+    y[i] = std::sin(5.0 * t[i]);
+  }
+  many.PushMany(t, y, {.d = d1.data(), .stride = 1, .first = 1, .last = 1});
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const Estimate& e = one.Update(t[i], y[i]);
+    EXPECT_TRUE(e.ready() ? d1[i] == e.d[1] : std::isnan(d1[i])) << i;
+  }
+  EXPECT_THROW(many.PushMany(t, y, {.d = d1.data(), .first = 2, .last = 4}),
+               std::invalid_argument);
+  EXPECT_THROW(many.PushMany(t, {y.data(), 10}, {}), std::invalid_argument);
 }
 
 }  // namespace

@@ -68,6 +68,24 @@ template <int M>
   }
 }
 
+// Row k of CombineMoments alone, the same operations in the same order (so the same bits).
+template <int M>
+[[gnu::always_inline]] inline double CombineMomentsRow(const double* g, const double* mu, double delta, int k) {
+  double neg_pow[M + 1];
+  neg_pow[0] = 1.0;
+  #pragma GCC unroll 8
+  for (int l = 1; l <= M; ++l) neg_pow[l] = neg_pow[l - 1] * -delta;
+  double s = 0.0;
+  #pragma GCC unroll 8
+  for (int l = 0; l <= M; ++l) {
+    double nu = 0.0;
+    #pragma GCC unroll 8
+    for (int q = 0; q <= l; ++q) nu += kBinomial.c[l][q] * neg_pow[l - q] * mu[q];
+    s += g[k * kM1 + l] * nu;
+  }
+  return s;
+}
+
 // One switch per call picks the unrolled kernel for the order.
 inline void SlideAny(int order, double* mu, double y_new, double u_new, double y_old,
                      double u_old) {
@@ -136,6 +154,17 @@ void StreamConfig::Validate() const {
   }
 }
 
+inline const StreamingEstimator::Sample& StreamingEstimator::FromNewest(int k) const {
+  const std::size_t mask = ring_.size() - 1;
+  return ring_[(head_ + ring_.size() - 1 - static_cast<std::size_t>(k)) & mask];
+}
+
+inline bool StreamingEstimator::CoversWindow(std::size_t held, double newest_t_s) const {
+  // The history covers the window when a sample lies at (or before) its start.
+  const double oldest = FromNewest(static_cast<int>(held - 1)).t;
+  return oldest <= newest_t_s - config_.n * config_.ts_s + 0.01 * config_.ts_s;
+}
+
 StreamingEstimator::StreamingEstimator(const StreamConfig& config) : config_(config) {
   config_.Validate();
   Rebuild();
@@ -202,12 +231,6 @@ void StreamingEstimator::Relayout(std::size_t capacity) {
   mask_ = capacity - 1;
 }
 
-bool StreamingEstimator::CoversWindow(std::size_t held, double newest_t_s) const {
-  // The history covers the window when a sample lies at (or before) its start.
-  const double oldest = FromNewest(static_cast<int>(held - 1)).t;
-  return oldest <= newest_t_s - config_.n * config_.ts_s + 0.01 * config_.ts_s;
-}
-
 void StreamingEstimator::Reconfigure(const StreamConfig& config) {
   config.Validate();  // throws, leaving the old design in force
   const bool ts_changed = config.ts_s != config_.ts_s ||
@@ -237,11 +260,6 @@ void StreamingEstimator::Reset() {
   current_valid_ = false;
   warm_ = false;
   current_ = Estimate{};
-}
-
-const StreamingEstimator::Sample& StreamingEstimator::FromNewest(int k) const {
-  const std::size_t mask = ring_.size() - 1;
-  return ring_[(head_ + ring_.size() - 1 - static_cast<std::size_t>(k)) & mask];
 }
 
 Refusal StreamingEstimator::Push(double t_s, double y) {
@@ -403,6 +421,109 @@ const Estimate& StreamingEstimator::Update(double t_s, double y, Refusal* refusa
   const Refusal r = Push(t_s, y);
   if (refusal != nullptr) *refusal = r;
   return Current();
+}
+
+void StreamingEstimator::PushMany(std::span<const double> t_s, std::span<const double> y,
+                                  const PushManyOutput& out) {
+  if (t_s.size() != y.size()) {
+    throw std::invalid_argument("PushMany: " + std::to_string(t_s.size()) + " times and " +
+                                std::to_string(y.size()) + " values");
+  }
+  if (out.d != nullptr && !(0 <= out.first && out.first <= out.last && out.last <= config_.order)) {
+    throw std::invalid_argument("PushMany: derivatives " + std::to_string(out.first) + ".." +
+                                std::to_string(out.last) + " are not within 0.." +
+                                std::to_string(config_.order));
+  }
+  switch (config_.order) {
+    case 0: PushManyOfOrder<0>(t_s.data(), y.data(), t_s.size(), out); break;
+    case 1: PushManyOfOrder<1>(t_s.data(), y.data(), t_s.size(), out); break;
+    case 2: PushManyOfOrder<2>(t_s.data(), y.data(), t_s.size(), out); break;
+    case 3: PushManyOfOrder<3>(t_s.data(), y.data(), t_s.size(), out); break;
+    case 4: PushManyOfOrder<4>(t_s.data(), y.data(), t_s.size(), out); break;
+    case 5: PushManyOfOrder<5>(t_s.data(), y.data(), t_s.size(), out); break;
+    default: PushManyOfOrder<6>(t_s.data(), y.data(), t_s.size(), out); break;
+  }
+}
+
+template <int M>
+void StreamingEstimator::PushManyOfOrder(const double* t_s, const double* y, std::size_t count,
+                                         const PushManyOutput& out) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const int first = out.first, last = out.last;
+  auto write = [&](std::size_t i, const double* d, double t_eval, Refusal r, EstimateStatus st) {
+    if (out.d != nullptr) {
+      double* row = out.d + i * out.stride;
+      for (int k = first; k <= last; ++k) row[k - first] = d == nullptr ? kNaN : d[k];
+    }
+    if (out.t_eval != nullptr) out.t_eval[i] = t_eval;
+    if (out.refusal != nullptr) out.refusal[i] = r;
+    if (out.status != nullptr) out.status[i] = st;
+  };
+  std::size_t i = 0;
+  while (i < count) {
+    // The steady state, as Push then Current compute it, with the moments and the newest time
+    // in locals (a store into ring_ could otherwise alias them, forcing a reload per sample).
+    // It holds while the moments are valid, the sample is finite and Ts apart within the
+    // tolerance (so newer: the tolerance is below Ts/2), and the ring need not grow.
+    if (moments_valid_ && uniform_run_ >= window_ && size_ > 0) {
+      std::array<double, M + 1> mu;
+      std::copy_n(mu_.begin(), M + 1, mu.begin());
+      double newest = last_t_;
+      const std::size_t start = i;
+      while (i < count && std::isfinite(y[i]) &&
+             std::abs((t_s[i] - newest) - config_.ts_s) <= tolerance_s_ &&
+             !(size_ == ring_.size() && ring_.size() < max_ring_ &&
+               !CoversWindow(size_ - 1, t_s[i]))) {
+        newest = t_s[i];
+        ring_[head_] = {newest, y[i]};
+        head_ = (head_ + 1) & mask_;
+        if (size_ <= mask_) ++size_;
+        ++uniform_run_;
+        if (++since_resync_ >= interval_) {
+          // Resync, inline: the exact moments of the window that ends at this sample.
+          abs_index_ = 0;
+          origin_ = 0.5 * interval_ - 0.5 * config_.n;
+          y_ref_ = y[i];
+          mu.fill(0.0);
+          for (int k = 0; k < window_; ++k) {
+            const double u = (static_cast<double>(-k) - origin_) * inv_scale_;
+            SlideMoments<M>(mu.data(), FromNewest(k).y - y_ref_, u, 0.0, 0.0);
+          }
+          since_resync_ = 0;
+        } else {
+          ++abs_index_;
+          const double u_new = (static_cast<double>(abs_index_) - origin_) * inv_scale_;
+          const double u_old = u_new - window_ * inv_scale_;
+          const double y_old = ring_[(head_ - 1 - static_cast<std::size_t>(window_)) & mask_].y;
+          SlideMoments<M>(mu.data(), y[i] - y_ref_, u_new, y_old - y_ref_, u_old);
+        }
+        const double delta =
+            (static_cast<double>(abs_index_) - 0.5 * config_.n - origin_) / scale_;
+        std::array<double, kM1> d;
+        if (first == last) {
+          d[first] = CombineMomentsRow<M>(a_.data(), mu.data(), delta, first);
+        } else {
+          CombineMoments<M>(a_.data(), mu.data(), delta, d.data());
+        }
+        if (first == 0) d[0] += y_ref_;  // d[0] is not computed (nor read) otherwise
+        write(i, d.data(), newest + eval_from_newest_s_, Refusal::kNone, EstimateStatus::kReady);
+        ++i;
+      }
+      std::copy_n(mu.begin(), M + 1, mu_.begin());
+      if (i > start) {
+        counters_.accepted += i - start;
+        last_t_ = newest;
+        warm_ = true;
+        current_valid_ = false;
+      }
+      if (i == count) break;
+    }
+    const Refusal r = Push(t_s[i], y[i]);
+    const Estimate& e = Current();
+    const bool ok = r == Refusal::kNone && e.ready();
+    write(i, ok ? e.d.data() : nullptr, ok ? e.t_s : kNaN, r, e.status);
+    ++i;
+  }
 }
 
 BatchResult EstimateBatch(std::span<const double> t_s, std::span<const double> y,

@@ -4,7 +4,9 @@
 /// least-squares polynomial at the evaluation point of the newest window.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "derivlab/estimator/design.h"
@@ -58,6 +60,20 @@ struct StreamCounters {
   }
 };
 
+/// Where StreamingEstimator::PushMany writes what it finds for each sample i; a null pointer is
+/// not written.
+struct PushManyOutput {
+  /// d[i·stride + (k − first)] = Current().d[k] for k = first..last after sample i; NaN when
+  /// sample i is refused or the estimate is not ready. first ≤ last ≤ the order M.
+  double* d = nullptr;
+  std::size_t stride = 1;
+  int first = 0;
+  int last = 0;
+  double* t_eval = nullptr;          ///< Current().t_s; NaN when refused or not ready
+  Refusal* refusal = nullptr;        ///< what Push returned
+  EstimateStatus* status = nullptr;  ///< Current().status after the push
+};
+
 /// The streaming configuration: order, window and evaluation point of the fit, plus history.
 struct StreamConfig {
   int order = 1;          ///< M, 0 ≤ M ≤ kMaxOrder
@@ -106,6 +122,13 @@ class StreamingEstimator {
   const Estimate& Current();
   /// Push and return the estimate in one call; a rejected sample returns the previous estimate.
   const Estimate& Update(double t_s, double y, Refusal* refusal = nullptr);
+  /// Push(t_s[i], y[i]) then Current() for every i, bit for bit, writing into `out` (which
+  /// must have room for t_s.size() samples). Faster than that loop: the steady state of a
+  /// uniform stream (finite samples Ts apart, moments sliding) runs inline with the moments in
+  /// registers; every other sample takes Push and Current. Throws std::invalid_argument when
+  /// t_s and y differ in size or out.first..out.last is not within 0..M.
+  void PushMany(std::span<const double> t_s, std::span<const double> y,
+                const PushManyOutput& out);
 
   /// Changes order, window or evaluation point between two samples. The history is kept, so
   /// the next estimate uses the new design at once when the history covers its window.
@@ -124,11 +147,15 @@ class StreamingEstimator {
   };
   void Rebuild();
   void Relayout(std::size_t capacity);
-  bool CoversWindow(std::size_t held, double newest_t_s) const;
+  // Inline (defined in streaming.cpp, their only user): they run once per sample.
+  inline bool CoversWindow(std::size_t held, double newest_t_s) const;
   void Resync();
   void ComputeUniform();
   void ComputeNonUniform();
-  const Sample& FromNewest(int k) const;  // k = 0 newest
+  inline const Sample& FromNewest(int k) const;  // k = 0 newest
+  template <int M>
+  void PushManyOfOrder(const double* t_s, const double* y, std::size_t count,
+                       const PushManyOutput& out);
 
   StreamConfig config_;
   StreamCounters counters_;
