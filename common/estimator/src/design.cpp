@@ -284,18 +284,21 @@ Design::Design(const DesignSpec& spec) : spec_(spec) {
   // Section III: for x(t) = (t − t_e)^{j+1}/(j+1)!, x^(j)(t) = t − t_e, so the estimate h·x
   // equals x^(j)(t_e − τ) with τ = −h·x. The fit reproduces any polynomial of degree ≤ M, so
   // τ = 0 exactly for M ≥ j+1 (Theorem 1 gives T/2 for M = j at the newest sample).
-  long double next = 0.0L;  // h · (t − t_e)^{j+1}/(j+1)!
-  long double lead = 0.0L;  // h · (t − t_e)^{M+1}/(M+1)!
-  double fact_next = 1.0, fact_lead = 1.0;
-  for (int k = 2; k <= j + 1; ++k) fact_next *= k;
-  for (int k = 2; k <= m + 1; ++k) fact_lead *= k;
-  for (int i = 0; i <= n; ++i) {
-    const long double dt = t[i] - t_e;
-    next += weights_[i] * std::pow(dt, j + 1) / fact_next;
-    lead += weights_[i] * std::pow(dt, m + 1) / fact_lead;
+  delay_s_ = (m >= j + 1) ? 0.0 : -Moment(j + 1);
+  bias_per_unit_ = Moment(m + 1);
+}
+
+double Design::Moment(int m) const {
+  if (m < 0) Refuse("moment order " + std::to_string(m) + " is negative");
+  double fact = 1.0;
+  for (int k = 2; k <= m; ++k) fact *= k;
+  const double t_e = spec_.at.OffsetIn(spec_.window_s());
+  long double sum = 0.0L;  // h · (t − t_e)^m/m!
+  for (int i = 0; i <= spec_.n; ++i) {
+    const long double dt = i * spec_.ts_s - t_e;
+    sum += weights_[i] * std::pow(dt, m) / fact;
   }
-  delay_s_ = (m >= j + 1) ? 0.0 : static_cast<double>(-next);
-  bias_per_unit_ = static_cast<double>(lead);
+  return static_cast<double>(sum);
 }
 
 double Design::PredictedStd(double sigma) const { return std::abs(sigma) * std::sqrt(gain_exact_); }

@@ -60,6 +60,9 @@ void WritePng(const std::filesystem::path& png, const Figure& figure) {
   for (const Panel& p : figure.panels) {
     script << "set title " << Quote(p.title) << "\nset xlabel " << Quote(p.xlabel)
            << "\nset ylabel " << Quote(p.ylabel) << "\n";
+    script << "unset logscale\n";
+    if (p.log_x) script << "set logscale x\n";
+    if (p.log_y) script << "set logscale y\n";
     if (p.series.empty()) {
       // Fixed ranges: without them gnuplot refuses a plot with no points at all.
       script << "set label 1 'no data' at graph 0.5,0.5 center\nplot [0:1][0:1] NaN notitle\n"

@@ -111,6 +111,12 @@ class Design {
   /// whose (M+1)-th derivative is constant, estimate − truth = BiasPerUnit()·x^(M+1).
   /// For M ≥ j+1 this is what takes the delay's place.
   double BiasPerUnit() const noexcept { return bias_per_unit_; }
+  /// μ_m = Σ h_i (t_i − t_e)^m / m! about the evaluation point t_e (units of h times s^m): for
+  /// a signal with Taylor expansion x(t) = Σ_m x^(m)(t_e)(t − t_e)^m/m!, the estimate is
+  /// Σ_m μ_m x^(m)(t_e). μ_m = 0 for m < j, μ_j = 1, and μ_m = 0 up to M except m = j;
+  /// DelayS() is −μ_{j+1} for M = j and BiasPerUnit() is μ_{M+1}. Throws std::invalid_argument
+  /// for m < 0.
+  double Moment(int m) const;
   /// Frequency response at `freq_hz` (≥ 0, up to Nyquist), referred to the evaluation instant.
   FrequencyResponse Response(double freq_hz) const;
   /// Applies the j-th derivative weights to a full window (n+1 values, oldest first).

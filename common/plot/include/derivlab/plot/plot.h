@@ -23,6 +23,8 @@ struct Panel {
   std::string xlabel;
   std::string ylabel;
   std::vector<Series> series;
+  bool log_x = false;  ///< logarithmic x axis (values ≤ 0 are not drawn)
+  bool log_y = false;  ///< logarithmic y axis (values ≤ 0 are not drawn)
 };
 
 /// A figure: panels stacked vertically.
