@@ -1,4 +1,5 @@
 derivlab_gtest(derivlab_analysis_test
   SOURCES delay_test.cpp csv_test.cpp montecarlo_test.cpp chen_study_test.cpp estimate_signal_test.cpp
-  LIBS derivlab::analysis
+    design_assistant_test.cpp
+  LIBS derivlab::analysis derivlab::chen
   LABELS analysis)
