@@ -286,6 +286,34 @@ TEST(Design, BiasPerUnitPredictsTheErrorOnTheNextDegree) {
   }
 }
 
+TEST(Design, MomentIsTheEstimateOfEachTaylorTerm) {
+  // On x(t) = (t − t_e)^m/m!, whose m-th derivative at t_e is 1, the estimate is μ_m.
+  const double ts = 0.01;
+  const int n = 24;
+  for (const EvalPoint at : {EvalPoint::End(), EvalPoint::Center(), EvalPoint::At(0.07)}) {
+    for (int order = 1; order <= 3; ++order) {
+      const Design d({1, order, n, ts, at});
+      const double t_e = at.OffsetIn(n * ts);
+      for (int m = 0; m <= order + 2; ++m) {
+        double f = 1.0;
+        for (int k = 2; k <= m; ++k) f *= k;
+        std::vector<double> y(n + 1);
+        for (int i = 0; i <= n; ++i) y[i] = std::pow(i * ts - t_e, m) / f;
+        EXPECT_NEAR(d.Moment(m), d.Apply(y), 1e-10) << at.ToString() << " M " << order << " m " << m;
+        // Exact on the polynomials it fits: 1 for the derivative itself, 0 for the rest.
+        if (m <= order) {
+          EXPECT_NEAR(d.Moment(m), m == 1 ? 1.0 : 0.0, 1e-9);
+        }
+      }
+      EXPECT_EQ(d.Moment(order + 1), d.BiasPerUnit());
+      if (order == 1) {
+        EXPECT_EQ(d.DelayS(), -d.Moment(2));
+      }
+    }
+  }
+  EXPECT_THROW(Design({1, 1, n, ts, EvalPoint::End()}).Moment(-1), std::invalid_argument);
+}
+
 TEST(Design, FrequencyResponseTendsToTheIdealDifferentiator) {
   Design d({1, 1, 50, 0.001, EvalPoint::End()});
   const auto r = d.Response(0.5);
