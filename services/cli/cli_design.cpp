@@ -1,4 +1,5 @@
-// derivlab design: the weights and the theory (gains, CRB, delay, noise) of one estimator.
+// derivlab design: the weights and the theory (gains, CRB, delay, noise) of one estimator, or
+// with --auto the design assistant (cli_design_auto.cpp).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -6,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_design_auto.h"
 #include "cli_flags.h"
 #include "command.h"
 #include "derivlab/estimator/design.h"
@@ -18,6 +20,7 @@ struct DesignArgs {
   double sigma = NAN;
   bool weights = false;
   bool json = false;
+  AutoDesignArgs automatic;
 };
 
 void RunDesign(const DesignArgs& a, bool sigma_given) {
@@ -91,7 +94,17 @@ const bool kRegistered = RegisterCommand("design", [](CLI::App& app) {
   sub->add_flag("--json", args->json,
                 "print one JSON object (n, ts, window_s, deriv, order, noise_gain_exact, "
                 "noise_gain_approx, crb_gain, delay_s[, weights])");
-  sub->callback([args, sigma] { RunDesign(*args, sigma->count() > 0); });
+  args->automatic.Add(sub);
+  sub->callback([args, sigma, sub] {
+    if (args->automatic.enabled) {
+      RunAutoDesign(args->automatic, *sub, args->design.deriv, args->design.ts_s, args->sigma,
+                    args->json);
+      return;
+    }
+    const std::string needs_auto = args->automatic.GivenWithoutAuto();
+    if (!needs_auto.empty()) throw UsageError(needs_auto + " needs --auto");
+    RunDesign(*args, sigma->count() > 0);
+  });
 });
 
 }  // namespace

@@ -4,7 +4,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -193,6 +196,20 @@ TEST(CliFlags, EveryBadValueIsRefusedNamingTheFlagAndValue) {
       {"design --at 0.3", "--at 0.3"},
       {"design --sigma -1", "--sigma -1"},
       {"design --n 10 --window 0.01", "--window"},
+      {"design --auto --use online --sigma 0.01 --bound 2", "--bound 2"},
+      {"design --auto --use online --sigma 0.01 --bound 3:x", "--bound 3:x"},
+      {"design --auto --use online --sigma 0.01 --bound 1:5", "--bound 1:5"},
+      {"design --auto --use online --sigma 0.01 --bound 3:-2", "--bound 3:-2"},
+      {"design --auto --use sideways --sigma 0.01 --bound 3:1", "--use sideways"},
+      {"design --auto --use online --sigma -1 --bound 3:1", "--sigma -1"},
+      {"design --auto --use online --sigma 0.01", "--bound"},
+      {"design --auto --use online --bound 3:1", "--sigma"},
+      {"design --auto --sigma 0.01 --bound 3:1", "--use"},
+      {"design --auto --use offline --max-delay 0.01 --sigma 0.01 --bound 3:1", "--max-delay 0.01"},
+      {"design --auto --use online --max-delay -1 --sigma 0.01 --bound 3:1", "--max-delay -1"},
+      {"design --auto --use online --sigma 0.01 --bound 3:1 --order 2", "--order"},
+      {"design --use online", "--use needs --auto"},
+      {"design --auto --use online --from /nonexistent/r.csv --ts 0.001", "--from /nonexistent/r.csv"},
       {"chen --orders 1,x", "--orders 1,x"},
       {"chen --orders 0", "--orders 0"},
       {"chen --deriv 4", "--deriv 4"},
@@ -229,6 +246,127 @@ TEST(CliFlags, EverySubcommandHasHelp) {
     EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
     EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// design --auto
+
+// The largest |value| of column `col` of a `derivlab chen` CSV (empty cells skipped).
+double ColumnMax(const fs::path& csv, std::size_t col) {
+  const auto lines = Lines(Slurp(csv));
+  double m = 0.0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = Fields(lines[i]);
+    if (col < f.size() && !f[col].empty()) m = std::max(m, std::abs(std::stod(f[col])));
+  }
+  return m;
+}
+
+TEST(CliDesignAuto, ChenOnlineRecommendsTheMinimumOfItsOwnCurve) {
+  // Bounds on |x1''| and |x1'''| from the simulator's truth column (`chen` writes t,x1,truth).
+  const fs::path dir = TempDir() / "auto_chen";
+  ASSERT_EQ(Derivlab("chen --deriv 2 --orders 2 --no-plot --out '" + dir.string() + "'").rc, 0);
+  const double b2 = ColumnMax(dir / "chen_d2.csv", 2);
+  ASSERT_EQ(Derivlab("chen --deriv 3 --orders 3 --no-plot --out '" + dir.string() + "'").rc, 0);
+  const double b3 = ColumnMax(dir / "chen_d3.csv", 2);
+  ASSERT_GT(b3, b2);
+  char args[512];
+  std::snprintf(args, sizeof args,
+                "design --auto --json --deriv 1 --ts 0.001 --sigma 0.01 --use online "
+                "--max-delay 0.025 --bound 2:%.17g --bound 3:%.17g --out '%s'",
+                b2, b3, dir.string().c_str());
+  const auto j = Json(Derivlab(args));
+  const auto& rec = j["recommended"];
+  // The minimum of the printed curves is the recommendation.
+  double min_rms = INFINITY;
+  for (const auto& c : j["candidates"]) {
+    min_rms = std::min(min_rms, c["predicted_rms"].get<double>());
+    EXPECT_NEAR(c["predicted_rms"].get<double>(),
+                std::hypot(c["bias"].get<double>(), c["noise"].get<double>()), 1e-12);
+    EXPECT_LE(c["delay_s"].get<double>(), 0.025 + 1e-12);
+  }
+  EXPECT_LE(rec["predicted_rms"].get<double>(), min_rms);
+  // M = 1 wins online when its delay T/2 is tolerated (Section IV) and is late by T/2.
+  EXPECT_EQ(rec["order"], 1);
+  EXPECT_NEAR(rec["delay_s"].get<double>(), rec["window_s"].get<double>() / 2, 1e-12);
+  EXPECT_NEAR(rec["window_s"].get<double>(), rec["n"].get<int>() * 0.001, 1e-12);
+  EXPECT_EQ(j["inputs"]["use"], "online");
+  EXPECT_NEAR(j["inputs"]["bounds"]["3"].get<double>(), b3, 1e-9 * b3);
+  EXPECT_FALSE(j["why"].empty());
+  bool mentions_theorem = false;
+  for (const auto& w : j["why"]) {
+    mentions_theorem |= w.get<std::string>().find("Theorem 1") != std::string::npos;
+  }
+  EXPECT_TRUE(mentions_theorem) << j["why"].dump();
+  EXPECT_GT(fs::file_size(dir / "design_auto_d1.png"), 10000u);
+  EXPECT_TRUE(fs::exists(dir / "design_auto_d1.csv"));
+
+  // Closed-loop tolerates no delay: M = 2 at the newest sample.
+  std::snprintf(args, sizeof args,
+                "design --auto --json --ts 0.001 --sigma 0.01 --use closed-loop --bound 3:%.17g "
+                "--no-plot --out '%s'",
+                b3, (dir / "closed").string().c_str());
+  const auto c = Json(Derivlab(args));
+  EXPECT_EQ(c["recommended"]["order"], 2);
+  EXPECT_EQ(c["recommended"]["delay_s"].get<double>(), 0.0);
+  EXPECT_FALSE(fs::exists(dir / "closed" / "design_auto_d1.png"));
+
+  // The text output names the recommendation, the table and the reasons.
+  std::snprintf(args, sizeof args,
+                "design --auto --ts 0.001 --sigma 0.01 --use online --max-delay 0.025 "
+                "--bound 2:%.17g --bound 3:%.17g --no-plot --out '%s'",
+                b2, b3, dir.string().c_str());
+  const RunResult t = Derivlab(args);
+  ASSERT_EQ(t.rc, 0) << t.err;
+  for (const char* s : {"recommended: M = 1", "predicted RMS error against T", "why:", "M = 3 skipped"}) {
+    EXPECT_NE(t.out.find(s), std::string::npos) << s << " in " << t.out;
+  }
+}
+
+TEST(CliDesignAuto, FromARecordingEstimatesSigmaWithin20Percent) {
+  // Two sines sampled at 1 kHz with white Gaussian noise of std 0.02 (Box-Muller, fixed seed).
+  const fs::path csv = TempDir() / "auto_rec.csv";
+  {
+    std::ofstream f(csv);
+    f << "t,label,y\n";
+    std::uint64_t state = 12345;
+    auto uniform = [&] {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return (static_cast<double>(state >> 11) + 0.5) / 9007199254740992.0;
+    };
+    for (int k = 0; k < 5000; ++k) {
+      const double t = k * 0.001;
+      const double g = std::sqrt(-2 * std::log(uniform())) * std::cos(2 * M_PI * uniform());
+      char line[96];
+      std::snprintf(line, sizeof line, "%.17g,s,%.17g\n", t,
+                    std::sin(2 * M_PI * t) + 0.3 * std::sin(6 * M_PI * t) + 0.02 * g);
+      f << line;
+    }
+  }
+  const fs::path dir = TempDir() / "auto_from";
+  const auto j = Json(Derivlab("design --auto --json --use offline --from '" + csv.string() +
+                               "' --column y --time-column t --no-plot --out '" + dir.string() + "'"));
+  const double sigma = j["inputs"]["sigma"].get<double>();
+  EXPECT_NEAR(sigma, 0.02, 0.2 * 0.02) << j["inputs"].dump(2);
+  EXPECT_EQ(j["inputs"]["from"]["sigma"].get<double>(), sigma);
+  EXPECT_NEAR(j["inputs"]["ts"].get<double>(), 0.001, 1e-9);
+  // |x'''| of the signal peaks at (2 pi)^3 (1 + 0.3 * 27) = 2257: the estimated bound covers it.
+  EXPECT_GE(j["inputs"]["bounds"]["3"].get<double>(), 2257.0);
+  EXPECT_NEAR(j["recommended"]["delay_s"].get<double>(), 0.0, 1e-12);
+
+  // --sigma given wins over the estimate.
+  const auto k = Json(Derivlab("design --auto --json --use offline --sigma 0.5 --from '" +
+                               csv.string() + "' --column y --time-column t --no-plot --out '" +
+                               dir.string() + "'"));
+  EXPECT_EQ(k["inputs"]["sigma"].get<double>(), 0.5);
+
+  // A column the file does not have is named.
+  const RunResult bad = Derivlab("design --auto --use offline --from '" + csv.string() +
+                                 "' --column z --time-column t --no-plot --out '" + dir.string() + "'");
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(bad.err.find("--column z"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("no column 'z'"), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty());
 }
 
 // ---------------------------------------------------------------------------------------------

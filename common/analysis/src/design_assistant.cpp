@@ -237,7 +237,17 @@ AssistantResult RunDesignAssistant(const AssistantSpec& spec) {
     o.bias_deriv = k;
     o.usable = true;
     const int step = at.kind == estimator::EvalPoint::Kind::kCenter ? 2 : 1;
-    for (int n : WindowGrid(range.lo, range.hi, step)) o.curve.push_back(*PredictCandidate(spec, m, n));
+    o.min_n = range.lo;
+    o.max_n = range.hi;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int n : WindowGrid(range.lo, range.hi, step)) {
+      const Candidate c = *PredictCandidate(spec, m, n);
+      o.curve.push_back(c);
+      lowest = std::min(lowest, c.predicted_rms);
+      // Past the minimum the bias, which only grows with T, dominates: the rest of the grid
+      // cannot come back down.
+      if (c.bias > c.noise && c.predicted_rms > 100.0 * lowest) break;
+    }
     // The grid's best, refined to a whole window between its neighbours (ternary search on a
     // curve that has one minimum there).
     std::size_t b = 0;
@@ -275,7 +285,7 @@ AssistantResult RunDesignAssistant(const AssistantSpec& spec) {
     for (const auto& [k, ms] : missing) {
       ks += (ks.empty() ? "" : ", ") + std::string("K = ") + std::to_string(k);
     }
-    throw DesignError("bound", spec.bounds.empty() ? "(none)" : std::to_string(spec.bounds.size()) + " given",
+    throw DesignError("bound", spec.bounds.empty() ? "(none given)" : std::to_string(spec.bounds.size()) + " given",
                       "leaves no order with the bound its bias needs" +
                           (ks.empty() ? std::string() : ": give a bound B_K >= |x^(K)| for " + ks));
   }
@@ -347,15 +357,20 @@ void WriteDesignAssistantPng(const std::filesystem::path& png, const AssistantRe
   plot::Figure fig;
   fig.title = "design assistant: derivative " + std::to_string(spec.deriv) + ", Ts = " +
               Fmt(spec.ts_s) + " s, sigma = " + Fmt(spec.sigma) + ", " + ToString(spec.use);
-  plot::Panel all{"predicted RMS error against the window T", "T [s]", "predicted RMS error", {}};
+  plot::Panel all{"predicted RMS error against the window T (within 30x of the recommended)", "T [s]", "predicted RMS error", {}};
   all.log_x = all.log_y = true;
   plot::Panel parts{"M = " + std::to_string(rec.order) + ": bias and noise", "T [s]",
                     "error", {}};
   parts.log_x = parts.log_y = true;
+  // Windows far from the recommendation only stretch the axes: the CSV has them all.
+  auto shown = [&](const Candidate& c) {
+    return c.window_s >= rec.window_s / 30 && c.window_s <= rec.window_s * 30;
+  };
   for (const OrderSearch& o : result.orders) {
     if (!o.usable) continue;
     plot::Series s{"M = " + std::to_string(o.order), {}, {}, false};
     for (const Candidate& c : o.curve) {
+      if (!shown(c)) continue;
       s.x.push_back(c.window_s);
       s.y.push_back(c.predicted_rms);
     }
@@ -364,6 +379,7 @@ void WriteDesignAssistantPng(const std::filesystem::path& png, const AssistantRe
     plot::Series b{"bias (worst case)", {}, {}, false}, n{"noise std", {}, {}, false},
         t{"predicted RMS", {}, {}, false};
     for (const Candidate& c : o.curve) {
+      if (!shown(c)) continue;
       b.x.push_back(c.window_s);
       b.y.push_back(c.bias);
       n.x.push_back(c.window_s);

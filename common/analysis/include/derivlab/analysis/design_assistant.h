@@ -78,7 +78,10 @@ struct OrderSearch {
   bool usable = false;          ///< false: skipped, `skipped_why` says why
   std::string skipped_why;
   int bias_deriv = 0;           ///< K of the bias term (0 when skipped for another reason)
-  std::vector<Candidate> curve; ///< the grid, by increasing n (empty when skipped)
+  int min_n = 0, max_n = 0;     ///< the windows the order may use (intervals), when usable
+  /// The grid, by increasing n (empty when skipped), from min_n until the bias dominates and
+  /// the error exceeds 100 times its lowest (or max_n).
+  std::vector<Candidate> curve;
   Candidate best;               ///< smallest predicted_rms of the order, refined to a whole n
   bool best_at_edge = false;    ///< best lies at the smallest or largest window allowed
 };
