@@ -239,9 +239,23 @@ AssistantResult RunDesignAssistant(const AssistantSpec& spec) {
     const int step = at.kind == estimator::EvalPoint::Kind::kCenter ? 2 : 1;
     o.min_n = range.lo;
     o.max_n = range.hi;
+    // The leading term is fixed by M, the use and the symmetry of the window, not by n; a
+    // window whose term differs all the same (rounding at the vanishing threshold) predicts
+    // an infinite error rather than a wrong one.
+    auto at_n = [&](int n) {
+      std::optional<Candidate> c = PredictCandidate(spec, m, n);
+      if (!c) {
+        c = Candidate{};
+        c->order = m;
+        c->n = n;
+        c->window_s = n * spec.ts_s;
+        c->bias = c->predicted_rms = std::numeric_limits<double>::infinity();
+      }
+      return *c;
+    };
     double lowest = std::numeric_limits<double>::infinity();
     for (int n : WindowGrid(range.lo, range.hi, step)) {
-      const Candidate c = *PredictCandidate(spec, m, n);
+      const Candidate c = at_n(n);
       o.curve.push_back(c);
       lowest = std::min(lowest, c.predicted_rms);
       // Past the minimum the bias, which only grows with T, dominates: the rest of the grid
@@ -256,11 +270,14 @@ AssistantResult RunDesignAssistant(const AssistantSpec& spec) {
     }
     int lo = o.curve[b == 0 ? 0 : b - 1].n;
     int hi = o.curve[std::min(b + 1, o.curve.size() - 1)].n;
-    auto at_n = [&](int n) { return *PredictCandidate(spec, m, n); };
     while ((hi - lo) / step > 2) {
       const int m1 = lo + ((hi - lo) / (3 * step)) * step;
       const int m2 = hi - ((hi - lo) / (3 * step)) * step;
-      if (Better(at_n(m2), at_n(m1))) lo = m1; else hi = m2;
+      if (Better(at_n(m2), at_n(m1))) {
+        lo = m1;
+      } else {
+        hi = m2;
+      }
     }
     o.best = o.curve[b];
     for (int n = lo; n <= hi; n += step) {
