@@ -140,6 +140,38 @@ inline std::vector<int> ParseIntList(const std::string& flag, const std::string&
   return out;
 }
 
+/// Splits a comma-separated `text` of `flag` into its items; UsageError for an empty item.
+inline std::vector<std::string> ParseList(const std::string& flag, const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) throw UsageError(flag + " '" + text + "' has an empty item");
+    out.push_back(item);
+  }
+  if (out.empty() || text.back() == ',') throw UsageError(flag + " '" + text + "' has an empty item");
+  return out;
+}
+
+/// Parses a comma-separated list of numbers ("0.001,0.01") for `flag`.
+inline std::vector<double> ParseDoubleList(const std::string& flag, const std::string& text) {
+  std::vector<double> out;
+  for (const std::string& item : ParseList(flag, text)) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw UsageError(flag + " " + text + ": '" + item + "' is not a number");
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
 /// Runs `fn`, turning the library's std::invalid_argument into a UsageError prefixed `what`.
 template <typename Fn>
 auto Refused(const std::string& what, Fn&& fn) -> decltype(fn()) {

@@ -1,4 +1,4 @@
 derivlab_gtest(derivlab_analysis_test
-  SOURCES delay_test.cpp csv_test.cpp montecarlo_test.cpp chen_study_test.cpp estimate_signal_test.cpp
+  SOURCES delay_test.cpp csv_test.cpp montecarlo_test.cpp chen_study_test.cpp estimate_signal_test.cpp tune_test.cpp compare_test.cpp
   LIBS derivlab::analysis
   LABELS analysis)

@@ -210,6 +210,27 @@ TEST(CliFlags, EveryBadValueIsRefusedNamingTheFlagAndValue) {
       {"estimate --input /nonexistent/x.csv --window 0.1", "--input /nonexistent/x.csv"},
       {"estimate --input - --window 0.1 --mode fast", "--mode fast"},
       {"estimate --input - --window -0.1", "--window -0.1"},
+      {"tune --truth-column dy", "--input"},
+      {"tune --input x.csv", "--truth-column"},
+      {"tune --input x.csv --truth-column dy --family ls,spline", "--family ls,spline: 'spline'"},
+      {"tune --input x.csv --truth-column dy --family ls,ls", "'ls' is listed twice"},
+      {"tune --input x.csv --truth-column dy --budget 2", "--budget 2"},
+      {"tune --input x.csv --truth-column dy --deriv 0", "--deriv 0"},
+      {"tune --input x.csv --truth-column y", "--truth-column y"},
+      {"tune --input x.csv --truth-column dy --warmup -1", "--warmup -1"},
+      {"tune --input /nonexistent/x.csv --truth-column dy", "--input /nonexistent/x.csv"},
+      {"compare", "--out"},
+      {"compare --out d --signals sines,square", "'square'"},
+      {"compare --out d --ts 0.001,x", "--ts 0.001,x: 'x'"},
+      {"compare --out d --ts 0.1", "--ts 0.1"},
+      {"compare --out d --noise 0.01,-1", "--noise 0.01,-1"},
+      {"compare --out d --noise 0.01,", "--noise '0.01,'"},
+      {"compare --out d --noise-kind uniform", "--noise-kind uniform"},
+      {"compare --out d --seeds 0", "--seeds 0"},
+      {"compare --out d --budget 3", "--budget 3"},
+      {"compare --out d --deriv 3", "--deriv 3"},
+      {"compare --out d --deriv 2 --signals triangle", "triangle"},
+      {"compare --out d --family kalman,bessel", "'bessel'"},
   };
   for (const Case& c : cases) {
     const RunResult r = Derivlab(c.args);
@@ -223,7 +244,7 @@ TEST(CliFlags, EveryBadValueIsRefusedNamingTheFlagAndValue) {
 }
 
 TEST(CliFlags, EverySubcommandHasHelp) {
-  for (const char* cmd : {"design", "estimate", "chen", "montecarlo"}) {
+  for (const char* cmd : {"design", "estimate", "chen", "montecarlo", "tune", "compare"}) {
     const RunResult r = Derivlab(std::string(cmd) + " --help");
     EXPECT_EQ(r.rc, 0) << cmd;
     EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
@@ -655,6 +676,91 @@ TEST(CliMonteCarlo, SeedMakesRunsReproducibleAndLogsStayClean) {
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out, c.out);
   EXPECT_TRUE(a.err.empty()) << "progress output in a short non-TTY run: " << a.err;
+}
+
+// ---------------------------------------------------------------------------------------------
+// tune and compare
+
+// x = sin(2π·t) + noise at 1 ms, its derivative as the truth column.
+fs::path WriteSineCsv(const std::string& name, int rows, double noise) {
+  const fs::path p = TempDir() / name;
+  std::ofstream f(p);
+  f << "t,y,dy\n";
+  unsigned state = 12345;
+  for (int i = 0; i < rows; ++i) {
+    const double t = i * 0.001;
+    state = state * 1103515245u + 12345u;
+    const double u = ((state >> 8) & 0xFFFF) / 65536.0 - 0.5;  // uniform, std 0.29
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g\n", t,
+                  std::sin(2 * M_PI * t) + noise * u, 2 * M_PI * std::cos(2 * M_PI * t));
+    f << buf;
+  }
+  return p;
+}
+
+TEST(CliTune, EveryFamilyIsTunedWithTheSameBudget) {
+  const fs::path csv = WriteSineCsv("tune_sine.csv", 1500, 0.01);
+  const auto j = Json(Derivlab("tune --input '" + csv.string() +
+                               "' --column y --truth-column dy --deriv 1 --budget 8 --json"));
+  ASSERT_EQ(j["families"].size(), 5u);
+  for (const auto& f : j["families"]) {
+    EXPECT_EQ(f["evaluations"], 8) << f;
+    EXPECT_FALSE(f["params"].get<std::string>().empty()) << f;
+    // The derivative's amplitude is 2π; every tuned family is well below it.
+    EXPECT_LT(f["rmse"].get<double>(), 1.0) << f;
+  }
+  EXPECT_EQ(j["families"][0]["family"], "ls");
+  EXPECT_EQ(j["rows"], 1500);
+  EXPECT_NEAR(j["ts_s"].get<double>(), 0.001, 1e-12);
+
+  const RunResult text = Derivlab("tune --input '" + csv.string() +
+                                  "' --truth-column dy --family kalman,ls --budget 6");
+  ASSERT_EQ(text.rc, 0) << text.err;
+  EXPECT_NE(text.out.find("kalman"), std::string::npos) << text.out;
+  EXPECT_LT(text.out.find("kalman"), text.out.find("ls "));
+  EXPECT_EQ(text.out.find("levant"), std::string::npos) << text.out;
+}
+
+TEST(CliTune, ABadFileNamesTheFileLineAndColumn) {
+  const fs::path missing_col = TempDir() / "tune_nocol.csv";
+  std::ofstream(missing_col) << "t,y\n0,1\n";
+  RunResult r = Derivlab("tune --input '" + missing_col.string() + "' --truth-column dy");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("dy"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tune_nocol.csv"), std::string::npos) << r.err;
+
+  const fs::path nan_row = TempDir() / "tune_nan.csv";
+  {
+    std::ofstream f(nan_row);
+    f << "t,y,dy\n";
+    for (int i = 0; i < 100; ++i) f << i * 0.001 << "," << (i == 40 ? "nan" : "1") << ",0\n";
+  }
+  r = Derivlab("tune --input '" + nan_row.string() + "' --truth-column dy");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("tune_nan.csv:42: column y"), std::string::npos) << r.err;
+}
+
+TEST(CliCompare, TinyGridWritesTheCsvTheTableAndTheMap) {
+  const fs::path dir = TempDir() / "compare";
+  const RunResult r = Derivlab("compare --out '" + dir.string() +
+                               "' --signals sines,pendulum --ts 0.01 --noise 0.01 "
+                               "--noise-kind gaussian --seeds 1 --budget 5");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  // Progress: one line per signal/ts/noise, with the elapsed time.
+  EXPECT_NE(r.err.find("compare: sines ts=0.01 noise=0.01 done"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("compare: pendulum ts=0.01 noise=0.01 done"), std::string::npos) << r.err;
+  const auto lines = Lines(Slurp(dir / "compare.csv"));
+  ASSERT_EQ(lines.size(), 1u + 2u * 5u);
+  EXPECT_EQ(lines[0], "signal,ts,noise,noise_kind,family,params,rmse,delay_s,r2,tv,ns_per_sample");
+  EXPECT_EQ(lines[1].rfind("sines,0.01,0.01,gaussian,ls,", 0), 0u) << lines[1];
+  const std::string md = Slurp(dir / "compare.md");
+  EXPECT_NE(md.find("| signal | Ts (s) | noise | kind | ls | jacobi | kalman | levant | butterworth |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("**"), std::string::npos) << md;
+  EXPECT_NE(r.out.find("compare took"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "winner.png"));
+  EXPECT_GT(fs::file_size(dir / "winner.png"), 2000u);
 }
 
 }  // namespace

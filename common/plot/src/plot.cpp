@@ -19,6 +19,35 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
+// Runs gnuplot on `script`, which writes `png`; throws std::runtime_error with gnuplot's
+// message when it fails.
+void RunGnuplot(const std::filesystem::path& png, const std::string& script_text) {
+  // gnuplot reads the script from a file so its own error messages can be shown verbatim.
+  std::filesystem::path script_path = png;
+  script_path += ".gp";
+  {
+    std::ofstream f(script_path);
+    if (!f) throw std::runtime_error("plot: cannot write " + script_path.string());
+    f << script_text;
+  }
+  std::filesystem::path err_path = png;
+  err_path += ".err";
+  const std::string cmd = "gnuplot " + Quote(script_path.string()) + " 2>" +
+                          Quote(err_path.string());
+  const int rc = std::system(cmd.c_str());
+  std::string err;
+  {
+    std::ifstream e(err_path);
+    std::getline(e, err, '\0');
+  }
+  std::filesystem::remove(err_path);
+  std::filesystem::remove(script_path);
+  if (rc != 0) {
+    throw std::runtime_error("plot " + png.string() + ": gnuplot failed (exit " +
+                             std::to_string(rc) + ")" + (err.empty() ? "" : ": " + err));
+  }
+}
+
 }  // namespace
 
 bool GnuplotAvailable() {
@@ -77,30 +106,68 @@ void WritePng(const std::filesystem::path& png, const Figure& figure) {
   }
   script << "unset multiplot\nset output\n";
 
-  // gnuplot reads the script from a file so its own error messages can be shown verbatim.
-  std::filesystem::path script_path = png;
-  script_path += ".gp";
-  {
-    std::ofstream f(script_path);
-    if (!f) throw std::runtime_error("plot: cannot write " + script_path.string());
-    f << script.str();
+  RunGnuplot(png, script.str());
+}
+
+void WriteCategoryPng(const std::filesystem::path& png, const CategoryGrid& grid) {
+  const std::size_t nr = grid.rows.size(), nc = grid.columns.size(), nk = grid.categories.size();
+  if (nr == 0 || nc == 0 || nk == 0 || grid.cells.size() != nr) {
+    throw std::invalid_argument("plot " + png.string() + ": cells do not match rows x columns");
   }
-  std::filesystem::path err_path = png;
-  err_path += ".err";
-  const std::string cmd = "gnuplot " + Quote(script_path.string()) + " 2>" +
-                          Quote(err_path.string());
-  const int rc = std::system(cmd.c_str());
-  std::string err;
-  {
-    std::ifstream e(err_path);
-    std::getline(e, err, '\0');
+  for (const auto& row : grid.cells) {
+    if (row.size() != nc) {
+      throw std::invalid_argument("plot " + png.string() + ": cells do not match rows x columns");
+    }
+    for (int c : row) {
+      if (c < -1 || c >= static_cast<int>(nk)) {
+        throw std::invalid_argument("plot " + png.string() + ": cell category " +
+                                    std::to_string(c) + " is not one of " + std::to_string(nk));
+      }
+    }
   }
-  std::filesystem::remove(err_path);
-  std::filesystem::remove(script_path);
-  if (rc != 0) {
-    throw std::runtime_error("plot " + png.string() + ": gnuplot failed (exit " +
-                             std::to_string(rc) + ")" + (err.empty() ? "" : ": " + err));
+  if (!png.parent_path().empty()) std::filesystem::create_directories(png.parent_path());
+  // A qualitative palette (Okabe-Ito), one colour per category, repeated when there are more.
+  static const char* kColours[] = {"#E69F00", "#56B4E9", "#009E73", "#F0E442",
+                                   "#0072B2", "#D55E00", "#CC79A7", "#999999"};
+  // Tic labels are format strings to gnuplot: a literal % must be doubled.
+  const auto tic = [](const std::string& label) {
+    std::string out;
+    for (char c : label) out += c == '%' ? std::string("%%") : std::string(1, c);
+    return Quote(out);
+  };
+  std::ostringstream script;
+  const int width = 300 + grid.cell_px * static_cast<int>(nc);
+  const int height = 240 + grid.cell_px * static_cast<int>(nr) / 2;
+  script << "set terminal pngcairo size " << width << "," << height
+         << " enhanced font 'Sans,10'\n";
+  script << "set output " << Quote(png.string()) << "\n";
+  script << "set title " << Quote(grid.title) << "\nset key outside right top\n";
+  script << "set xrange [-0.5:" << nc - 0.5 << "]\nset yrange [" << nr - 0.5 << ":-0.5]\n";
+  script << "set xtics rotate by 40 right (";
+  for (std::size_t c = 0; c < nc; ++c) script << (c ? ", " : "") << tic(grid.columns[c]) << " " << c;
+  script << ")\nset ytics (";
+  for (std::size_t r = 0; r < nr; ++r) script << (r ? ", " : "") << tic(grid.rows[r]) << " " << r;
+  script << ")\n";
+  // One filled rectangle and one label per cell.
+  int object = 1;
+  for (std::size_t r = 0; r < nr; ++r) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      const int k = grid.cells[r][c];
+      script << "set object " << object++ << " rect from " << c - 0.5 << "," << r - 0.5 << " to "
+             << c + 0.5 << "," << r + 0.5 << " fc rgb " << Quote(k < 0 ? "#FFFFFF" : kColours[k % 8])
+             << " fs solid 1.0 border lc rgb '#FFFFFF' behind\n";
+      script << "set label " << object << " " << Quote(k < 0 ? std::string("-") : grid.categories[k])
+             << " at " << c << "," << r << " center font 'Sans,9' front\n";
+    }
   }
+  // The key: one invisible series per category in its colour.
+  script << "plot ";
+  for (std::size_t k = 0; k < nk; ++k) {
+    script << (k ? ", " : "") << "NaN with boxes fs solid 1.0 lc rgb " << Quote(kColours[k % 8])
+           << " title " << Quote(grid.categories[k]);
+  }
+  script << "\nset output\n";
+  RunGnuplot(png, script.str());
 }
 
 void WriteCsv(const std::filesystem::path& csv, const std::vector<std::string>& names,

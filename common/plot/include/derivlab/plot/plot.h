@@ -33,6 +33,20 @@ struct Figure {
   int height_px_per_panel = 420;
 };
 
+/// A map of categories: cell (row, column) coloured by its category, its name written in it.
+struct CategoryGrid {
+  std::string title;
+  std::vector<std::string> rows;        ///< row labels, top to bottom
+  std::vector<std::string> columns;     ///< column labels, left to right
+  std::vector<std::string> categories;  ///< the categories' names (one colour each)
+  std::vector<std::vector<int>> cells;  ///< cells[row][column]: index into categories, −1 none
+  int cell_px = 90;
+};
+
+/// Renders `grid` to `png` with gnuplot. Throws std::invalid_argument for cells that do not
+/// match rows × columns or name no category, std::runtime_error as WritePng.
+void WriteCategoryPng(const std::filesystem::path& png, const CategoryGrid& grid);
+
 /// True when a gnuplot with a PNG terminal can be run.
 bool GnuplotAvailable();
 
