@@ -18,7 +18,7 @@ set_target_properties(derivlab_python PROPERTIES OUTPUT_NAME derivlab
 target_link_libraries(derivlab_python PRIVATE derivlab::estimator derivlab::analysis
                       derivlab::text derivlab::version)
 # A shared object: the static libraries it links must be position independent.
-set_property(TARGET derivlab_analysis derivlab_chen derivlab_plot
+set_property(TARGET derivlab_analysis derivlab_chen derivlab_plot derivlab_pendulum
              PROPERTY POSITION_INDEPENDENT_CODE ON)
 # The type stub beside the module, for editors and type checkers.
 add_custom_command(TARGET derivlab_python POST_BUILD

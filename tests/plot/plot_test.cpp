@@ -126,5 +126,38 @@ TEST(WritePng, ABadFigureIsRefusedNamingTheFile) {
   EXPECT_FALSE(fs::exists(png));
 }
 
+// A category map of one cell and of several, with labels that gnuplot would read as formats.
+TEST(WriteCategoryPng, DrawsTheMapWhenGnuplotIsThere) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot with the pngcairo terminal is not installed";
+  for (const int n : {1, 3}) {
+    const fs::path png = TempDir() / ("map" + std::to_string(n) + ".png");
+    CategoryGrid g;
+    g.title = "winner";
+    g.categories = {"a", "b"};
+    for (int i = 0; i < n; ++i) {
+      g.rows.push_back("row " + std::to_string(i));
+      g.columns.push_back("1 % noise " + std::to_string(i));
+    }
+    g.cells.assign(n, std::vector<int>(n, 1));
+    g.cells[0][0] = -1;
+    WriteCategoryPng(png, g);
+    EXPECT_GT(fs::file_size(png), 1000u);
+    EXPECT_FALSE(fs::exists(fs::path(png.string() + ".gp")));
+  }
+}
+
+TEST(WriteCategoryPng, CellsThatDoNotFitAreRefused) {
+  const fs::path png = TempDir() / "bad.png";
+  CategoryGrid g;
+  g.rows = {"r"};
+  g.columns = {"c1", "c2"};
+  g.categories = {"a"};
+  g.cells = {{0}};
+  EXPECT_THROW(WriteCategoryPng(png, g), std::invalid_argument);
+  g.cells = {{0, 1}};  // category 1 does not exist
+  EXPECT_THROW(WriteCategoryPng(png, g), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(png));
+}
+
 }  // namespace
 }  // namespace derivlab::plot

@@ -1,5 +1,6 @@
 #include "derivlab/plot/plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -136,7 +137,7 @@ void WriteCategoryPng(const std::filesystem::path& png, const CategoryGrid& grid
     return Quote(out);
   };
   std::ostringstream script;
-  const int width = 300 + grid.cell_px * static_cast<int>(nc);
+  const int width = std::max(640, 300 + grid.cell_px * static_cast<int>(nc));
   const int height = 240 + grid.cell_px * static_cast<int>(nr) / 2;
   script << "set terminal pngcairo size " << width << "," << height
          << " enhanced font 'Sans,10'\n";
