@@ -135,6 +135,28 @@ TEST(Tune, ErrorCorrelationAndTotalVariationByHand) {
                std::invalid_argument);
 }
 
+// Least squares with M = j lags T/2 (Theorem 1): ScoreRun measures it, and the R² of an error
+// that is mostly a delay is that of a phase-shifted copy, well above 0.
+TEST(Tune, ScoreRunMeasuresTheDelayOfLeastSquares) {
+  const TruthSignal sig = Sines(0.001, 1500, 300, 0.0, 1);
+  estimator::DifferentiatorSpec spec;
+  spec.family = Family::kLeastSquares;
+  spec.deriv = 1;
+  spec.order = 1;
+  spec.n = 100;
+  spec.ts_s = 0.001;
+  const RunScore s = ScoreRun(spec, sig);
+  EXPECT_NEAR(s.delay_s, 0.05, 0.002);
+  EXPECT_GT(s.rmse, 0.0);
+  EXPECT_GT(s.tv, 0.0);
+  EXPECT_GE(s.r2, 0.0);
+  EXPECT_LE(s.r2, 1.0);
+  // M = j + 1 has no delay on a polynomial of degree j+1; on the sines the curvature of the
+  // window leaves a few ms, far below T/2.
+  spec.order = 2;
+  EXPECT_LT(std::abs(ScoreRun(spec, sig).delay_s), 0.01);
+}
+
 TEST(Tune, BadSpecOrSignalIsRefused) {
   const TruthSignal sig = Sines(0.01, 700, 300, 0.01, 1);
   EXPECT_THROW(Tune(Spec(Family::kLeastSquares, 3), sig), std::invalid_argument);

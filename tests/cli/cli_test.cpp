@@ -709,6 +709,9 @@ TEST(CliTune, EveryFamilyIsTunedWithTheSameBudget) {
     EXPECT_FALSE(f["params"].get<std::string>().empty()) << f;
     // The derivative's amplitude is 2π; every tuned family is well below it.
     EXPECT_LT(f["rmse"].get<double>(), 1.0) << f;
+    // The delay is measured (a number, not null for NaN) and small against the 1 s period.
+    ASSERT_TRUE(f["delay_s"].is_number()) << f;
+    EXPECT_LT(std::abs(f["delay_s"].get<double>()), 0.05) << f;
   }
   EXPECT_EQ(j["families"][0]["family"], "ls");
   EXPECT_EQ(j["rows"], 1500);

@@ -120,7 +120,7 @@ RunScore ScoreRun(const DifferentiatorSpec& spec, const TruthSignal& signal) {
   s.tv = TotalVariation(scored);
   const int max_shift = std::max(
       1, std::min(static_cast<int>(std::lround(0.5 / signal.ts_s)),
-                  static_cast<int>(signal.scored() / 4)));
+                  static_cast<int>((signal.scored() - 3) / 4)));
   try {
     s.delay_s = MeasureDelay(truth, scored, signal.ts_s, max_shift).delay_s;
   } catch (const std::invalid_argument&) {

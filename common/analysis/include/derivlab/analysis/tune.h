@@ -71,7 +71,7 @@ std::vector<double> RunDifferentiator(const estimator::DifferentiatorSpec& spec,
 double ScoredRmse(const TruthSignal& signal, std::span<const double> estimate);
 
 /// Runs `spec` on `signal` and scores it (all of RunScore; the delay searched over shifts up to
-/// min(0.5 s, a quarter of the scored samples)).
+/// min(0.5 s, (scored samples − 3)/4), so that MeasureDelay has the samples it needs).
 RunScore ScoreRun(const estimator::DifferentiatorSpec& spec, const TruthSignal& signal);
 
 /// One axis of a family's parameter space.
