@@ -1,7 +1,9 @@
 // derivlab compare: the causal benchmark of the differentiator families (analysis::RunCompare):
 // test signals with exact derivatives, noise, every family tuned with the same budget on seed 0
 // and scored on seeds 1..K. This file checks the flags and writes the files.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

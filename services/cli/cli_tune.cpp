@@ -1,6 +1,7 @@
 // derivlab tune: each chosen differentiator family tuned on a recorded signal with a known
 // derivative (analysis::Tune: one optimiser, the same budget for every family). This file
 // checks the flags, reads the CSV and prints.
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
