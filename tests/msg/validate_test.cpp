@@ -189,8 +189,21 @@ TEST(ValidateEstimate, NonFinite) {
   e.value = kInf;
   EXPECT_FAULT(Validate(e), kNonFinite, "value");
   e = GoodEstimate();
-  e.predicted_std = kNaN;
+  e.predicted_std = kInf;
   EXPECT_FAULT(Validate(e), kNonFinite, "predicted_std");
+  e = GoodEstimate();
+  e.predicted_std = kNaN;  // a family without a prediction (levant)
+  e.predicted_delay_s = kNaN;
+  EXPECT_TRUE(Validate(e).ok());
+  e = GoodEstimate();
+  e.family = static_cast<derivlab_msg_DifferentiatorFamily>(9);
+  EXPECT_FAULT(Validate(e), kOutOfRange, "family");
+  e = GoodEstimate();
+  e.family = derivlab_msg_FAMILY_KALMAN;
+  e.window_s = 0.0;  // a recursive family has no window
+  EXPECT_TRUE(Validate(e).ok());
+  e.family = derivlab_msg_FAMILY_LS;
+  EXPECT_FALSE(Validate(e).ok()) << "least squares needs its window";
   e = GoodEstimate();
   e.status = derivlab_msg_ESTIMATE_DEGRADED;
   e.eval_t_s = kNaN;

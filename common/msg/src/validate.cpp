@@ -95,10 +95,17 @@ SampleCheck Validate(const derivlab_msg_Estimate& e) noexcept {
   if (e.reject_reason < derivlab_msg_REJECT_NONE || e.reject_reason > derivlab_msg_REJECT_NO_CHANNEL)
     return {SampleFault::kOutOfRange, "reject_reason"};
   if (auto c = SampleTime(e.sample_t_s, "sample_t_s"); !c.ok()) return c;
-  if (auto c = Period(e.window_s, "window_s"); !c.ok()) return c;
+  if (e.family < derivlab_msg_FAMILY_LS || e.family > derivlab_msg_FAMILY_BUTTERWORTH)
+    return {SampleFault::kOutOfRange, "family"};
+  // A window belongs to the windowed families; the recursive ones publish window_s = 0.
+  const bool windowed = e.family == derivlab_msg_FAMILY_LS || e.family == derivlab_msg_FAMILY_JACOBI;
+  if (windowed || e.window_s != 0.0) {
+    if (auto c = Period(e.window_s, "window_s"); !c.ok()) return c;
+  }
   if (!Finite(e.eval_offset_s)) return {SampleFault::kNonFinite, "eval_offset_s"};
-  if (!Finite(e.predicted_delay_s)) return {SampleFault::kNonFinite, "predicted_delay_s"};
-  if (!Finite(e.predicted_std)) return {SampleFault::kNonFinite, "predicted_std"};
+  // NaN: the family has no prediction (a nonlinear one); an infinity is never meant.
+  if (std::isinf(e.predicted_delay_s)) return {SampleFault::kNonFinite, "predicted_delay_s"};
+  if (std::isinf(e.predicted_std)) return {SampleFault::kNonFinite, "predicted_std"};
   if (auto c = Stamp(e.source_pub_time_ns, "source_pub_time_ns"); !c.ok()) return c;
   if (auto c = Stamp(e.pub_time_ns, "pub_time_ns"); !c.ok()) return c;
   if (e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED) {
