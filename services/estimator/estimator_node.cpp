@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/msg/family.h"
 
 namespace derivlab::estimator_service {
 
@@ -25,6 +26,25 @@ std::ostream& operator<<(std::ostream& os, const Verbatim& v) { return os << v.t
   const std::string field = variant + "." + e.field();
   if (e.field() == "at") FieldError(file, field, e.value(), e.Problem());
   FieldError(file, field, Verbatim{e.value()}, e.Problem());
+}
+// The bank refused variant `variant`: "variant \"v\": kalman: q -1 is not positive" (the words
+// of DifferentiatorSpec::Validate) becomes a config error on "variant[0].q" with value -1; any
+// other refusal is reported on the variant as a whole.
+[[noreturn]] void FamilyFieldError(const std::string& file, const std::string& variant,
+                                   const estimator::VariantSpec& spec, const std::string& what) {
+  const std::string family_prefix = std::string(ToString(spec.family)) + ": ";
+  const std::size_t at = what.find(family_prefix);
+  if (at != std::string::npos) {
+    const std::string rest = what.substr(at + family_prefix.size());
+    const std::size_t a = rest.find(' ');
+    const std::size_t b = a == std::string::npos ? a : rest.find(' ', a + 1);
+    if (b != std::string::npos) {
+      std::string field = rest.substr(0, a);
+      if (field == "n") field = "window_s";
+      FieldError(file, variant + "." + field, Verbatim{rest.substr(a + 1, b - a - 1)}, rest.substr(b + 1));
+    }
+  }
+  FieldError(file, variant, spec.id, "is invalid: " + what);
 }
 }  // namespace
 
@@ -63,17 +83,44 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
     spec.deriv = static_cast<int>(v.deriv());
     spec.order = static_cast<int>(v.order());
     spec.window_s = v.window_s();
+    if (!v.family().empty()) {
+      const auto family = estimator::ParseFamily(v.family());
+      if (!family) FieldError(file, f + ".family", v.family(), "is not ls, jacobi, kalman, levant or butterworth");
+      spec.family = *family;
+    }
+    const bool windowed = spec.family == estimator::Family::kLeastSquares ||
+                          spec.family == estimator::Family::kJacobi;
+    if (!windowed) {
+      // The recursive families have neither M nor a window: setting them is a mistake.
+      if (v.order() != 0) FieldError(file, f + ".order", v.order(), "is not a parameter of family " + v.family());
+      if (v.window_s() != 0) FieldError(file, f + ".window_s", v.window_s(), "is not a parameter of family " + v.family());
+      spec.order = spec.deriv;
+    }
+    if (!v.at().empty() && spec.family != estimator::Family::kLeastSquares)
+      FieldError(file, f + ".at", v.at(), "is not a parameter of family " + std::string(ToString(spec.family)) +
+                                              " (it evaluates at the newest sample)");
+    if (v.has_alpha()) spec.params.alpha = v.alpha();
+    if (v.has_beta()) spec.params.beta = v.beta();
+    if (v.has_chain_order()) spec.params.chain_order = static_cast<int>(v.chain_order());
+    if (v.has_q()) spec.params.q = v.q();
+    if (v.has_r_var()) spec.params.r_var = v.r_var();
+    if (v.has_levant_order()) spec.params.levant_order = static_cast<int>(v.levant_order());
+    if (v.has_lipschitz()) spec.params.lipschitz = v.lipschitz();
+    if (v.has_filter_order()) spec.params.filter_order = static_cast<int>(v.filter_order());
+    if (v.has_cutoff_hz()) spec.params.cutoff_hz = v.cutoff_hz();
     try {
-      estimator::ValidateDerivOrder(spec.deriv, spec.order);
-      if (!(spec.window_s > 0)) FieldError(file, f + ".window_s", spec.window_s, "is not a positive number of seconds");
-      if (!v.at().empty()) spec.at = estimator::EvalPoint::Parse(v.at(), spec.window_s);
+      if (windowed) {
+        estimator::ValidateDerivOrder(spec.deriv, spec.order);
+        if (!(spec.window_s > 0)) FieldError(file, f + ".window_s", spec.window_s, "is not a positive number of seconds");
+        if (!v.at().empty()) spec.at = estimator::EvalPoint::Parse(v.at(), spec.window_s);
+      }
     } catch (const estimator::DesignError& e) {
       DesignFieldError(file, f, e);
     }
     try {
       check.Add(spec);
     } catch (const std::invalid_argument& e) {
-      FieldError(file, f, spec.id, std::string("is invalid: ") + e.what());
+      FamilyFieldError(file, f, spec, e.what());
     }
     s.variants.push_back(spec);
   }
@@ -122,10 +169,59 @@ struct ChannelRefused : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-std::string Describe(const estimator::VariantSpec& s) {
-  return fmt::format("{} on {}: j={} M={} T={} s at {}", s.id, s.channel, s.deriv, s.order,
-                     s.window_s, s.at.ToString());
+// The family of a request: "" keeps `current`; an unknown name is refused with the known ones.
+estimator::Family FamilyOf(const derivlab_msg_EstimatorControl& c, estimator::Family current) {
+  const std::string_view text = msg::GetName(c.family);
+  if (text.empty()) return current;
+  const auto f = estimator::ParseFamily(text);
+  if (!f) {
+    throw std::invalid_argument("family \"" + std::string(text) +
+                                "\" is not ls, jacobi, kalman, levant or butterworth");
+  }
+  return *f;
 }
+
+// The family parameters a request sets (params_given) applied to `change`.
+void ApplyParams(const derivlab_msg_EstimatorControl& c, estimator::VariantChange& ch) {
+  constexpr std::uint32_t kAll = derivlab_msg_PARAM_ALPHA | derivlab_msg_PARAM_BETA |
+                                 derivlab_msg_PARAM_CHAIN_ORDER | derivlab_msg_PARAM_Q |
+                                 derivlab_msg_PARAM_R_VAR | derivlab_msg_PARAM_LEVANT_ORDER |
+                                 derivlab_msg_PARAM_LIPSCHITZ | derivlab_msg_PARAM_FILTER_ORDER |
+                                 derivlab_msg_PARAM_CUTOFF_HZ;
+  const std::uint32_t g = c.params_given;
+  if ((g & ~kAll) != 0) throw std::invalid_argument("params_given " + std::to_string(g) + " has unknown bits");
+  const auto& p = c.params;
+  if (g & derivlab_msg_PARAM_ALPHA) ch.alpha = p.alpha;
+  if (g & derivlab_msg_PARAM_BETA) ch.beta = p.beta;
+  if (g & derivlab_msg_PARAM_CHAIN_ORDER) ch.chain_order = p.chain_order;
+  if (g & derivlab_msg_PARAM_Q) ch.q = p.q;
+  if (g & derivlab_msg_PARAM_R_VAR) ch.r_var = p.r_var;
+  if (g & derivlab_msg_PARAM_LEVANT_ORDER) ch.levant_order = p.levant_order;
+  if (g & derivlab_msg_PARAM_LIPSCHITZ) ch.lipschitz = p.lipschitz;
+  if (g & derivlab_msg_PARAM_FILTER_ORDER) ch.filter_order = p.filter_order;
+  if (g & derivlab_msg_PARAM_CUTOFF_HZ) ch.cutoff_hz = p.cutoff_hz;
+}
+
+derivlab_msg_DifferentiatorFamily ToMsg(estimator::Family f) {
+  return static_cast<derivlab_msg_DifferentiatorFamily>(static_cast<int>(f));
+}
+
+// A request setting a parameter of another family than the variant's is refused: it would
+// be kept silently and never used.
+void RequireOwnParams(const derivlab_msg_EstimatorControl& c, estimator::Family f) {
+  const std::uint32_t foreign = c.params_given & ~msg::FamilyParamBits(ToMsg(f));
+  if (foreign != 0 && (foreign & ~0x1FFu) == 0) {
+    throw std::invalid_argument(std::string(msg::FamilyParamName(foreign)) +
+                                " is not a parameter of family " + estimator::ToString(f));
+  }
+}
+}  // namespace
+
+std::string EstimatorNode::Describe(const estimator::VariantSpec& s) const {
+  return fmt::format("{} on {}: j={} {}", s.id, s.channel, s.deriv, s.Describe(settings_.ts_s));
+}
+
+namespace {
 }  // namespace
 
 EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& settings)
@@ -283,7 +379,18 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
   e.sample_t_s = m.t_s;
   e.source_pub_time_ns = m.pub_time_ns;
   e.deriv = static_cast<std::uint8_t>(o.spec->deriv);
-  e.order = static_cast<std::uint8_t>(o.spec->order);
+  e.order = static_cast<std::uint8_t>(o.order);
+  e.family = ToMsg(o.spec->family);
+  const estimator::FamilyParams& p = o.spec->params;
+  e.params.alpha = p.alpha;
+  e.params.beta = p.beta;
+  e.params.chain_order = static_cast<std::uint8_t>(p.chain_order);
+  e.params.q = p.q;
+  e.params.r_var = p.r_var;
+  e.params.levant_order = static_cast<std::uint8_t>(p.levant_order);
+  e.params.lipschitz = p.lipschitz;
+  e.params.filter_order = static_cast<std::uint8_t>(p.filter_order);
+  e.params.cutoff_hz = p.cutoff_hz;
   e.window_s = o.window_s;
   e.eval_offset_s = o.eval_offset_s;
   e.predicted_delay_s = o.predicted_delay_s;
@@ -343,12 +450,15 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         spec.window_s = c.window_s;
         const std::string at(msg::GetName(c.at));
         spec.at = at.empty() ? estimator::EvalPoint::End() : estimator::EvalPoint::Parse(at);
+        spec.family = FamilyOf(c, estimator::Family::kLeastSquares);
+        RequireOwnParams(c, spec.family);
+        estimator::VariantChange params;
+        ApplyParams(c, params);
+        spec = params.Applied(spec);
         if (bank_.Has(id)) {
           // A repeated request (e.g. transient-local history): identical means nothing to do.
           const estimator::VariantSpec* cur = bank_.Find(id);
-          if (cur->channel == spec.channel && cur->deriv == spec.deriv &&
-              cur->order == spec.order && std::abs(cur->window_s - spec.window_s) < 1e-12 &&
-              cur->at.ToString() == spec.at.ToString()) {
+          if (cur->channel == spec.channel && cur->SameDesign(spec)) {
             Reply(c, "");
             return;
           }
@@ -368,8 +478,17 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         if (c.order >= 0) ch.order = c.order;
         if (c.window_s > 0) ch.window_s = c.window_s;
         if (c.at[0] != '\0') ch.at = estimator::EvalPoint::Parse(std::string(msg::GetName(c.at)));
+        const estimator::Family now = bank_.Find(id) ? bank_.Find(id)->family : estimator::Family::kLeastSquares;
+        ch.family = FamilyOf(c, now);
+        RequireOwnParams(c, *ch.family);
+        ApplyParams(c, ch);
         bank_.Change(id, ch);
-        svc_.log().info("control {}: changed variant {}", c.request_id, Describe(*bank_.Find(id)));
+        if (bank_.ChangePending(id)) {
+          svc_.log().info("control {}: variant {} changes once its new differentiator is ready "
+                          "(the old one answers until then)", c.request_id, Describe(*bank_.Find(id)));
+        } else {
+          svc_.log().info("control {}: changed variant {}", c.request_id, Describe(*bank_.Find(id)));
+        }
         break;
       }
       case derivlab_msg_CONTROL_REMOVE: {

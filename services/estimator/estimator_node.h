@@ -67,6 +67,8 @@ class EstimatorNode {
   void Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal);
   void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
   void Tick();
+  /// "m1 on x1: j=1 kalman r=2 q=10000 r_var=0.0001" for the log.
+  std::string Describe(const estimator::VariantSpec& s) const;
 
   service::Service& svc_;
   EstimatorSettings settings_;

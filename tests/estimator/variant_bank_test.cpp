@@ -139,5 +139,128 @@ TEST(VariantBank, RemoveDropsTheVariant) {
   EXPECT_EQ(bank.Ids(), std::vector<std::string>{"b"});
 }
 
+
+// Feeds x1 = sin(π t) at sample k (a slow signal every family follows closely).
+void FeedSine(VariantBank& bank, std::uint64_t k, std::vector<VariantOutput>& out) {
+  const double t = static_cast<double>(k) * kTs;
+  bank.Feed(t, [&](const std::string&) -> std::optional<double> { return std::sin(M_PI * t); }, out);
+}
+
+TEST(VariantBank, EveryFamilyRunsAsAVariantWithItsOwnPredictions) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  VariantSpec k = Spec("k", 1);
+  k.family = Family::kKalman;
+  VariantSpec l = Spec("l", 1);
+  l.family = Family::kLevant;
+  l.params.lipschitz = 100.0;  // above the third derivative's bound pi^3
+  VariantSpec b = Spec("b", 1);
+  b.family = Family::kButterworth;
+  VariantSpec j = Spec("j", 1);
+  j.family = Family::kJacobi;
+  j.params.alpha = j.params.beta = 1.0;
+  for (const auto& s : {Spec("ls", 1), j, k, l, b}) bank.Add(s);
+  std::vector<VariantOutput> out;
+  for (std::uint64_t i = 0; i <= 2250; ++i) {
+    out.clear();
+    FeedSine(bank, i, out);
+  }
+  ASSERT_EQ(out.size(), 5u);
+  const double truth = M_PI * std::cos(M_PI * 2.25);
+  for (const auto& o : out) {
+    SCOPED_TRACE(o.spec->id);
+    ASSERT_TRUE(o.estimate.ready());
+    EXPECT_NEAR(o.estimate.d[1], truth, 0.1 * M_PI) << "follows the derivative";
+    if (o.spec->family == Family::kLevant) {
+      EXPECT_TRUE(std::isnan(o.predicted_std)) << "a nonlinear family has no prediction";
+      EXPECT_TRUE(std::isnan(o.predicted_delay_s));
+    } else {
+      EXPECT_GT(o.predicted_std, 0.0);
+      EXPECT_TRUE(std::isfinite(o.predicted_delay_s));
+    }
+    if (o.spec->family == Family::kLeastSquares || o.spec->family == Family::kJacobi) {
+      EXPECT_NEAR(o.window_s, 0.05, 1e-12);
+    } else {
+      EXPECT_EQ(o.window_s, 0.0) << "a recursive family has no window";
+    }
+  }
+}
+
+TEST(VariantBank, ASwapAcrossFamiliesAnswersEverySampleWithAReadyEstimate) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("v", 1));
+  std::vector<VariantOutput> out;
+  std::uint64_t k = 0;
+  for (; k <= 100; ++k) {
+    out.clear();
+    FeedSine(bank, k, out);
+  }
+  // To Kalman: primed from the history, ready at once.
+  VariantChange to_kalman;
+  to_kalman.family = Family::kKalman;
+  to_kalman.q = 1e5;
+  bank.Change("v", to_kalman);
+  EXPECT_FALSE(bank.ChangePending("v"));
+  out.clear();
+  FeedSine(bank, k++, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].spec->family, Family::kKalman);
+  EXPECT_EQ(out[0].spec->params.q, 1e5);
+  EXPECT_EQ(out[0].revision, 1u);
+  EXPECT_EQ(out[0].seq, 102u) << "one output counter across the swap";
+  EXPECT_TRUE(out[0].estimate.ready());
+  // To Levant, which needs more start-up than the history holds: Kalman answers until then.
+  VariantChange to_levant;
+  to_levant.family = Family::kLevant;
+  to_levant.lipschitz = 100.0;
+  bank.Change("v", to_levant);
+  EXPECT_TRUE(bank.ChangePending("v"));
+  std::uint64_t kalman_after = 0;
+  for (int i = 0; i < 2000 && bank.ChangePending("v"); ++i, ++k) {
+    out.clear();
+    FeedSine(bank, k, out);
+    ASSERT_EQ(out.size(), 1u);
+    ASSERT_TRUE(out[0].estimate.ready()) << "no gap while the new one starts, sample " << k;
+    if (out[0].spec->family == Family::kKalman) ++kalman_after;
+  }
+  EXPECT_FALSE(bank.ChangePending("v"));
+  EXPECT_GT(kalman_after, 0u);
+  out.clear();
+  FeedSine(bank, k++, out);
+  EXPECT_EQ(out[0].spec->family, Family::kLevant);
+  EXPECT_EQ(out[0].revision, 2u);
+  EXPECT_TRUE(out[0].estimate.ready());
+  // And back to least squares, ready at once again.
+  VariantChange to_ls;
+  to_ls.family = Family::kLeastSquares;
+  bank.Change("v", to_ls);
+  out.clear();
+  FeedSine(bank, k++, out);
+  EXPECT_EQ(out[0].spec->family, Family::kLeastSquares);
+  EXPECT_TRUE(out[0].estimate.ready());
+  EXPECT_EQ(out[0].revision, 3u);
+}
+
+TEST(VariantBank, BadFamilyParametersAreRefusedAndNothingChanges) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  bank.Add(Spec("v", 1));
+  VariantChange bad;
+  bad.family = Family::kKalman;
+  bad.q = -1.0;
+  try {
+    bank.Change("v", bad);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("variant \"v\": kalman: q -1 is not positive"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(bank.Find("v")->family, Family::kLeastSquares);
+  EXPECT_FALSE(bank.ChangePending("v"));
+  VariantSpec b = Spec("b", 1);
+  b.family = Family::kButterworth;
+  b.params.cutoff_hz = 600.0;  // above Nyquist at 1 kHz
+  EXPECT_THROW(bank.Add(b), std::invalid_argument);
+  EXPECT_FALSE(bank.Has("b"));
+}
+
 }  // namespace
 }  // namespace derivlab::estimator

@@ -1,13 +1,89 @@
 #include "derivlab/estimator/variant_bank.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "derivlab/estimator/theory.h"
 
 namespace derivlab::estimator {
 
 namespace {
 std::string Prefix(const std::string& id) { return "variant \"" + id + "\": "; }
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+bool Windowed(Family f) { return f == Family::kLeastSquares || f == Family::kJacobi; }
 }  // namespace
+
+DifferentiatorSpec VariantSpec::ToDifferentiatorSpec(double ts_s) const {
+  DifferentiatorSpec d;
+  d.family = family;
+  d.deriv = deriv;
+  d.ts_s = ts_s;
+  d.order = order;
+  if (Windowed(family)) {
+    // The least-squares words for j and M first, then the window (as before there were families).
+    ValidateDerivOrder(deriv, order);
+    d.n = DesignSpec::SamplesForWindow(window_s, ts_s);
+  }
+  d.at = family == Family::kLeastSquares ? at : EvalPoint::End();
+  d.alpha = params.alpha;
+  d.beta = params.beta;
+  d.chain_order = params.chain_order;
+  d.q = params.q;
+  d.r_var = params.r_var;
+  d.levant_order = params.levant_order;
+  d.lipschitz = params.lipschitz;
+  d.filter_order = params.filter_order;
+  d.cutoff_hz = params.cutoff_hz;
+  d.Validate();
+  return d;
+}
+
+std::string VariantSpec::Describe(double ts_s) const {
+  try {
+    return std::string(ToString(family)) + " " + ToDifferentiatorSpec(ts_s).ParamsText();
+  } catch (const std::invalid_argument& e) {
+    return std::string(ToString(family)) + " (invalid: " + e.what() + ")";
+  }
+}
+
+bool VariantSpec::SameDesign(const VariantSpec& o) const {
+  if (family != o.family || deriv != o.deriv) return false;
+  const auto& a = params;
+  const auto& b = o.params;
+  switch (family) {
+    case Family::kLeastSquares:
+      return order == o.order && std::abs(window_s - o.window_s) < 1e-12 &&
+             at.ToString() == o.at.ToString();
+    case Family::kJacobi:
+      return order == o.order && std::abs(window_s - o.window_s) < 1e-12 && a.alpha == b.alpha &&
+             a.beta == b.beta;
+    case Family::kKalman: return a.chain_order == b.chain_order && a.q == b.q && a.r_var == b.r_var;
+    case Family::kLevant: return a.levant_order == b.levant_order && a.lipschitz == b.lipschitz;
+    case Family::kButterworth: return a.filter_order == b.filter_order && a.cutoff_hz == b.cutoff_hz;
+  }
+  return false;
+}
+
+VariantSpec VariantChange::Applied(VariantSpec s) const {
+  if (channel) s.channel = *channel;
+  if (deriv) s.deriv = *deriv;
+  if (order) s.order = *order;
+  if (window_s) s.window_s = *window_s;
+  if (at) s.at = *at;
+  if (family) s.family = *family;
+  if (alpha) s.params.alpha = *alpha;
+  if (beta) s.params.beta = *beta;
+  if (chain_order) s.params.chain_order = *chain_order;
+  if (q) s.params.q = *q;
+  if (r_var) s.params.r_var = *r_var;
+  if (levant_order) s.params.levant_order = *levant_order;
+  if (lipschitz) s.params.lipschitz = *lipschitz;
+  if (filter_order) s.params.filter_order = *filter_order;
+  if (cutoff_hz) s.params.cutoff_hz = *cutoff_hz;
+  return s;
+}
 
 VariantBank::VariantBank(double ts_s, double sigma, double history_s)
     : ts_s_(ts_s), sigma_(sigma) {
@@ -20,37 +96,53 @@ VariantBank::VariantBank(double ts_s, double sigma, double history_s)
   history_samples_ = static_cast<int>(std::llround(history_s / ts_s));
 }
 
-StreamConfig VariantBank::ConfigFor(const VariantSpec& spec) const {
+VariantBank::Running VariantBank::Build(const VariantSpec& spec) const {
   if (spec.id.empty()) throw std::invalid_argument("variant id is empty");
   if (spec.channel.empty()) throw std::invalid_argument(Prefix(spec.id) + "channel is empty");
-  StreamConfig c;
-  c.order = spec.order;
-  c.ts_s = ts_s_;
-  c.at = spec.at;
+  Running d;
+  d.spec = spec;
   try {
-    ValidateDerivOrder(spec.deriv, spec.order);
-    c.n = DesignSpec::SamplesForWindow(spec.window_s, ts_s_);
-    c.history_samples = history_samples_;
-    c.Validate();
-    c.AsDesign(spec.deriv).Validate();
+    const DifferentiatorSpec ds = spec.ToDifferentiatorSpec(ts_s_);
+    d.diff = MakeDifferentiator(ds);
+    if (spec.family == Family::kLeastSquares) {
+      // The paper's figures of the design, relative to its evaluation point.
+      const estimator::Design design(DesignSpec{ds.deriv, ds.order, ds.n, ds.ts_s, ds.at});
+      d.predicted_delay_s = design.DelayS();
+      d.predicted_std = design.PredictedStd(sigma_);
+      d.window_s = ds.n * ts_s_;
+      d.eval_offset_s = ds.at.OffsetIn(d.window_s);
+    } else {
+      // A linear family's figures from its impulse response (theory.h); none for a nonlinear one.
+      const auto h = d.diff->ImpulseResponse();
+      d.predicted_delay_s = h ? theory::Delay(*h, ts_s_, spec.deriv) : kNaN;
+      d.predicted_std = h ? sigma_ * std::sqrt(theory::NoiseGain(*h)) : kNaN;
+      d.window_s = Windowed(spec.family) ? ds.n * ts_s_ : 0.0;
+      d.eval_offset_s = d.window_s;  // the newest sample
+    }
+    switch (spec.family) {
+      case Family::kLeastSquares:
+      case Family::kJacobi: d.order = ds.order; break;
+      case Family::kKalman: d.order = ds.chain_order - 1; break;
+      case Family::kLevant: d.order = ds.levant_order; break;
+      case Family::kButterworth: d.order = ds.deriv; break;
+    }
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(Prefix(spec.id) + e.what());
   }
-  return c;
+  return d;
 }
 
-void VariantBank::Predict(Variant& v) const {
-  const Design design(v.stream.config().AsDesign(v.spec.deriv));
-  v.predicted_delay_s = design.DelayS();
-  v.predicted_std = design.PredictedStd(sigma_);
-  v.eval_offset_s = v.spec.at.OffsetIn(design.spec().window_s());
+std::size_t VariantBank::HistoryCap(const Running& d) const {
+  const DifferentiatorSpec& s = d.diff->spec();
+  const std::size_t window = Windowed(s.family) ? static_cast<std::size_t>(s.n) + 1 : 0;
+  return window + static_cast<std::size_t>(history_samples_);
 }
 
 void VariantBank::Add(const VariantSpec& spec) {
   if (Has(spec.id)) throw std::invalid_argument(Prefix(spec.id) + "already exists");
-  const StreamConfig c = ConfigFor(spec);
-  Variant v{spec, StreamingEstimator(c)};
-  Predict(v);
+  Variant v;
+  v.current = Build(spec);
+  v.history_cap = HistoryCap(v.current);
   variants_.emplace(spec.id, std::move(v));
 }
 
@@ -58,26 +150,37 @@ void VariantBank::Change(const std::string& id, const VariantChange& change) {
   auto it = variants_.find(id);
   if (it == variants_.end()) throw std::invalid_argument(Prefix(id) + "does not exist");
   Variant& v = it->second;
-  VariantSpec spec = v.spec;
-  if (change.channel) spec.channel = *change.channel;
-  if (change.deriv) spec.deriv = *change.deriv;
-  if (change.order) spec.order = *change.order;
-  if (change.window_s) spec.window_s = *change.window_s;
-  if (change.at) spec.at = *change.at;
-  const StreamConfig c = ConfigFor(spec);  // throws before anything changed
-  const bool new_channel = spec.channel != v.spec.channel;
-  v.stream.Reconfigure(c);
-  if (new_channel) v.stream.Reset();  // another signal: the history is not its history
-  v.spec = spec;
-  ++v.revision;
-  Predict(v);
+  // A change while another waits applies to the waiting one's spec: the newest request wins.
+  const VariantSpec& base = v.incoming ? v.incoming->spec : v.current.spec;
+  auto next = std::make_unique<Running>(Build(change.Applied(base)));  // throws before anything changed
+  const bool new_channel = next->spec.channel != v.current.spec.channel;
+  if (new_channel) {
+    v.history.clear();  // another signal: the history is not its history
+  } else {
+    for (const auto& [t, y] : v.history) next->diff->Push(t, y);
+  }
+  v.history_cap = std::max(HistoryCap(*next), v.history_cap);
+  v.incoming.reset();
+  // Another channel has nothing to wait for: the old design cannot answer for it either.
+  if (new_channel || next->diff->Current().ready()) {
+    v.current = std::move(*next);
+    v.history_cap = HistoryCap(v.current);
+    ++v.revision;
+  } else {
+    v.incoming = std::move(next);
+  }
+}
+
+bool VariantBank::ChangePending(const std::string& id) const {
+  auto it = variants_.find(id);
+  return it != variants_.end() && it->second.incoming != nullptr;
 }
 
 bool VariantBank::Remove(const std::string& id) { return variants_.erase(id) != 0; }
 
 const VariantSpec* VariantBank::Find(const std::string& id) const {
   auto it = variants_.find(id);
-  return it == variants_.end() ? nullptr : &it->second.spec;
+  return it == variants_.end() ? nullptr : &it->second.current.spec;
 }
 
 std::vector<std::string> VariantBank::Ids() const {
@@ -103,14 +206,15 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
 
 VariantOutput VariantBank::Output(Variant& v, Refusal r) {
   VariantOutput o;
-  o.spec = &v.spec;
+  o.spec = &v.current.spec;
   o.seq = ++v.seq;
   o.revision = v.revision;
   o.refusal = r;
-  o.window_s = v.stream.config().n * ts_s_;
-  o.eval_offset_s = v.eval_offset_s;
-  o.predicted_delay_s = v.predicted_delay_s;
-  o.predicted_std = v.predicted_std;
+  o.order = v.current.order;
+  o.window_s = v.current.window_s;
+  o.eval_offset_s = v.current.eval_offset_s;
+  o.predicted_delay_s = v.current.predicted_delay_s;
+  o.predicted_std = v.current.predicted_std;
   return o;
 }
 
@@ -124,10 +228,22 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
     out.push_back(Output(v, Refusal::kNoChannel));
     return;
   }
-  Refusal r = Refusal::kNone;
-  const Estimate& e = v.stream.Update(t_s, *y, &r);
+  const Refusal r = v.current.diff->Push(t_s, *y);
+  if (r == Refusal::kNone) {
+    v.history.emplace_back(t_s, *y);
+    while (v.history.size() > v.history_cap) v.history.pop_front();
+    if (v.incoming) {
+      v.incoming->diff->Push(t_s, *y);
+      if (v.incoming->diff->Current().ready()) {  // the waiting design takes over from here
+        v.current = std::move(*v.incoming);
+        v.incoming.reset();
+        v.history_cap = HistoryCap(v.current);
+        ++v.revision;
+      }
+    }
+  }
   VariantOutput o = Output(v, r);
-  if (r == Refusal::kNone) o.estimate = e;
+  if (r == Refusal::kNone) o.estimate = v.current.diff->Current();
   out.push_back(o);
 }
 

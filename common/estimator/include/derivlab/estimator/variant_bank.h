@@ -1,33 +1,70 @@
 #pragma once
 /// @file
 /// The estimator variants one derivlab-estimator process hosts, with no DDS: each variant is a
-/// derivlab::estimator::StreamingEstimator on one measurement channel plus its design's predictions
-/// (delay, noise standard deviation). Measurements are checked once for their sequence number
-/// (duplicate / out of order / gap) and then fed to every variant; add, change and remove
-/// happen between two measurements.
+/// Differentiator of any family (MakeDifferentiator) on one measurement channel plus its
+/// predictions (delay, noise standard deviation). Measurements are checked once for their
+/// sequence number (duplicate / out of order / gap) and then fed to every variant; add, change
+/// and remove happen between two measurements.
+///
+/// A change builds a new Differentiator and primes it with the variant's recent input history
+/// (its window plus `history_s`, kept by the bank), so the next estimate already comes from the
+/// new design. When the primed one is not ready yet (a family that needs more start-up than the
+/// history holds, e.g. Levant), the old one keeps answering — its output, spec and revision —
+/// while both take every sample, until the new one is ready and takes over: the variant's
+/// output never has a not-ready gap from a change. A change of channel is another signal: the
+/// new one starts empty.
 
 #include <cstdint>
+#include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "derivlab/estimator/design.h"
+#include "derivlab/estimator/differentiator.h"
 #include "derivlab/estimator/refusal.h"
 #include "derivlab/estimator/streaming.h"
 
 namespace derivlab::estimator {
+
+/// The parameters of one family beyond deriv, order, window and evaluation point (the members
+/// of DifferentiatorSpec of the same names and defaults; only the family's own ones count).
+struct FamilyParams {
+  double alpha = 0.0;      ///< jacobi
+  double beta = 0.0;       ///< jacobi
+  int chain_order = 2;     ///< kalman: r
+  double q = 1e4;          ///< kalman
+  double r_var = 1e-4;     ///< kalman
+  int levant_order = 2;    ///< levant: n_L
+  double lipschitz = 1.0;  ///< levant: L
+  int filter_order = 2;    ///< butterworth: N
+  double cutoff_hz = 20.0; ///< butterworth
+};
 
 /// The parameters of one variant.
 struct VariantSpec {
   std::string id;
   std::string channel;
   int deriv = 1;           ///< j
-  int order = 1;           ///< M
-  double window_s = 0.05;  ///< T (a whole number of Ts)
-  EvalPoint at = EvalPoint::End();
+  int order = 1;           ///< M (ls, jacobi)
+  double window_s = 0.05;  ///< T (a whole number of Ts; ls, jacobi)
+  EvalPoint at = EvalPoint::End();  ///< ls
+  Family family = Family::kLeastSquares;
+  FamilyParams params;
+
+  /// The differentiator this variant runs at sampling time `ts_s`. Throws
+  /// std::invalid_argument naming the field and value (DifferentiatorSpec::Validate's words,
+  /// or the window's: "window_s 0.0505 is not a whole number of Ts").
+  DifferentiatorSpec ToDifferentiatorSpec(double ts_s) const;
+  /// "ls M=1 T=0.05s at=end", "kalman r=2 q=10000 r_var=0.0001", ...: family and ParamsText.
+  std::string Describe(double ts_s) const;
+  /// The same design (channel excluded): a repeated ADD of it is nothing to do.
+  bool SameDesign(const VariantSpec& o) const;
 };
 
 /// A requested change; unset members keep their value.
@@ -37,6 +74,16 @@ struct VariantChange {
   std::optional<int> order;
   std::optional<double> window_s;
   std::optional<EvalPoint> at;
+  std::optional<Family> family;
+  std::optional<double> alpha, beta;
+  std::optional<int> chain_order;
+  std::optional<double> q, r_var;
+  std::optional<int> levant_order;
+  std::optional<double> lipschitz;
+  std::optional<int> filter_order;
+  std::optional<double> cutoff_hz;
+  /// `spec` with the set members of this change applied.
+  VariantSpec Applied(VariantSpec spec) const;
 };
 
 /// One variant's output for one measurement.
@@ -46,10 +93,11 @@ struct VariantOutput {
   std::uint32_t revision = 0;         ///< accepted changes so far
   Refusal refusal = Refusal::kNone;
   Estimate estimate;                  ///< valid when refusal == kNone
-  double window_s = 0;
-  double eval_offset_s = 0;
-  double predicted_delay_s = 0;
-  double predicted_std = 0;
+  int order = 0;                      ///< the estimates' order: d[0..order] valid (M for ls, jacobi)
+  double window_s = 0;                ///< T (ls, jacobi); 0 for a family without a window
+  double eval_offset_s = 0;           ///< evaluation point after the window's oldest sample
+  double predicted_delay_s = 0;       ///< NaN: the family has no prediction (levant)
+  double predicted_std = 0;           ///< NaN: the family has no prediction (levant)
 };
 
 /// Sequence-number bookkeeping of one source.
@@ -68,9 +116,12 @@ class VariantBank {
   /// Adds a variant; throws std::invalid_argument naming the variant, the field and the value
   /// (duplicate id, order below deriv, window not a whole number of Ts, ...).
   void Add(const VariantSpec& spec);
-  /// Changes a variant between two samples, keeping its history and output counter. Throws
+  /// Changes a variant between two samples, keeping its output counter: a new Differentiator
+  /// primed from the variant's input history (see the file comment). Throws
   /// std::invalid_argument (unknown id or bad values); the old configuration then stays.
   void Change(const std::string& id, const VariantChange& change);
+  /// True while variant `id` has a change waiting for its new differentiator to be ready.
+  bool ChangePending(const std::string& id) const;
   /// Removes a variant; false when there is none of that id.
   bool Remove(const std::string& id);
   bool Has(const std::string& id) const { return variants_.count(id) != 0; }
@@ -92,17 +143,26 @@ class VariantBank {
   void RefuseAll(Refusal refusal, std::vector<VariantOutput>& out);
 
  private:
-  struct Variant {
+  // One running design: the spec, its differentiator and predictions.
+  struct Running {
     VariantSpec spec;
-    StreamingEstimator stream;
+    std::unique_ptr<Differentiator> diff;
     double predicted_delay_s = 0;
     double predicted_std = 0;
     double eval_offset_s = 0;
+    double window_s = 0;
+    int order = 0;
+  };
+  struct Variant {
+    Running current;
+    std::unique_ptr<Running> incoming;  // a change not ready yet (the file comment)
+    std::deque<std::pair<double, double>> history;  // accepted (t, y), newest last
+    std::size_t history_cap = 0;
     std::uint64_t seq = 0;
     std::uint32_t revision = 0;
   };
-  StreamConfig ConfigFor(const VariantSpec& spec) const;
-  void Predict(Variant& v) const;
+  Running Build(const VariantSpec& spec) const;
+  std::size_t HistoryCap(const Running& d) const;
   VariantOutput Output(Variant& v, Refusal r);
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
 
@@ -115,7 +175,7 @@ class VariantBank {
 
 template <class ValueOf>
 void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out) {
-  for (auto& [id, v] : variants_) FeedOne(v, t_s, value_of(v.spec.channel), out);
+  for (auto& [id, v] : variants_) FeedOne(v, t_s, value_of(v.current.spec.channel), out);
 }
 
 }  // namespace derivlab::estimator
