@@ -22,7 +22,11 @@ namespace {
 const std::map<std::string, std::string>& FlagOfField() {
   static const std::map<std::string, std::string> flags{
       {"id", "--id"},         {"estimator", "--estimator"}, {"channel", "--channel"}, {"deriv", "--deriv"},
-      {"order", "--order"},   {"window_s", "--window"},     {"at", "--at"}};
+      {"order", "--order"},   {"window_s", "--window"},     {"at", "--at"},
+      {"family", "--family"}, {"alpha", "--alpha"},         {"beta", "--beta"},
+      {"chain_order", "--chain-order"}, {"q", "--q"},       {"r_var", "--r-var"},
+      {"levant_order", "--levant-order"}, {"lipschitz", "--lipschitz"},
+      {"filter_order", "--filter-order"}, {"cutoff_hz", "--cutoff-hz"}};
   return flags;
 }
 
@@ -107,6 +111,18 @@ void AddVariantFlags(CLI::App* sub, const std::shared_ptr<VariantArgs>& a, bool 
     sub->add_option("--at", a->request.at, "evaluation point: end, center, or seconds after the oldest sample");
     sub->add_option("--deriv", a->deriv, "derivative j");
     sub->add_option("--channel", a->request.channel, "measurement channel, e.g. x1");
+    sub->add_option("--family", a->request.family,
+                    "differentiator family: ls, jacobi, kalman, levant or butterworth "
+                    "(set-variant: default keep; add-variant: default ls)");
+    sub->add_option("--alpha", a->request.alpha, "jacobi: weight exponent at the oldest sample (> -1)");
+    sub->add_option("--beta", a->request.beta, "jacobi: weight exponent at the newest sample (> -1)");
+    sub->add_option("--chain-order", a->request.chain_order, "kalman: integrator chain order r (j+1..7)");
+    sub->add_option("--q", a->request.q, "kalman: process noise intensity of x^(r) (> 0)");
+    sub->add_option("--r-var", a->request.r_var, "kalman: measurement noise variance (> 0)");
+    sub->add_option("--levant-order", a->request.levant_order, "levant: differentiator order n_L (j..5)");
+    sub->add_option("--lipschitz", a->request.lipschitz, "levant: bound L of |x^(n_L+1)| (> 0)");
+    sub->add_option("--filter-order", a->request.filter_order, "butterworth: filter order N (1..8)");
+    sub->add_option("--cutoff-hz", a->request.cutoff_hz, "butterworth: cut-off frequency in Hz (below Nyquist)");
   }
   sub->add_option("--timeout", a->timeout_s, "seconds to wait for the lab's estimators and the effect")
       ->capture_default_str();
@@ -130,7 +146,7 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
 
   auto set = std::make_shared<VariantArgs>();
   set->request.action = lab::VariantRequest::Action::kChange;
-  sub = lab->add_subcommand("set-variant", "change a running variant's order, window or evaluation point");
+  sub = lab->add_subcommand("set-variant", "change a running variant's family, its parameters, order, window or evaluation point");
   AddVariantFlags(sub, set, true);
   sub->add_option("--estimator", set->request.estimator,
                   "service name of the hosting estimator (default: whichever hosts --id; named, it "

@@ -68,7 +68,9 @@ TEST(VariantRequest, RefusalsNameTheMemberAndTheValue) {
   r = Change();
   r.at = "-1";
   EXPECT_EQ(Refusal(r), "variant request: at \"-1\" is a negative number of seconds");
-  EXPECT_EQ(Refusal(Change()), "variant request: a change needs one of order, window_s, at, deriv, channel");
+  EXPECT_EQ(Refusal(Change()),
+            "variant request: a change needs one of order, window_s, at, deriv, channel, family or a "
+            "family parameter");
   r = Change();
   r.id = "";
   r.order = 2;
@@ -79,6 +81,73 @@ TEST(VariantRequest, RefusalsNameTheMemberAndTheValue) {
   add.estimator = "est";
   add.channel = "x1";
   EXPECT_EQ(Refusal(add), "variant request: window_s is required to add a variant");
+}
+
+
+TEST(VariantRequest, EveryFamilyIsAcceptedWithItsOwnParameters) {
+  VariantRequest r = Change();
+  r.family = "kalman";
+  r.q = 1e4;
+  EXPECT_EQ(Refusal(r), "");
+  r = Change();
+  r.family = "jacobi";
+  r.alpha = 1.0;
+  r.beta = 1.0;
+  EXPECT_EQ(Refusal(r), "");
+  r = Change();
+  r.family = "levant";
+  r.levant_order = 2;
+  r.lipschitz = 3e5;
+  EXPECT_EQ(Refusal(r), "");
+  r = Change();
+  r.family = "butterworth";
+  r.filter_order = 2;
+  r.cutoff_hz = 40;
+  EXPECT_EQ(Refusal(r), "");
+  r = Change();
+  r.family = "ls";
+  EXPECT_EQ(Refusal(r), "") << "a family alone is a change";
+  VariantRequest add;
+  add.action = VariantRequest::Action::kAdd;
+  add.id = "k";
+  add.estimator = "est";
+  add.channel = "x1";
+  add.family = "kalman";
+  EXPECT_EQ(Refusal(add), "") << "a recursive family needs no window";
+}
+
+TEST(VariantRequest, BadFamilyParametersAreRefusedNamingTheMemberAndTheValue) {
+  VariantRequest r = Change();
+  r.family = "kalman";
+  r.q = -1.0;
+  EXPECT_EQ(Refusal(r), "variant request: kalman: q -1 is not positive");
+  r = Change();
+  r.family = "kalman";
+  r.deriv = 2;
+  r.chain_order = 2;
+  EXPECT_EQ(Refusal(r).rfind("variant request: kalman: chain_order 2 is below deriv+1 = 3", 0), 0u) << Refusal(r);
+  r = Change();
+  r.family = "jacobi";
+  r.alpha = -1.0;
+  EXPECT_EQ(Refusal(r).rfind("variant request: jacobi: alpha -1 is not above -1", 0), 0u) << Refusal(r);
+  r = Change();
+  r.family = "levant";
+  r.levant_order = 6;
+  EXPECT_EQ(Refusal(r), "variant request: levant: levant_order 6 is above the supported maximum 5");
+  r = Change();
+  r.family = "butterworth";
+  r.filter_order = 9;
+  EXPECT_EQ(Refusal(r), "variant request: butterworth: filter_order 9 is outside 1..8");
+  r = Change();
+  r.family = "spline";
+  EXPECT_EQ(Refusal(r), "variant request: family \"spline\" is not ls, jacobi, kalman, levant or butterworth");
+  r = Change();
+  r.family = "kalman";
+  r.alpha = 1.0;
+  EXPECT_EQ(Refusal(r), "variant request: alpha is not a parameter of family kalman");
+  r = Change();
+  r.q = 1e4;  // the variant's family is not known here
+  EXPECT_EQ(Refusal(r).rfind("variant request: family is required with a family parameter", 0), 0u) << Refusal(r);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include "derivlab/dds/qos.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/estimator/design.h"
+#include "derivlab/estimator/differentiator.h"
+#include "derivlab/msg/family.h"
 #include "derivlab/msg/topics.h"
 
 #include "derivlab/text/number.h"
@@ -22,6 +24,64 @@ std::string Fmt(double v) { return Num(v, 6); }
 
 [[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument("variant request: " + what); }
 
+// The PARAM_* bits of the family parameters `r` sets.
+std::uint32_t ParamsGiven(const VariantRequest& r) {
+  std::uint32_t g = 0;
+  if (r.alpha) g |= derivlab_msg_PARAM_ALPHA;
+  if (r.beta) g |= derivlab_msg_PARAM_BETA;
+  if (r.chain_order) g |= derivlab_msg_PARAM_CHAIN_ORDER;
+  if (r.q) g |= derivlab_msg_PARAM_Q;
+  if (r.r_var) g |= derivlab_msg_PARAM_R_VAR;
+  if (r.levant_order) g |= derivlab_msg_PARAM_LEVANT_ORDER;
+  if (r.lipschitz) g |= derivlab_msg_PARAM_LIPSCHITZ;
+  if (r.filter_order) g |= derivlab_msg_PARAM_FILTER_ORDER;
+  if (r.cutoff_hz) g |= derivlab_msg_PARAM_CUTOFF_HZ;
+  return g;
+}
+
+// The family and the parameters `r` sets, checked by DifferentiatorSpec::Validate with every
+// member the request leaves unset at a value that cannot be the one refused.
+void ValidateFamily(const VariantRequest& r) {
+  if (r.family.size() > 15) Refuse("family \"" + r.family + "\" is longer than 15 bytes");
+  std::optional<estimator::Family> f;
+  if (!r.family.empty()) {
+    f = estimator::ParseFamily(r.family);
+    if (!f) Refuse("family \"" + r.family + "\" is not ls, jacobi, kalman, levant or butterworth");
+  } else if (r.action == VariantRequest::Action::kAdd) {
+    f = estimator::Family::kLeastSquares;
+  }
+  const std::uint32_t given = ParamsGiven(r);
+  if (!f) {
+    if (given != 0) Refuse("family is required with a family parameter (the variant's family is not known here)");
+    return;
+  }
+  const std::uint32_t own = msg::FamilyParamBits(static_cast<derivlab_msg_DifferentiatorFamily>(*f));
+  if ((given & ~own) != 0)
+    Refuse(std::string(msg::FamilyParamName(given & ~own)) + " is not a parameter of family " +
+           estimator::ToString(*f));
+  estimator::DifferentiatorSpec d;
+  d.family = *f;
+  d.deriv = r.deriv.value_or(0);
+  d.ts_s = 1e-9;  // the plant's Ts is not known here: only the estimator checks the Nyquist limit
+  d.order = r.order.value_or(std::max(d.deriv, 0));
+  d.n = estimator::kMaxOrder;
+  d.chain_order = r.chain_order.value_or(std::max(d.deriv, 0) + 1);
+  d.levant_order = r.levant_order.value_or(std::max(d.deriv, 0));
+  if (r.alpha) d.alpha = *r.alpha;
+  if (r.beta) d.beta = *r.beta;
+  if (r.q) d.q = *r.q;
+  if (r.r_var) d.r_var = *r.r_var;
+  if (r.lipschitz) d.lipschitz = *r.lipschitz;
+  if (r.filter_order) d.filter_order = *r.filter_order;
+  if (r.cutoff_hz) d.cutoff_hz = *r.cutoff_hz;
+  if (d.deriv < 0 || d.deriv > estimator::kMaxOrder) return;  // refused above in its own words
+  try {
+    d.Validate();
+  } catch (const std::invalid_argument& e) {
+    Refuse(e.what());
+  }
+}
+
 }  // namespace
 
 void ValidateVariantRequest(const VariantRequest& r) {
@@ -31,7 +91,8 @@ void ValidateVariantRequest(const VariantRequest& r) {
   if (r.action == VariantRequest::Action::kAdd) {
     if (r.estimator.empty()) Refuse("estimator is required to add a variant (the service name of its host)");
     if (r.channel.empty()) Refuse("channel is required to add a variant");
-    if (!r.window_s) Refuse("window_s is required to add a variant");
+    const bool windowed = r.family.empty() || r.family == "ls" || r.family == "jacobi";
+    if (!r.window_s && windowed) Refuse("window_s is required to add a variant");
   }
   if (r.deriv || r.order) {
     // The estimator's own rules for j and M; a member the request leaves unset takes a value
@@ -64,10 +125,30 @@ void ValidateVariantRequest(const VariantRequest& r) {
     if (p.kind == estimator::EvalPoint::Kind::kTime && !(p.offset_s >= 0))
       Refuse("at \"" + r.at + "\" is a negative number of seconds");
   }
+  ValidateFamily(r);
   if (r.action == VariantRequest::Action::kChange && !r.deriv && !r.order && !r.window_s &&
-      r.at.empty() && r.channel.empty())
-    Refuse("a change needs one of order, window_s, at, deriv, channel");
+      r.at.empty() && r.channel.empty() && r.family.empty() && ParamsGiven(r) == 0)
+    Refuse("a change needs one of order, window_s, at, deriv, channel, family or a family parameter");
 }
+
+namespace {
+// True when estimate `e` shows the family and the family parameters `r` asks for.
+bool ShowsFamily(const VariantRequest& r, const derivlab_msg_Estimate& e) {
+  if (!r.family.empty()) {
+    const auto f = estimator::ParseFamily(r.family);
+    if (!f || static_cast<int>(e.family) != static_cast<int>(*f)) return false;
+  }
+  const auto& p = e.params;
+  const auto same = [](const std::optional<double>& want, double have) {
+    return !want || std::abs(*want - have) <= 1e-12 * std::max(1.0, std::abs(*want));
+  };
+  const auto same_int = [](const std::optional<int>& want, int have) { return !want || *want == have; };
+  return same(r.alpha, p.alpha) && same(r.beta, p.beta) && same_int(r.chain_order, p.chain_order) &&
+         same(r.q, p.q) && same(r.r_var, p.r_var) && same_int(r.levant_order, p.levant_order) &&
+         same(r.lipschitz, p.lipschitz) && same_int(r.filter_order, p.filter_order) &&
+         same(r.cutoff_hz, p.cutoff_hz);
+}
+}  // namespace
 
 VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   ValidateVariantRequest(r);
@@ -95,6 +176,17 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
   c.order = r.order ? *r.order : -1;
   c.window_s = r.window_s ? *r.window_s : 0.0;
   msg::SetName(c.at, r.at);
+  msg::SetName(c.family, r.family);
+  c.params_given = ParamsGiven(r);
+  c.params.alpha = r.alpha.value_or(0.0);
+  c.params.beta = r.beta.value_or(0.0);
+  c.params.chain_order = static_cast<std::uint8_t>(r.chain_order.value_or(0));
+  c.params.q = r.q.value_or(0.0);
+  c.params.r_var = r.r_var.value_or(0.0);
+  c.params.levant_order = static_cast<std::uint8_t>(r.levant_order.value_or(0));
+  c.params.lipschitz = r.lipschitz.value_or(0.0);
+  c.params.filter_order = static_cast<std::uint8_t>(r.filter_order.value_or(0));
+  c.params.cutoff_hz = r.cutoff_hz.value_or(0.0);
   c.request_id = std::random_device{}();
   c.pub_time_ns = dds::WallTimeNs();
   switch (r.action) {
@@ -137,14 +229,21 @@ VariantReply SendVariantRequest(const VariantRequest& r, double timeout_s) {
       if (!info.valid_data) return;
       const bool match = (!r.order || e.order == *r.order) && (!r.deriv || e.deriv == *r.deriv) &&
                          (!r.window_s || std::abs(e.window_s - *r.window_s) < 1e-9) &&
-                         (r.channel.empty() || msg::GetName(e.channel) == r.channel);
+                         (r.channel.empty() || msg::GetName(e.channel) == r.channel) &&
+                         ShowsFamily(r, e);
       if (match && e.pub_time_ns >= c.pub_time_ns) {
         reply.confirmed = true;
+        const bool ls = e.family == derivlab_msg_FAMILY_LS;
         reply.message = "variant " + r.id + " on " + std::string(msg::GetName(e.estimator)) +
-                        ": j=" + std::to_string(e.deriv) + " M=" + std::to_string(e.order) +
-                        " T=" + Fmt(e.window_s) + " s, predicted delay " + Fmt(e.predicted_delay_s) +
-                        " s, std " + Fmt(e.predicted_std) + " (from estimate " + std::to_string(e.seq) +
-                        ", source seq " + std::to_string(e.source_seq) + ")";
+                        ": j=" + std::to_string(e.deriv) +
+                        (ls ? " M=" + std::to_string(e.order) + " T=" + Fmt(e.window_s) + " s"
+                            : " " + msg::FamilyText(e)) +
+                        (std::isnan(e.predicted_delay_s)
+                             ? std::string(", no predicted delay or std (nonlinear family)")
+                             : ", predicted delay " + Fmt(e.predicted_delay_s) + " s, std " +
+                                   Fmt(e.predicted_std)) +
+                        " (from estimate " + std::to_string(e.seq) + ", source seq " +
+                        std::to_string(e.source_seq) + ")";
       }
     });
   });

@@ -20,6 +20,15 @@ struct VariantRequest {
   std::optional<int> order;
   std::optional<double> window_s;
   std::string at;                   ///< "" = keep / "end"
+  std::string family;               ///< "ls", "jacobi", "kalman", "levant", "butterworth"; "" = keep / ls
+  // The family's own parameters (estimator::DifferentiatorSpec's members); unset = keep / default.
+  std::optional<double> alpha, beta;     ///< jacobi
+  std::optional<int> chain_order;        ///< kalman: r
+  std::optional<double> q, r_var;        ///< kalman
+  std::optional<int> levant_order;       ///< levant: n_L
+  std::optional<double> lipschitz;       ///< levant: L
+  std::optional<int> filter_order;       ///< butterworth: N
+  std::optional<double> cutoff_hz;       ///< butterworth
 };
 
 /// What happened.
@@ -33,8 +42,11 @@ struct VariantReply {
 };
 
 /// Checks `request` against the estimator's own rules (estimator::DesignSpec::Validate for
-/// deriv and order, estimator::EvalPoint::Parse for at). Throws std::invalid_argument naming
-/// the request's member and value: `variant request: order 9 is above the supported maximum 6`.
+/// deriv and order, estimator::EvalPoint::Parse for at, estimator::DifferentiatorSpec::Validate
+/// for the family's parameters as far as the request sets them; a parameter of another family
+/// than `family` is refused). Throws std::invalid_argument naming the request's member and
+/// value: `variant request: order 9 is above the supported maximum 6`,
+/// `variant request: kalman: q -1 is not positive`.
 void ValidateVariantRequest(const VariantRequest& request);
 
 /// ValidateVariantRequest(request) (throws std::invalid_argument), then publishes it
