@@ -9,7 +9,7 @@ add_library(derivlab_monitor STATIC
   src/monitor.cpp
   src/report.cpp)
 target_include_directories(derivlab_monitor PUBLIC include)
-target_link_libraries(derivlab_monitor PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+target_link_libraries(derivlab_monitor PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json derivlab::estimator
                       PRIVATE derivlab::plot derivlab::version)
 add_library(derivlab::monitor ALIAS derivlab_monitor)
 

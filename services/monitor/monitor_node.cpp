@@ -41,6 +41,8 @@ derivlab_msg_VariantSummary SampleOf(const monitor::VariantSummary& v) {
   s.order = static_cast<std::uint8_t>(v.design.order);
   s.window_s = v.design.window_s;
   s.eval_offset_s = v.design.eval_offset_s;
+  s.family = static_cast<derivlab_msg_DifferentiatorFamily>(static_cast<int>(v.design.family));
+  msg::SetName(s.params, v.params);
   s.segments = static_cast<std::uint32_t>(v.segments.size());
   s.received = v.received;
   s.matched = v.matched;
@@ -142,6 +144,16 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   s.order = e.order;
   s.window_s = e.window_s;
   s.eval_offset_s = e.eval_offset_s;
+  s.family = static_cast<estimator::Family>(static_cast<int>(e.family));
+  s.params.alpha = e.params.alpha;
+  s.params.beta = e.params.beta;
+  s.params.chain_order = e.params.chain_order;
+  s.params.q = e.params.q;
+  s.params.r_var = e.params.r_var;
+  s.params.levant_order = e.params.levant_order;
+  s.params.lipschitz = e.params.lipschitz;
+  s.params.filter_order = e.params.filter_order;
+  s.params.cutoff_hz = e.params.cutoff_hz;
   s.value = e.value;
   s.predicted_delay_s = e.predicted_delay_s;
   s.predicted_std = e.predicted_std;

@@ -112,6 +112,12 @@ class Lab {
     return Wait(name, timeout_s);
   }
 
+  /// The log of process `name`.
+  std::string Log(const std::string& name) const {
+    std::ifstream f(dir_ / (name + ".log"));
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }
+
   /// Every process log, for a failure message.
   std::string Logs() const {
     std::ostringstream o;

@@ -152,6 +152,69 @@ TEST(MonitorLab, HotSwapDelayFollowsTheNewDesign) {
   }
 }
 
+// Hot swap across families under a running lab, LS (M = 1) -> Kalman -> LS, through the CLI:
+// the variant's output has no gap, and the report has the three segments, each with its own
+// family, parameters, delay and noise (the Kalman one from its impulse response). Between the
+// swaps, two bad requests change nothing: one the CLI refuses itself, one only the estimator
+// can refuse (a cut-off above its Nyquist frequency), answered with the reason.
+TEST(MonitorLab, HotSwapAcrossFamiliesKeepsTheStreamAndMeasuresEachSegment) {
+  Lab lab("monitor-families", 46);
+  const double plant_s = 22;
+  // q / r_var = 1e7: a Kalman filter of about 3.5 ms delay, so the two are told apart.
+  const std::vector<std::string> to_kalman{"lab", "set-variant", "--id", "a", "--family", "kalman",
+                                           "--q", "4e7", "--r-var", "4"};
+  const auto report =
+      RunLab(lab, {{"est-a", EstimatorConfig("est-a", "a", 1)}}, plant_s, [&](Lab& l) {
+        Lab::Sleep(7.0);
+        EXPECT_EQ(l.RunToEnd("to-kalman", "derivlab", to_kalman), 0) << l.Logs();
+        EXPECT_NE(l.RunToEnd("bad-cli", "derivlab",
+                             {"lab", "set-variant", "--id", "a", "--family", "kalman", "--q", "-1"}),
+                  0);
+        EXPECT_NE(l.RunToEnd("bad-estimator", "derivlab",
+                             {"lab", "set-variant", "--id", "a", "--family", "butterworth",
+                              "--cutoff-hz", "600"}),
+                  0);
+        Lab::Sleep(7.0);
+        EXPECT_EQ(l.RunToEnd("to-ls", "derivlab", {"lab", "set-variant", "--id", "a", "--family", "ls"}), 0)
+            << l.Logs();
+      });
+  const std::string bad_cli = lab.Log("bad-cli");
+  EXPECT_NE(bad_cli.find("--q -1 is not positive"), std::string::npos) << bad_cli;
+  const std::string bad_est = lab.Log("bad-estimator");
+  EXPECT_NE(bad_est.find("refused variant a"), std::string::npos) << bad_est;
+  EXPECT_NE(bad_est.find("cutoff_hz 600 is not below the Nyquist frequency"), std::string::npos) << bad_est;
+
+  const auto a = Variant(report, "a");
+  ASSERT_FALSE(a.is_null()) << report.dump(1) << lab.Logs();
+  ExpectInSequence(a);
+  EXPECT_EQ(a["source_gaps"], 0);
+  // No estimate after the first ready one lacks a value: the swaps left no gap.
+  EXPECT_LE(a["not_ready"].get<double>(), 60.0) << a.dump(1);
+  const auto& seg = a["segments"];
+  ASSERT_EQ(seg.size(), 3u) << "the refused requests changed nothing\n" << a.dump(1) << lab.Logs();
+  EXPECT_EQ(seg[0]["family"], "ls");
+  EXPECT_EQ(seg[1]["family"], "kalman");
+  EXPECT_EQ(seg[2]["family"], "ls");
+  EXPECT_EQ(seg[1]["params"], "r=2 q=40000000 r_var=4") << seg.dump(1);
+  EXPECT_EQ(seg[0]["params"], "M=1 T=0.05s at=end") << seg.dump(1);
+  EXPECT_EQ(seg[1]["first_seq"].get<long>(), seg[0]["last_seq"].get<long>() + 1);
+  EXPECT_EQ(seg[2]["first_seq"].get<long>(), seg[1]["last_seq"].get<long>() + 1);
+  for (const auto& s : seg) {
+    SCOPED_TRACE(s.dump(1));
+    ASSERT_TRUE(s["delay_measured_s"].is_number());
+    ASSERT_TRUE(s["noise_std_measured"].is_number());
+    ASSERT_TRUE(s["noise_std_predicted"].is_number());
+    EXPECT_NEAR(s["noise_std_measured"].get<double>() / s["noise_std_predicted"].get<double>(), 1.0, 0.10);
+  }
+  EXPECT_NEAR(seg[0]["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << seg.dump(1);
+  EXPECT_NEAR(seg[2]["delay_measured_s"].get<double>(), kWindow / 2, 2 * kTs) << seg.dump(1);
+  // The Kalman segment has its own, much shorter delay, and its own (larger) noise.
+  EXPECT_LT(seg[1]["delay_measured_s"].get<double>(), kWindow / 2 - 10 * kTs) << seg.dump(1);
+  EXPECT_GT(seg[1]["noise_std_predicted"].get<double>(), 2 * seg[0]["noise_std_predicted"].get<double>());
+  EXPECT_EQ(a["family"], "ls");
+  EXPECT_EQ(a["params"], "M=1 T=0.05s at=end");
+}
+
 TEST(MonitorLab, KilledEstimatorIsLostThenBackWithoutTouchingTheOther) {
   Lab lab("monitor-kill", 42);
   const double plant_s = 18;

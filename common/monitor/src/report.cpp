@@ -24,7 +24,9 @@ std::string Fmt(double v, const char* fmt, double scale = 1.0) {
 }
 
 nlohmann::json SegmentJson(const SegmentSummary& s) {
-  return {{"deriv", s.design.deriv},
+  return {{"family", estimator::ToString(s.design.family)},
+          {"params", s.params},
+          {"deriv", s.design.deriv},
           {"order", s.design.order},
           {"window_s", s.design.window_s},
           {"eval_offset_s", s.design.eval_offset_s},
@@ -48,9 +50,9 @@ std::string FormatTable(const std::vector<VariantSummary>& variants) {
   std::ostringstream o;
   char line[512];
   std::snprintf(line, sizeof line,
-                "%-12s %-4s %1s %1s %7s %8s %11s %17s %23s %6s %24s %6s %5s\n", "variant", "ch",
-                "j", "M", "T[ms]", "received", "RMSE", "delay meas/pred[ms]",
-                "noise std meas/pred", "dlmiss", "latency p50/p99/max[us]", "gaps", "live");
+                "%-12s %-4s %-11s %1s %1s %7s %8s %11s %17s %23s %6s %24s %6s %5s  %s\n", "variant", "ch",
+                "family", "j", "M", "T[ms]", "received", "RMSE", "delay meas/pred[ms]",
+                "noise std meas/pred", "dlmiss", "latency p50/p99/max[us]", "gaps", "live", "params");
   o << line;
   for (const VariantSummary& v : variants) {
     const std::string delay = Fmt(v.delay_measured_s, "%.2f", 1e3) + " / " +
@@ -60,13 +62,20 @@ std::string FormatTable(const std::vector<VariantSummary>& variants) {
     const std::string lat = Fmt(v.latency_p50_s, "%.0f", 1e6) + "/" +
                             Fmt(v.latency_p99_s, "%.0f", 1e6) + "/" +
                             Fmt(v.latency_max_s, "%.0f", 1e6);
+    // M and T belong to the windowed families (ls, jacobi); the others show "-".
+    const bool windowed = v.design.family == estimator::Family::kLeastSquares ||
+                          v.design.family == estimator::Family::kJacobi;
+    const std::string order = windowed ? std::to_string(v.design.order) : "-";
+    const std::string window = windowed ? Fmt(v.design.window_s, "%.1f", 1e3) : "-";
     std::snprintf(line, sizeof line,
-                  "%-12s %-4s %1d %1d %7.1f %8llu %11s %17s %23s %6llu %24s %6llu %5s\n",
-                  v.id.c_str(), v.channel.c_str(), v.design.deriv, v.design.order,
-                  v.design.window_s * 1e3, static_cast<unsigned long long>(v.received),
+                  "%-12s %-4s %-11s %1d %1s %7s %8llu %11s %17s %23s %6llu %24s %6llu %5s  %s\n",
+                  v.id.c_str(), v.channel.c_str(), estimator::ToString(v.design.family),
+                  v.design.deriv, order.c_str(), window.c_str(),
+                  static_cast<unsigned long long>(v.received),
                   Fmt(v.rmse, "%.4g").c_str(), delay.c_str(), noise.c_str(),
                   static_cast<unsigned long long>(v.deadline_misses), lat.c_str(),
-                  static_cast<unsigned long long>(v.sequence_gaps), ToString(v.liveliness));
+                  static_cast<unsigned long long>(v.sequence_gaps), ToString(v.liveliness),
+                  v.params.c_str());
     o << line;
   }
   return o.str();
@@ -79,6 +88,8 @@ nlohmann::json ReportJson(const std::vector<VariantSummary>& variants, const nlo
     for (const SegmentSummary& s : v.segments) segs.push_back(SegmentJson(s));
     list.push_back({{"id", v.id},
                     {"channel", v.channel},
+                    {"family", estimator::ToString(v.design.family)},
+                    {"params", v.params},
                     {"deriv", v.design.deriv},
                     {"order", v.design.order},
                     {"window_s", v.design.window_s},

@@ -34,9 +34,39 @@ const char* ToString(Liveliness l) {
 }
 
 bool DesignKey::operator==(const DesignKey& o) const {
+  const auto& a = params;
+  const auto& b = o.params;
   return deriv == o.deriv && order == o.order && Close(window_s, o.window_s) &&
-         Close(eval_offset_s, o.eval_offset_s);
+         Close(eval_offset_s, o.eval_offset_s) && family == o.family && a.alpha == b.alpha &&
+         a.beta == b.beta && a.chain_order == b.chain_order && a.q == b.q && a.r_var == b.r_var &&
+         a.levant_order == b.levant_order && a.lipschitz == b.lipschitz &&
+         a.filter_order == b.filter_order && a.cutoff_hz == b.cutoff_hz;
 }
+
+estimator::DifferentiatorSpec DesignKey::Spec(double ts_s) const {
+  estimator::DifferentiatorSpec d;
+  d.family = family;
+  d.deriv = deriv;
+  d.ts_s = ts_s;
+  d.order = order;
+  d.n = ts_s > 0 ? static_cast<int>(std::lround(window_s / ts_s)) : 0;
+  d.at = family == estimator::Family::kLeastSquares ? estimator::EvalPoint::At(eval_offset_s)
+                                                     : estimator::EvalPoint::End();
+  if (family == estimator::Family::kLeastSquares && Close(eval_offset_s, window_s))
+    d.at = estimator::EvalPoint::End();
+  d.alpha = params.alpha;
+  d.beta = params.beta;
+  d.chain_order = params.chain_order;
+  d.q = params.q;
+  d.r_var = params.r_var;
+  d.levant_order = params.levant_order;
+  d.lipschitz = params.lipschitz;
+  d.filter_order = params.filter_order;
+  d.cutoff_hz = params.cutoff_hz;
+  return d;
+}
+
+std::string DesignKey::ParamsText(double ts_s) const { return Spec(ts_s).ParamsText(); }
 
 void TrackerConfig::Validate() const {
   auto bad = [](const std::string& field, double v, const std::string& why) {
@@ -50,6 +80,8 @@ void TrackerConfig::Validate() const {
   if (!(record_s >= 0.0) || !std::isfinite(record_s)) bad("record_s", record_s, "must be >= 0");
   if (latency_max_exact == 0) bad("latency_max_exact", 0, "must be >= 1");
   if (max_pending == 0) bad("max_pending", 0, "must be >= 1");
+  if (!(noise_highpass_s > 0.0) || !std::isfinite(noise_highpass_s))
+    bad("noise_highpass_s", noise_highpass_s, "must be > 0");
 }
 
 VariantTracker::VariantTracker(std::string id, std::string channel, const TrackerConfig& config)
@@ -111,7 +143,8 @@ void VariantTracker::Offer(const EstimateSample& e) {
       ++counters_.rejected;
       // No value, input not used; but the estimate names the design it was asked for, which
       // the summary shows until a used estimate gives one.
-      if (segments_.empty()) last_design_ = DesignKey{e.deriv, e.order, e.window_s, e.eval_offset_s};
+      if (segments_.empty())
+        last_design_ = DesignKey{e.deriv, e.order, e.window_s, e.eval_offset_s, e.family, e.params};
       return;
     case EstimateQuality::kReady: break;
   }
@@ -142,19 +175,34 @@ void VariantTracker::Advance(const TruthStore& truth) {
 
 void VariantTracker::EnsureFir(Segment& seg, double ts_s) {
   if (seg.n >= 0) return;
-  const DesignKey& d = seg.s.design;
-  const double n_real = d.window_s / ts_s;
-  seg.n = static_cast<int>(std::lround(n_real));
-  if (std::abs(n_real - seg.n) > 1e-6 * std::max(1.0, n_real)) return;  // not a whole window
+  seg.n = 0;
   try {
-    seg.fir = LsFirWeights(seg.n, ts_s, d.order, d.deriv, d.eval_offset_s);
+    const auto diff = estimator::MakeDifferentiator(seg.s.design.Spec(ts_s));
+    const auto h = diff->ImpulseResponse(kMaxNoiseTaps);
+    if (!h || h->empty()) return;  // nonlinear: the high-pass path measures it
+    seg.fir.assign(h->rbegin(), h->rend());
+    seg.n = static_cast<int>(seg.fir.size()) - 1;
   } catch (const std::invalid_argument&) {
     seg.fir.clear();  // the noise cannot be measured for this design; it stays NaN
   }
 }
 
+void VariantTracker::AddHighPass(Segment& seg, std::uint64_t seq, double err, double ts_s) const {
+  const int width = std::max(3, 2 * static_cast<int>(std::lround(config_.noise_highpass_s / ts_s / 2)) + 1);
+  if (seq != seg.hp_next) seg.hp.clear();  // a missing estimate: the centred mean restarts
+  seg.hp_next = seq + 1;
+  seg.hp.push_back(err);
+  if (seg.hp.size() > static_cast<std::size_t>(width)) seg.hp.pop_front();
+  if (seg.hp.size() < static_cast<std::size_t>(width)) return;
+  double sum = 0.0;
+  for (double v : seg.hp) sum += v;
+  const double mean = sum / width;
+  // e − mean has variance σ²(1 − 1/W) for white e: scaled back to σ.
+  seg.noise.Add((seg.hp[static_cast<std::size_t>(width / 2)] - mean) * std::sqrt(width / (width - 1.0)));
+}
+
 void VariantTracker::Process(const EstimateSample& e, const TruthStore& truth) {
-  const DesignKey key{e.deriv, e.order, e.window_s, e.eval_offset_s};
+  const DesignKey key{e.deriv, e.order, e.window_s, e.eval_offset_s, e.family, e.params};
   if (segments_.empty() || !(segments_.back().s.design == key)) {
     if (!segments_.empty()) {
       Segment& old = segments_.back();
@@ -200,8 +248,10 @@ void VariantTracker::Process(const EstimateSample& e, const TruthStore& truth) {
   }
   if (e.quality != EstimateQuality::kReady) return;  // noise and delay: uniform windows only
 
-  // Noise: x̂ minus the same FIR applied to the noiseless truth of the same window.
+  // Noise: x̂ minus the same FIR applied to the noiseless truth of the same samples; for a
+  // nonlinear family the error's high-pass part.
   EnsureFir(seg, ts);
+  if (seg.fir.empty() && e.family == estimator::Family::kLevant) AddHighPass(seg, e.source_seq, err, ts);
   if (!seg.fir.empty() && e.source_seq >= static_cast<std::uint64_t>(seg.n)) {
     double clean = 0.0;
     bool complete = true;
@@ -285,6 +335,7 @@ void VariantTracker::MeasureDelay(const Segment& seg, const TruthStore& truth,
 VariantSummary VariantTracker::Summary(const TruthStore& truth) const {
   VariantSummary v = counters_;
   v.design = last_design_;
+  if (truth.ts_s() > 0) v.params = v.design.ParamsText(truth.ts_s());
   v.rmse = err_all_.rms();
   v.deadline_misses = deadline_misses_;
   v.latency_count = latency_.count();
@@ -298,6 +349,7 @@ VariantSummary VariantTracker::Summary(const TruthStore& truth) const {
   for (const Segment& seg : segments_) {
     SegmentSummary s = seg.s;
     MeasureDelay(seg, truth, s);
+    if (truth.ts_s() > 0) s.params = s.design.ParamsText(truth.ts_s());
     v.segments.push_back(s);
   }
   if (!v.segments.empty()) {

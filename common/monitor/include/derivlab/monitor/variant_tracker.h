@@ -10,14 +10,22 @@
 ///   `delay_window_s` of ready estimates (integer shifts over the search range, parabolic
 ///   refinement), minus the evaluation point's lead on the newest sample, so it is comparable
 ///   with Design::DelayS() (the delay behind the evaluation point).
-/// - Noise std: the standard deviation of r = x̂ − h·x, where h·x is the same least-squares FIR
-///   (computed here independently, LsFirWeights) applied to the noiseless truth of the same
-///   window. By linearity r = h·η is exactly the sensor noise η carried through the estimator,
-///   so for white noise of std σ, E[r²] = σ²·Σh² = PredictedStd(σ)² whatever the signal: the
-///   model bias of the fit cancels instead of inflating the figure. (The std of x̂ minus the
-///   delay-aligned truth, which keeps the bias, is reported beside it as error_std_aligned.)
-/// Each run of estimates with one design (deriv, order, window, evaluation point) is a segment;
-/// a hot swap starts a new segment, so the figures of each design are kept apart.
+/// - Noise std of a linear family (ls, jacobi, kalman, butterworth): the standard deviation of
+///   r = x̂ − h·x, where h is the family's impulse response (Differentiator::ImpulseResponse of
+///   the design the estimate names, truncated at kMaxNoiseTaps) applied to the noiseless truth
+///   of the same samples. By linearity r = h·η is exactly the sensor noise η carried through
+///   the estimator, so for white noise of std σ, E[r²] = σ²·Σh² (theory::NoiseGain, eq. (7) for
+///   least squares) whatever the signal: the model bias cancels instead of inflating the figure.
+///   (The std of x̂ minus the delay-aligned truth, which keeps the bias, is reported beside it as
+///   error_std_aligned.)
+/// - Noise std of a nonlinear family (levant, no impulse response): the standard deviation of
+///   the error's high-pass part, e[k] − (mean of e over the 2m+1 estimates centred on k) with
+///   2m+1 = TrackerConfig::noise_highpass_s / Ts (odd), scaled by √((2m+1)/(2m)) so that white
+///   noise keeps its std. The slowly varying bias (delay, model error) is removed, noise and
+///   chattering stay; a measurement only, the family has no prediction.
+/// Each run of estimates with one design (family, its parameters, deriv, order, window,
+/// evaluation point) is a segment; a hot swap starts a new segment, so the figures of each
+/// design are kept apart.
 
 #include <cstdint>
 #include <deque>
@@ -26,6 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "derivlab/estimator/differentiator.h"
+#include "derivlab/estimator/variant_bank.h"
 #include "derivlab/monitor/alignment.h"
 #include "derivlab/monitor/latency_stats.h"
 #include "derivlab/monitor/truth_store.h"
@@ -52,6 +62,8 @@ struct EstimateSample {
   int order = 1;                 ///< M
   double window_s = 0.0;         ///< T = n·Ts
   double eval_offset_s = 0.0;    ///< evaluation point, seconds after the window's oldest sample
+  estimator::Family family = estimator::Family::kLeastSquares;
+  estimator::FamilyParams params;  ///< the family's own parameters (not ls)
   double value = 0.0;            ///< x̂^(j) at the evaluation point
   double predicted_delay_s = 0.0;
   double predicted_std = 0.0;
@@ -69,8 +81,17 @@ struct DesignKey {
   int order = 0;
   double window_s = 0.0;
   double eval_offset_s = 0.0;
+  estimator::Family family = estimator::Family::kLeastSquares;
+  estimator::FamilyParams params;
   bool operator==(const DesignKey& o) const;
+  /// The differentiator of this design at sampling time `ts_s` (not validated).
+  estimator::DifferentiatorSpec Spec(double ts_s) const;
+  /// DifferentiatorSpec::ParamsText of Spec(ts_s): "M=1 T=0.05s at=end", "r=2 q=10000 ...".
+  std::string ParamsText(double ts_s) const;
 };
+
+/// Most taps of a recursive family's impulse response the noise measurement applies.
+inline constexpr int kMaxNoiseTaps = 8192;
 
 /// Tuning of the measurements.
 struct TrackerConfig {
@@ -82,6 +103,9 @@ struct TrackerConfig {
   /// 65 s at 1 kHz in 256 kB, so 64 variants stay well inside a 30 MB monitor.
   std::size_t latency_max_exact = std::size_t{1} << 16;
   std::size_t max_pending = 20000;   ///< estimates waiting for their truth before dropping
+  /// Span of the centred mean a nonlinear family's noise is measured against (> 0; the file
+  /// comment): shorter keeps more of the bias out, longer keeps more of the noise in.
+  double noise_highpass_s = 0.011;
   /// Throws std::invalid_argument naming the field and value.
   void Validate() const;
 };
@@ -89,6 +113,7 @@ struct TrackerConfig {
 /// Figures of one segment (one design).
 struct SegmentSummary {
   DesignKey design;
+  std::string params;                ///< design.ParamsText at the truth's Ts (Summary())
   std::uint64_t first_seq = 0;
   std::uint64_t last_seq = 0;
   std::uint64_t estimates = 0;       ///< estimates with this design (any quality)
@@ -115,6 +140,7 @@ struct VariantSummary {
   /// The newest used estimate's design; before one, the design of the rejected estimates (a
   /// variant whose every input is rejected shows the j, M, T it runs with, not zeros).
   DesignKey design;
+  std::string params;                ///< design.ParamsText at the truth's Ts ("" before any truth)
   std::uint64_t received = 0;
   std::uint64_t matched = 0;
   std::uint64_t not_ready = 0;
@@ -196,8 +222,10 @@ class VariantTracker {
     SegmentSummary s;
     RunningStats err;
     RunningStats noise;
-    int n = -1;                  // window length in samples for the noise FIR (-1: not yet)
-    std::vector<double> fir;     // LsFirWeights of the design (empty: not computable)
+    int n = -1;                  // noise FIR length - 1 in samples (-1: not yet)
+    std::vector<double> fir;     // impulse response, oldest tap first (empty: none)
+    std::deque<double> hp;       // nonlinear family: the newest errors for the high-pass
+    std::uint64_t hp_next = 0;   // source_seq the next error in hp must have
     std::deque<double> window;   // delay window values, window[i] has seq window_first + i
     std::uint64_t window_first = 0;
     bool frozen = false;         // delay measured when the segment ended
@@ -206,6 +234,7 @@ class VariantTracker {
   // Measures the delay (and the aligned error std) of `seg` into `out`.
   void MeasureDelay(const Segment& seg, const TruthStore& truth, SegmentSummary& out) const;
   static void EnsureFir(Segment& seg, double ts_s);
+  void AddHighPass(Segment& seg, std::uint64_t seq, double err, double ts_s) const;
 
   std::string id_;
   std::string channel_;
