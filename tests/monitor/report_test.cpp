@@ -66,6 +66,40 @@ TEST(Report, JsonCarriesEveryRequiredFieldWithNullForUnknown) {
   EXPECT_TRUE(j["variants"][2]["delay_measured_s"].is_null());
 }
 
+TEST(Report, EachVariantNamesItsFamilyAndParamsAndANonlinearOneHasNoPrediction) {
+  Monitor m = RunAB();
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    EstimateSample e;
+    e.source_seq = k;
+    e.family = estimator::Family::kLevant;
+    e.params.lipschitz = 300.0;
+    e.order = 2;
+    e.value = testing::Tone(k * 1e-3, 1);
+    e.predicted_std = NAN;
+    e.predicted_delay_s = NAN;
+    m.OnEstimate("lev", "x1", e);
+  }
+  const auto j = ReportJson(m.Summaries(), {});
+  const auto& a = j["variants"][0];
+  EXPECT_EQ(a["family"], "ls");
+  EXPECT_EQ(a["params"], "M=1 T=0.04s at=end");
+  EXPECT_EQ(a["segments"][0]["family"], "ls");
+  EXPECT_TRUE(a["noise_std_predicted"].is_number());
+  const auto& l = j["variants"][2];
+  EXPECT_EQ(l["id"], "lev");
+  EXPECT_EQ(l["family"], "levant");
+  EXPECT_EQ(l["params"], "order=2 L=300");
+  EXPECT_TRUE(l["noise_std_predicted"].is_null()) << l.dump(1);
+  EXPECT_TRUE(l["delay_predicted_s"].is_null());
+  EXPECT_TRUE(l["segments"][0]["noise_std_predicted"].is_null());
+  // The table: the family column, "-" for the prediction and for M and T.
+  const std::string t = FormatTable(m.Summaries());
+  const std::string line = t.substr(t.find("\nlev "));
+  EXPECT_NE(line.find("levant"), std::string::npos) << t;
+  EXPECT_NE(line.find("order=2 L=300"), std::string::npos) << t;
+  EXPECT_NE(line.find("/ -"), std::string::npos) << t;
+}
+
 TEST(Report, TableHasOneLinePerVariantWithReadableColumns) {
   const Monitor m = RunAB();
   const std::string t = FormatTable(m.Summaries());

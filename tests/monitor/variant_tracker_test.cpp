@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "derivlab/estimator/theory.h"
 #include "derivlab/monitor/monitor.h"
 #include "synthetic.h"
 
@@ -58,6 +59,91 @@ TEST(VariantTracker, MeasuresHalfTheWindowForMEqualsJAndNoDelayForMEqualsJPlusOn
   EXPECT_LT(b.rmse, 3 * b.noise_std_measured);
   EXPECT_DOUBLE_EQ(a.latency_p50_s, 1e-4);
   EXPECT_EQ(a.latency_count, count - 50);  // not-ready estimates carried no latency here
+}
+
+// The other families, run as the estimator runs them (estimator::MakeDifferentiator) on the
+// noisy tone: a linear one's noise is measured through its impulse response and matches the
+// prediction from it (theory::NoiseGain); Levant's is measured from the error's high-pass part
+// and has no prediction; a change of family starts a segment of its own.
+TEST(VariantTracker, EveryFamilyHasANoiseFigureAndOnlyTheLinearOnesAPrediction) {
+  const std::size_t count = 12000;
+  const double sigma = 0.01;
+  const auto y = NoisyTone(count, kTs, sigma, 5);
+  estimator::DifferentiatorSpec kalman;
+  kalman.family = estimator::Family::kKalman;
+  kalman.ts_s = kTs;
+  kalman.q = 1e3;
+  kalman.r_var = sigma * sigma;
+  estimator::DifferentiatorSpec levant;
+  levant.family = estimator::Family::kLevant;
+  levant.ts_s = kTs;
+  levant.lipschitz = 2000.0;  // above the tone's third derivative (about 1.3e3 at most)
+  Monitor m(Config());
+  for (const auto& spec : {kalman, levant}) {
+    auto diff = estimator::MakeDifferentiator(spec);
+    const auto h = diff->ImpulseResponse();
+    const double predicted = h ? sigma * std::sqrt(estimator::theory::NoiseGain(*h)) : NAN;
+    const std::string id = estimator::ToString(spec.family);
+    for (std::uint64_t k = 0; k < count; ++k) {
+      if (id == "kalman") m.OnTruth("x1", ToneTruth(k, kTs));
+      diff->Push(k * kTs, y[k]);
+      const auto& est = diff->Current();
+      EstimateSample e;
+      e.source_seq = k;
+      e.sample_time_s = k * kTs;
+      e.deriv = 1;
+      e.order = est.order;
+      e.family = spec.family;
+      e.params.q = spec.q;
+      e.params.r_var = spec.r_var;
+      e.params.lipschitz = spec.lipschitz;
+      e.predicted_std = predicted;
+      e.predicted_delay_s = h ? estimator::theory::Delay(*h, kTs, 1) : NAN;
+      e.quality = est.ready() ? EstimateQuality::kReady : EstimateQuality::kNotReady;
+      e.value = est.ready() ? est.d[1] : NAN;
+      m.OnEstimate(id, "x1", e);
+    }
+  }
+  const auto s = m.Summaries();
+  ASSERT_EQ(s.size(), 2u);
+  const VariantSummary& k = s[0];
+  const VariantSummary& l = s[1];
+  ASSERT_EQ(k.id, "kalman");
+  EXPECT_EQ(k.design.family, estimator::Family::kKalman);
+  EXPECT_EQ(k.params, "r=2 q=1000 r_var=0.0001");
+  EXPECT_NEAR(k.noise_std_measured / k.noise_std_predicted, 1.0, 0.08);
+  EXPECT_NEAR(k.delay_measured_s, k.delay_predicted_s, 2e-3);
+  ASSERT_EQ(l.id, "levant");
+  EXPECT_TRUE(std::isnan(l.noise_std_predicted));
+  EXPECT_TRUE(std::isnan(l.delay_predicted_s));
+  EXPECT_TRUE(std::isfinite(l.noise_std_measured));
+  EXPECT_GT(l.noise_std_measured, 0.0);
+  // Its high-pass part is noise, not the tone's slow error: below the RMS error it comes from.
+  EXPECT_LT(l.noise_std_measured, l.rmse * 1.5);
+  EXPECT_EQ(l.params, "order=2 L=2000");
+}
+
+TEST(VariantTracker, AChangeOfFamilyStartsASegment) {
+  Monitor m(Config());
+  for (std::uint64_t k = 0; k < 400; ++k) {
+    m.OnTruth("x1", ToneTruth(k, kTs));
+    EstimateSample e;
+    e.source_seq = k;
+    e.deriv = 1;
+    e.order = 1;
+    e.value = testing::Tone(k * kTs, 1);
+    if (k < 200) {
+      e.window_s = e.eval_offset_s = 0.05;
+    } else {
+      e.family = estimator::Family::kKalman;
+    }
+    m.OnEstimate("v", "x1", e);
+  }
+  const auto v = m.Summaries().at(0);
+  ASSERT_EQ(v.segments.size(), 2u);
+  EXPECT_EQ(v.segments[0].design.family, estimator::Family::kLeastSquares);
+  EXPECT_EQ(v.segments[1].design.family, estimator::Family::kKalman);
+  EXPECT_EQ(v.segments[1].first_seq, 200u);
 }
 
 TEST(VariantTracker, MeasuresAPureKnownDelayAndItsNoise) {

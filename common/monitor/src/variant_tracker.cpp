@@ -66,7 +66,12 @@ estimator::DifferentiatorSpec DesignKey::Spec(double ts_s) const {
   return d;
 }
 
-std::string DesignKey::ParamsText(double ts_s) const { return Spec(ts_s).ParamsText(); }
+std::string DesignKey::ParamsText(double ts_s) const {
+  estimator::DifferentiatorSpec d = Spec(ts_s);
+  // The window as the estimate states it, not n times a measured Ts (0.0500000000001 s).
+  if (d.n > 0) d.ts_s = window_s / d.n;
+  return d.ParamsText();
+}
 
 void TrackerConfig::Validate() const {
   auto bad = [](const std::string& field, double v, const std::string& why) {
