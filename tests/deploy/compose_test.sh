@@ -481,12 +481,12 @@ wait_for 90 "every service healthy" all_healthy
 log "every service healthy"
 
 # The monitor prints its table every second (stdout, so `docker logs`): one row per variant,
-#   variant ch j M T[ms] received RMSE ... live
+#   variant ch j M T[ms] received RMSE delay(3 words) noise(3 words) dlmiss latency gaps live family params
 # monitor_rows VARIANT [SINCE]: "<received> <live>" of each row of VARIANT printed since SINCE
 # (unix time; default: the whole log), oldest first.
 monitor_rows() {
   docker logs ${2:+--since "$2"} "${cids[monitor]}" 2>/dev/null |
-    awk -v id="$1" '$1 == id && $6 ~ /^[0-9]+$/ { print $6, $NF }'
+    awk -v id="$1" '$1 == id && $6 ~ /^[0-9]+$/ { print $6, $17 }'
 }
 # The newest row of VARIANT: "<received> <live>", or "0 none" before the first one.
 monitor_row() {

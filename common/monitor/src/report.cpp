@@ -46,13 +46,16 @@ nlohmann::json SegmentJson(const SegmentSummary& s) {
 }
 }  // namespace
 
+// The columns up to "live" keep their places (scripts read received as the 6th word and
+// live as the 17th); family and params follow.
 std::string FormatTable(const std::vector<VariantSummary>& variants) {
   std::ostringstream o;
   char line[512];
   std::snprintf(line, sizeof line,
-                "%-12s %-4s %-11s %1s %1s %7s %8s %11s %17s %23s %6s %24s %6s %5s  %s\n", "variant", "ch",
-                "family", "j", "M", "T[ms]", "received", "RMSE", "delay meas/pred[ms]",
-                "noise std meas/pred", "dlmiss", "latency p50/p99/max[us]", "gaps", "live", "params");
+                "%-12s %-4s %1s %1s %7s %8s %11s %17s %23s %6s %24s %6s %5s  %-11s %s\n", "variant", "ch",
+                "j", "M", "T[ms]", "received", "RMSE", "delay meas/pred[ms]",
+                "noise std meas/pred", "dlmiss", "latency p50/p99/max[us]", "gaps", "live", "family",
+                "params");
   o << line;
   for (const VariantSummary& v : variants) {
     const std::string delay = Fmt(v.delay_measured_s, "%.2f", 1e3) + " / " +
@@ -68,14 +71,13 @@ std::string FormatTable(const std::vector<VariantSummary>& variants) {
     const std::string order = windowed ? std::to_string(v.design.order) : "-";
     const std::string window = windowed ? Fmt(v.design.window_s, "%.1f", 1e3) : "-";
     std::snprintf(line, sizeof line,
-                  "%-12s %-4s %-11s %1d %1s %7s %8llu %11s %17s %23s %6llu %24s %6llu %5s  %s\n",
-                  v.id.c_str(), v.channel.c_str(), estimator::ToString(v.design.family),
-                  v.design.deriv, order.c_str(), window.c_str(),
+                  "%-12s %-4s %1d %1s %7s %8llu %11s %17s %23s %6llu %24s %6llu %5s  %-11s %s\n",
+                  v.id.c_str(), v.channel.c_str(), v.design.deriv, order.c_str(), window.c_str(),
                   static_cast<unsigned long long>(v.received),
                   Fmt(v.rmse, "%.4g").c_str(), delay.c_str(), noise.c_str(),
                   static_cast<unsigned long long>(v.deadline_misses), lat.c_str(),
                   static_cast<unsigned long long>(v.sequence_gaps), ToString(v.liveliness),
-                  v.params.c_str());
+                  estimator::ToString(v.design.family), v.params.c_str());
     o << line;
   }
   return o.str();
