@@ -147,7 +147,7 @@ TEST(VariantRequest, BadFamilyParametersAreRefusedNamingTheMemberAndTheValue) {
   EXPECT_EQ(Refusal(r), "variant request: alpha is not a parameter of family kalman");
   r = Change();
   r.q = 1e4;  // the variant's family is not known here
-  EXPECT_EQ(Refusal(r).rfind("variant request: family is required with a family parameter", 0), 0u) << Refusal(r);
+  EXPECT_EQ(Refusal(r).rfind("variant request: family is required with q", 0), 0u) << Refusal(r);
 }
 
 }  // namespace

@@ -52,7 +52,9 @@ void ValidateFamily(const VariantRequest& r) {
   }
   const std::uint32_t given = ParamsGiven(r);
   if (!f) {
-    if (given != 0) Refuse("family is required with a family parameter (the variant's family is not known here)");
+    if (given != 0)
+      Refuse(std::string("family is required with ") + msg::FamilyParamName(given) +
+             " (this client does not know which kind the running variant is)");
     return;
   }
   const std::uint32_t own = msg::FamilyParamBits(static_cast<derivlab_msg_DifferentiatorFamily>(*f));
