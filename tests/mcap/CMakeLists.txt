@@ -7,6 +7,14 @@ derivlab_gtest(derivlab_mcap_test SOURCES mcap_test.cpp cdr_test.cpp LIBS derivl
                LABELS unit mcap TIMEOUT 120)
 target_include_directories(derivlab_mcap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# `derivlab inspect`, run as a user runs it.
+if(TARGET derivlab)
+  derivlab_gtest(derivlab_inspect_test SOURCES inspect_test.cpp
+                 LIBS derivlab::mcap nlohmann_json::nlohmann_json LABELS cli mcap TIMEOUT 120)
+  target_include_directories(derivlab_inspect_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(derivlab_inspect_test derivlab)
+endif()
+
 # The format's reference TypeScript reader (@mcap/core, @foxglove/omgidl-serialization, pinned
 # by node/package-lock.json and installed with `npm ci` into the build tree) reads a file this
 # writer wrote and compares every message with what was written. Needs node, npm and the npm
