@@ -18,8 +18,15 @@ packages=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev libboost-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  libzstd-dev
   pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest
 )
+
+# The check of derivlab's MCAP files by the format's reference TypeScript reader
+# (tests/mcap/node) runs Node.js (18 or later) and npm: Debian's are installed only when none is
+# on PATH, so a Node.js installed another way is kept.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 log() { printf '[run.sh] %s\n' "$*" >&2; }
 

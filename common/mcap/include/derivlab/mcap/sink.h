@@ -57,6 +57,8 @@ class FileSink final : public Sink {
 /// A growing buffer in memory (tests, benchmarks).
 class MemorySink final : public Sink {
  public:
+  /// `reserve_bytes`: capacity allocated up front (a benchmark keeps page faults out).
+  explicit MemorySink(std::size_t reserve_bytes = 0) { bytes_.reserve(reserve_bytes); }
   void Write(const std::uint8_t* data, std::size_t size) override {
     bytes_.insert(bytes_.end(), data, data + size);
   }
