@@ -335,9 +335,9 @@ TEST(Reader, AFileCutInTheMiddleOfAChunkYieldsTheChunksBeforeIt) {
   EXPECT_EQ(r.statistics.message_count, r.messages.size());
 }
 
-class FlippedByte : public ::testing::TestWithParam<Compression> {};
+class DamagedFile : public ::testing::TestWithParam<Compression> {};
 
-TEST_P(FlippedByte, InAChunkIsCaughtAndNamedWithEveryEarlierChunkDelivered) {
+TEST_P(DamagedFile, AFlippedByteInAChunkIsCaughtAndNamedWithEveryEarlierChunkDelivered) {
   Damaged d = MakeFile(GetParam());
   const ChunkIndex& bad = d.chunks[1];
   d.bytes[bad.chunk_start_offset + bad.chunk_length / 2] ^= 0x10;
@@ -359,11 +359,49 @@ TEST_P(FlippedByte, InAChunkIsCaughtAndNamedWithEveryEarlierChunkDelivered) {
   EXPECT_EQ(r.chunk_indexes.size(), d.chunks.size());
 }
 
-INSTANTIATE_TEST_SUITE_P(Compressions, FlippedByte,
+INSTANTIATE_TEST_SUITE_P(Compressions, DamagedFile,
                          ::testing::Values(Compression::kNone, Compression::kZstd),
                          [](const auto& info) {
                            return info.param == Compression::kZstd ? "zstd" : "uncompressed";
                          });
+
+TEST_P(DamagedFile, AFlippedByteAnywhereIsNamedAndNeverCrashes) {
+  // Every byte of a derivlab file is covered by a CRC (data section, chunk, attachment,
+  // summary) or by the structure (magic, Footer): any flipped byte is a problem. What is
+  // delivered before it is what was written.
+  Damaged d = MakeFile(GetParam());
+  std::uint64_t state = 12345;  // a fixed LCG: the same positions on every run
+  for (int k = 0; k < 150; ++k) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const std::size_t at = static_cast<std::size_t>((state >> 33) % d.bytes.size());
+    Bytes bytes = d.bytes;
+    bytes[at] ^= static_cast<std::uint8_t>(1u << (state % 8));
+    const Recording r = ReadBytes(bytes.data(), bytes.size(), "flipped.mcap");
+    SCOPED_TRACE("byte " + std::to_string(at));
+    EXPECT_FALSE(r.ok());
+    ASSERT_LE(r.messages.size(), d.written.messages.size());
+    std::size_t same = 0;
+    while (same < r.messages.size() && r.messages[same].data == d.written.messages[same].data &&
+           r.messages[same].log_time_ns == d.written.messages[same].log_time_ns) {
+      ++same;
+    }
+    EXPECT_EQ(same, r.messages.size());
+  }
+}
+
+TEST_P(DamagedFile, ACutAnywhereIsNamedAndYieldsAPrefix) {
+  Damaged d = MakeFile(GetParam());
+  for (std::size_t size = 0; size < d.bytes.size(); size += 1 + size / 7) {
+    const Recording r = ReadBytes(d.bytes.data(), size, "cut.mcap");
+    SCOPED_TRACE("size " + std::to_string(size));
+    ASSERT_FALSE(r.problems.empty());
+    EXPECT_LE(r.problems[0].offset, size);
+    ASSERT_LE(r.messages.size(), d.written.messages.size());
+    for (std::size_t i = 0; i < r.messages.size(); ++i) {
+      ASSERT_EQ(r.messages[i].data, d.written.messages[i].data);
+    }
+  }
+}
 
 TEST(Reader, AWrongMagicIsNamedAtOffsetZero) {
   Damaged d = MakeFile(Compression::kZstd);
