@@ -4,13 +4,13 @@ if(NOT TARGET derivlab_mcap)
   return()  # no zstd: no MCAP library
 endif()
 derivlab_gtest(derivlab_mcap_test SOURCES mcap_test.cpp cdr_test.cpp LIBS derivlab::mcap
-               LABELS unit mcap TIMEOUT 120)
+               LABELS mcap TIMEOUT 120)
 target_include_directories(derivlab_mcap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # `derivlab inspect`, run as a user runs it.
 if(TARGET derivlab)
   derivlab_gtest(derivlab_inspect_test SOURCES inspect_test.cpp
-                 LIBS derivlab::mcap nlohmann_json::nlohmann_json LABELS cli mcap TIMEOUT 120)
+                 LIBS derivlab::mcap nlohmann_json::nlohmann_json LABELS cli TIMEOUT 120)
   target_include_directories(derivlab_inspect_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(derivlab_inspect_test derivlab)
 endif()
