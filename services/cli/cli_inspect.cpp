@@ -50,6 +50,12 @@ nlohmann::json ToJson(const mcap::Recording& r) {
   j["messages"] = r.statistics.message_count;
   j["chunks"] = r.chunks_read;
   j["summary_intact"] = r.summary_intact;
+  // What the file's own Statistics record says (null without an intact summary).
+  j["summary"] = nullptr;
+  if (r.summary_statistics) {
+    j["summary"] = {{"messages", r.summary_statistics->message_count},
+                    {"chunks", r.summary_statistics->chunk_count}};
+  }
   j["channels"] = nlohmann::json::array();
   for (const auto& [id, c] : r.channels) {
     const mcap::Schema* s = r.SchemaOf(c);
@@ -88,8 +94,16 @@ void PrintText(const mcap::Recording& r) {
     std::printf("duration:    %.3f s\n",
                 static_cast<double>(s.message_end_time_ns - s.message_start_time_ns) * 1e-9);
   }
+  std::string summary = " (no intact summary)";
+  if (r.summary_statistics) {
+    const mcap::Statistics& f = *r.summary_statistics;
+    summary = f.message_count == s.message_count && f.chunk_count == r.chunks_read
+                  ? ""
+                  : " (the summary lists " + std::to_string(f.message_count) + " in " +
+                        std::to_string(f.chunk_count) + ")";
+  }
   std::printf("messages:    %llu in %u chunks%s\n", static_cast<unsigned long long>(s.message_count),
-              r.chunks_read, r.summary_intact ? "" : " (no intact summary)");
+              r.chunks_read, summary.c_str());
   std::printf("channels:    %zu\n", r.channels.size());
   if (!r.channels.empty()) {
     std::printf("  %5s  %-32s %-28s %-10s %-10s %10s\n", "id", "topic", "schema", "schema enc",

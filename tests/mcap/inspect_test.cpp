@@ -145,6 +145,36 @@ TEST(Inspect, ADamagedFileListsItsCompleteChunksAndExitsOneNamingTheOffset) {
   EXPECT_NE(text.err.find("error: " + where), std::string::npos) << text.err;
 }
 
+TEST(Inspect, ADamagedChunkIsNamedAndTheSummarysCountsAreShownBesideWhatWasRead) {
+  const fs::path file = WriteRun("flip.mcap");
+  const Recording whole = ReadFile(file);
+  ASSERT_GE(whole.chunk_indexes.size(), 3u);
+  const ChunkIndex& bad = whole.chunk_indexes[1];
+  std::string bytes = Slurp(file);
+  bytes[bad.chunk_start_offset + bad.chunk_length / 2] ^= 0x20;
+  const fs::path damaged = TempDir() / "flipped.mcap";
+  std::ofstream(damaged, std::ios::binary) << bytes;
+
+  const RunResult r = Derivlab("inspect --json '" + damaged.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["chunks"], 1);
+  EXPECT_EQ(j["summary"]["messages"], 400);
+  EXPECT_EQ(j["summary"]["chunks"], whole.chunk_indexes.size());
+  ASSERT_EQ(j["problems"].size(), 1u);
+  EXPECT_EQ(j["problems"][0].get<std::string>().rfind(
+                damaged.string() + ": offset " + std::to_string(bad.chunk_start_offset) + ": ", 0),
+            0u)
+      << j["problems"][0];
+
+  const RunResult text = Derivlab("inspect '" + damaged.string() + "'");
+  EXPECT_EQ(text.rc, 1);
+  EXPECT_NE(text.out.find("(the summary lists 400 in " +
+                          std::to_string(whole.chunk_indexes.size()) + ")"),
+            std::string::npos)
+      << text.out;
+}
+
 TEST(Inspect, AMissingFileIsNamedAndExitsOne) {
   const RunResult r = Derivlab("inspect '" + (TempDir() / "nope.mcap").string() + "'");
   EXPECT_EQ(r.rc, 1);

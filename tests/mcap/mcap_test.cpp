@@ -169,6 +169,10 @@ TEST_P(RoundTrip, EverythingWrittenReadsBackWithItsIndexesAndStatistics) {
   EXPECT_EQ(s.channel_message_counts, (std::map<std::uint16_t, std::uint64_t>{
                                           {1, 400}, {2, 400}, {3, 40}}));
   EXPECT_EQ(w.statistics().message_count, s.message_count);
+  ASSERT_TRUE(r.summary_statistics.has_value());
+  EXPECT_EQ(r.summary_statistics->message_count, s.message_count);
+  EXPECT_EQ(r.summary_statistics->channel_message_counts, s.channel_message_counts);
+  EXPECT_EQ(r.summary_statistics->chunk_count, s.chunk_count);
 
   // Each index points at its record.
   const Bytes bytes = Slurp(file);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
 
 #include "derivlab/mcap/crc32.h"
 #include "records_io.h"
@@ -73,7 +74,7 @@ class Scanner {
     const bool data_ok = ScanDataSection();
     ReadSummary(data_ok);
     ComputeStatistics();
-    if (data_ok && summary_stats_) CrossCheck();
+    if (data_ok && rec_.summary_statistics) CrossCheck();
   }
 
  private:
@@ -359,6 +360,7 @@ class Scanner {
     const std::uint64_t end =
         footer.summary_offset_start != 0 ? footer.summary_offset_start : footer_at;
     rec_.summary_intact = ReadSummaryRecords(footer.summary_start, end);
+    if (rec_.summary_intact) rec_.summary_statistics = summary_stats_;
   }
 
   bool ReadSummaryRecords(std::uint64_t pos, std::uint64_t end) {
@@ -420,7 +422,7 @@ class Scanner {
 
   // A sound data section must hold what the summary's Statistics promise.
   void CrossCheck() {
-    const Statistics& want = *summary_stats_;
+    const Statistics& want = *rec_.summary_statistics;
     const Statistics& got = rec_.statistics;
     const auto check = [&](const char* what, std::uint64_t w, std::uint64_t g) {
       if (w != g) {

@@ -43,8 +43,11 @@ struct Recording {
   std::vector<Message> messages;              ///< in file order
   std::vector<Metadata> metadata;             ///< in file order
   std::vector<Attachment> attachments;        ///< in file order, CRC checked
-  /// The summary's Statistics when intact, else the counts of what was read.
+  /// The counts of what was read (messages, chunks, ... delivered), whatever the summary says.
   Statistics statistics;
+  /// The summary's Statistics record, when the summary is intact; a sound file's data section
+  /// holds exactly these counts (a difference is a Problem).
+  std::optional<Statistics> summary_statistics;
   std::uint32_t chunks_read = 0;  ///< complete, CRC-valid chunks delivered
   /// The summary's Chunk Index records (empty without an intact summary).
   std::vector<ChunkIndex> chunk_indexes;

@@ -30,8 +30,9 @@ struct WriterOptions {
   int zstd_level = 3;  ///< zstd's default level (1 = fastest .. 19)
   /// A chunk is written when its uncompressed records reach this size (bytes).
   std::uint64_t chunk_size_bytes = 1 << 20;
-  /// A chunk is written when a message's log time is this far past the chunk's first message
-  /// (ns); 0: no limit. The recorder uses 1 s.
+  /// A chunk is written when a message's log time is this far from the chunk's first message
+  /// (ns); 0: no limit. Checked when a message arrives: to bound what a killed process loses
+  /// in wall time while no message comes, call Flush() on a timer as well.
   std::uint64_t max_chunk_duration_ns = 0;
   std::string profile;  ///< the Header's profile ("": none)
 };
@@ -41,7 +42,8 @@ struct WriterOptions {
 /// channel or schema id, with the id).
 class Writer {
  public:
-  /// Creates `path` and writes the magic and the Header.
+  /// Creates `path` and writes the magic and the Header. Throws WriteError naming the path
+  /// when it cannot be created.
   Writer(const std::filesystem::path& path, WriterOptions options = {});
   /// Writes to `sink` (MemorySink for tests).
   Writer(std::unique_ptr<Sink> sink, WriterOptions options = {});
@@ -70,7 +72,8 @@ class Writer {
   void WriteMetadata(const Metadata& metadata);
   /// Writes an Attachment record with its CRC (outside chunks).
   void WriteAttachment(const Attachment& attachment);
-  /// Writes the open chunk (if it has any record) and hands every byte to the OS.
+  /// Writes the open chunk (if it has any record) and hands every byte to the OS (write(2), no
+  /// fsync: a killed process loses nothing written before, a power cut may).
   void Flush();
   /// Writes the open chunk, Data End, the summary, the Footer and the trailing magic, and
   /// closes the sink. Idempotent.
