@@ -3,7 +3,7 @@
 if(NOT TARGET derivlab_mcap)
   return()  # no zstd: no MCAP library
 endif()
-derivlab_gtest(derivlab_mcap_test SOURCES mcap_test.cpp cdr_test.cpp LIBS derivlab::mcap
+derivlab_gtest(derivlab_mcap_test SOURCES writer_reader_test.cpp cdr_test.cpp crc32_test.cpp LIBS derivlab::mcap
                LABELS mcap TIMEOUT 120)
 target_include_directories(derivlab_mcap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -1,5 +1,5 @@
-// derivlab/mcap/writer.h and reader.h: what is written reads back; a damaged file yields every
-// complete chunk before the damage and a problem that names the offset.
+// derivlab/mcap/writer.h, reader.h and sink.h: what is written reads back; a damaged file yields
+// every complete chunk before the damage and a problem that names the offset.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
