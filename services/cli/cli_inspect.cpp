@@ -130,7 +130,9 @@ void PrintText(const mcap::Recording& r) {
 }
 
 void RunInspect(const InspectArgs& a) {
-  const mcap::Recording r = mcap::ReadFile(a.file);  // ReadError: main prints it, exit 1
+  mcap::ReadOptions options;
+  options.keep_messages = false;  // a listing counts them: a large file needs no copy of them
+  const mcap::Recording r = mcap::ReadFile(a.file, options);  // ReadError: main prints it
   if (a.json) {
     std::cout << ToJson(r).dump(2) << "\n";
   } else {

@@ -500,6 +500,33 @@ TEST(Reader, AMissingFileThrowsNamingIt) {
   }
 }
 
+TEST(Reader, ADirectoryIsRefusedNamingIt) {
+  const fs::path dir = TempDir();
+  try {
+    ReadFile(dir);
+    FAIL() << "no exception";
+  } catch (const ReadError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": cannot read: " + std::strerror(EISDIR));
+  }
+}
+
+TEST(Reader, MessagesCanBeHandedOutWithoutBeingKept) {
+  Damaged d = MakeFile(Compression::kZstd);
+  ReadOptions options;
+  options.keep_messages = false;
+  std::vector<Message> seen;
+  options.on_message = [&](const Message& m, const Recording& r) {
+    EXPECT_NE(r.ChannelOf(m), nullptr);  // its Channel record came first
+    seen.push_back(m);
+  };
+  const Recording r = ReadFile(d.file, options);
+  EXPECT_TRUE(r.ok());
+  EXPECT_TRUE(r.messages.empty());
+  EXPECT_EQ(r.statistics.message_count, d.written.messages.size());
+  ASSERT_EQ(seen.size(), d.written.messages.size());
+  for (std::size_t i = 0; i < seen.size(); ++i) ExpectSameMessage(seen[i], d.written.messages[i]);
+}
+
 TEST(Reader, AnEmptyFileIsAWrongMagic) {
   const Recording r = ReadBytes(nullptr, 0, "empty.mcap");
   ASSERT_EQ(r.problems.size(), 1u);

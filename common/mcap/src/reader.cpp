@@ -2,13 +2,16 @@
 // cannot trust, then the summary (if its CRC matches), then a cross-check of the two.
 #include "derivlab/mcap/reader.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zstd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <optional>
 
 #include "derivlab/mcap/crc32.h"
@@ -66,8 +69,8 @@ struct ChunkContents {
 
 class Scanner {
  public:
-  Scanner(const std::uint8_t* data, std::size_t size, Recording& rec)
-      : data_(data), size_(size), rec_(rec) {}
+  Scanner(const std::uint8_t* data, std::size_t size, const ReadOptions& options, Recording& rec)
+      : data_(data), size_(size), options_(options), rec_(rec) {}
 
   void Run() {
     if (!CheckMagic()) return;
@@ -137,7 +140,7 @@ class Scanner {
           ok = Parse(f, [&](ByteReader& r) { AddChannel(detail::ParseChannel(r)); });
           break;
         case Opcode::kMessage:
-          ok = Parse(f, [&](ByteReader& r) { rec_.messages.push_back(detail::ParseMessage(r)); });
+          ok = Parse(f, [&](ByteReader& r) { Deliver(detail::ParseMessage(r)); });
           break;
         case Opcode::kChunk:
           ok = ReadChunk(f);
@@ -171,6 +174,18 @@ class Scanner {
                                   e.what());
     }
     return true;
+  }
+
+  // Counts a message that checked out, hands it to on_message and keeps it if asked to.
+  void Deliver(Message m) {
+    Statistics& s = rec_.statistics;
+    const bool first = s.message_count == 0;
+    s.message_start_time_ns = first ? m.log_time_ns : std::min(s.message_start_time_ns, m.log_time_ns);
+    s.message_end_time_ns = first ? m.log_time_ns : std::max(s.message_end_time_ns, m.log_time_ns);
+    ++s.message_count;
+    ++s.channel_message_counts[m.channel_id];
+    if (options_.on_message) options_.on_message(m, rec_);
+    if (options_.keep_messages) rec_.messages.push_back(std::move(m));
   }
 
   void AddSchema(Schema s) {
@@ -207,7 +222,7 @@ class Scanner {
     if (!ReadChunkRecords(f, records, c.uncompressed_size, contents)) return false;
     for (auto& s : contents.schemas) AddSchema(std::move(s));
     for (auto& ch : contents.channels) AddChannel(std::move(ch));
-    for (auto& m : contents.messages) rec_.messages.push_back(std::move(m));
+    for (auto& m : contents.messages) Deliver(std::move(m));
     ++rec_.chunks_read;
     return true;
   }
@@ -403,21 +418,14 @@ class Scanner {
     return true;
   }
 
-  // Recording::statistics: the counts of what the scan delivered.
+  // Recording::statistics: the counts of what the scan delivered (Deliver counted messages).
   void ComputeStatistics() {
     Statistics& s = rec_.statistics;
-    s.message_count = rec_.messages.size();
     s.schema_count = static_cast<std::uint16_t>(rec_.schemas.size());
     s.channel_count = static_cast<std::uint32_t>(rec_.channels.size());
     s.attachment_count = static_cast<std::uint32_t>(rec_.attachments.size());
     s.metadata_count = static_cast<std::uint32_t>(rec_.metadata.size());
     s.chunk_count = rec_.chunks_read;
-    for (const Message& m : rec_.messages) {
-      const bool first = s.channel_message_counts.empty();
-      s.message_start_time_ns = first ? m.log_time_ns : std::min(s.message_start_time_ns, m.log_time_ns);
-      s.message_end_time_ns = first ? m.log_time_ns : std::max(s.message_end_time_ns, m.log_time_ns);
-      ++s.channel_message_counts[m.channel_id];
-    }
   }
 
   // A sound data section must hold what the summary's Statistics promise.
@@ -443,6 +451,7 @@ class Scanner {
 
   const std::uint8_t* data_;
   std::size_t size_;
+  const ReadOptions& options_;
   Recording& rec_;
   Bytes buffer_;  ///< a zstd chunk's records, decompressed
   std::optional<Statistics> summary_stats_;
@@ -475,28 +484,61 @@ std::string Recording::Describe(const Problem& p) const {
   return file + ": offset " + std::to_string(p.offset) + ": " + p.what;
 }
 
-Recording ReadBytes(const std::uint8_t* data, std::size_t size, const std::string& name) {
+Recording ReadBytes(const std::uint8_t* data, std::size_t size, const std::string& name,
+                    const ReadOptions& options) {
   Recording rec;
   rec.file = name;
   rec.file_size = size;
-  Scanner(data, size, rec).Run();
+  Scanner(data, size, options, rec).Run();
   return rec;
 }
 
-Recording ReadFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ReadError(path.string() + ": cannot read: is a directory");
+namespace {
+
+/// A file mapped read-only into memory for the duration of a read.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::filesystem::path& path) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) Fail(path, "cannot open");
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) Fail(path, "cannot stat");
+    if (S_ISDIR(st.st_mode)) {
+      errno = EISDIR;
+      Fail(path, "cannot read");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ == 0) return;  // mmap refuses an empty mapping
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+    if (p == MAP_FAILED) Fail(path, "cannot map");
+    data_ = static_cast<const std::uint8_t*>(p);
+    ::madvise(p, size_, MADV_SEQUENTIAL);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ReadError(path.string() + ": cannot open: " + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  Bytes bytes(size > 0 ? static_cast<std::size_t>(size) : 0);
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!in) throw ReadError(path.string() + ": read failed: " + std::strerror(errno));
-  return ReadBytes(bytes.data(), bytes.size(), path.string());
+  ~MappedFile() {
+    if (data_ != nullptr) ::munmap(const_cast<std::uint8_t*>(data_), size_);
+    if (fd_ >= 0) ::close(fd_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  const std::uint8_t* data() const { return data_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  [[noreturn]] void Fail(const std::filesystem::path& path, const char* what) {
+    const int err = errno;
+    if (fd_ >= 0) ::close(fd_);
+    throw ReadError(path.string() + ": " + what + ": " + std::strerror(err));
+  }
+  int fd_ = -1;
+  const std::uint8_t* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+}  // namespace
+
+Recording ReadFile(const std::filesystem::path& path, const ReadOptions& options) {
+  const MappedFile file(path);
+  return ReadBytes(file.data(), file.size(), path.string(), options);
 }
 
 }  // namespace derivlab::mcap

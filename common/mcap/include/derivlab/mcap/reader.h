@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -40,7 +41,7 @@ struct Recording {
   Header header;
   std::map<std::uint16_t, Schema> schemas;    ///< by id
   std::map<std::uint16_t, Channel> channels;  ///< by id
-  std::vector<Message> messages;              ///< in file order
+  std::vector<Message> messages;  ///< in file order (empty if ReadOptions::keep_messages is off)
   std::vector<Metadata> metadata;             ///< in file order
   std::vector<Attachment> attachments;        ///< in file order, CRC checked
   /// The counts of what was read (messages, chunks, ... delivered), whatever the summary says.
@@ -69,11 +70,23 @@ struct Recording {
   std::string Describe(const Problem& p) const;
 };
 
-/// Reads the file at `path` (all of it into memory). Throws ReadError only when the file
-/// cannot be opened or read; every problem with its contents is in Recording::problems.
-Recording ReadFile(const std::filesystem::path& path);
+/// How ReadFile hands out the messages.
+struct ReadOptions {
+  /// Called for each message delivered, in file order, as soon as its chunk checked out;
+  /// `recording` has every Schema and Channel read so far.
+  std::function<void(const Message& message, const Recording& recording)> on_message;
+  /// False: messages are counted in Recording::statistics but not kept (a listing of a large
+  /// file, or a reader that only uses on_message).
+  bool keep_messages = true;
+};
+
+/// Reads the file at `path` (mapped into memory; a file that a writer appends to can be read,
+/// one truncated while it is read cannot). Throws ReadError only when the file cannot be
+/// opened or read; every problem with its contents is in Recording::problems.
+Recording ReadFile(const std::filesystem::path& path, const ReadOptions& options = {});
 
 /// Reads an MCAP image in memory; `name` stands for the file in messages.
-Recording ReadBytes(const std::uint8_t* data, std::size_t size, const std::string& name);
+Recording ReadBytes(const std::uint8_t* data, std::size_t size, const std::string& name,
+                    const ReadOptions& options = {});
 
 }  // namespace derivlab::mcap
