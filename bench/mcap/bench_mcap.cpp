@@ -35,8 +35,10 @@ mcap::WriterOptions Options(mcap::Compression compression) {
 }
 
 // Writes `n` samples on 4 channels (round robin) to `w`.
-void WriteSamples(mcap::Writer& w, std::uint32_t n, const std::vector<std::vector<std::uint8_t>>& samples) {
-  const auto schema = w.AddSchema("bench::State", "omgidl", "struct State { uint32 seq; double x[11]; };");
+void WriteSamples(mcap::Writer& w, std::uint32_t n,
+                  const std::vector<std::vector<std::uint8_t>>& samples) {
+  const auto schema =
+      w.AddSchema("bench::State", "omgidl", "struct State { uint32 seq; double x[11]; };");
   std::uint16_t ch[4];
   for (int c = 0; c < 4; ++c) ch[c] = w.AddChannel(schema, "/bench/" + std::to_string(c), "cdr");
   for (std::uint32_t i = 0; i < n; ++i) {

@@ -7,9 +7,8 @@
 #include <ctime>
 #include <iostream>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "command.h"
 #include "derivlab/mcap/reader.h"
@@ -67,7 +66,8 @@ nlohmann::json ToJson(const mcap::Recording& r) {
                              {"messages", ChannelMessages(r, id)}});
   }
   j["metadata"] = nlohmann::json::array();
-  for (const auto& m : r.metadata) j["metadata"].push_back({{"name", m.name}, {"metadata", m.metadata}});
+  for (const auto& m : r.metadata)
+    j["metadata"].push_back({{"name", m.name}, {"metadata", m.metadata}});
   j["attachments"] = nlohmann::json::array();
   for (const auto& a : r.attachments) {
     j["attachments"].push_back({{"name", a.name},
@@ -102,8 +102,8 @@ void PrintText(const mcap::Recording& r) {
                   : " (the summary lists " + std::to_string(f.message_count) + " in " +
                         std::to_string(f.chunk_count) + ")";
   }
-  std::printf("messages:    %llu in %u chunks%s\n", static_cast<unsigned long long>(s.message_count),
-              r.chunks_read, summary.c_str());
+  std::printf("messages:    %llu in %u chunks%s\n",
+              static_cast<unsigned long long>(s.message_count), r.chunks_read, summary.c_str());
   std::printf("channels:    %zu\n", r.channels.size());
   if (!r.channels.empty()) {
     std::printf("  %5s  %-32s %-28s %-10s %-10s %10s\n", "id", "topic", "schema", "schema enc",
@@ -113,7 +113,8 @@ void PrintText(const mcap::Recording& r) {
     const mcap::Schema* sc = r.SchemaOf(c);
     std::printf("  %5u  %-32s %-28s %-10s %-10s %10llu\n", id, c.topic.c_str(),
                 sc ? sc->name.c_str() : "(none)", sc ? sc->encoding.c_str() : "",
-                c.message_encoding.c_str(), static_cast<unsigned long long>(ChannelMessages(r, id)));
+                c.message_encoding.c_str(),
+                static_cast<unsigned long long>(ChannelMessages(r, id)));
   }
   std::printf("metadata:    %zu\n", r.metadata.size());
   for (const auto& m : r.metadata) {
@@ -125,7 +126,8 @@ void PrintText(const mcap::Recording& r) {
   for (const auto& a : r.attachments) {
     std::printf("  %s (%s, %zu bytes)\n", a.name.c_str(), a.media_type.c_str(), a.data.size());
   }
-  std::printf("problems:    %s\n", r.problems.empty() ? "none" : std::to_string(r.problems.size()).c_str());
+  std::printf("problems:    %s\n",
+              r.problems.empty() ? "none" : std::to_string(r.problems.size()).c_str());
   for (const auto& p : r.problems) std::printf("  %s\n", r.Describe(p).c_str());
 }
 

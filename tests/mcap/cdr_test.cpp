@@ -11,17 +11,17 @@ namespace {
 TEST(Cdr, PrimitivesAreAlignedToTheirSizeAfterTheEncapsulationHeader) {
   Writer w;
   w.Write<std::uint8_t>(0xAB);
-  w.Write<double>(1.0);   // aligned to 8 (XCDR1), counted after the 4-byte header
+  w.Write<double>(1.0);  // aligned to 8 (XCDR1), counted after the 4-byte header
   w.Write<std::int16_t>(-2);
   w.Write<std::uint32_t>(0x01020304);
   w.WriteString("ab");
   const std::vector<std::uint8_t> expected = {
       0x00, 0x01, 0x00, 0x00,                          // CDR_LE
-      0xAB, 0, 0, 0, 0, 0, 0, 0,                       // octet, 7 bytes of padding
+      0xAB, 0,    0,    0,    0,    0,    0,    0,     // octet, 7 bytes of padding
       0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xF0, 0x3F,  // 1.0
-      0xFE, 0xFF, 0, 0,                                // -2, 2 bytes of padding
+      0xFE, 0xFF, 0,    0,                             // -2, 2 bytes of padding
       0x04, 0x03, 0x02, 0x01,                          // uint32
-      0x03, 0x00, 0x00, 0x00, 'a', 'b', 0x00};         // string: length with NUL
+      0x03, 0x00, 0x00, 0x00, 'a',  'b',  0x00};       // string: length with NUL
   EXPECT_EQ(w.bytes(), expected);
 
   Reader r(w.bytes().data(), w.bytes().size());

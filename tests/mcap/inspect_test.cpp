@@ -1,15 +1,14 @@
 // `derivlab inspect` as a user runs it: the listing of a sound file (text and --json), a
 // damaged file still listing its complete chunks with exit 1, a missing file, a bad flag.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "derivlab/mcap/reader.h"
 #include "derivlab/mcap/writer.h"
@@ -84,7 +83,8 @@ TEST(Inspect, ListsTheChannelsMetadataAndAttachmentsOfASoundFile) {
   const RunResult r = Derivlab("inspect '" + file.string() + "'");
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  EXPECT_NE(r.out.find(std::string("library:     derivlab ") + kVersion), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(std::string("library:     derivlab ") + kVersion), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("duration:    2.990 s"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("messages:    400 in "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("/lab/plant/state"), std::string::npos);
@@ -135,8 +135,8 @@ TEST(Inspect, ADamagedFileListsItsCompleteChunksAndExitsOneNamingTheOffset) {
   EXPECT_GT(j["messages"].get<int>(), 0);
   EXPECT_LT(j["messages"].get<int>(), 400);
   ASSERT_EQ(j["problems"].size(), 1u);
-  const std::string where = damaged.string() + ": offset " + std::to_string(cut.chunk_start_offset) +
-                            ": Chunk record length";
+  const std::string where = damaged.string() + ": offset " +
+                            std::to_string(cut.chunk_start_offset) + ": Chunk record length";
   EXPECT_EQ(j["problems"][0].get<std::string>().rfind(where, 0), 0u) << j["problems"][0];
 
   const RunResult text = Derivlab("inspect '" + damaged.string() + "'");

@@ -4,9 +4,8 @@
 //   derivlab_mcap_reference_sample OUT.mcap OUT.json
 #include <cstdio>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "derivlab/mcap/writer.h"
 #include "sample_type.h"

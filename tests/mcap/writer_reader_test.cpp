@@ -27,8 +27,8 @@ fs::path TempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "-" + info->name();
   std::replace(name.begin(), name.end(), '/', '_');
-  const fs::path dir = fs::temp_directory_path() /
-                       ("derivlab-mcap-" + std::to_string(getpid()) + "-" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("derivlab-mcap-" + std::to_string(getpid()) + "-" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -72,13 +72,14 @@ Written WriteSample(Writer& w, int n) {
       const std::string json = "{\"round\":" + std::to_string(i) + "}";
       out.messages.push_back({c, ui / 10, t + 7, t + 7, Bytes(json.begin(), json.end())});
     }
-    for (std::size_t k = out.messages.size() - (i % 10 == 0 ? 3 : 2); k < out.messages.size(); ++k) {
+    for (std::size_t k = out.messages.size() - (i % 10 == 0 ? 3 : 2); k < out.messages.size();
+         ++k) {
       w.WriteMessage(out.messages[k]);
     }
     if (i == n / 2) {
       const std::string text = "plant:\n  model: chen\n";
-      out.attachments.push_back({t, kT0Ns - 5, "chen-ab.textproto", "text/plain",
-                                 Bytes(text.begin(), text.end())});
+      out.attachments.push_back(
+          {t, kT0Ns - 5, "chen-ab.textproto", "text/plain", Bytes(text.begin(), text.end())});
       w.WriteAttachment(out.attachments.back());
     }
   }
@@ -97,8 +98,8 @@ void ExpectSameMessage(const Message& got, const Message& want) {
 
 /// The number of written messages whose log time is at most `t` (the sample's times grow).
 std::size_t MessagesUpTo(const Written& w, std::uint64_t t) {
-  return static_cast<std::size_t>(std::count_if(w.messages.begin(), w.messages.end(),
-                                                [&](const Message& m) { return m.log_time_ns <= t; }));
+  return static_cast<std::size_t>(std::count_if(
+      w.messages.begin(), w.messages.end(), [&](const Message& m) { return m.log_time_ns <= t; }));
 }
 
 class RoundTrip : public ::testing::TestWithParam<Compression> {};
@@ -139,9 +140,9 @@ TEST_P(RoundTrip, EverythingWrittenReadsBackWithItsIndexesAndStatistics) {
     ExpectSameMessage(r.messages[i], written.messages[i]);
   }
   const auto ordered = r.MessagesInLogTimeOrder();
-  EXPECT_TRUE(std::is_sorted(ordered.begin(), ordered.end(), [](const Message* x, const Message* y) {
-    return x->log_time_ns < y->log_time_ns;
-  }));
+  EXPECT_TRUE(std::is_sorted(
+      ordered.begin(), ordered.end(),
+      [](const Message* x, const Message* y) { return x->log_time_ns < y->log_time_ns; }));
   EXPECT_EQ(testing::DecodeReading(r.messages[1].data).label, MakeReading(2, 0).label);
 
   ASSERT_EQ(r.metadata.size(), 2u);
@@ -166,8 +167,8 @@ TEST_P(RoundTrip, EverythingWrittenReadsBackWithItsIndexesAndStatistics) {
   EXPECT_EQ(s.chunk_count, r.chunk_indexes.size());
   EXPECT_EQ(s.message_start_time_ns, kT0Ns);
   EXPECT_EQ(s.message_end_time_ns, kT0Ns + 399 * 10'000'000ULL + 5);
-  EXPECT_EQ(s.channel_message_counts, (std::map<std::uint16_t, std::uint64_t>{
-                                          {1, 400}, {2, 400}, {3, 40}}));
+  EXPECT_EQ(s.channel_message_counts,
+            (std::map<std::uint16_t, std::uint64_t>{{1, 400}, {2, 400}, {3, 40}}));
   EXPECT_EQ(w.statistics().message_count, s.message_count);
   ASSERT_TRUE(r.summary_statistics.has_value());
   EXPECT_EQ(r.summary_statistics->message_count, s.message_count);
@@ -429,8 +430,10 @@ TEST(Reader, ARecordLengthPastTheEndIsNamedWithTheFileSize) {
   ExpectPrefixDelivered(r, d.written, MessagesUpTo(d.written, d.chunks[0].message_end_time_ns));
   ASSERT_FALSE(r.problems.empty());
   EXPECT_EQ(r.problems[0].offset, at);
-  EXPECT_EQ(r.problems[0].what, "Chunk record length 4294967295 runs past the end of the file "
-                                "(size " + std::to_string(d.bytes.size()) + ")");
+  EXPECT_EQ(r.problems[0].what,
+            "Chunk record length 4294967295 runs past the end of the file "
+            "(size " +
+                std::to_string(d.bytes.size()) + ")");
 }
 
 TEST(Reader, AFileWithoutSummaryAfterFlushYieldsEveryFlushedMessage) {
@@ -443,7 +446,8 @@ TEST(Reader, AFileWithoutSummaryAfterFlushYieldsEveryFlushedMessage) {
   w.Flush();
   fs::copy_file(file, dir / "killed.mcap");
   const Bytes more = {'{', '}'};
-  w.WriteMessage(1, 9999, kT0Ns + 10'000'000'000ULL, kT0Ns, more.data(), more.size());  // not flushed
+  w.WriteMessage(1, 9999, kT0Ns + 10'000'000'000ULL, kT0Ns, more.data(),
+                 more.size());  // not flushed
 
   const Recording r = ReadFile(dir / "killed.mcap");
   ExpectPrefixDelivered(r, first, first.messages.size());

@@ -1,3 +1,4 @@
+// MCAP field types (String, Bytes, Map, Array) written and read little-endian, bounds-checked.
 #include "bytes.h"
 
 namespace derivlab::mcap::detail {
@@ -46,8 +47,8 @@ void ByteWriter::EndRecord(std::size_t at) {
 void ByteReader::Need(std::uint64_t n, const char* field) const {
   if (n > size_ - pos_) {
     throw FieldError(FileOffset(), std::string(field) + " needs " + std::to_string(n) +
-                                       " bytes, the record has " +
-                                       std::to_string(size_ - pos_) + " left");
+                                       " bytes, the record has " + std::to_string(size_ - pos_) +
+                                       " left");
   }
 }
 

@@ -13,7 +13,6 @@
 
 namespace derivlab::mcap::detail {
 
-
 /// Appends fields to `out` in MCAP's layout.
 class ByteWriter {
  public:

@@ -90,8 +90,7 @@ class Scanner {
     if (size_ >= kMagic.size() && std::equal(kMagic.begin(), kMagic.end(), data_)) return true;
     return Fail(0, std::string("magic expected ") + kMagicText + ", found \"" +
                        Escaped(data_, std::min<std::size_t>(size_, kMagic.size())) + "\"" +
-                       (size_ < kMagic.size() ? " (file size " + std::to_string(size_) + ")"
-                                              : ""));
+                       (size_ < kMagic.size() ? " (file size " + std::to_string(size_) + ")" : ""));
   }
 
   // Frames the record at `offset`, inside [0, limit). False (with a Problem) when its opcode
@@ -127,8 +126,9 @@ class Scanner {
     std::uint64_t pos = f.end();
     while (true) {
       if (pos == size_) {
-        return Fail(pos, "the file ends without a Data End record (its writer did not close "
-                         "it); every complete chunk before this offset was read");
+        return Fail(pos,
+                    "the file ends without a Data End record (its writer did not close "
+                    "it); every complete chunk before this offset was read");
       }
       if (!FrameAt(pos, size_, f)) return false;
       bool ok = true;
@@ -170,8 +170,8 @@ class Scanner {
     try {
       parse(r);
     } catch (const FieldError& e) {
-      return Fail(e.offset(), f.name() + " record at offset " + std::to_string(f.offset) + ": " +
-                                  e.what());
+      return Fail(e.offset(),
+                  f.name() + " record at offset " + std::to_string(f.offset) + ": " + e.what());
     }
     return true;
   }
@@ -180,7 +180,8 @@ class Scanner {
   void Deliver(Message m) {
     Statistics& s = rec_.statistics;
     const bool first = s.message_count == 0;
-    s.message_start_time_ns = first ? m.log_time_ns : std::min(s.message_start_time_ns, m.log_time_ns);
+    s.message_start_time_ns =
+        first ? m.log_time_ns : std::min(s.message_start_time_ns, m.log_time_ns);
     s.message_end_time_ns = first ? m.log_time_ns : std::max(s.message_end_time_ns, m.log_time_ns);
     ++s.message_count;
     ++s.channel_message_counts[m.channel_id];
@@ -279,9 +280,15 @@ class Scanner {
       ByteReader r(records + pos + kRecordPrefix, length, pos + kRecordPrefix);
       try {
         switch (static_cast<Opcode>(opcode)) {
-          case Opcode::kSchema: out.schemas.push_back(detail::ParseSchema(r)); break;
-          case Opcode::kChannel: out.channels.push_back(detail::ParseChannel(r)); break;
-          case Opcode::kMessage: out.messages.push_back(detail::ParseMessage(r)); break;
+          case Opcode::kSchema:
+            out.schemas.push_back(detail::ParseSchema(r));
+            break;
+          case Opcode::kChannel:
+            out.channels.push_back(detail::ParseChannel(r));
+            break;
+          case Opcode::kMessage:
+            out.messages.push_back(detail::ParseMessage(r));
+            break;
           default:
             return Fail(chunk.offset, where(pos) + OpcodeName(opcode) +
                                           " is not allowed in a chunk (Schema, Channel, Message)");
@@ -353,9 +360,8 @@ class Scanner {
     if (!Parse(f, [&](ByteReader& r) { footer = detail::ParseFooter(r); })) return;
     if (footer.summary_start == 0) return;  // a file without summary
     if (footer.summary_start > footer_at ||
-        (footer.summary_offset_start != 0 &&
-         (footer.summary_offset_start < footer.summary_start ||
-          footer.summary_offset_start > footer_at))) {
+        (footer.summary_offset_start != 0 && (footer.summary_offset_start < footer.summary_start ||
+                                              footer.summary_offset_start > footer_at))) {
       Fail(footer_at, "Footer summary_start " + std::to_string(footer.summary_start) +
                           " or summary_offset_start " +
                           std::to_string(footer.summary_offset_start) +
@@ -395,9 +401,8 @@ class Scanner {
           ok = Parse(f, [&](ByteReader& r) { summary_stats_ = detail::ParseStatistics(r); });
           break;
         case Opcode::kChunkIndex:
-          ok = Parse(f, [&](ByteReader& r) {
-            rec_.chunk_indexes.push_back(detail::ParseChunkIndex(r));
-          });
+          ok = Parse(
+              f, [&](ByteReader& r) { rec_.chunk_indexes.push_back(detail::ParseChunkIndex(r)); });
           break;
         case Opcode::kAttachmentIndex:
           ok = Parse(f, [&](ByteReader& r) {

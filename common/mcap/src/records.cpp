@@ -8,11 +8,12 @@
 namespace derivlab::mcap {
 
 std::string OpcodeName(std::uint8_t opcode) {
-  static const char* const kNames[] = {
-      "",           "Header",       "Footer",    "Schema",          "Channel",
-      "Message",    "Chunk",        "Message Index", "Chunk Index", "Attachment",
-      "Attachment Index", "Statistics", "Metadata", "Metadata Index", "Summary Offset",
-      "Data End"};
+  static const char* const kNames[] = {"",           "Header",           "Footer",
+                                       "Schema",     "Channel",          "Message",
+                                       "Chunk",      "Message Index",    "Chunk Index",
+                                       "Attachment", "Attachment Index", "Statistics",
+                                       "Metadata",   "Metadata Index",   "Summary Offset",
+                                       "Data End"};
   if (opcode >= 1 && opcode <= 0x0F) return kNames[opcode];
   char buf[24];
   std::snprintf(buf, sizeof buf, "opcode 0x%02x", opcode);
@@ -237,8 +238,7 @@ ChunkView ParseChunk(ByteReader& r) {
   return c;
 }
 
-Attachment ParseAttachment(ByteReader& r, std::uint32_t& stored_crc,
-                           std::uint32_t& computed_crc) {
+Attachment ParseAttachment(ByteReader& r, std::uint32_t& stored_crc, std::uint32_t& computed_crc) {
   Attachment a;
   a.log_time_ns = r.U64("Attachment log_time");
   a.create_time_ns = r.U64("Attachment create_time");

@@ -173,11 +173,12 @@ void Writer::WriteChunk() {
   view.uncompressed_crc = ComputeCrc32(c.records.data(), c.records.size());
   if (options_.compression == Compression::kZstd) {
     c.compressed.resize(ZSTD_compressBound(c.records.size()));
-    const std::size_t n = ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(),
-                                            c.records.data(), c.records.size(), options_.zstd_level);
+    const std::size_t n =
+        ZSTD_compressCCtx(c.cctx, c.compressed.data(), c.compressed.size(), c.records.data(),
+                          c.records.size(), options_.zstd_level);
     if (ZSTD_isError(n)) {
-      throw std::runtime_error(sink_->Name() + ": zstd compression of a chunk failed: " +
-                               ZSTD_getErrorName(n));
+      throw std::runtime_error(sink_->Name() +
+                               ": zstd compression of a chunk failed: " + ZSTD_getErrorName(n));
     }
     view.compression = "zstd";
     view.records = c.compressed.data();

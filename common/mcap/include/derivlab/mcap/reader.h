@@ -41,9 +41,9 @@ struct Recording {
   Header header;
   std::map<std::uint16_t, Schema> schemas;    ///< by id
   std::map<std::uint16_t, Channel> channels;  ///< by id
-  std::vector<Message> messages;  ///< in file order (empty if ReadOptions::keep_messages is off)
-  std::vector<Metadata> metadata;             ///< in file order
-  std::vector<Attachment> attachments;        ///< in file order, CRC checked
+  std::vector<Message> messages;   ///< in file order (empty if ReadOptions::keep_messages is off)
+  std::vector<Metadata> metadata;  ///< in file order
+  std::vector<Attachment> attachments;  ///< in file order, CRC checked
   /// The counts of what was read (messages, chunks, ... delivered), whatever the summary says.
   Statistics statistics;
   /// The summary's Statistics record, when the summary is intact; a sound file's data section
@@ -54,9 +54,9 @@ struct Recording {
   std::vector<ChunkIndex> chunk_indexes;
   std::vector<AttachmentIndex> attachment_indexes;
   std::vector<MetadataIndex> metadata_indexes;
-  bool data_end_found = false;   ///< the scan reached the Data End record
-  bool summary_intact = false;   ///< a Footer, a summary and a matching summary CRC
-  std::vector<Problem> problems; ///< empty for a sound file
+  bool data_end_found = false;    ///< the scan reached the Data End record
+  bool summary_intact = false;    ///< a Footer, a summary and a matching summary CRC
+  std::vector<Problem> problems;  ///< empty for a sound file
 
   /// True when nothing is wrong with the file.
   bool ok() const { return problems.empty(); }

@@ -62,17 +62,17 @@ struct Schema {
 /// Channel: one stream of messages on a topic.
 struct Channel {
   std::uint16_t id = 0;
-  std::uint16_t schema_id = 0;    ///< 0: no schema
+  std::uint16_t schema_id = 0;  ///< 0: no schema
   std::string topic;
-  std::string message_encoding;   ///< "cdr" for DDS samples
+  std::string message_encoding;  ///< "cdr" for DDS samples
   KeyValues metadata;
 };
 
 /// Message: one timestamped payload on a channel.
 struct Message {
   std::uint16_t channel_id = 0;
-  std::uint32_t sequence = 0;       ///< the publisher's counter (or the recorder's)
-  std::uint64_t log_time_ns = 0;    ///< when it was recorded
+  std::uint32_t sequence = 0;         ///< the publisher's counter (or the recorder's)
+  std::uint64_t log_time_ns = 0;      ///< when it was recorded
   std::uint64_t publish_time_ns = 0;  ///< when it was published (= log time if unknown)
   Bytes data;
 };
@@ -88,7 +88,7 @@ struct Attachment {
   std::uint64_t log_time_ns = 0;
   std::uint64_t create_time_ns = 0;  ///< 0 if unknown
   std::string name;
-  std::string media_type;            ///< MIME type, "text/plain"
+  std::string media_type;  ///< MIME type, "text/plain"
   Bytes data;
 };
 
