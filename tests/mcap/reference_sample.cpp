@@ -2,11 +2,15 @@
 // three CDR channels of one omgidl schema, metadata and an attachment; and beside it a JSON of
 // what was written (counts per topic, every message's fields) for the check to compare with.
 //   derivlab_mcap_reference_sample OUT.mcap OUT.json
+// With --check, reads a copy of that file written by the reference TypeScript writer
+// (node/rewrite.mjs) with derivlab's reader and compares every message with what was written.
+//   derivlab_mcap_reference_sample --check COPY.mcap
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "derivlab/mcap/reader.h"
 #include "derivlab/mcap/writer.h"
 #include "sample_type.h"
 
@@ -84,14 +88,73 @@ int Run(const std::string& mcap_path, const std::string& json_path) {
   return 0;
 }
 
+// The topics of Run() and the channel index MakeReading was called with for each.
+int ChannelOfTopic(const std::string& topic) {
+  const char* topics[] = {"/lab/plant/state", "/lab/estimator/fast", "/lab/estimator/slow"};
+  for (int c = 0; c < 3; ++c) {
+    if (topic == topics[c]) return c + 1;
+  }
+  return 0;
+}
+
+// Reads `path` (the reference writer's copy of Run()'s file) and compares every message with
+// the Reading it was made from; prints each difference, returns 1 if there is any.
+int Check(const std::string& path) {
+  namespace mcap = derivlab::mcap;
+  const mcap::Recording r = mcap::ReadFile(path);
+  int differences = 0;
+  const auto differ = [&](const std::string& what) {
+    if (++differences <= 20) std::fprintf(stderr, "%s: %s\n", path.c_str(), what.c_str());
+  };
+  for (const auto& p : r.problems) differ(r.Describe(p));
+  if (!r.summary_intact) differ("no intact summary");
+  if (r.header.library != "@mcap/core McapWriter") differ("library " + r.header.library);
+  const std::uint64_t want[] = {0, 600, 600, 150};
+  std::uint64_t got[4] = {0, 0, 0, 0};
+  for (const mcap::Message* m : r.MessagesInLogTimeOrder()) {
+    const mcap::Channel* channel = r.ChannelOf(*m);
+    const int c = channel ? ChannelOfTopic(channel->topic) : 0;
+    const mcap::Schema* schema = channel ? r.SchemaOf(*channel) : nullptr;
+    if (c == 0 || schema == nullptr || schema->encoding != "omgidl") {
+      differ("message on an unknown channel or schema");
+      continue;
+    }
+    ++got[c];
+    const Reading w = mcap::testing::MakeReading(c, m->sequence);
+    const Reading g = mcap::testing::DecodeReading(m->data);
+    const bool same = g.seq == w.seq && g.stamp_ns == w.stamp_ns && g.value == w.value &&
+                      g.gain == w.gain && g.valid == w.valid && g.label == w.label &&
+                      g.window == w.window && g.code == w.code && g.flags == w.flags;
+    if (!same) differ(channel->topic + " sequence " + std::to_string(m->sequence) + " differs");
+  }
+  for (int c = 1; c <= 3; ++c) {
+    if (got[c] != want[c]) {
+      differ("channel " + std::to_string(c) + ": " + std::to_string(got[c]) + " messages, " +
+             std::to_string(want[c]) + " written");
+    }
+  }
+  if (r.metadata.size() != 1 || r.metadata[0].metadata.at("run_id") != "reference-check") {
+    differ("the metadata record differs");
+  }
+  if (r.attachments.size() != 1 || r.attachments[0].name != "chen-ab.textproto") {
+    differ("the attachment differs");
+  }
+  if (differences > 0) return 1;
+  std::printf("%s: derivlab's reader: %zu messages on %zu channels in %u chunks, every one equal "
+              "to what was written\n",
+              path.c_str(), r.messages.size(), r.channels.size(), r.chunks_read);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::fprintf(stderr, "usage: %s OUT.mcap OUT.json\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT.mcap OUT.json | --check COPY.mcap\n", argv[0]);
     return 2;
   }
   try {
+    if (std::string(argv[1]) == "--check") return Check(argv[2]);
     return Run(argv[1], argv[2]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
