@@ -3,6 +3,7 @@
 // estimator's, and on Chen's x1 (the paper's Section V-A signal, with noise) the recommended
 // window's measured error is close to the best window a brute-force scan measures.
 #include "derivlab/analysis/design_assistant.h"
+#include "derivlab/analysis/tune.h"
 
 #include <gtest/gtest.h>
 
@@ -254,6 +255,61 @@ TEST(DesignAssistant, ChenRecommendationMeasuresCloseToTheBestWindow) {
   // And it beats the paper's noiseless choice T = 0.05 s on this noisy signal, as predicted.
   EXPECT_LT(rec.predicted_rms, paper->predicted_rms);
   EXPECT_LT(rec_measured, paper_measured);
+}
+
+// The same Chen case for closed-loop use (no delay allowed: M ≥ j+1 at the newest sample),
+// against what `derivlab tune` finds for least squares on the same noisy record with the truth
+// at the same instant (the error a closed loop sees): the recommendation's measured error is
+// within the assistant's own predicted error of the tuned one.
+TEST(DesignAssistant, ClosedLoopRecommendationMeasuresCloseToWhatTheTunerFinds) {
+  const ChenCase chen;
+  double b3 = 0.0, b4 = 0.0;
+  for (std::size_t k = 1; k + 1 < chen.fine.size(); ++k) {
+    b3 = std::max(b3, std::abs(chen.fine[k].dddx1));
+    // The fourth derivative by a central difference of the third on the fine (Ts/2) grid.
+    b4 = std::max(b4, std::abs(chen.fine[k + 1].dddx1 - chen.fine[k - 1].dddx1) / chen.ts_s);
+  }
+  AssistantSpec spec;
+  spec.deriv = 1;
+  spec.ts_s = chen.ts_s;
+  spec.sigma = chen.sigma;
+  spec.use = DesignUse::kClosedLoop;
+  spec.bounds = {{3, b3}, {4, b4}};
+  spec.max_n = 400;
+  const AssistantResult r = RunDesignAssistant(spec);
+  const Candidate& rec = r.recommended;
+
+  TruthSignal signal;
+  signal.name = "chen x1";
+  signal.ts_s = chen.ts_s;
+  signal.noise_std = chen.sigma;
+  signal.first_scored = chen.first;
+  signal.y = chen.noisy.front();
+  for (std::size_t k = 0; k < signal.y.size(); ++k) {
+    signal.t_s.push_back(static_cast<double>(k) * chen.ts_s);
+    signal.truth.push_back(chen.fine[2 * k].dx1);
+  }
+  TuneSpec tune;
+  tune.family = estimator::Family::kLeastSquares;
+  tune.deriv = 1;
+  tune.budget = 60;
+  tune.max_window = 400;
+  const TuneResult tuned = Tune(tune, signal);
+
+  estimator::DifferentiatorSpec ls;
+  ls.family = estimator::Family::kLeastSquares;
+  ls.deriv = 1;
+  ls.ts_s = chen.ts_s;
+  ls.order = rec.order;
+  ls.n = rec.n;
+  const double rec_measured = ScoreRun(ls, signal).rmse;
+  std::printf("chen closed loop: recommended M = %d n = %d predicted %.4g measured %.4g; "
+              "tuned %s measured %.4g\n",
+              rec.order, rec.n, rec.predicted_rms, rec_measured, tuned.spec.ParamsText().c_str(),
+              tuned.rmse);
+  EXPECT_GE(rec.order, 2);
+  EXPECT_LE(rec_measured - tuned.rmse, rec.predicted_rms);
+  EXPECT_LE(rec_measured, rec.predicted_rms);
 }
 
 TEST(DesignAssistant, RecordingGivesSigmaWithin20Percent) {
