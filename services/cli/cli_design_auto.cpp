@@ -151,7 +151,7 @@ void PrintTable(const AssistantResult& r) {
     if (n < 1 || n > r.spec.max_n) continue;
     if (ns.empty() || n > ns.back()) ns.push_back(n);
   }
-  std::printf("\npredicted RMS error against T (worst-case bias from the bounds, exact noise)\n");
+  std::printf("\npredicted RMS error against T (bias with each derivative at its bound, exact noise)\n");
   std::printf("  %10s %7s", "T [s]", "n");
   for (const auto* o : usable) std::printf("   %9s", ("M = " + std::to_string(o->order)).c_str());
   std::printf("\n");

@@ -136,7 +136,9 @@ void RunInspect(const InspectArgs& a) {
   options.keep_messages = false;  // a listing counts them: a large file needs no copy of them
   const mcap::Recording r = mcap::ReadFile(a.file, options);  // ReadError: main prints it
   if (a.json) {
-    std::cout << ToJson(r).dump(2) << "\n";
+    // A name that is not UTF-8 (a damaged or foreign file) is printed with U+FFFD in place of
+    // its bad bytes rather than failing the whole listing.
+    std::cout << ToJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     PrintText(r);
   }

@@ -88,7 +88,8 @@ void RunTune(const TuneArgs& a, bool warmup_given) {
   analysis::TruthSignal s = ReadSignal(a);
   // Default warm-up: a quarter of the record, at most 600 samples.
   const std::size_t warm =
-      warmup_given ? static_cast<std::size_t>(std::ceil(a.warmup_s / s.ts_s - 1e-9))
+      warmup_given ? static_cast<std::size_t>(std::min(  // in double until clamped
+                         static_cast<double>(s.t_s.size()), std::ceil(a.warmup_s / s.ts_s - 1e-9)))
                    : std::min<std::size_t>(600, s.t_s.size() / 4);
   if (warm + 16 > s.t_s.size()) {
     throw UsageError("--warmup " + flags::Num(a.warmup_s) + " leaves fewer than 16 of the " +

@@ -478,7 +478,9 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         if (c.order >= 0) ch.order = c.order;
         if (c.window_s > 0) ch.window_s = c.window_s;
         if (c.at[0] != '\0') ch.at = estimator::EvalPoint::Parse(std::string(msg::GetName(c.at)));
-        const estimator::Family now = bank_.Find(id) ? bank_.Find(id)->family : estimator::Family::kLeastSquares;
+        // A change builds on the pending one, if any (Change applies it to that spec too).
+        const estimator::VariantSpec* target = bank_.Target(id);
+        const estimator::Family now = target ? target->family : estimator::Family::kLeastSquares;
         ch.family = FamilyOf(c, now);
         RequireOwnParams(c, *ch.family);
         ApplyParams(c, ch);

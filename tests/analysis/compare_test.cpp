@@ -52,6 +52,15 @@ TEST(CompareSignals, TheTruthIsTheDerivativeOfTheSignal) {
     }
     EXPECT_LT(worst, 1e-2 * scale) << name;
   }
+  // Every signal at the longest Ts accepted (its lead is 30 s, longer than the chaotic ones'
+  // usual start): made, finite, scored from t = 0.
+  for (const std::string& name : CompareSignalNames()) {
+    const CleanSignal c = MakeCleanSignal(name, 0.05, 1);
+    EXPECT_NEAR(c.t_s[c.first_scored], 0.0, 1e-9) << name;
+    for (std::size_t k = 0; k < c.x.size(); ++k) {
+      ASSERT_TRUE(std::isfinite(c.x[k]) && std::isfinite(c.truth[k])) << name << " sample " << k;
+    }
+  }
   EXPECT_THROW(MakeCleanSignal("triangle", 0.001, 2), std::invalid_argument);
   EXPECT_THROW(MakeCleanSignal("square", 0.001, 1), std::invalid_argument);
   EXPECT_THROW(MakeCleanSignal("sines", 0.0, 1), std::invalid_argument);

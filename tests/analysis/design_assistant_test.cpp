@@ -248,10 +248,12 @@ TEST(DesignAssistant, ChenRecommendationMeasuresCloseToTheBestWindow) {
               "window T = 0.05 s (M = 1): predicted %.4g measured %.4g\n",
               b2, b3, rec.order, rec.n, rec.predicted_rms, rec_measured, best_order, best_n, best,
               paper->predicted_rms, paper_measured);
-  // The assistant's promise: its predicted error bounds the measured one (worst-case bias).
+  // On this signal, which reaches its bounds only in bursts, the prediction is above the
+  // measured error.
   EXPECT_LE(rec_measured, rec.predicted_rms);
-  // Its recommendation measures within that predicted error of the best window measured.
-  EXPECT_LE(rec_measured - best, rec.predicted_rms);
+  // And the recommendation measures within 2x of the best window measured (1.65x here: the
+  // bias at the bound throughout picks a shorter window than the best).
+  EXPECT_LE(rec_measured, 2.0 * best);
   // And it beats the paper's noiseless choice T = 0.05 s on this noisy signal, as predicted.
   EXPECT_LT(rec.predicted_rms, paper->predicted_rms);
   EXPECT_LT(rec_measured, paper_measured);
@@ -260,7 +262,7 @@ TEST(DesignAssistant, ChenRecommendationMeasuresCloseToTheBestWindow) {
 // The same Chen case for closed-loop use (no delay allowed: M ≥ j+1 at the newest sample),
 // against what `derivlab tune` finds for least squares on the same noisy record with the truth
 // at the same instant (the error a closed loop sees): the recommendation's measured error is
-// within the assistant's own predicted error of the tuned one.
+// below its prediction and within 2x of the tuned one.
 TEST(DesignAssistant, ClosedLoopRecommendationMeasuresCloseToWhatTheTunerFinds) {
   const ChenCase chen;
   double b3 = 0.0, b4 = 0.0;
@@ -308,8 +310,9 @@ TEST(DesignAssistant, ClosedLoopRecommendationMeasuresCloseToWhatTheTunerFinds) 
               rec.order, rec.n, rec.predicted_rms, rec_measured, tuned.spec.ParamsText().c_str(),
               tuned.rmse);
   EXPECT_GE(rec.order, 2);
-  EXPECT_LE(rec_measured - tuned.rmse, rec.predicted_rms);
   EXPECT_LE(rec_measured, rec.predicted_rms);
+  // Within 2x of what the tuner finds (1.66x here, for the same reason as online).
+  EXPECT_LE(rec_measured, 2.0 * tuned.rmse);
 }
 
 TEST(DesignAssistant, RecordingGivesSigmaWithin20Percent) {

@@ -443,6 +443,7 @@ TEST(Streaming, PushManyWritesOnlyTheDerivativesAskedFor) {
   EXPECT_THROW(many.PushMany(t, y, {.d = d1.data(), .first = 2, .last = 4}),
                std::invalid_argument);
   EXPECT_THROW(many.PushMany(t, {y.data(), 10}, {}), std::invalid_argument);
+  EXPECT_THROW(many.PushMany(t, y, {.first = 7, .last = 7}), std::invalid_argument);
 }
 
 }  // namespace

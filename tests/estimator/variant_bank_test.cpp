@@ -214,6 +214,10 @@ TEST(VariantBank, ASwapAcrossFamiliesAnswersEverySampleWithAReadyEstimate) {
   to_levant.lipschitz = 100.0;
   bank.Change("v", to_levant);
   EXPECT_TRUE(bank.ChangePending("v"));
+  // Kalman answers; Levant is where the variant is heading (what a further change builds on).
+  EXPECT_EQ(bank.Find("v")->family, Family::kKalman);
+  EXPECT_EQ(bank.Target("v")->family, Family::kLevant);
+  EXPECT_EQ(bank.Target("nope"), nullptr);
   std::uint64_t kalman_after = 0;
   for (int i = 0; i < 2000 && bank.ChangePending("v"); ++i, ++k) {
     out.clear();

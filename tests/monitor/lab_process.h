@@ -82,16 +82,17 @@ class Lab {
   }
 
   /// Waits up to `timeout_s` for `name` to exit; returns its exit code (128+signal when
-  /// killed), or -1 on timeout.
+  /// killed; the same code again once it has exited), or -1 on timeout.
   int Wait(const std::string& name, double timeout_s) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     pid_t& pid = pids_[name];
+    if (pid == 0 && exit_codes_.count(name) != 0) return exit_codes_[name];
     while (pid > 0) {
       int status = 0;
       const pid_t r = ::waitpid(pid, &status, WNOHANG);
       if (r == pid) {
         pid = 0;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        return exit_codes_[name] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       }
       if (std::chrono::steady_clock::now() > end) return -1;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -144,6 +145,7 @@ class Lab {
   int domain_;
   std::filesystem::path dir_;
   std::map<std::string, pid_t> pids_;
+  std::map<std::string, int> exit_codes_;  // of the processes that have exited
 };
 
 /// The variant entry `id` of a report (null when absent).

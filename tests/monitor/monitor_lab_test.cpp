@@ -159,7 +159,9 @@ TEST(MonitorLab, HotSwapDelayFollowsTheNewDesign) {
 // can refuse (a cut-off above its Nyquist frequency), answered with the reason.
 TEST(MonitorLab, HotSwapAcrossFamiliesKeepsTheStreamAndMeasuresEachSegment) {
   Lab lab("monitor-families", 46);
-  const double plant_s = 22;
+  // An upper bound: the body stops the plant 7 s after the last swap, however long the CLI
+  // runs took (each waits for discovery and a reply: seconds on a slow machine).
+  const double plant_s = 90;
   // q / r_var = 1e7: a Kalman filter of about 3.5 ms delay, so the two are told apart.
   const std::vector<std::string> to_kalman{"lab", "set-variant", "--id", "a", "--family", "kalman",
                                            "--q", "4e7", "--r-var", "4"};
@@ -177,6 +179,8 @@ TEST(MonitorLab, HotSwapAcrossFamiliesKeepsTheStreamAndMeasuresEachSegment) {
         Lab::Sleep(7.0);
         EXPECT_EQ(l.RunToEnd("to-ls", "derivlab", {"lab", "set-variant", "--id", "a", "--family", "ls"}), 0)
             << l.Logs();
+        Lab::Sleep(7.0);
+        EXPECT_EQ(l.Stop("plant", 60), 0) << l.Logs();
       });
   const std::string bad_cli = lab.Log("bad-cli");
   EXPECT_NE(bad_cli.find("--q -1 is not positive"), std::string::npos) << bad_cli;

@@ -192,9 +192,17 @@ TEST(ValidateEstimate, NonFinite) {
   e.predicted_std = kInf;
   EXPECT_FAULT(Validate(e), kNonFinite, "predicted_std");
   e = GoodEstimate();
-  e.predicted_std = kNaN;  // a family without a prediction (levant)
+  e.predicted_std = kNaN;  // least squares always has a prediction
+  EXPECT_FAULT(Validate(e), kNonFinite, "predicted_std");
+  e.family = derivlab_msg_FAMILY_LEVANT;  // the family without one
   e.predicted_delay_s = kNaN;
   EXPECT_TRUE(Validate(e).ok());
+  e.params.lipschitz = kNaN;
+  EXPECT_FAULT(Validate(e), kNonFinite, "params.lipschitz");
+  e = GoodEstimate();
+  e.family = derivlab_msg_FAMILY_KALMAN;
+  e.params.q = kInf;
+  EXPECT_FAULT(Validate(e), kNonFinite, "params.q");
   e = GoodEstimate();
   e.family = static_cast<derivlab_msg_DifferentiatorFamily>(9);
   EXPECT_FAULT(Validate(e), kOutOfRange, "family");

@@ -37,6 +37,12 @@ std::size_t LeadSamples(double ts_s) {
   return static_cast<std::size_t>(std::max(600.0, std::ceil(1.0 / ts_s - 1e-9)));
 }
 
+// How long before t = 0 the chaotic signals start: kLongestLeadS, or the whole lead when that is
+// longer (Ts above 10 ms), so that every sample lies after their start.
+double ChaoticStartS(double ts_s) {
+  return std::max(kLongestLeadS, static_cast<double>(LeadSamples(ts_s)) * ts_s);
+}
+
 int MaxDeriv(const std::string& name) { return name == "triangle" ? 1 : 2; }
 
 double DurationS(const std::string& name) { return name == "pendulum" ? 2.5 : 4.0; }
@@ -60,9 +66,9 @@ struct Triangle {
   }
 };
 
-// Lorenz (σ = 10, ρ = 45, β = 8/3) from (5, 1, 3) at t = −kLongestLeadS, x/20 and its
-// derivatives at the sample times.
-void Lorenz(const std::vector<double>& t, int deriv, std::vector<double>& x,
+// Lorenz (σ = 10, ρ = 45, β = 8/3) from (5, 1, 3) at t = −start_s, x/20 and its derivatives
+// at the sample times (none before −start_s).
+void Lorenz(const std::vector<double>& t, double start_s, int deriv, std::vector<double>& x,
             std::vector<double>& truth) {
   constexpr double sigma = 10.0, rho = 45.0, beta = 8.0 / 3.0;
   using V = std::array<double, 3>;
@@ -70,7 +76,7 @@ void Lorenz(const std::vector<double>& t, int deriv, std::vector<double>& x,
     return V{sigma * (s[1] - s[0]), s[0] * (rho - s[2]) - s[1], s[0] * s[1] - beta * s[2]};
   };
   V s{5.0, 1.0, 3.0};
-  double now = -kLongestLeadS;
+  double now = -start_s;
   x.clear();
   truth.clear();
   for (const double target : t) {
@@ -170,11 +176,11 @@ CleanSignal MakeCleanSignal(const std::string& name, double ts_s, int deriv) {
       c.truth.push_back(deriv == 1 ? dx : r * dx * (1 - 2 * x / K));
     }
   } else if (name == "lorenz") {
-    Lorenz(c.t_s, deriv, c.x, c.truth);
+    Lorenz(c.t_s, ChaoticStartS(ts_s), deriv, c.x, c.truth);
   } else if (name == "chen") {
     ChenStepper chen{ChenParams{}};
     for (const double t : c.t_s) {
-      const ChenSample s = chen.AdvanceTo(t + kLongestLeadS);
+      const ChenSample s = chen.AdvanceTo(t + ChaoticStartS(ts_s));
       c.x.push_back(s.x1);
       c.truth.push_back(s.Derivative(deriv));
     }

@@ -56,7 +56,9 @@ WindowRange RangeFor(const AssistantSpec& spec, int order, const estimator::Eval
   if (centred && r.hi % 2 != 0) --r.hi;
   if (spec.use == DesignUse::kOnline && order == spec.deriv && spec.max_delay_s) {
     // Theorem 1: the delay T/2 = n·Ts/2 must stay within the tolerable delay.
-    const int by_delay = static_cast<int>(std::floor(2.0 * *spec.max_delay_s / spec.ts_s + 1e-9));
+    // In double until clamped to max_n: a long delay over a short Ts exceeds an int.
+    const int by_delay = static_cast<int>(std::min(
+        static_cast<double>(r.hi), std::floor(2.0 * *spec.max_delay_s / spec.ts_s + 1e-9)));
     r.hi = std::min(r.hi, by_delay);
     if (r.hi < r.lo) {
       r.none_why = "its delay T/2 stays within the tolerable " + Num(*spec.max_delay_s) +
@@ -346,8 +348,9 @@ AssistantResult RunDesignAssistant(const AssistantSpec& spec) {
     }
     r.why.push_back(late);
   }
-  r.why.push_back("the bias is the worst case over the bound, so a signal that reaches it only "
-                  "now and then has a smaller actual error and a longer best window");
+  r.why.push_back("the bias is that of a signal whose derivative stays at its bound, so a signal "
+                  "that reaches it only now and then has a smaller actual error and a longer "
+                  "best window");
   return r;
 }
 
@@ -393,7 +396,7 @@ void WriteDesignAssistantPng(const std::filesystem::path& png, const AssistantRe
     }
     all.series.push_back(std::move(s));
     if (o.order != rec.order) continue;
-    plot::Series b{"bias (worst case)", {}, {}, false}, n{"noise std", {}, {}, false},
+    plot::Series b{"bias (derivative at its bound)", {}, {}, false}, n{"noise std", {}, {}, false},
         t{"predicted RMS", {}, {}, false};
     for (const Candidate& c : o.curve) {
       if (!shown(c)) continue;

@@ -429,7 +429,7 @@ void StreamingEstimator::PushMany(std::span<const double> t_s, std::span<const d
     throw std::invalid_argument("PushMany: " + std::to_string(t_s.size()) + " times and " +
                                 std::to_string(y.size()) + " values");
   }
-  if (out.d != nullptr && !(0 <= out.first && out.first <= out.last && out.last <= config_.order)) {
+  if (!(0 <= out.first && out.first <= out.last && out.last <= config_.order)) {
     throw std::invalid_argument("PushMany: derivatives " + std::to_string(out.first) + ".." +
                                 std::to_string(out.last) + " are not within 0.." +
                                 std::to_string(config_.order));

@@ -183,6 +183,12 @@ const VariantSpec* VariantBank::Find(const std::string& id) const {
   return it == variants_.end() ? nullptr : &it->second.current.spec;
 }
 
+const VariantSpec* VariantBank::Target(const std::string& id) const {
+  auto it = variants_.find(id);
+  if (it == variants_.end()) return nullptr;
+  return it->second.incoming ? &it->second.incoming->spec : &it->second.current.spec;
+}
+
 std::vector<std::string> VariantBank::Ids() const {
   std::vector<std::string> ids;
   for (const auto& [id, v] : variants_) ids.push_back(id);

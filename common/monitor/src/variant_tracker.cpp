@@ -181,6 +181,13 @@ void VariantTracker::Advance(const TruthStore& truth) {
 void VariantTracker::EnsureFir(Segment& seg, double ts_s) {
   if (seg.n >= 0) return;
   seg.n = 0;
+  const estimator::Family family = seg.s.design.family;
+  if (family == estimator::Family::kLeastSquares || family == estimator::Family::kJacobi) {
+    // A window that is not a whole number of the truth's Ts (an estimator sampling at another
+    // Ts) has no FIR on this grid: its noise stays NaN rather than that of a rounded window.
+    const double n_real = seg.s.design.window_s / ts_s;
+    if (std::abs(n_real - std::round(n_real)) > 1e-6 * std::max(1.0, n_real)) return;
+  }
   try {
     const auto diff = estimator::MakeDifferentiator(seg.s.design.Spec(ts_s));
     const auto h = diff->ImpulseResponse(kMaxNoiseTaps);
@@ -257,7 +264,14 @@ void VariantTracker::Process(const EstimateSample& e, const TruthStore& truth) {
   // nonlinear family the error's high-pass part.
   EnsureFir(seg, ts);
   if (seg.fir.empty() && e.family == estimator::Family::kLevant) AddHighPass(seg, e.source_seq, err, ts);
-  if (!seg.fir.empty() && e.source_seq >= static_cast<std::uint64_t>(seg.n)) {
+  // A recursive family (Kalman, Butterworth) starts from a state its impulse response does not
+  // describe: its first estimates of a segment hold that start-up, which is not noise. They
+  // count once the segment is as long as the response (which has decayed by then); a window's
+  // FIR is exact from its first ready estimate.
+  const bool windowed = e.family == estimator::Family::kLeastSquares ||
+                        e.family == estimator::Family::kJacobi;
+  const bool settled = windowed || seg.s.estimates > static_cast<std::uint64_t>(seg.n);
+  if (!seg.fir.empty() && settled && e.source_seq >= static_cast<std::uint64_t>(seg.n)) {
     double clean = 0.0;
     bool complete = true;
     const std::uint64_t oldest = e.source_seq - static_cast<std::uint64_t>(seg.n);

@@ -103,9 +103,32 @@ SampleCheck Validate(const derivlab_msg_Estimate& e) noexcept {
     if (auto c = Period(e.window_s, "window_s"); !c.ok()) return c;
   }
   if (!Finite(e.eval_offset_s)) return {SampleFault::kNonFinite, "eval_offset_s"};
-  // NaN: the family has no prediction (a nonlinear one); an infinity is never meant.
-  if (std::isinf(e.predicted_delay_s)) return {SampleFault::kNonFinite, "predicted_delay_s"};
-  if (std::isinf(e.predicted_std)) return {SampleFault::kNonFinite, "predicted_std"};
+  // NaN: no prediction, which only Levant's (nonlinear) family has; an infinity is never meant.
+  const bool predicted = e.family != derivlab_msg_FAMILY_LEVANT;
+  if (predicted ? !Finite(e.predicted_delay_s) : std::isinf(e.predicted_delay_s))
+    return {SampleFault::kNonFinite, "predicted_delay_s"};
+  if (predicted ? !Finite(e.predicted_std) : std::isinf(e.predicted_std))
+    return {SampleFault::kNonFinite, "predicted_std"};
+  // The real-valued parameters of the family in use.
+  const derivlab_msg_FamilyParams& p = e.params;
+  switch (e.family) {
+    case derivlab_msg_FAMILY_JACOBI:
+      if (!Finite(p.alpha)) return {SampleFault::kNonFinite, "params.alpha"};
+      if (!Finite(p.beta)) return {SampleFault::kNonFinite, "params.beta"};
+      break;
+    case derivlab_msg_FAMILY_KALMAN:
+      if (!Finite(p.q)) return {SampleFault::kNonFinite, "params.q"};
+      if (!Finite(p.r_var)) return {SampleFault::kNonFinite, "params.r_var"};
+      break;
+    case derivlab_msg_FAMILY_LEVANT:
+      if (!Finite(p.lipschitz)) return {SampleFault::kNonFinite, "params.lipschitz"};
+      break;
+    case derivlab_msg_FAMILY_BUTTERWORTH:
+      if (!Finite(p.cutoff_hz)) return {SampleFault::kNonFinite, "params.cutoff_hz"};
+      break;
+    default:
+      break;
+  }
   if (auto c = Stamp(e.source_pub_time_ns, "source_pub_time_ns"); !c.ok()) return c;
   if (auto c = Stamp(e.pub_time_ns, "pub_time_ns"); !c.ok()) return c;
   if (e.status == derivlab_msg_ESTIMATE_READY || e.status == derivlab_msg_ESTIMATE_DEGRADED) {

@@ -10,8 +10,9 @@
 /// - bias: the leading term of the estimate's Taylor error against the truth it refers to,
 ///   |e_K|·B_K, with e_K = μ_K − (−τ)^{K−j}/(K−j)! (estimator::Design::Moment, τ the delay):
 ///   K = M+1, or M+2 when that term vanishes (M = j against its delayed truth, the centred
-///   window's even terms). It is the worst case over the bound, so the actual RMS error of a
-///   signal that reaches B_K only now and then is smaller than predicted;
+///   window's even terms). It is the bias of a signal whose x^(K) stays at B_K, not a strict
+///   bound under |x^(K)| ≤ B_K (where the window's terms differ in sign a signal could do
+///   somewhat worse); a signal that reaches B_K only now and then has a smaller error;
 /// - delay: T/2 for M = j at the newest sample (Theorem 1), none for M ≥ j+1 or a centred
 ///   window. An online M = j estimate is judged against the derivative T/2 ago.
 ///
@@ -65,7 +66,7 @@ struct Candidate {
   int order = 0;               ///< M
   int n = 0;                   ///< window in sampling intervals (n+1 samples)
   double window_s = 0.0;       ///< T = n·Ts
-  double bias = 0.0;           ///< |e_K|·B_K, worst case
+  double bias = 0.0;           ///< |e_K|·B_K: for x^(K) at its bound throughout
   double noise = 0.0;          ///< σ·‖h‖
   double predicted_rms = 0.0;  ///< sqrt(bias² + noise²)
   double delay_s = 0.0;        ///< the estimate refers to the truth this long before its instant

@@ -64,7 +64,8 @@ struct StreamCounters {
 /// not written.
 struct PushManyOutput {
   /// d[i·stride + (k − first)] = Current().d[k] for k = first..last after sample i; NaN when
-  /// sample i is refused or the estimate is not ready. first ≤ last ≤ the order M.
+  /// sample i is refused or the estimate is not ready. 0 ≤ first ≤ last ≤ the order M (also
+  /// when d is null).
   double* d = nullptr;
   std::size_t stride = 1;
   int first = 0;

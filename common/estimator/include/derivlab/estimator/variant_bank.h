@@ -126,8 +126,11 @@ class VariantBank {
   bool Remove(const std::string& id);
   bool Has(const std::string& id) const { return variants_.count(id) != 0; }
   std::size_t size() const { return variants_.size(); }
-  /// The spec of variant `id`, or nullptr.
+  /// The spec of variant `id` (the one answering now), or nullptr.
   const VariantSpec* Find(const std::string& id) const;
+  /// The spec variant `id` is heading for: the waiting change's while one is pending (the one a
+  /// further Change builds on), else Find's; nullptr for an unknown id.
+  const VariantSpec* Target(const std::string& id) const;
   std::vector<std::string> Ids() const;
 
   /// Checks the sequence number `seq` of `source` against the newest accepted one; accepted
