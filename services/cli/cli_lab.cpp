@@ -50,6 +50,7 @@ struct UpArgs {
   std::string file;
   std::optional<double> duration_s;
   std::string out;
+  std::string record;
 };
 
 void RunUp(const UpArgs& a) {
@@ -67,7 +68,21 @@ void RunUp(const UpArgs& a) {
   o.default_dds_uri = process::DefaultDdsUri();
   o.out = &std::cout;
   o.err = &std::cerr;
+  if (!a.record.empty()) {
+    try {
+      o.companion = lab::RecorderProcess(a.record, process::SelfDir());
+    } catch (const config::ConfigError& e) {
+      throw UsageError(e.what());
+    }
+    std::cout << "recording every derivlab/* topic into "
+              << std::filesystem::absolute(a.record).lexically_normal().string() << '\n';
+  }
   const lab::LabResult r = lab::RunLab(plan, o);
+  if (!a.record.empty()) {
+    const auto out = std::filesystem::absolute(a.record).lexically_normal();
+    std::cout << "lab | recording: " << out.string() << " (derivlab inspect " << out.string()
+              << ")\n";
+  }
   SetExitCode(r.ok() ? 0 : 1);
 }
 
@@ -142,6 +157,9 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
       ->required();
   sub->add_option("--duration", up->duration_s, "seconds to run (default: the file's duration_s)");
   sub->add_option("--out", up->out, "output folder, passed to the services as DERIVLAB_OUT");
+  sub->add_option("--record", up->record,
+                  "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
+                  "before the lab's processes and stopped after them)");
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <ostream>
@@ -18,6 +19,9 @@
 #include "derivlab/config/textproto.h"
 #include "derivlab/process/child.h"
 #include "launch.pb.h"
+#include "recorder.pb.h"
+
+#include <google/protobuf/text_format.h>
 
 #include "derivlab/text/number.h"
 
@@ -115,6 +119,32 @@ LabPlan LoadDeployment(const fs::path& file, const fs::path& bin_dir) {
   return plan;
 }
 
+ProcessSpec RecorderProcess(const fs::path& mcap_file, const fs::path& bin_dir) {
+  const auto exe = FindExecutable("derivlab-recorder", bin_dir, bin_dir);
+  if (!exe)
+    throw config::ConfigError("--record: derivlab-recorder is not an executable file (looked in " +
+                              bin_dir.string() + " and PATH)");
+  const fs::path out = fs::absolute(mcap_file).lexically_normal();
+  std::error_code ec;
+  fs::create_directories(out.parent_path(), ec);
+  if (ec) throw std::runtime_error("--record " + mcap_file.string() + ": cannot create its folder: " + ec.message());
+  config::RecorderConfig cfg;
+  cfg.set_name("recorder");
+  cfg.set_out(out.string());
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(cfg, &text);
+  const fs::path cfg_file = out.parent_path() / (out.stem().string() + ".recorder.textproto");
+  std::ofstream f(cfg_file);
+  f << "# derivlab-recorder of `derivlab lab up --record`\n" << text;
+  f.close();
+  if (!f) throw std::runtime_error(cfg_file.string() + ": cannot write the recorder's config");
+  ProcessSpec s;
+  s.name = "recorder";
+  s.executable = exe->string();
+  s.args = {"--config", cfg_file.string()};
+  return s;
+}
+
 bool LabResult::ok() const {
   return std::none_of(processes.begin(), processes.end(), [](const auto& p) { return p.failed; });
 }
@@ -131,6 +161,7 @@ struct Child {
   bool err_open = true;   ///< no EOF on its stderr pipe yet
   bool killed = false;    ///< sent SIGKILL after the grace
   bool reported = false;  ///< its end was announced
+  bool companion = false; ///< LaunchOptions::companion: stopped after the others
 };
 
 /// Blocks SIGINT/SIGTERM for the call and reads them from a signalfd; restores the mask at the
@@ -168,6 +199,10 @@ class Lab {
     Say(plan_.description.empty() ? "starting " + std::to_string(plan_.processes.size()) + " process(es)"
                                   : plan_.description);
     const auto t0 = Clock::now();
+    if (o_.companion) {
+      Start(*o_.companion);
+      children_.back().companion = true;
+    }
     for (const auto& spec : plan_.processes) {
       if (spec.start_delay_s > 0) Pump(Clock::now() + Seconds(spec.start_delay_s));
       if (stopping_) break;
@@ -180,6 +215,7 @@ class Lab {
         StopAll();
       }
       if (stopping_ && Clock::now() >= kill_at_) KillRemaining();
+      StopCompanionWhenAlone();
       auto wake = stopping_ ? kill_at_ : end;
       Pump(std::min(wake, Clock::now() + std::chrono::milliseconds(500)));
     }
@@ -234,7 +270,25 @@ class Lab {
     if (stopping_) return;
     stopping_ = true;
     kill_at_ = Clock::now() + Seconds(plan_.grace_s);
-    for (auto& c : children_) c.process->Terminate();
+    for (auto& c : children_)
+      if (!c.companion) c.process->Terminate();
+  }
+
+  // Once every process of the plan has ended, the companion is told to stop (it has seen all
+  // they published), with the grace period of its own.
+  void StopCompanionWhenAlone() {
+    if (companion_stopped_) return;
+    bool companion_running = false;
+    for (const auto& c : children_) {
+      if (!c.companion && !c.reported) return;
+      if (c.companion && !c.reported) companion_running = true;
+    }
+    if (!companion_running) return;
+    companion_stopped_ = true;
+    stopping_ = true;
+    kill_at_ = Clock::now() + Seconds(plan_.grace_s);
+    for (auto& c : children_)
+      if (c.companion) c.process->Terminate();
   }
 
   void KillRemaining() {
@@ -256,7 +310,9 @@ class Lab {
       Drain(c, false);
       const auto& r = *c.process->result();
       Say(r.Describe());
-      if (r.failed && !stopping_) {
+      if (r.failed && c.companion) {
+        Say(c.process->name() + " failed: the lab goes on without it");
+      } else if (r.failed && !stopping_) {
         Say(c.process->name() + " failed: stopping the lab");
         StopAll();
       }
@@ -371,6 +427,7 @@ class Lab {
   std::vector<Child> children_;
   bool stopping_ = false;
   bool interrupted_ = false;
+  bool companion_stopped_ = false;
   Clock::time_point kill_at_ = Clock::time_point::max();
 };
 

@@ -40,7 +40,19 @@ struct LaunchOptions {
   std::string default_dds_uri;       ///< CYCLONEDDS_URI when the environment has none
   std::ostream* out = nullptr;       ///< children's stdout lines and the launcher's own lines
   std::ostream* err = nullptr;       ///< children's stderr lines
+  /// A process that runs beside the plan (the recorder of `lab up --record`): started before
+  /// the plan's first process, so that it sees everything they publish, and stopped (SIGTERM)
+  /// only once every process of the plan has ended. Its failure is reported (and fails the
+  /// result) but does not stop the lab.
+  std::optional<process::ProcessSpec> companion;
 };
+
+/// The recorder of `lab up --record FILE`: derivlab-recorder (from `bin_dir`, else PATH)
+/// recording every derivlab/* topic into `mcap_file`, with its config (RecorderConfig) written
+/// beside it as <stem>.recorder.textproto. Throws config::ConfigError when derivlab-recorder is
+/// not found, std::runtime_error when the folder or the config cannot be written.
+process::ProcessSpec RecorderProcess(const std::filesystem::path& mcap_file,
+                                     const std::filesystem::path& bin_dir);
 
 /// The outcome of a run.
 struct LabResult {
