@@ -100,6 +100,50 @@ TEST(Launcher, DurationEndsTheRunAndAStubbornProcessIsKilledAfterTheGrace) {
   EXPECT_NE(out.str().find("duration of 0.5 s over: stopping"), std::string::npos) << out.str();
 }
 
+process::ProcessSpec ShSpec(const std::string& name, const std::string& script) {
+  process::ProcessSpec s;
+  s.name = name;
+  s.executable = "/bin/sh";
+  s.args = {"-c", script};
+  return s;
+}
+
+TEST(Launcher, TheCompanionStartsFirstAndStopsAfterThePlan) {
+  const auto dir = ScratchDir("launch-companion");
+  // The plan's process ends on its own; the companion runs until it is told to stop.
+  const auto file = WriteFile(dir, "d.textproto", Sh("a", "sleep 0.5; echo a-done"));
+  std::ostringstream out;
+  LaunchOptions o;
+  o.out = &out;
+  o.companion = ShSpec("rec", "trap 'echo rec-stopped; exit 0' TERM; while true; do sleep 0.1; done");
+  const LabResult r = RunLab(LoadDeployment(file, process::SelfDir()), o);
+  EXPECT_TRUE(r.ok()) << out.str();
+  ASSERT_EQ(r.processes.size(), 2u);
+  EXPECT_FALSE(r.processes[0].failed);
+  const std::string s = out.str();
+  const auto rec_started = s.find("started rec"), a_started = s.find("started a");
+  const auto a_done = s.find("a   | a-done"), rec_stopped = s.find("rec | rec-stopped");
+  ASSERT_NE(rec_started, std::string::npos) << s;
+  ASSERT_NE(a_done, std::string::npos) << s;
+  ASSERT_NE(rec_stopped, std::string::npos) << s;
+  EXPECT_LT(rec_started, a_started) << s;
+  EXPECT_LT(a_done, rec_stopped) << s;
+}
+
+TEST(Launcher, AFailedCompanionDoesNotStopTheLab) {
+  const auto dir = ScratchDir("launch-companion-fail");
+  const auto file = WriteFile(dir, "d.textproto", Sh("a", "sleep 1; echo a-done"));
+  std::ostringstream out;
+  LaunchOptions o;
+  o.out = &out;
+  o.companion = ShSpec("rec", "exit 4");
+  const LabResult r = RunLab(LoadDeployment(file, process::SelfDir()), o);
+  EXPECT_FALSE(r.ok()) << "the companion's failure is reported";
+  const std::string s = out.str();
+  EXPECT_NE(s.find("rec failed: the lab goes on without it"), std::string::npos) << s;
+  EXPECT_NE(s.find("a   | a-done"), std::string::npos) << s;
+}
+
 TEST(Launcher, BadDeploymentsNameTheFieldAndValue) {
   const auto dir = ScratchDir("launch-bad");
   auto expect_error = [&](const std::string& text, const std::string& what) {
