@@ -3,6 +3,7 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <google/protobuf/text_format.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -231,8 +232,16 @@ int RecorderNode::Run() {
     svc_.log().error("{}: incomplete after a write error ({} messages taken)", out_.string(), total);
     return 1;
   }
-  svc_.log().info("recorded {} messages on {} topics into {} ({} bytes)", total, topics_.size(),
-                  out_.string(), writer_.bytes_written());
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                       1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  const double wall_s = svc_.uptime_s();
+  svc_.log().info(
+      "recorded {} messages on {} topics into {} ({} bytes): {:.0f} messages/s over {:.1f} s, "
+      "CPU {:.2f} s ({:.1f} %)",
+      total, topics_.size(), out_.string(), writer_.bytes_written(), total / wall_s, wall_s, cpu_s,
+      100.0 * cpu_s / wall_s);
   return 0;
 }
 

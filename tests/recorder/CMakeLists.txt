@@ -8,5 +8,6 @@ endif()
 derivlab_gtest(derivlab_recorder_test SOURCES recorder_test.cpp
                LIBS derivlab_lab_harness derivlab::mcap nlohmann_json::nlohmann_json
                LABELS recorder lab multiprocess TIMEOUT 300)
+target_include_directories(derivlab_recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/lab)
 add_dependencies(derivlab_recorder_test derivlab derivlab-recorder derivlab-plant
                  derivlab-estimator derivlab-monitor)

@@ -98,8 +98,9 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
   const auto counts = Counts(r);
   EXPECT_GT(monitor_estimates, 0u);
   EXPECT_GE(counts.at("derivlab/estimate"), monitor_estimates);
-  if (report.contains("truth_samples"))
+  if (report.contains("truth_samples")) {
     EXPECT_GE(counts.at("derivlab/ground_truth"), report.at("truth_samples").get<std::uint64_t>());
+  }
   const auto* final_counts = FindMetadata(r, "derivlab.counts");
   ASSERT_NE(final_counts, nullptr);
   EXPECT_EQ(final_counts->metadata.at("derivlab/measurement"),
@@ -125,7 +126,9 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
     const std::string channel = cdr.ReadString();
     const double value = cdr.Read<double>();
     EXPECT_EQ(source, "chen");
-    if (!first) EXPECT_EQ(seq, expect_seq) << "a measurement is missing";
+    if (!first) {
+      EXPECT_EQ(seq, expect_seq) << "a measurement is missing";
+    }
     first = false;
     expect_seq = seq + 1;
     EXPECT_NEAR(t_s, static_cast<double>(seq) * ts_s, 1e-9);
@@ -180,7 +183,7 @@ TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedC
   bool complete = false;
   for (int i = 0; i < 300 && !complete; ++i) {
     const auto r = read_all();
-    const auto c = Counts(r);
+    auto c = Counts(r);
     complete = c["derivlab/measurement"] == kSamples && c["derivlab/estimator_control"] >= 1 &&
                c["derivlab/lab_event"] >= 1;
     if (!complete) std::this_thread::sleep_for(std::chrono::milliseconds(100));
