@@ -16,9 +16,10 @@ int main(int argc, char** argv) {
         settings.duration_s = flags.Duration(settings.duration_s);
         settings.name = flags.Name(settings.name, "recorder");
         const std::filesystem::path out =
-            !out_flag.empty()       ? std::filesystem::path(out_flag)
-            : !settings.out.empty() ? std::filesystem::path(settings.out)
-                                    : std::filesystem::path(service::OutputDir()) / "recording.mcap";
+            !out_flag.empty() ? std::filesystem::path(out_flag)
+            : !settings.out.empty()
+                ? std::filesystem::path(settings.out)
+                : std::filesystem::path(service::OutputDir()) / "recording.mcap";
         service::Service svc({settings.name, "recorder", settings.health_period_s, ""});
         recorder_service::RecorderNode node(svc, settings, out);
         return node.Run();

@@ -46,7 +46,8 @@ namespace {
 std::uint64_t WallNs() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<std::uint64_t>(ts.tv_nsec);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull +
+         static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
 mcap::WriterOptions Options(const RecorderSettings& s) {
@@ -229,7 +230,8 @@ int RecorderNode::Run() {
     }
   }
   if (failed_) {
-    svc_.log().error("{}: incomplete after a write error ({} messages taken)", out_.string(), total);
+    svc_.log().error("{}: incomplete after a write error ({} messages taken)", out_.string(),
+                     total);
     return 1;
   }
   rusage ru{};

@@ -5,9 +5,8 @@
 
 #include <fstream>
 #include <map>
-#include <thread>
-
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "derivlab/dds/qos.h"
 #include "derivlab/dds/topic.h"
@@ -73,11 +72,11 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
   // One channel per derivlab/* topic, CDR with the type's omgidl schema.
   std::map<std::string, const mcap::Channel*> channels;
   for (const auto& [id, ch] : r.channels) channels[ch.topic] = &ch;
-  for (const auto& [topic, type] : std::map<std::string, std::string>{
-           {"derivlab/measurement", "derivlab::msg::Measurement"},
-           {"derivlab/ground_truth", "derivlab::msg::GroundTruth"},
-           {"derivlab/estimate", "derivlab::msg::Estimate"},
-           {"derivlab/health", "derivlab::msg::ServiceHealth"}}) {
+  for (const auto& [topic, type] :
+       std::map<std::string, std::string>{{"derivlab/measurement", "derivlab::msg::Measurement"},
+                                          {"derivlab/ground_truth", "derivlab::msg::GroundTruth"},
+                                          {"derivlab/estimate", "derivlab::msg::Estimate"},
+                                          {"derivlab/health", "derivlab::msg::ServiceHealth"}}) {
     ASSERT_TRUE(channels.count(topic)) << topic;
     EXPECT_EQ(channels[topic]->message_encoding, "cdr");
     const auto* schema = r.SchemaOf(*channels[topic]);
@@ -94,7 +93,8 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
   ASSERT_TRUE(rf) << "no report.json";
   const auto report = nlohmann::json::parse(rf);
   std::uint64_t monitor_estimates = 0;
-  for (const auto& v : report.at("variants")) monitor_estimates += v.at("received").get<std::uint64_t>();
+  for (const auto& v : report.at("variants"))
+    monitor_estimates += v.at("received").get<std::uint64_t>();
   const auto counts = Counts(r);
   EXPECT_GT(monitor_estimates, 0u);
   EXPECT_GE(counts.at("derivlab/estimate"), monitor_estimates);
@@ -137,7 +137,8 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
     EXPECT_TRUE(std::isfinite(value));
     EXPECT_GT(pub_ns, 0);
     EXPECT_EQ(m->sequence, expect_sequence++);
-    EXPECT_GE(m->log_time_ns + 1000000000ull, m->publish_time_ns) << "receive time before publication";
+    EXPECT_GE(m->log_time_ns + 1000000000ull, m->publish_time_ns)
+        << "receive time before publication";
   }
 }
 
@@ -147,7 +148,8 @@ TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedC
   dds::Participant p;
   dds::Writer<derivlab_msg_EstimatorControl> control(p, dds::ControlQos());
   dds::Writer<derivlab_msg_LabEvent> events(p, dds::EventQos());
-  dds::Writer<derivlab_msg_Measurement> meas(p, dds::SensorStreamQos(0.001, dds::Delivery::kLossless));
+  dds::Writer<derivlab_msg_Measurement> meas(p,
+                                             dds::SensorStreamQos(0.001, dds::Delivery::kLossless));
   derivlab_msg_EstimatorControl c{};
   msg::SetName(c.variant_id, "late-m3");
   msg::SetName(c.estimator, "est-x");
@@ -217,10 +219,10 @@ TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedC
 TEST(Recorder, AWriteErrorEndsItWithAClearErrorAndBadConfigIsRefused) {
   labtest::UseDomain(62);
   const auto dir = labtest::ScratchDir("recorder-errors");
-  auto [code, out] = labtest::RunToEnd({labtest::Bin("derivlab-recorder"), "--config",
-                                        RecorderConfig(dir).string(), "--out", "/dev/full",
-                                        "--duration", "5"},
-                                       60, dir / "full.log");
+  auto [code, out] =
+      labtest::RunToEnd({labtest::Bin("derivlab-recorder"), "--config",
+                         RecorderConfig(dir).string(), "--out", "/dev/full", "--duration", "5"},
+                        60, dir / "full.log");
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("/dev/full"), std::string::npos) << out;
   EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
@@ -229,7 +231,8 @@ TEST(Recorder, AWriteErrorEndsItWithAClearErrorAndBadConfigIsRefused) {
   std::tie(code, out) = labtest::RunToEnd(
       {labtest::Bin("derivlab-recorder"), "--config", bad.string()}, 60, dir / "bad.log");
   EXPECT_EQ(code, 2) << out;
-  EXPECT_NE(out.find(bad.string() + ": field \"flush_period_s\": value 2"), std::string::npos) << out;
+  EXPECT_NE(out.find(bad.string() + ": field \"flush_period_s\": value 2"), std::string::npos)
+      << out;
 }
 
 }  // namespace
