@@ -5,8 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <vector>
+#include <fmt/ranges.h>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/plant/recorded_plant.h"
 
 namespace derivlab::plant {
 
@@ -43,6 +45,19 @@ PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantMo
   if (!(s.command_timeout_s > 0) || !std::isfinite(s.command_timeout_s))
     FieldError(file, "command_timeout_s", s.command_timeout_s, "is not a positive number of seconds");
   *model = MakePlantModel(cfg, file);
+  if (cfg.model_case() == config::PlantConfig::kRecorded) {
+    // The log sets the clock: its median spacing is Ts, its rate the pacing.
+    const auto& rec = dynamic_cast<const RecordedPlant&>(**model);
+    if (cfg.ts_s() != 0)
+      FieldError(file, "ts_s", cfg.ts_s(), "cannot be set with recorded (the log's median spacing is Ts)");
+    if (cfg.pacing() != config::REALTIME)
+      FieldError(file, "pacing", config::Pacing_Name(cfg.pacing()),
+                 "cannot be set with recorded: use recorded.rate (0 = as fast as possible)");
+    s.recorded = true;
+    s.ts_s = rec.spacing_s();
+    s.rate = cfg.recorded().has_rate() ? cfg.recorded().rate() : 1.0;
+    s.pacing = s.rate == 0 ? config::AS_FAST_AS_POSSIBLE : config::REALTIME;
+  }
   if (model->get()->channels().size() > derivlab_msg_MAX_CHANNELS)
     FieldError(file, "model", model->get()->kind(), "has more than 8 channels");
   if (s.pacing == config::LOCKSTEP && !model->get()->takes_input())
@@ -167,6 +182,7 @@ void PlantNode::Publish(std::uint64_t k, double t_s, bool with_measurement) {
     if (svc_.stop_requested()) return;
   }
   last_published_k_ = k;
+  last_published_t_s_ = t_s;
   svc_.health().samples_out++;
 }
 
@@ -392,21 +408,31 @@ int PlantNode::RunPaced(std::uint64_t last_k) {
   const bool realtime = settings_.pacing == config::REALTIME;
   std::atomic<bool> stop{false};
   std::unique_ptr<Pacer> pacer;
-  if (realtime) {
+  if (realtime && settings_.recorded) {
+    pacer = std::make_unique<LogTimePacer>(settings_.rate, dds::StreamDeadlineS(settings_.ts_s), stop);
+  } else if (realtime) {
     pacer = std::make_unique<RealtimePacer>(settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s), stop);
   } else {
     pacer = std::make_unique<FreeRunPacer>(stop);
   }
   std::string done = "the simulated duration ended";
+  const std::optional<double> t0_s = model_->SampleTime(0, settings_.ts_s);
   for (std::uint64_t k = 0; k <= last_k; ++k) {
+    const std::optional<double> sample_t_s = model_->SampleTime(k, settings_.ts_s);
+    if (!sample_t_s) {
+      done = "the recorded log ended";
+      break;
+    }
+    const double t_s = *sample_t_s;
+    // A recorded log's duration is of its own time (its samples need not be Ts apart).
+    if (settings_.recorded && settings_.duration_s > 0 && t_s - *t0_s > settings_.duration_s * (1 + 1e-12)) break;
     stop = svc_.stop_requested();
-    if (!pacer->WaitForStep(k)) {
+    if (!pacer->WaitForSample(k, t_s)) {
       done = "stop requested";
       break;
     }
     current_step_ = k;
     step_start_[k % kStartRing] = std::chrono::steady_clock::now();
-    const double t_s = static_cast<double>(k) * settings_.ts_s;
     if (commands_) {
       ApplyHeldCommand(k);
       if (stop_commanded_) {
@@ -445,12 +471,13 @@ int PlantNode::Finish(service::EndReason reason, const std::string& why) {
   const double ack_s = lost ? service::EventWriter::kLostPeerAckTimeoutS : lossless ? 10.0 : 2.0;
   const bool acked = measurements_.WaitForAcks(ack_s) && truth_.WaitForAcks(std::min(ack_s, 2.0));
   const std::uint64_t last = last_published_k_.value_or(0);
-  const std::string done = fmt::format("published {} samples (t = 0 .. {} s){}", svc_.health().samples_out.load(),
-                                      static_cast<double>(last) * settings_.ts_s,
+  const double first_t_s = model_->SampleTime(0, settings_.ts_s).value_or(0.0);
+  const std::string done = fmt::format("published {} samples (t = {} .. {} s){}", svc_.health().samples_out.load(),
+                                      first_t_s, last_published_t_s_,
                                       acked ? "" : "; not every reader acknowledged them");
   if (reason == service::EndReason::kCompleted) {
     service::EventFields finished{derivlab_msg_EVENT_FINISHED};
-    finished.t_s = static_cast<double>(last) * settings_.ts_s;
+    finished.t_s = last_published_t_s_;
     finished.step = last;
     finished.value = static_cast<double>(last + 1);
     events_.Publish(spdlog::level::info, finished, done);
@@ -465,7 +492,29 @@ int PlantNode::Finish(service::EndReason reason, const std::string& why) {
     timing_.WaitForAcks(service::EventWriter::EndAckTimeoutS(reason));
   }
   svc_.PublishHealth();
-  return events_.Ended(reason, why, static_cast<double>(last) * settings_.ts_s);
+  return events_.Ended(reason, why, last_published_t_s_);
+}
+
+void PlantNode::LogRecorded(const RecordedPlant& rec) {
+  auto& h = svc_.health();
+  for (const BadRow& b : rec.bad_rows()) {
+    (b.why == estimator::Refusal::kNonFinite   ? h.rejected_non_finite
+     : b.why == estimator::Refusal::kDuplicate ? h.rejected_duplicate
+                                               : h.rejected_out_of_order)++;
+  }
+  constexpr std::size_t kShown = 10;
+  for (std::size_t i = 0; i < rec.bad_rows().size() && i < kShown; ++i) {
+    const BadRow& b = rec.bad_rows()[i];
+    svc_.log().warn("{}:{}: time {} is {}: row not published", rec.file().string(), b.line, b.t_s,
+                    estimator::ToString(b.why));
+  }
+  if (rec.bad_rows().size() > kShown)
+    svc_.log().warn("{} more bad row(s) not published", rec.bad_rows().size() - kShown);
+  svc_.log().info("{}: {} sample(s), median spacing {} s{}", rec.file().string(), rec.samples(), rec.spacing_s(),
+                  rec.bad_rows().empty() ? "" : fmt::format(", {} bad row(s) left out", rec.bad_rows().size()));
+  if (!rec.reference_channels().empty())
+    svc_.log().info("ground truth of {} is the offline estimate (M = {}, T = {} s), not the truth",
+                    fmt::join(rec.reference_channels(), ", "), rec.reference().order, rec.reference().window_s);
 }
 
 int PlantNode::Run() {
@@ -475,11 +524,13 @@ int PlantNode::Run() {
                          fmt::format("its readers and writers did not match within start_timeout_s = {} s",
                                      settings_.start_timeout_s));
   }
+  if (const auto* rec = dynamic_cast<const RecordedPlant*>(model_.get())) LogRecorded(*rec);
   const std::uint64_t last_k =
-      settings_.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))
+      settings_.duration_s > 0 && !settings_.recorded ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))
                                : UINT64_MAX;
-  const std::string noise =
-      model_->kind() == "pendulum" ? "own encoders" : fmt::format("sigma = {}", settings_.sigma);
+  const std::string noise = model_->kind() == "pendulum"   ? "own encoders"
+                            : model_->kind() == "recorded" ? fmt::format("rate = {}", settings_.rate)
+                                                           : fmt::format("sigma = {}", settings_.sigma);
   svc_.log().info("{} plant, Ts = {} s, {}, {} pacing{}, {}", model_->kind(), settings_.ts_s, noise,
                   PacingName(settings_.pacing),
                   commands_ ? fmt::format(", commands from {}", settings_.controller.empty() ? "any controller"

@@ -49,6 +49,7 @@
 #include "derivlab/plant/pacer.h"
 #include "plant.pb.h"
 #include "derivlab/plant/plant_model.h"
+#include "derivlab/plant/recorded_plant.h"
 #include "derivlab/plant/sensor.h"
 
 namespace derivlab::plant {
@@ -68,6 +69,10 @@ struct PlantSettings {
   double health_period_s = 1.0;
   std::string controller;          ///< ControlCommand source obeyed; empty = any
   double command_timeout_s = 10.0; ///< LOCKSTEP: wall-clock wait for each step's command
+  /// A recorded log: playback speed (1 = its own time, N = N times faster); 0 with
+  /// AS_FAST_AS_POSSIBLE pacing. ts_s is then the log's median spacing.
+  double rate = 1.0;
+  bool recorded = false;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value.
@@ -101,6 +106,8 @@ class PlantNode {
   };
 
   bool WaitForSubscribers();
+  /// Counts the log's bad rows in health and logs them, and what stands in for its truth.
+  void LogRecorded(const RecordedPlant& rec);
   void Publish(std::uint64_t k, double t_s, bool with_measurement = true);
   void TakeCommands();
   Await AwaitCommand(std::uint64_t k, dds::WaitSet& ws, Cmd* out);
@@ -133,6 +140,7 @@ class PlantNode {
   std::string commanded_by_;  // source of the last accepted command
   std::string controller_end_;  // the controller's EVENT_ENDED, once heard
   std::optional<std::uint64_t> last_published_k_;
+  double last_published_t_s_ = 0.0;
 
   // LOCKSTEP: commands by step, the step awaited (older ones are rejected).
   std::map<std::uint64_t, Cmd> pending_;

@@ -26,7 +26,7 @@ TEST(MakePlantModel, NoModelIsARequiredFieldNamingTheFile) {
   } catch (const config::ConfigError& e) {
     EXPECT_STREQ(e.what(),
                  "plant-x.textproto: field \"model\": is required (set one of: chen { ... }, "
-                 "pendulum { ... })");
+                 "pendulum { ... }, recorded { ... })");
   }
 }
 

@@ -1,8 +1,12 @@
 // The plant model factory: one case per member of PlantConfig's `model` oneof.
 #include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
 
 #include "derivlab/plant/chen_plant.h"
 #include "derivlab/plant/pendulum_plant.h"
+#include "derivlab/plant/recorded_plant.h"
 #include "derivlab/config/textproto.h"
 #include "plant.pb.h"
 #include "derivlab/plant/plant_model.h"
@@ -70,6 +74,60 @@ std::unique_ptr<PlantModel> MakePendulum(const config::PlantConfig& cfg, const s
     throw config::ConfigError(file + ": pendulum: " + e.what());
   }
 }
+// The recorded log: columns and reference checked here, the CSV itself by RecordedPlant, whose
+// errors (file:line, column, value) are prefixed with the config and the field.
+std::unique_ptr<PlantModel> MakeRecorded(const config::PlantConfig& cfg, const std::string& file) {
+  const config::RecordedModel& m = cfg.recorded();
+  if (cfg.noise().sigma() != 0.0 || cfg.noise().quantum() != 0.0)
+    config::FieldError(file, cfg.noise().sigma() != 0.0 ? "noise.sigma" : "noise.quantum",
+                       cfg.noise().sigma() != 0.0 ? cfg.noise().sigma() : cfg.noise().quantum(),
+                       "does not apply to a recorded log (its values are played back as recorded)");
+  if (m.file().empty()) config::MissingField(file, "recorded.file", "the CSV log to play back");
+  RecordedSpec spec;
+  spec.file = m.file();
+  if (spec.file.is_relative()) spec.file = std::filesystem::path(file).parent_path() / spec.file;
+  if (!m.time_column().empty()) spec.time_column = m.time_column();
+  if (m.channels_size() == 0) config::MissingField(file, "recorded.channels", "the columns to publish");
+  if (m.channels_size() > 8) config::FieldError(file, "recorded.channels", m.channels_size(), "columns; at most 8");
+  std::set<std::string> seen;
+  for (const auto& c : m.channels()) {
+    if (c.empty() || c.size() > 31) config::FieldError(file, "recorded.channels", c, "is not a name of 1..31 bytes");
+    if (c == spec.time_column) config::FieldError(file, "recorded.channels", c, "is the time column");
+    if (!seen.insert(c).second) config::FieldError(file, "recorded.channels", c, "is listed twice");
+    spec.channels.push_back(c);
+  }
+  for (const auto& [ch, cols] : m.truth_columns()) {
+    const std::string field = "recorded.truth_columns[\"" + ch + "\"]";
+    if (seen.count(ch) == 0) config::FieldError(file, field, ch, "is not one of recorded.channels");
+    std::vector<std::string> list;
+    std::stringstream ss(cols);
+    for (std::string c; std::getline(ss, c, ',');) {
+      while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+      while (!c.empty() && c.back() == ' ') c.pop_back();
+      if (c.empty()) config::FieldError(file, field, cols, "has an empty column name");
+      list.push_back(c);
+    }
+    if (list.empty() || list.size() > static_cast<std::size_t>(kMaxTruthDeriv))
+      config::FieldError(file, field, cols, "is not 1 to 3 comma-separated columns (d1, d2, d3)");
+    spec.truth_columns[ch] = list;
+  }
+  if (m.reference().has_order()) spec.reference_order = m.reference().order();
+  if (spec.reference_order < 1 || spec.reference_order > kMaxTruthDeriv)
+    config::FieldError(file, "recorded.reference.order", spec.reference_order, "is not 1..3");
+  if (m.reference().has_window_s()) {
+    const double w = m.reference().window_s();
+    if (!(w > 0) || !std::isfinite(w)) config::FieldError(file, "recorded.reference.window_s", w, "is not positive");
+    spec.reference_window_s = w;
+  }
+  if (m.has_rate() && (!(m.rate() >= 0) || !std::isfinite(m.rate())))
+    config::FieldError(file, "recorded.rate", m.rate(), "is not 0 (as fast as possible) or a positive speed-up");
+  spec.loop = m.loop();
+  try {
+    return std::make_unique<RecordedPlant>(spec);
+  } catch (const std::exception& e) {
+    throw config::ConfigError(file + ": recorded.file: " + e.what());
+  }
+}
 }  // namespace
 
 std::unique_ptr<PlantModel> MakePlantModel(const config::PlantConfig& cfg,
@@ -79,10 +137,12 @@ std::unique_ptr<PlantModel> MakePlantModel(const config::PlantConfig& cfg,
       return MakeChen(cfg.chen(), file);
     case config::PlantConfig::kPendulum:
       return MakePendulum(cfg, file);
+    case config::PlantConfig::kRecorded:
+      return MakeRecorded(cfg, file);
     case config::PlantConfig::MODEL_NOT_SET:
       break;
   }
-  config::MissingField(file, "model", "set one of: chen { ... }, pendulum { ... }");
+  config::MissingField(file, "model", "set one of: chen { ... }, pendulum { ... }, recorded { ... }");
 }
 
 }  // namespace derivlab::plant

@@ -14,6 +14,8 @@ class Pacer {
   virtual ~Pacer() = default;
   /// Blocks until step `k` (sample time k*Ts) is due; false when a stop was requested.
   virtual bool WaitForStep(std::uint64_t k) = 0;
+  /// Blocks until sample `k` at time `t_s` is due; the default waits for step k.
+  virtual bool WaitForSample(std::uint64_t k, double /*t_s*/) { return WaitForStep(k); }
   /// Steps that started late by more than the resync threshold (real time only).
   virtual std::uint64_t overruns() const { return 0; }
 };
@@ -33,6 +35,26 @@ class RealtimePacer final : public Pacer {
   const std::atomic<bool>& stop_;
   std::int64_t anchor_ns_ = 0;      // when step anchor_k_ is due
   std::uint64_t anchor_k_ = 0;
+  bool started_ = false;
+  std::uint64_t overruns_ = 0;
+};
+
+/// A recorded log's own time: the sample at t_s is due at start + (t_s - t_first) / rate on
+/// CLOCK_MONOTONIC (rate 1 = real time, N = N times faster), so non-uniform spacing is kept.
+/// Re-anchors after a stall longer than `resync_s` of wall time, as RealtimePacer.
+class LogTimePacer final : public Pacer {
+ public:
+  LogTimePacer(double rate, double resync_s, const std::atomic<bool>& stop);
+  bool WaitForStep(std::uint64_t) override { return !stop_.load(); }
+  bool WaitForSample(std::uint64_t k, double t_s) override;
+  std::uint64_t overruns() const override { return overruns_; }
+
+ private:
+  double rate_;
+  std::int64_t resync_ns_;
+  const std::atomic<bool>& stop_;
+  std::int64_t anchor_ns_ = 0;  // when the sample at anchor_t_s_ was due
+  double anchor_t_s_ = 0.0;
   bool started_ = false;
   std::uint64_t overruns_ = 0;
 };

@@ -6,6 +6,8 @@
 /// `model` oneof of the plant config.
 
 #include <array>
+#include <cstdint>
+#include <optional>
 #include <memory>
 #include <span>
 #include <string>
@@ -51,6 +53,11 @@ class PlantModel {
   /// Empty while the experiment may go on; otherwise why it ended (e.g. the pendulum's cart hit
   /// the rail), in words for the log. Once set it stays set and AdvanceTo() no longer moves.
   virtual std::string failure() const { return {}; }
+  /// The time of sample k, seconds: k * ts_s for a simulated model; a recorded log's own
+  /// timestamp of its k-th usable row, std::nullopt past its end.
+  virtual std::optional<double> SampleTime(std::uint64_t k, double ts_s) const {
+    return static_cast<double>(k) * ts_s;
+  }
 };
 
 /// Creates the model the config's `model` oneof selects; `file` names the config in errors.

@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// A recorded sensor log (CSV) as a plant: no simulation, each usable row of the log is one
+/// sample at its own timestamp (non-uniform spacing kept). Measure() gives the row's recorded
+/// values; Truth() gives, per channel, the recorded value and either the log's own derivative
+/// columns (truth_columns) or the offline, delay-free estimate of Section IV computed at load
+/// from the whole log (the reference, which is not the truth: reference() says so).
+///
+/// Rows are sorted out as estimator::CheckSample does on their time: a row whose time is not
+/// finite, equal to or older than the newest usable row's is refused (bad_rows(), with its line)
+/// and never sampled. A non-finite channel value is kept: the estimator refuses it per variant,
+/// as `derivlab estimate` does, so both estimate the same rows.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "derivlab/estimator/refusal.h"
+#include "derivlab/plant/plant_model.h"
+
+namespace derivlab::plant {
+
+/// What to play back, validated by LoadRecordedLog.
+struct RecordedSpec {
+  std::filesystem::path file;             ///< the CSV (already resolved)
+  std::string time_column = "t";
+  std::vector<std::string> channels;      ///< 1..8 columns
+  /// channel -> columns of its d1, d2, ... (at most kMaxTruthDeriv).
+  std::map<std::string, std::vector<std::string>> truth_columns;
+  int reference_order = 1;                ///< M of the offline reference
+  std::optional<double> reference_window_s;  ///< default 50 median spacings
+  bool loop = false;
+};
+
+/// A row left out of the playback.
+struct BadRow {
+  std::size_t line = 0;  ///< 1-based line in the CSV
+  estimator::Refusal why = estimator::Refusal::kNone;
+  double t_s = 0.0;
+};
+
+/// The offline reference design actually used (n samples of the median spacing).
+struct ReferenceDesign {
+  int order = 1;
+  int n = 50;
+  double window_s = 0.0;  ///< n * spacing
+};
+
+class RecordedPlant final : public PlantModel {
+ public:
+  /// Reads and checks the log. Throws std::runtime_error (analysis::CsvError for the CSV's
+  /// own errors: file:line, column and value) when the file cannot be read, a column is
+  /// missing, a cell is not a number, fewer than 2 rows are usable, or the reference window is
+  /// not a whole number of median spacings.
+  explicit RecordedPlant(const RecordedSpec& spec);
+
+  std::string_view kind() const override { return "recorded"; }
+  std::span<const std::string> channels() const override { return spec_.channels; }
+  /// Moves to the newest sample whose time is ≤ t_s.
+  void AdvanceTo(double t_s) override;
+  void Truth(std::span<TruthValue> out) const override;
+  bool Measure(std::span<double> out) override;
+  std::optional<double> SampleTime(std::uint64_t k, double ts_s) const override;
+
+  /// Median spacing of the usable rows' times, seconds (the nominal Ts).
+  double spacing_s() const { return spacing_s_; }
+  /// Usable rows (samples of one pass).
+  std::size_t samples() const { return t_s_.size(); }
+  const std::vector<BadRow>& bad_rows() const { return bad_rows_; }
+  /// Channels whose truth is the offline reference (empty: the log has truth for all).
+  const std::vector<std::string>& reference_channels() const { return reference_channels_; }
+  const ReferenceDesign& reference() const { return reference_; }
+  const std::filesystem::path& file() const { return spec_.file; }
+
+ private:
+  RecordedSpec spec_;
+  std::vector<double> t_s_;                        // usable rows
+  std::vector<std::vector<double>> values_;        // [channel][row]
+  std::vector<std::vector<TruthValue>> truth_;     // [channel][row]
+  std::vector<BadRow> bad_rows_;
+  std::vector<std::string> reference_channels_;
+  ReferenceDesign reference_;
+  double spacing_s_ = 0.0;
+  double period_s_ = 0.0;  // one pass when looping: last - first + spacing
+  std::size_t row_ = 0;    // current row of the current pass
+  std::uint64_t pass_ = 0;
+};
+
+}  // namespace derivlab::plant
