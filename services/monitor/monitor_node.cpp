@@ -316,7 +316,7 @@ nlohmann::json MonitorNode::Extra() const {
   nlohmann::json services = nlohmann::json::array();
   for (const auto& [name, h] : services_) services.push_back(h);
   const auto& rc = estimates_.counters();
-  return {{"monitor", svc_.name()},
+  nlohmann::json out = {{"monitor", svc_.name()},
           {"uptime_s", svc_.uptime_s()},
           {"ts_s", settings_.ts_s},
           {"deadline_s", dds::StreamDeadlineS(settings_.ts_s)},
@@ -327,6 +327,13 @@ nlohmann::json MonitorNode::Extra() const {
                                {"samples_lost", rc.samples_lost.load()},
                                {"samples_rejected", rc.samples_rejected.load()}}},
           {"services", services}};
+  if (!settings_.reference.empty()) out["reference"] = settings_.reference;
+  return out;
+}
+
+std::string MonitorNode::Table(const std::vector<monitor::VariantSummary>& summaries) const {
+  const std::string table = monitor::FormatTable(summaries);
+  return settings_.reference.empty() ? table : "reference: " + settings_.reference + ", not the truth\n" + table;
 }
 
 bool MonitorNode::WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries) {
@@ -389,7 +396,7 @@ void MonitorNode::Tick() {
   if (table || report) {
     const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
     if (table) {
-      const std::string text = monitor::FormatTable(summaries);
+      const std::string text = Table(summaries);
       std::printf("monitor t=%.1f s\n%s", since_start_s, text.c_str());
       std::fflush(stdout);
     }
@@ -468,7 +475,7 @@ int MonitorNode::Run() {
   PublishSummaries(summaries, true);
   const bool ok = WriteReport(true, summaries);
   std::printf("monitor final table (%zu variant(s), %.1f s)\n%s", monitor_.trackers().size(),
-              svc_.uptime_s(), monitor::FormatTable(summaries).c_str());
+              svc_.uptime_s(), Table(summaries).c_str());
   std::fflush(stdout);
   // A reader that has not got the final summaries when this process exits never will
   // (transient-local data leaves with its writer).

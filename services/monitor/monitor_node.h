@@ -70,6 +70,8 @@ class MonitorNode {
   void CountSilence(long long now_ns);
   void Tick();
   nlohmann::json Extra() const;
+  /// The table, headed by what the ground truth is when it is a reference.
+  std::string Table(const std::vector<monitor::VariantSummary>& summaries) const;
   bool WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries);
   void PublishSummaries(const std::vector<monitor::VariantSummary>& summaries, bool final_summary);
 

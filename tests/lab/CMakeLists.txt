@@ -37,3 +37,8 @@ derivlab_gtest(derivlab_lab_bad_samples_test SOURCES bad_samples_test.cpp
 add_dependencies(derivlab_lab_bad_samples_test derivlab derivlab-plant derivlab-estimator derivlab-monitor
                  derivlab-diagnosis derivlab-controller)
 target_compile_definitions(derivlab_lab_bad_samples_test PRIVATE DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# A recorded CSV log played by derivlab-plant into derivlab-estimator: the estimates and the
+# offline reference match analysis::EstimateSignal on the same CSV (domain 37).
+derivlab_gtest(derivlab_recorded_lab_test SOURCES recorded_lab_test.cpp
+               LIBS derivlab_lab_harness derivlab::analysis LABELS lab integration multiprocess TIMEOUT 300)
+add_dependencies(derivlab_recorded_lab_test derivlab-plant derivlab-estimator)

@@ -35,6 +35,7 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
   if (cfg.has_startup_timeout_s())
     s.startup_timeout_s = seconds("startup_timeout_s", cfg.startup_timeout_s(), false);
   s.report_period_s = seconds("report_period_s", cfg.report_period_s(), true);
+  s.reference = cfg.reference();
   if (cfg.has_liveliness_timeout_s())
     s.liveliness_timeout_s = seconds("liveliness_timeout_s", cfg.liveliness_timeout_s(), false);
 

@@ -24,6 +24,7 @@ struct MonitorSettings {
   double report_period_s = 0.0;   ///< 0 = report only at the end
   /// A variant's writer counts as lost after this long without health from its estimator.
   double liveliness_timeout_s = 3.5;
+  std::string reference;          ///< what stands in for the truth; "" = the truth
   monitor::MonitorConfig monitor; ///< the measurement settings
 };
 
