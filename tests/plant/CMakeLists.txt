@@ -4,6 +4,7 @@ derivlab_gtest(derivlab_plant_test
                SOURCES chen_plant_test.cpp pacer_test.cpp pendulum_plant_test.cpp plant_model_test.cpp
                        recorded_plant_test.cpp sensor_test.cpp
                LIBS derivlab::plant derivlab::config derivlab::config_proto derivlab::analysis
+                    derivlab::estimator
                LABELS plant TIMEOUT 60)
 # derivlab-plant as a real process in closed loop with a test-side controller (DDS domains
 # 86-89 and 92-93, one per test so that they may run in parallel).

@@ -14,6 +14,7 @@
 #include "derivlab/analysis/csv.h"
 #include "derivlab/analysis/estimate_signal.h"
 #include "derivlab/config/textproto.h"
+#include "derivlab/estimator/variant_bank.h"
 #include "plant.pb.h"
 #include "plant_config.h"
 
@@ -161,6 +162,70 @@ TEST_F(RecordedPlantTest, TheReferenceIsTheOfflineEstimateOfTheSameCsv) {
     }
     EXPECT_GT(finite, 150u);
   }
+}
+
+// What derivlab-estimator computes on the samples the plant publishes (its VariantBank, fed
+// each sample's time and value) is, sample for sample, what EstimateSignal computes on the CSV:
+// the same doubles, as both push the same samples through the same StreamingEstimator.
+TEST_F(RecordedPlantTest, TheEstimatorOnThePublishedSamplesGivesTheOfflineComputation) {
+  std::string text = "t,x\n";
+  for (int k = 0; k < 300; ++k) {
+    const double t = k * 0.002 + ((k % 5 == 2) ? 0.0004 : 0.0);
+    text += std::to_string(t) + ",";
+    text += (k == 120 ? std::string("nan") : std::to_string(std::cos(4 * t) + 0.001 * ((k * 13) % 7))) + "\n";
+    if (k == 80) text += std::to_string(t) + ",2\n";
+  }
+  WriteCsv("log.csv", text);
+  auto model = MakePlantModel(ParsePlantConfig(R"(recorded { file: "log.csv" channels: "x" })"), config_);
+  auto& rec = dynamic_cast<RecordedPlant&>(*model);
+  ASSERT_EQ(rec.samples(), 300u);
+
+  estimator::VariantSpec spec;
+  spec.id = "ls";
+  spec.channel = "x";
+  spec.deriv = 1;
+  spec.order = 2;
+  spec.window_s = 20 * rec.spacing_s();
+  estimator::VariantBank bank(rec.spacing_s(), 0.001, 0.2);
+  bank.Add(spec);
+
+  std::ifstream in(dir_ / "cfg" / "log.csv");
+  const analysis::CsvColumns csv = analysis::ReadCsvColumns(in, "log.csv", {"t", "x"});
+  const analysis::SignalRows rows = analysis::SortSignalRows(csv, "t", "x");
+  estimator::StreamConfig c;
+  c.order = 2;
+  c.n = 20;
+  c.ts_s = rec.spacing_s();
+  const auto want = analysis::RowEstimates(analysis::EstimateSignal(rows, {.config = c, .deriv = 1}));
+  std::vector<std::size_t> row_of;  // input row of each published sample
+  for (std::size_t r = 0; r < rows.rows(); ++r)
+    if (rows.fate[r] != estimator::Refusal::kDuplicate) row_of.push_back(r);
+  ASSERT_EQ(row_of.size(), rec.samples());
+
+  std::vector<estimator::VariantOutput> out;
+  std::size_t same = 0;
+  for (std::uint64_t k = 0; k < rec.samples(); ++k) {
+    const double t = *rec.SampleTime(k, rec.spacing_s());
+    rec.AdvanceTo(t);
+    double y = 0;
+    rec.Measure(std::span<double>(&y, 1));
+    out.clear();
+    bank.Feed(t, [&](const std::string&) -> std::optional<double> { return y; }, out);
+    ASSERT_EQ(out.size(), 1u);
+    const analysis::RowEstimate& w = want[row_of[k]];
+    if (out[0].refusal != estimator::Refusal::kNone) {
+      EXPECT_EQ(rows.fate[row_of[k]], out[0].refusal) << k;
+      continue;
+    }
+    if (!out[0].estimate.ready()) {
+      EXPECT_TRUE(std::isnan(w.value)) << k;
+      continue;
+    }
+    EXPECT_EQ(out[0].estimate.d[1], w.value) << "sample " << k;
+    EXPECT_EQ(out[0].estimate.t_s, w.t_eval_s) << "sample " << k;
+    ++same;
+  }
+  EXPECT_GT(same, 200u);
 }
 
 }  // namespace
