@@ -381,16 +381,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
   e.deriv = static_cast<std::uint8_t>(o.spec->deriv);
   e.order = static_cast<std::uint8_t>(o.order);
   e.family = ToMsg(o.spec->family);
-  const estimator::FamilyParams& p = o.spec->params;
-  e.params.alpha = p.alpha;
-  e.params.beta = p.beta;
-  e.params.chain_order = static_cast<std::uint8_t>(p.chain_order);
-  e.params.q = p.q;
-  e.params.r_var = p.r_var;
-  e.params.levant_order = static_cast<std::uint8_t>(p.levant_order);
-  e.params.lipschitz = p.lipschitz;
-  e.params.filter_order = static_cast<std::uint8_t>(p.filter_order);
-  e.params.cutoff_hz = p.cutoff_hz;
+  e.params = msg::ToMsg(o.spec->params);
   e.window_s = o.window_s;
   e.eval_offset_s = o.eval_offset_s;
   e.predicted_delay_s = o.predicted_delay_s;

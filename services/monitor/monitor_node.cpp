@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "derivlab/monitor/report.h"
+#include "derivlab/msg/family.h"
 #include "derivlab/service/event_writer.h"
 
 namespace derivlab::monitor_service {
@@ -145,15 +146,7 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   s.window_s = e.window_s;
   s.eval_offset_s = e.eval_offset_s;
   s.family = static_cast<estimator::Family>(static_cast<int>(e.family));
-  s.params.alpha = e.params.alpha;
-  s.params.beta = e.params.beta;
-  s.params.chain_order = e.params.chain_order;
-  s.params.q = e.params.q;
-  s.params.r_var = e.params.r_var;
-  s.params.levant_order = e.params.levant_order;
-  s.params.lipschitz = e.params.lipschitz;
-  s.params.filter_order = e.params.filter_order;
-  s.params.cutoff_hz = e.params.cutoff_hz;
+  s.params = msg::FromMsg(e.params);
   s.value = e.value;
   s.predicted_delay_s = e.predicted_delay_s;
   s.predicted_std = e.predicted_std;

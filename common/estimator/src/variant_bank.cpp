@@ -9,6 +9,24 @@
 
 namespace derivlab::estimator {
 
+void FamilyParams::ApplyTo(DifferentiatorSpec& d) const {
+  d.alpha = alpha;
+  d.beta = beta;
+  d.chain_order = chain_order;
+  d.q = q;
+  d.r_var = r_var;
+  d.levant_order = levant_order;
+  d.lipschitz = lipschitz;
+  d.filter_order = filter_order;
+  d.cutoff_hz = cutoff_hz;
+}
+
+FamilyParams FamilyParams::Of(const DifferentiatorSpec& d) {
+  return {.alpha = d.alpha, .beta = d.beta, .chain_order = d.chain_order, .q = d.q,
+          .r_var = d.r_var, .levant_order = d.levant_order, .lipschitz = d.lipschitz,
+          .filter_order = d.filter_order, .cutoff_hz = d.cutoff_hz};
+}
+
 namespace {
 std::string Prefix(const std::string& id) { return "variant \"" + id + "\": "; }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -27,15 +45,7 @@ DifferentiatorSpec VariantSpec::ToDifferentiatorSpec(double ts_s) const {
     d.n = DesignSpec::SamplesForWindow(window_s, ts_s);
   }
   d.at = family == Family::kLeastSquares ? at : EvalPoint::End();
-  d.alpha = params.alpha;
-  d.beta = params.beta;
-  d.chain_order = params.chain_order;
-  d.q = params.q;
-  d.r_var = params.r_var;
-  d.levant_order = params.levant_order;
-  d.lipschitz = params.lipschitz;
-  d.filter_order = params.filter_order;
-  d.cutoff_hz = params.cutoff_hz;
+  params.ApplyTo(d);
   d.Validate();
   return d;
 }

@@ -54,15 +54,7 @@ estimator::DifferentiatorSpec DesignKey::Spec(double ts_s) const {
                                                      : estimator::EvalPoint::End();
   if (family == estimator::Family::kLeastSquares && Close(eval_offset_s, window_s))
     d.at = estimator::EvalPoint::End();
-  d.alpha = params.alpha;
-  d.beta = params.beta;
-  d.chain_order = params.chain_order;
-  d.q = params.q;
-  d.r_var = params.r_var;
-  d.levant_order = params.levant_order;
-  d.lipschitz = params.lipschitz;
-  d.filter_order = params.filter_order;
-  d.cutoff_hz = params.cutoff_hz;
+  params.ApplyTo(d);
   return d;
 }
 

@@ -44,6 +44,11 @@ struct FamilyParams {
   double lipschitz = 1.0;  ///< levant: L
   int filter_order = 2;    ///< butterworth: N
   double cutoff_hz = 20.0; ///< butterworth
+
+  /// Sets `d`'s members of these names to these values.
+  void ApplyTo(DifferentiatorSpec& d) const;
+  /// `d`'s members of these names.
+  static FamilyParams Of(const DifferentiatorSpec& d);
 };
 
 /// The parameters of one variant.

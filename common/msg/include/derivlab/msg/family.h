@@ -8,6 +8,7 @@
 #include <string>
 
 #include "derivlab/estimator/differentiator.h"
+#include "derivlab/estimator/variant_bank.h"
 #include "derivlab/msg/topics.h"
 
 namespace derivlab::msg {
@@ -39,6 +40,26 @@ inline const char* FamilyParamName(std::uint32_t bits) noexcept {
   return "?";
 }
 
+/// The DDS FamilyParams as the estimator's, and back (the integer members as octets).
+inline estimator::FamilyParams FromMsg(const derivlab_msg_FamilyParams& p) {
+  return {.alpha = p.alpha, .beta = p.beta, .chain_order = p.chain_order, .q = p.q,
+          .r_var = p.r_var, .levant_order = p.levant_order, .lipschitz = p.lipschitz,
+          .filter_order = p.filter_order, .cutoff_hz = p.cutoff_hz};
+}
+inline derivlab_msg_FamilyParams ToMsg(const estimator::FamilyParams& p) {
+  derivlab_msg_FamilyParams m{};
+  m.alpha = p.alpha;
+  m.beta = p.beta;
+  m.chain_order = static_cast<std::uint8_t>(p.chain_order);
+  m.q = p.q;
+  m.r_var = p.r_var;
+  m.levant_order = static_cast<std::uint8_t>(p.levant_order);
+  m.lipschitz = p.lipschitz;
+  m.filter_order = static_cast<std::uint8_t>(p.filter_order);
+  m.cutoff_hz = p.cutoff_hz;
+  return m;
+}
+
 /// The differentiator an estimate was made with, at sampling time `ts_s` (not validated: a
 /// sample may be bad; DifferentiatorSpec::Validate tells).
 inline estimator::DifferentiatorSpec SpecOf(const derivlab_msg_Estimate& e, double ts_s) {
@@ -50,15 +71,7 @@ inline estimator::DifferentiatorSpec SpecOf(const derivlab_msg_Estimate& e, doub
   d.n = ts_s > 0 ? static_cast<int>(e.window_s / ts_s + 0.5) : 0;
   d.at = estimator::EvalPoint::At(e.eval_offset_s);
   if (d.family != estimator::Family::kLeastSquares) d.at = estimator::EvalPoint::End();
-  d.alpha = e.params.alpha;
-  d.beta = e.params.beta;
-  d.chain_order = e.params.chain_order;
-  d.q = e.params.q;
-  d.r_var = e.params.r_var;
-  d.levant_order = e.params.levant_order;
-  d.lipschitz = e.params.lipschitz;
-  d.filter_order = e.params.filter_order;
-  d.cutoff_hz = e.params.cutoff_hz;
+  FromMsg(e.params).ApplyTo(d);
   return d;
 }
 
