@@ -1,6 +1,6 @@
 # MCAP files (https://mcap.dev/spec): derivlab's own writer and reader of the container the
-# recorder stores DDS samples in, and a small XCDR1 encoder/decoder. Needs only zstd (Debian's
-# libzstd-dev); without it the library, `derivlab inspect` and their tests are left out.
+# recorder stores DDS samples in, a small XCDR1 encoder/decoder and the decoding of recorded
+# derivlab/measurement samples (no DDS). Needs only zstd (Debian's libzstd-dev); without it the library, `derivlab inspect` and their tests are left out.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(ZSTD QUIET IMPORTED_TARGET libzstd)
@@ -21,7 +21,7 @@ else()
 endif()
 
 add_library(derivlab_mcap STATIC src/crc32.cpp src/bytes.cpp src/records.cpp src/sink.cpp
-            src/writer.cpp src/reader.cpp)
+            src/writer.cpp src/reader.cpp src/measurements.cpp)
 target_include_directories(derivlab_mcap PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(derivlab_mcap PUBLIC derivlab::version PRIVATE ${derivlab_zstd})

@@ -19,3 +19,6 @@ endif()
 if(DERIVLAB_LAB)
   target_link_libraries(derivlab PRIVATE derivlab::lab derivlab::msg)
 endif()
+if(TARGET derivlab_mcap)
+  target_compile_definitions(derivlab PRIVATE DERIVLAB_HAVE_MCAP=1)  # estimate reads recordings
+endif()

@@ -13,6 +13,10 @@ if(TARGET derivlab)
                  LIBS derivlab::mcap nlohmann_json::nlohmann_json LABELS cli TIMEOUT 120)
   target_include_directories(derivlab_inspect_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(derivlab_inspect_test derivlab)
+  # `derivlab estimate --input RUN.mcap`, against the same rows as a CSV.
+  derivlab_gtest(derivlab_estimate_mcap_test SOURCES estimate_recording_test.cpp
+                 LIBS derivlab::mcap nlohmann_json::nlohmann_json LABELS cli TIMEOUT 120)
+  add_dependencies(derivlab_estimate_mcap_test derivlab)
 endif()
 
 # The format's reference TypeScript reader (@mcap/core, @foxglove/omgidl-serialization, pinned
