@@ -120,8 +120,9 @@ analysis::CsvColumns ReadRecording(const EstimateArgs& a, RecordingInfo& info) {
   } catch (const mcap::ReadError& e) {
     throw UsageError(std::string("--input ") + e.what());
   }
+  // The reader used every complete chunk before the damage; a bad sample is skipped alone.
   for (const std::string& p : signal.problem_text) {
-    std::fprintf(stderr, "warning: %s (the complete chunks before it are used)\n", p.c_str());
+    std::fprintf(stderr, "warning: %s\n", p.c_str());
   }
   info = {.mcap = true, .source = signal.source, .channel = signal.channel,
           .problems = signal.problem_text};
