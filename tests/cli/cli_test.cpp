@@ -17,58 +17,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_derivlab.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-fs::path TempDir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("derivlab_cli_test_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-// Removes the scratch directory when the test program ends.
-class ScratchCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(fs::temp_directory_path() / ("derivlab_cli_test_" + std::to_string(getpid())),
-                   ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kCleanup =
-    ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-// Runs `derivlab ARGS [< stdin_file]`, capturing exit code, stdout and stderr.
-RunResult Derivlab(const std::string& args, const std::string& stdin_file = "") {
-  static int counter = 0;
-  const fs::path out = TempDir() / ("out" + std::to_string(counter) + ".txt");
-  const fs::path err = TempDir() / ("err" + std::to_string(counter++) + ".txt");
-  std::string cmd = std::string("'") + DERIVLAB_BIN_DIR + "/derivlab' " + args + " >'" +
-                    out.string() + "' 2>'" + err.string() + "'";
-  cmd += stdin_file.empty() ? " </dev/null" : " <'" + stdin_file + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+using derivlab::cli_test::Derivlab;
+using derivlab::cli_test::RunResult;
+using derivlab::cli_test::Slurp;
+using derivlab::cli_test::TempDir;
 
 nlohmann::json Json(const RunResult& r) {
   EXPECT_EQ(r.rc, 0) << r.err;

@@ -16,6 +16,7 @@
 
 #include "derivlab/mcap/cdr.h"
 #include "derivlab/mcap/measurements.h"
+#include "../cli/run_derivlab.h"
 #include "derivlab/mcap/reader.h"
 #include "derivlab/mcap/writer.h"
 
@@ -24,40 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-fs::path TempDir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("derivlab_estimate_mcap_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-RunResult Derivlab(const std::string& args) {
-  static int counter = 0;
-  const fs::path out = TempDir() / ("out" + std::to_string(counter) + ".txt");
-  const fs::path err = TempDir() / ("err" + std::to_string(counter++) + ".txt");
-  const std::string cmd = std::string("'") + DERIVLAB_BIN_DIR + "/derivlab' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+using cli_test::Derivlab;
+using cli_test::RunResult;
+using cli_test::Slurp;
+using cli_test::TempDir;
 
 // One Measurement as Cyclone serializes the final struct of idl/dds/lab_types.idl (XCDR1 LE):
 // source, seq, t_s, ts_s, pub_time_ns, count, then all 8 entries of channels[{name, value}].

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../cli/run_derivlab.h"
 #include "derivlab/mcap/reader.h"
 #include "derivlab/mcap/writer.h"
 #include "derivlab/version.h"
@@ -20,40 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-fs::path TempDir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("derivlab_inspect_test_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-RunResult Derivlab(const std::string& args) {
-  static int counter = 0;
-  const fs::path out = TempDir() / ("out" + std::to_string(counter) + ".txt");
-  const fs::path err = TempDir() / ("err" + std::to_string(counter++) + ".txt");
-  const std::string cmd = std::string("'") + DERIVLAB_BIN_DIR + "/derivlab' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+using cli_test::Derivlab;
+using cli_test::RunResult;
+using cli_test::Slurp;
+using cli_test::TempDir;
 
 /// Two CDR channels (300 and 100 messages, 10 ms apart), metadata, an attachment; small chunks.
 fs::path WriteRun(const std::string& name) {
