@@ -4,6 +4,8 @@
 //   BM_Batch       EstimateBatch over a recorded uniform signal (causal), per sample
 //   BM_FilterUniform FilterUniform (the j = 1 FIR over a uniform signal, Eigen dot), per sample
 //   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1)
+//   BM_Uniform/<n+1>/<M>/<method>  UniformFilter (uniform_filter.h) over a uniform signal, j = 1,
+//                  per sample: method 0 its own choice (ChooseFirMethod), 1 direct, 2 moments
 //   BM_Family/<f>  Differentiator::Push + Current of each family (differentiator.h), j = 1, at a
 //                  setting of its own (f: 0 ls M=2 n=50, 1 jacobi α=1 β=0 M=2 n=50, 2 kalman
 //                  r=3, 3 levant n_L=2, 4 butterworth order 2 at 20 Hz)
@@ -11,6 +13,7 @@
 // is the figure.
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -19,6 +22,7 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/estimator/differentiator.h"
 #include "derivlab/estimator/streaming.h"
+#include "derivlab/estimator/uniform_filter.h"
 
 namespace {
 
@@ -120,6 +124,33 @@ void BM_DirectFir(benchmark::State& state) {
   PerSample(state, samples);
 }
 
+void BM_Uniform(benchmark::State& state) {
+  using derivlab::estimator::FirMethod;
+  const int window = static_cast<int>(state.range(0));
+  const derivlab::estimator::Design design({1, static_cast<int>(state.range(1)), window - 1, kTs});
+  const std::optional<FirMethod> method =
+      state.range(2) == 0 ? std::nullopt : std::optional(static_cast<FirMethod>(state.range(2) - 1));
+  const derivlab::estimator::UniformFilter filter(design, method);
+  state.SetLabel(derivlab::estimator::ToString(filter.method()));
+  const auto& y = Signal();
+  std::vector<double> out(y.size());
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    filter.Apply(y, out);
+    benchmark::DoNotOptimize(out.back());
+    samples += static_cast<std::int64_t>(kSignal - window + 1);
+  }
+  PerSample(state, samples);
+}
+
+void UniformSizes(benchmark::internal::Benchmark* b) {
+  for (int window : {11, 21, 31, 51, 251, 1001}) {
+    for (int order : {1, 2, 3}) {
+      for (int method : {0, 1, 2}) b->Args({window, order, method});
+    }
+  }
+}
+
 void BM_Family(benchmark::State& state) {
   using derivlab::estimator::Family;
   derivlab::estimator::DifferentiatorSpec spec;
@@ -164,4 +195,5 @@ BENCHMARK(BM_Stream)->Apply(Sizes);
 BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectFir)->Apply(Sizes);
+BENCHMARK(BM_Uniform)->Apply(UniformSizes);
 BENCHMARK(BM_Family)->DenseRange(0, 4);
