@@ -24,6 +24,7 @@
 #include "derivlab/analysis/estimate_signal.h"
 #include "derivlab/estimator/design.h"
 #include "derivlab/estimator/streaming.h"
+#include "derivlab/estimator/uniform_filter.h"
 #include "derivlab/text/number.h"
 #include "derivlab/version.h"
 
@@ -255,6 +256,31 @@ py::tuple Estimate(const Array& t_in, const Array& y_in, int deriv, std::optiona
   return py::make_tuple(value, t_eval, fast_status.empty() ? Strings(status) : Strings(fast_status));
 }
 
+// The design's FIR over a uniformly sampled signal (estimator::UniformFilter), without the GIL.
+py::array_t<double> FilterUniform(const est::Design& d, const Array& y_in,
+                                  std::optional<std::string> method) {
+  const std::size_t count = OneDimensional(y_in, "y");
+  std::optional<est::FirMethod> m;
+  if (method) {
+    if (*method == "direct") {
+      m = est::FirMethod::kDirect;
+    } else if (*method == "moments") {
+      m = est::FirMethod::kMoments;
+    } else {
+      throw py::value_error("method \"" + *method + "\" is not \"direct\" or \"moments\"");
+    }
+  }
+  const est::UniformFilter filter(d, m);
+  py::array_t<double> out(static_cast<py::ssize_t>(count));
+  const double* y = y_in.data();
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    filter.Apply({y, count}, {o, count});
+  }
+  return out;
+}
+
 // The streaming estimator with its last estimate, as Python sees it.
 class Streaming {
  public:
@@ -391,6 +417,12 @@ PYBIND11_MODULE(derivlab, m) {
       .def("predicted_std", &est::Design::PredictedStd, py::arg("sigma"),
            "Predicted standard deviation of the estimate for white sensor noise of standard "
            "deviation sigma: sigma * sqrt(noise_gain), eq. (7).")
+      .def("filter", &FilterUniform, py::arg("y"), py::kw_only(), py::arg("method") = py::none(),
+           "filter(y, *, method=None) -> array: the estimate of every window of n+1 samples of a "
+           "uniformly sampled y (spacing ts), out[k] = weights . y[k-n:k+1], NaN for k < n: "
+           "numpy.convolve(y, weights[::-1], \"valid\") in out[n:]. method \"direct\" (the FIR, "
+           "bit for bit the weights' dot product), \"moments\" (running moments, O(M) per "
+           "sample, to rounding) or None (the faster for this design).")
       .def_property_readonly("n", [](const est::Design& d) { return d.spec().n; })
       .def_property_readonly("ts", [](const est::Design& d) { return d.spec().ts_s; })
       .def_property_readonly("deriv", [](const est::Design& d) { return d.spec().deriv; })

@@ -127,3 +127,23 @@ def test_defaults_and_attributes():
 def test_bad_design_raises_value_error_naming_the_field(kwargs, needle):
     with pytest.raises(ValueError, match=needle):
         derivlab.Design(**kwargs)
+
+
+@pytest.mark.parametrize("n,order,deriv", [(4, 1, 1), (30, 2, 1), (250, 3, 1), (250, 2, 0), (1000, 2, 2)])
+def test_filter_is_numpy_convolve_with_the_weights(n, order, deriv):
+    rng = np.random.default_rng(n)
+    y = 50.0 + np.sin(np.arange(4000) * 0.01) + 0.01 * rng.standard_normal(4000)
+    d = derivlab.Design(n=n, ts=1e-3, deriv=deriv, order=order)
+    taps = d.weights[::-1]
+    ref = np.convolve(y, taps, "valid")
+    scale = np.convolve(np.abs(y), np.abs(taps), "valid")  # the FIR's rounding scale
+    for method in (None, "direct", "moments"):
+        out = d.filter(y, method=method)
+        assert out.shape == y.shape
+        assert np.all(np.isnan(out[:n]))
+        assert np.max(np.abs(out[n:] - ref) / scale) < 1e-10, method
+
+
+def test_filter_refuses_an_unknown_method():
+    with pytest.raises(ValueError, match="fast"):
+        derivlab.Design(n=10, ts=1e-3).filter(np.zeros(20), method="fast")
