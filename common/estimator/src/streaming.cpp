@@ -172,7 +172,6 @@ StreamingEstimator::StreamingEstimator(const StreamConfig& config) : config_(con
 
 void StreamingEstimator::Rebuild() {
   const int n = config_.n;
-  const int m = config_.order;
   window_ = n + 1;
   // Keep the window plus the sample that leaves it next, plus any requested history; a power of
   // two so the ring index is a mask.
@@ -192,9 +191,20 @@ void StreamingEstimator::Rebuild() {
   const double t_eval = config_.at.OffsetIn(n * config_.ts_s);
   eval_from_newest_s_ = t_eval - n * config_.ts_s;
   eval_u_ = (t_eval / config_.ts_s - 0.5 * n) / scale_;
-  Eigen::MatrixXd p(window_, m + 1);
-  for (int i = 0; i < window_; ++i) {
-    const double v = (i - 0.5 * n) / scale_;
+  Combination(config_, a_.data());
+  moments_valid_ = false;
+  current_valid_ = false;
+}
+
+void StreamingEstimator::Combination(const StreamConfig& config, double* g_out) {
+  const int n = config.n;
+  const int m = config.order;
+  const int window = n + 1;
+  const double scale = n > 0 ? 0.5 * n : 1.0;
+  const double eval_u = (config.at.OffsetIn(n * config.ts_s) / config.ts_s - 0.5 * n) / scale;
+  Eigen::MatrixXd p(window, m + 1);
+  for (int i = 0; i < window; ++i) {
+    const double v = (i - 0.5 * n) / scale;
     double pw = 1.0;
     for (int l = 0; l <= m; ++l) {
       p(i, l) = pw;
@@ -207,18 +217,16 @@ void StreamingEstimator::Rebuild() {
   const Eigen::MatrixXd rinv =
       r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(m + 1, m + 1));
   const Eigen::MatrixXd normal_inv = rinv * rinv.transpose();
-  const double dv_dt = 1.0 / (scale_ * config_.ts_s);
-  a_.fill(0.0);
+  const double dv_dt = 1.0 / (scale * config.ts_s);
+  std::fill_n(g_out, kM1 * kM1, 0.0);
   for (int k = 0; k <= m; ++k) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(m + 1);
     for (int l = k; l <= m; ++l) {
-      e[l] = FallingFactorial(l, k) * std::pow(eval_u_, l - k) * std::pow(dv_dt, k);
+      e[l] = FallingFactorial(l, k) * std::pow(eval_u, l - k) * std::pow(dv_dt, k);
     }
     const Eigen::VectorXd g = normal_inv * e;  // symmetric: row k of G
-    for (int l = 0; l <= m; ++l) a_[k * kM1 + l] = g[l];
+    for (int l = 0; l <= m; ++l) g_out[k * kM1 + l] = g[l];
   }
-  moments_valid_ = false;
-  current_valid_ = false;
 }
 
 void StreamingEstimator::Relayout(std::size_t capacity) {
@@ -339,18 +347,23 @@ void StreamingEstimator::ComputeUniform() {
 }
 
 void StreamingEstimator::ComputeNonUniform() {
-  const int m = config_.order;
+  ComputeNonUniformFor(config_.order, config_.at, warm_, current_, counters_.degraded_estimates);
+}
+
+void StreamingEstimator::ComputeNonUniformFor(int m, const EvalPoint& at, bool warm,
+                                              Estimate& current,
+                                              std::uint64_t& degraded_estimates) const {
   const double newest = FromNewest(0).t;
   const double window_s = config_.n * config_.ts_s;
   const double start = newest - window_s - 0.01 * config_.ts_s;
   // The history covers the window when a sample lies at (or before) its start. Checked first:
   // while a stream fills up, nothing else needs computing.
   const bool covered = CoversWindow(size_, newest);
-  if (!covered && !warm_) {
-    current_.status = EstimateStatus::kNotReady;
-    current_.why = size_ == ring_.size() && ring_.size() >= max_ring_ ? NotReady::kTooDense
+  if (!covered && !warm) {
+    current.status = EstimateStatus::kNotReady;
+    current.why = size_ == ring_.size() && ring_.size() >= max_ring_ ? NotReady::kTooDense
                                                                       : NotReady::kFilling;
-    current_.samples = static_cast<int>(size_);
+    current.samples = static_cast<int>(size_);
     return;
   }
   std::vector<double> t, y;
@@ -363,21 +376,21 @@ void StreamingEstimator::ComputeNonUniform() {
   std::reverse(t.begin(), t.end());
   std::reverse(y.begin(), y.end());
   if (t.size() < static_cast<std::size_t>(m) + 1) {
-    current_.status = EstimateStatus::kNotReady;
-    current_.why = NotReady::kTooFewSamples;
-    current_.samples = static_cast<int>(t.size());
+    current.status = EstimateStatus::kNotReady;
+    current.why = NotReady::kTooFewSamples;
+    current.samples = static_cast<int>(t.size());
     return;
   }
   double max_gap = 0.0;
   for (std::size_t i = 1; i < t.size(); ++i) max_gap = std::max(max_gap, t[i] - t[i - 1]);
-  const double eval = config_.at.OffsetIn(window_s) - window_s;  // relative to the newest
+  const double eval = at.OffsetIn(window_s) - window_s;  // relative to the newest
   const auto rows = FitWeights(t, m, m, eval);
   for (int k = 0; k <= m; ++k) {
     double s = 0.0;
     for (std::size_t i = 0; i < t.size(); ++i) s += rows[k][i] * y[i];
-    current_.d[k] = s;
+    current.d[k] = s;
   }
-  current_.samples = static_cast<int>(t.size());
+  current.samples = static_cast<int>(t.size());
   // Degraded: samples are missing inside the window, or at its start (the window opens inside
   // a gap: its first sample is late and far from the one before it).
   bool leading_gap = false;
@@ -387,9 +400,9 @@ void StreamingEstimator::ComputeNonUniform() {
                   t.front() - before > 1.5 * config_.ts_s;
   }
   const bool degraded = !covered || max_gap > 1.5 * config_.ts_s || leading_gap;
-  current_.status = degraded ? EstimateStatus::kDegraded : EstimateStatus::kReady;
-  current_.why = NotReady::kNone;
-  if (degraded) ++counters_.degraded_estimates;
+  current.status = degraded ? EstimateStatus::kDegraded : EstimateStatus::kReady;
+  current.why = NotReady::kNone;
+  if (degraded) ++degraded_estimates;
 }
 
 const Estimate& StreamingEstimator::Current() {

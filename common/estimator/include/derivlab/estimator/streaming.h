@@ -153,7 +153,14 @@ class StreamingEstimator {
   void Resync();
   void ComputeUniform();
   void ComputeNonUniform();
+  // ComputeNonUniform for a design of `order` (≤ the stream's) evaluated at `at`, with its own
+  // `warm` flag, estimate and count of degraded estimates (SharedWindow's members).
+  void ComputeNonUniformFor(int order, const EvalPoint& at, bool warm, Estimate& e,
+                            std::uint64_t& degraded) const;
+  // The combination matrix G (row-major, kMaxOrder+1 wide) of `config`'s order and point.
+  static void Combination(const StreamConfig& config, double* g);
   inline const Sample& FromNewest(int k) const;  // k = 0 newest
+  friend class SharedWindow;
   template <int M>
   void PushManyOfOrder(const double* t_s, const double* y, std::size_t count,
                        const PushManyOutput& out);
