@@ -3,7 +3,7 @@
 # service hosts. Plain C++ with Eigen: no DDS, no protobuf. Installed as the package component
 # derivlab::estimator (cmake/package.cmake).
 add_library(derivlab_estimator STATIC src/design.cpp src/design_error.cpp src/refusal.cpp
-            src/streaming.cpp src/uniform_filter.cpp src/variant_bank.cpp
+            src/streaming.cpp src/uniform_filter.cpp src/shared_window.cpp src/variant_bank.cpp
             src/differentiator.cpp src/differentiator_spec.cpp src/least_squares_differentiator.cpp
             src/jacobi.cpp src/butterworth.cpp src/kalman.cpp src/levant.cpp src/theory.cpp)
 target_include_directories(derivlab_estimator PUBLIC

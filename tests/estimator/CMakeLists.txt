@@ -1,6 +1,6 @@
 derivlab_gtest(derivlab_estimator_tests
   SOURCES design_test.cpp design_error_test.cpp refusal_test.cpp streaming_test.cpp
-          uniform_filter_test.cpp
+          uniform_filter_test.cpp shared_window_test.cpp
           variant_bank_test.cpp
   LIBS derivlab::estimator
   LABELS unit)

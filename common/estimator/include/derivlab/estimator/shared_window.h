@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// Several least-squares designs on one window of one signal, from one set of running moments.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "derivlab/estimator/design.h"
+#include "derivlab/estimator/refusal.h"
+#include "derivlab/estimator/streaming.h"
+
+namespace derivlab::estimator {
+
+/// Designs of any order M and evaluation point on the same window (n, Ts) of one signal share
+/// its running moments: only the projection d = G·ν on each design's combination matrix G
+/// differs. SharedWindow keeps one StreamingEstimator of the members' highest order and, after
+/// every push, computes every member's derivatives 0..M together, vectorised across members.
+///
+/// Each member's estimate is, bit for bit, what a StreamingEstimator of its own StreamConfig
+/// (order, n, ts_s, at; the other fields default) returns from Current() after the same pushes:
+/// the moments of orders 0..M and their shift ν are the same operations whatever the highest
+/// order, and each member's sums run in the same order from 0.0. Members join only before the
+/// first push (a stream started later would resynchronise its moments at other samples).
+class SharedWindow {
+ public:
+  /// Throws std::invalid_argument for a bad window (DesignSpec::Validate of order 0).
+  SharedWindow(int n, double ts_s);
+
+  /// Adds a design of `order` evaluated at `at`; returns its member index. Throws
+  /// std::invalid_argument for a bad design, std::logic_error after the first push.
+  int Add(int order, EvalPoint at);
+  /// Drops member `member`: it is no longer computed (its index is not reused).
+  void Remove(int member);
+  /// Members not removed.
+  int members() const noexcept { return active_; }
+  /// True once a sample has been pushed (no member can join any more).
+  bool started() const noexcept { return stream_.has_value(); }
+  int n() const noexcept { return n_; }
+
+  /// StreamingEstimator::Push, then every member's estimate (when accepted).
+  Refusal Push(double t_s, double y);
+  /// The estimate of member `member` after the newest accepted sample (Current() of its own
+  /// stream); kNotReady with reason kFilling before the first push.
+  const Estimate& Current(int member) const { return members_[member].estimate; }
+
+ private:
+  struct Member {
+    StreamConfig config;
+    std::array<double, (kMaxOrder + 1) * (kMaxOrder + 1)> g{};
+    bool active = true;
+    bool warm = false;
+    std::uint64_t degraded = 0;
+    Estimate estimate;
+  };
+  void Layout();
+  void ProjectUniform();
+
+  int n_;
+  double ts_s_;
+  std::optional<StreamingEstimator> stream_;
+  std::vector<Member> members_;
+  int active_ = 0;
+  // The active members' rows (member, derivative k) by descending length M+1: coefficient l of
+  // row r at coef_[l·rows + r]; rows_with_[l] rows have a coefficient l.
+  std::vector<int> row_member_, row_k_;
+  std::vector<double> coef_;
+  std::array<int, kMaxOrder + 1> rows_with_{};
+  std::vector<double> acc_;
+};
+
+}  // namespace derivlab::estimator
