@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <map>
+#include <random>
 
 #include "derivlab/estimator/variant_bank.h"
 
@@ -264,6 +267,60 @@ TEST(VariantBank, BadFamilyParametersAreRefusedAndNothingChanges) {
   b.params.cutoff_hz = 600.0;  // above Nyquist at 1 kHz
   EXPECT_THROW(bank.Add(b), std::invalid_argument);
   EXPECT_FALSE(bank.Has("b"));
+}
+
+// Variants of one channel and window share their moments; each output must be what the
+// variant's own differentiator computes alone, bit for bit (status, instants and d[0..M]).
+void ExpectSameEstimate(const Estimate& a, const Estimate& b, const std::string& id, int i) {
+  ASSERT_EQ(a.status, b.status) << id << " at " << i;
+  ASSERT_EQ(a.why, b.why) << id << " at " << i;
+  ASSERT_EQ(a.samples, b.samples) << id << " at " << i;
+  ASSERT_EQ(std::memcmp(&a.t_s, &b.t_s, sizeof a.t_s), 0) << id << " at " << i;
+  for (int k = 0; k <= a.order; ++k) {
+    ASSERT_EQ(std::memcmp(&a.d[k], &b.d[k], sizeof(double)), 0)
+        << id << " at " << i << " d" << k << ": " << a.d[k] << " vs " << b.d[k];
+  }
+}
+
+TEST(VariantBank, SharedMomentsGiveEachVariantItsOwnOutputBitForBit) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  std::map<std::string, std::unique_ptr<Differentiator>> alone;
+  auto add = [&](VariantSpec s) {
+    bank.Add(s);
+    alone[s.id] = MakeDifferentiator(s.ToDifferentiatorSpec(kTs));
+  };
+  for (int v = 0; v < 24; ++v) {
+    VariantSpec s = Spec("ls" + std::to_string(v), 1 + v % 3, v < 16 ? 0.05 : 0.1, 1);
+    if (v % 4 == 3) s.at = EvalPoint::Center();
+    if (v % 5 == 4) s.deriv = 0;
+    add(s);
+  }
+  VariantSpec kalman = Spec("kalman", 1);
+  kalman.family = Family::kKalman;
+  add(kalman);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<VariantOutput> out;
+  double t = 0.0;
+  for (int i = 0; i < 1500; ++i) {
+    t += kTs + (i > 800 && i < 850 ? 2e-5 : 0.0) + (i == 600 ? 5 * kTs : 0.0);
+    if (i == 300) add(Spec("late", 2));  // starts after the others: a group of its own
+    if (i == 1000) bank.Remove("ls5");
+    if (i == 1000) alone.erase("ls5");
+    const double y = 3.0 + std::sin(5.0 * t) + noise(rng);
+    out.clear();
+    bank.Feed(t, [&](const std::string& ch) -> std::optional<double> {
+      if (ch == "x1") return y;
+      return std::nullopt;
+    }, out);
+    ASSERT_EQ(out.size(), alone.size());
+    for (const VariantOutput& o : out) {
+      Differentiator& d = *alone.at(o.spec->id);
+      ASSERT_EQ(o.refusal, d.Push(t, y));
+      ExpectSameEstimate(o.estimate, d.Current(), o.spec->id, i);
+    }
+  }
+  EXPECT_EQ(out.front().estimate.status, EstimateStatus::kReady);
 }
 
 }  // namespace

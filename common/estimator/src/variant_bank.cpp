@@ -152,6 +152,18 @@ void VariantBank::Add(const VariantSpec& spec) {
   if (Has(spec.id)) throw std::invalid_argument(Prefix(spec.id) + "already exists");
   Variant v;
   v.current = Build(spec);
+  if (spec.family == Family::kLeastSquares) {
+    // Joins the group of its channel and window that has not started yet, or starts one.
+    const DifferentiatorSpec& ds = v.current.diff->spec();
+    auto it = std::find_if(groups_.begin(), groups_.end(), [&](const auto& g) {
+      return g->channel == spec.channel && g->window.n() == ds.n && !g->window.started();
+    });
+    if (it == groups_.end()) {
+      groups_.push_back(std::make_shared<Group>(Group{spec.channel, SharedWindow(ds.n, ts_s_)}));
+      it = groups_.end() - 1;
+    }
+    v.current.shared = Member(*it, (*it)->window.Add(ds.order, ds.at));
+  }
   v.history_cap = HistoryCap(v.current);
   variants_.emplace(spec.id, std::move(v));
 }
@@ -244,7 +256,8 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
     out.push_back(Output(v, Refusal::kNoChannel));
     return;
   }
-  const Refusal r = v.current.diff->Push(t_s, *y);
+  const Group* group = v.current.shared.group.get();
+  const Refusal r = group ? group->refusal : v.current.diff->Push(t_s, *y);
   if (r == Refusal::kNone) {
     v.history.emplace_back(t_s, *y);
     while (v.history.size() > v.history_cap) v.history.pop_front();
@@ -259,7 +272,11 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
     }
   }
   VariantOutput o = Output(v, r);
-  if (r == Refusal::kNone) o.estimate = v.current.diff->Current();
+  if (r == Refusal::kNone) {
+    // (The current design may have just changed: read the group of the one answering now.)
+    const Member& m = v.current.shared;
+    o.estimate = m.group ? m.group->window.Current(m.index) : v.current.diff->Current();
+  }
   out.push_back(o);
 }
 

@@ -13,6 +13,11 @@
 /// while both take every sample, until the new one is ready and takes over: the variant's
 /// output never has a not-ready gap from a change. A change of channel is another signal: the
 /// new one starts empty.
+///
+/// Least-squares variants added on the same channel with the same window before that channel's
+/// first measurement share one SharedWindow: their running moments are computed once per
+/// measurement and only the projections differ, with each variant's output bit for bit what it
+/// computes alone. A change gives the variant a differentiator of its own (primed as above).
 
 #include <cstdint>
 #include <deque>
@@ -28,6 +33,7 @@
 #include "derivlab/estimator/design.h"
 #include "derivlab/estimator/differentiator.h"
 #include "derivlab/estimator/refusal.h"
+#include "derivlab/estimator/shared_window.h"
 #include "derivlab/estimator/streaming.h"
 
 namespace derivlab::estimator {
@@ -151,10 +157,38 @@ class VariantBank {
   void RefuseAll(Refusal refusal, std::vector<VariantOutput>& out);
 
  private:
-  // One running design: the spec, its differentiator and predictions.
+  // Least-squares variants of one channel and window that started together.
+  struct Group {
+    std::string channel;
+    SharedWindow window;
+    Refusal refusal = Refusal::kNone;  // of the measurement being fed
+  };
+  // Membership of a Group; leaves it when destroyed.
+  struct Member {
+    std::shared_ptr<Group> group;
+    int index = -1;
+    Member() = default;
+    Member(std::shared_ptr<Group> g, int i) : group(std::move(g)), index(i) {}
+    Member(Member&& o) noexcept : group(std::move(o.group)), index(o.index) {}
+    Member& operator=(Member&& o) noexcept {
+      if (this != &o) {
+        Leave();
+        group = std::move(o.group);
+        index = o.index;
+      }
+      return *this;
+    }
+    ~Member() { Leave(); }
+    void Leave() {
+      if (group) group->window.Remove(index);
+      group.reset();
+    }
+  };
+  // One running design: the spec, its differentiator (or its group's member) and predictions.
   struct Running {
     VariantSpec spec;
-    std::unique_ptr<Differentiator> diff;
+    std::unique_ptr<Differentiator> diff;  // not fed while `shared` is set
+    Member shared;
     double predicted_delay_s = 0;
     double predicted_std = 0;
     double eval_offset_s = 0;
@@ -178,11 +212,18 @@ class VariantBank {
   double sigma_;
   int history_samples_;
   std::map<std::string, Variant> variants_;
+  std::vector<std::shared_ptr<Group>> groups_;
   std::map<std::string, std::uint64_t> newest_seq_;
 };
 
 template <class ValueOf>
 void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out) {
+  // Each group takes the measurement once (its members, below, only read the result).
+  std::erase_if(groups_, [](const auto& g) { return g->window.members() == 0; });
+  for (auto& g : groups_) {
+    const std::optional<double> y = value_of(g->channel);
+    g->refusal = y ? g->window.Push(t_s, *y) : Refusal::kNoChannel;
+  }
   for (auto& [id, v] : variants_) FeedOne(v, t_s, value_of(v.current.spec.channel), out);
 }
 
