@@ -6,6 +6,10 @@
 //   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1)
 //   BM_Uniform/<n+1>/<M>/<method>  UniformFilter (uniform_filter.h) over a uniform signal, j = 1,
 //                  per sample: method 0 its own choice (ChooseFirMethod), 1 direct, 2 moments
+//   BM_Variants64/<path>  64 least-squares variants on one channel (n+1 = 51, M = 1..3, j = 1,
+//                  end or centre), per variant and sample: path 0 64 independent
+//                  Differentiators (Push + Current), 1 one SharedWindow, 2 VariantBank::Feed
+//                  (shared, with its outputs and history)
 //   BM_Family/<f>  Differentiator::Push + Current of each family (differentiator.h), j = 1, at a
 //                  setting of its own (f: 0 ls M=2 n=50, 1 jacobi α=1 β=0 M=2 n=50, 2 kalman
 //                  r=3, 3 levant n_L=2, 4 butterworth order 2 at 20 Hz)
@@ -23,6 +27,8 @@
 #include "derivlab/estimator/differentiator.h"
 #include "derivlab/estimator/streaming.h"
 #include "derivlab/estimator/uniform_filter.h"
+#include "derivlab/estimator/shared_window.h"
+#include "derivlab/estimator/variant_bank.h"
 
 namespace {
 
@@ -151,6 +157,63 @@ void UniformSizes(benchmark::internal::Benchmark* b) {
   }
 }
 
+void BM_Variants64(benchmark::State& state) {
+  namespace est = derivlab::estimator;
+  constexpr int kVariants = 64;
+  const auto& y = Signal();
+  std::vector<est::VariantSpec> specs;
+  for (int v = 0; v < kVariants; ++v) {
+    est::VariantSpec s;
+    s.id = "v" + std::to_string(100 + v);
+    s.channel = "x";
+    s.order = 1 + v % 3;
+    s.window_s = 50 * kTs;
+    s.at = v % 2 ? est::EvalPoint::Center() : est::EvalPoint::End();
+    specs.push_back(s);
+  }
+  std::vector<std::unique_ptr<est::Differentiator>> alone;
+  std::optional<est::SharedWindow> shared;
+  est::VariantBank bank(kTs, 0.01, 0.0);
+  std::vector<est::VariantOutput> out;
+  out.reserve(kVariants);
+  for (const auto& s : specs) {
+    if (state.range(0) == 0) alone.push_back(est::MakeDifferentiator(s.ToDifferentiatorSpec(kTs)));
+    if (state.range(0) == 1) {
+      if (!shared) shared.emplace(50, kTs);
+      shared->Add(s.order, s.at);
+    }
+    if (state.range(0) == 2) bank.Add(s);
+  }
+  std::int64_t k = 0;
+  double sink = 0.0;
+  auto step = [&] {
+    const double t = static_cast<double>(k) * kTs;
+    const double v = y[k & (kSignal - 1)];
+    if (state.range(0) == 0) {
+      for (auto& d : alone) {
+        d->Push(t, v);
+        sink += d->Current().d[1];
+      }
+    } else if (state.range(0) == 1) {
+      shared->Push(t, v);
+      for (int m = 0; m < kVariants; ++m) sink += shared->Current(m).d[1];
+    } else {
+      out.clear();
+      bank.Feed(t, [&](const std::string&) { return std::optional<double>(v); }, out);
+      for (const auto& o : out) sink += o.estimate.d[1];
+    }
+    ++k;
+  };
+  for (; k < 200;) step();  // past the start-up
+  std::int64_t samples = 0;
+  for (auto _ : state) {
+    step();
+    samples += kVariants;
+  }
+  benchmark::DoNotOptimize(sink);
+  PerSample(state, samples);
+}
+
 void BM_Family(benchmark::State& state) {
   using derivlab::estimator::Family;
   derivlab::estimator::DifferentiatorSpec spec;
@@ -196,4 +259,5 @@ BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectFir)->Apply(Sizes);
 BENCHMARK(BM_Uniform)->Apply(UniformSizes);
+BENCHMARK(BM_Variants64)->DenseRange(0, 2);
 BENCHMARK(BM_Family)->DenseRange(0, 4);

@@ -24,8 +24,9 @@ int SharedWindow::Add(int order, EvalPoint at) {
   m.config.at = at;
   m.config.Validate();
   StreamingEstimator::Combination(m.config, m.g.data());
-  m.estimate.order = order;
+  m.eval_from_newest_s = at.OffsetIn(n_ * ts_s_) - n_ * ts_s_;
   members_.push_back(m);
+  estimates_.emplace_back().order = order;
   ++active_;
   Layout();
   return static_cast<int>(members_.size()) - 1;
@@ -39,6 +40,11 @@ void SharedWindow::Remove(int member) {
 }
 
 void SharedWindow::Layout() {
+  steady_ = false;
+  active_members_.clear();
+  for (int i = 0; i < static_cast<int>(members_.size()); ++i) {
+    if (members_[i].active) active_members_.push_back(i);
+  }
   row_member_.clear();
   row_k_.clear();
   for (int i = 0; i < static_cast<int>(members_.size()); ++i) {
@@ -101,20 +107,27 @@ void SharedWindow::ProjectUniform() {
     const Eigen::Index count = rows_with_[l];
     acc.head(count) += Eigen::Map<const Eigen::ArrayXd>(coef_.data() + l * rows, count) * nu[l];
   }
-  for (Eigen::Index r = 0; r < rows; ++r) members_[row_member_[r]].estimate.d[row_k_[r]] = acc[r];
+  const double y_ref = s.y_ref_;
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    // d[0] += y_ref as StreamingEstimator::ComputeUniform adds it.
+    estimates_[row_member_[r]].d[row_k_[r]] = row_k_[r] == 0 ? acc[r] + y_ref : acc[r];
+  }
   const double newest = s.last_t_;
-  for (Member& m : members_) {
-    if (!m.active) continue;
-    Estimate& e = m.estimate;
-    e.order = m.config.order;
+  for (const int i : active_members_) {
+    Estimate& e = estimates_[i];
     e.newest_t_s = newest;
-    e.t_s = newest + (m.config.at.OffsetIn(m.config.n * m.config.ts_s) - m.config.n * m.config.ts_s);
-    e.d[0] += s.y_ref_;
+    e.t_s = newest + members_[i].eval_from_newest_s;
+  }
+  if (steady_) return;
+  for (const int i : active_members_) {
+    Estimate& e = estimates_[i];
+    e.order = members_[i].config.order;
     e.status = EstimateStatus::kReady;
     e.why = NotReady::kNone;
     e.samples = s.window_;
-    m.warm = true;
+    members_[i].warm = true;
   }
+  steady_ = true;
 }
 
 Refusal SharedWindow::Push(double t_s, double y) {
@@ -134,12 +147,13 @@ Refusal SharedWindow::Push(double t_s, double y) {
     return r;
   }
   // StreamingEstimator::Current's other branches, member by member.
-  for (Member& m : members_) {
-    if (!m.active) continue;
-    Estimate& e = m.estimate;
+  steady_ = false;
+  for (const int i : active_members_) {
+    Member& m = members_[i];
+    Estimate& e = estimates_[i];
     e.order = m.config.order;
     e.newest_t_s = s.last_t_;
-    e.t_s = s.last_t_ + (m.config.at.OffsetIn(m.config.n * m.config.ts_s) - m.config.n * m.config.ts_s);
+    e.t_s = s.last_t_ + m.eval_from_newest_s;
     s.ComputeNonUniformFor(m.config.order, m.config.at, m.warm, e, m.degraded);
     if (e.status == EstimateStatus::kNotReady) {
       e.d.fill(std::numeric_limits<double>::quiet_NaN());

@@ -42,7 +42,7 @@ class SharedWindow {
   Refusal Push(double t_s, double y);
   /// The estimate of member `member` after the newest accepted sample (Current() of its own
   /// stream); kNotReady with reason kFilling before the first push.
-  const Estimate& Current(int member) const { return members_[member].estimate; }
+  const Estimate& Current(int member) const { return estimates_[member]; }
 
  private:
   struct Member {
@@ -51,7 +51,7 @@ class SharedWindow {
     bool active = true;
     bool warm = false;
     std::uint64_t degraded = 0;
-    Estimate estimate;
+    double eval_from_newest_s = 0.0;  // as StreamingEstimator's
   };
   void Layout();
   void ProjectUniform();
@@ -60,7 +60,12 @@ class SharedWindow {
   double ts_s_;
   std::optional<StreamingEstimator> stream_;
   std::vector<Member> members_;
+  std::vector<Estimate> estimates_;  // by member
+  std::vector<int> active_members_;
   int active_ = 0;
+  // Every active member's estimate came from the moments at the last push, so only its values
+  // and instants change at the next.
+  bool steady_ = false;
   // The active members' rows (member, derivative k) by descending length M+1: coefficient l of
   // row r at coef_[l·rows + r]; rows_with_[l] rows have a coefficient l.
   std::vector<int> row_member_, row_k_;
