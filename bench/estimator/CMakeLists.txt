@@ -5,3 +5,6 @@ target_link_libraries(derivlab_bench PRIVATE derivlab::estimator benchmark::benc
                       benchmark::benchmark_main)
 add_executable(derivlab_stream_accuracy stream_accuracy.cpp)
 target_link_libraries(derivlab_stream_accuracy PRIVATE derivlab::estimator CLI11::CLI11)
+# The instruction counter's driver (bench/estimator/callgrind.sh).
+add_executable(derivlab_kernel_count kernel_count.cpp)
+target_link_libraries(derivlab_kernel_count PRIVATE derivlab::estimator)
