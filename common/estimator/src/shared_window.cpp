@@ -1,6 +1,5 @@
 #include "derivlab/estimator/shared_window.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <limits>
 #include <numeric>
@@ -9,6 +8,10 @@
 namespace derivlab::estimator {
 namespace {
 constexpr int kM1 = kMaxOrder + 1;
+// Four doubles, lane by lane (GCC's vector extension: AVX2 or two SSE2 registers).
+typedef double V4 __attribute__((vector_size(32)));
+typedef double V4u __attribute__((vector_size(32), aligned(8)));
+[[gnu::always_inline]] inline V4 Load(const double* p) { return *reinterpret_cast<const V4u*>(p); }
 }  // namespace
 
 SharedWindow::SharedWindow(int n, double ts_s) : n_(n), ts_s_(ts_s) {
@@ -42,42 +45,66 @@ void SharedWindow::Remove(int member) {
 void SharedWindow::Layout() {
   steady_ = false;
   active_members_.clear();
-  for (int i = 0; i < static_cast<int>(members_.size()); ++i) {
-    if (members_[i].active) active_members_.push_back(i);
-  }
-  row_member_.clear();
-  row_k_.clear();
+  active_eval_s_.clear();
   for (int i = 0; i < static_cast<int>(members_.size()); ++i) {
     if (!members_[i].active) continue;
-    for (int k = 0; k <= members_[i].config.order; ++k) {
-      row_member_.push_back(i);
-      row_k_.push_back(k);
+    active_members_.push_back(i);
+    active_eval_s_.push_back(members_[i].eval_from_newest_s);
+  }
+  block_len_.clear();
+  block_at_.clear();
+  coef_.clear();
+  row_dest_.clear();
+  for (int len = kM1; len >= 1; --len) {
+    std::vector<std::pair<int, int>> rows;  // (member, k)
+    for (const int i : active_members_) {
+      if (members_[i].config.order + 1 != len) continue;
+      for (int k = 0; k < len; ++k) rows.emplace_back(i, k);
+    }
+    for (std::size_t r0 = 0; r0 < rows.size(); r0 += 4) {
+      block_len_.push_back(len);
+      block_at_.push_back(coef_.size());
+      coef_.resize(coef_.size() + 4 * static_cast<std::size_t>(len), 0.0);
+      for (std::size_t lane = 0; lane < 4; ++lane) {
+        if (r0 + lane >= rows.size()) {
+          row_dest_.push_back(&scratch_);
+          continue;
+        }
+        const auto [i, k] = rows[r0 + lane];
+        for (int l = 0; l < len; ++l) {
+          coef_[block_at_.back() + 4 * l + lane] = members_[i].g[k * kM1 + l];
+        }
+        row_dest_.push_back(&estimates_[i].d[k]);
+      }
     }
   }
-  const std::size_t rows = row_member_.size();
-  std::vector<std::size_t> by_length(rows);
-  std::iota(by_length.begin(), by_length.end(), 0);
-  std::stable_sort(by_length.begin(), by_length.end(), [&](std::size_t a, std::size_t b) {
-    return members_[row_member_[a]].config.order > members_[row_member_[b]].config.order;
-  });
-  std::vector<int> member(rows), k(rows);
-  for (std::size_t r = 0; r < rows; ++r) {
-    member[r] = row_member_[by_length[r]];
-    k[r] = row_k_[by_length[r]];
-  }
-  row_member_ = std::move(member);
-  row_k_ = std::move(k);
-  coef_.assign(rows * kM1, 0.0);
-  rows_with_.fill(0);
-  for (std::size_t r = 0; r < rows; ++r) {
-    const Member& m = members_[row_member_[r]];
-    for (int l = 0; l <= m.config.order; ++l) {
-      coef_[l * rows + r] = m.g[row_k_[r] * kM1 + l];
-      ++rows_with_[l];
-    }
-  }
-  acc_.assign(rows, 0.0);
 }
+
+namespace {
+
+// Each block's four sums Σ_l g_l·ν_l from 0.0 in the order of l, in one vector (the same
+// operations lane by lane as StreamingEstimator's scalar sums).
+[[gnu::always_inline]] inline void ProjectBlocks(const int* len, const std::size_t* at,
+                                                 std::size_t blocks, const double* coef,
+                                                 const double* nu, double* const* dest) {
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const double* c = coef + at[b];
+    V4 acc = V4{0.0, 0.0, 0.0, 0.0};
+    for (int l = 0; l < len[b]; ++l) acc += Load(c + 4 * l) * nu[l];
+    for (int lane = 0; lane < 4; ++lane) *dest[4 * b + lane] = acc[lane];
+  }
+}
+[[gnu::target("avx2")]] void ProjectAvx2(const int* len, const std::size_t* at, std::size_t blocks,
+                                         const double* coef, const double* nu,
+                                         double* const* dest) {
+  ProjectBlocks(len, at, blocks, coef, nu, dest);
+}
+void ProjectBase(const int* len, const std::size_t* at, std::size_t blocks, const double* coef,
+                 const double* nu, double* const* dest) {
+  ProjectBlocks(len, at, blocks, coef, nu, dest);
+}
+
+}  // namespace
 
 // StreamingEstimator::ComputeUniform for every member: ν once (the stream's order), then each
 // row's Σ_l g_l·ν_l from 0.0 in the order of l, across rows at once.
@@ -100,23 +127,17 @@ void SharedWindow::ProjectUniform() {
     }
     nu[l] = sum;
   }
-  const Eigen::Index rows = static_cast<Eigen::Index>(acc_.size());
-  Eigen::Map<Eigen::ArrayXd> acc(acc_.data(), rows);
-  acc.setZero();
-  for (int l = 0; l <= order; ++l) {
-    const Eigen::Index count = rows_with_[l];
-    acc.head(count) += Eigen::Map<const Eigen::ArrayXd>(coef_.data() + l * rows, count) * nu[l];
-  }
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  (avx2 ? ProjectAvx2 : ProjectBase)(block_len_.data(), block_at_.data(), block_len_.size(),
+                                     coef_.data(), nu, row_dest_.data());
   const double y_ref = s.y_ref_;
-  for (Eigen::Index r = 0; r < rows; ++r) {
-    // d[0] += y_ref as StreamingEstimator::ComputeUniform adds it.
-    estimates_[row_member_[r]].d[row_k_[r]] = row_k_[r] == 0 ? acc[r] + y_ref : acc[r];
-  }
   const double newest = s.last_t_;
-  for (const int i : active_members_) {
-    Estimate& e = estimates_[i];
+  const std::size_t active = active_members_.size();
+  for (std::size_t a = 0; a < active; ++a) {
+    Estimate& e = estimates_[active_members_[a]];
+    e.d[0] += y_ref;  // as StreamingEstimator::ComputeUniform adds it
     e.newest_t_s = newest;
-    e.t_s = newest + members_[i].eval_from_newest_s;
+    e.t_s = newest + active_eval_s_[a];
   }
   if (steady_) return;
   for (const int i : active_members_) {

@@ -62,16 +62,19 @@ class SharedWindow {
   std::vector<Member> members_;
   std::vector<Estimate> estimates_;  // by member
   std::vector<int> active_members_;
+  std::vector<double> active_eval_s_;  // eval_from_newest_s of active_members_
+  std::vector<double*> row_dest_;      // &estimates_[member].d[k] of each row
   int active_ = 0;
   // Every active member's estimate came from the moments at the last push, so only its values
   // and instants change at the next.
   bool steady_ = false;
-  // The active members' rows (member, derivative k) by descending length M+1: coefficient l of
-  // row r at coef_[l·rows + r]; rows_with_[l] rows have a coefficient l.
-  std::vector<int> row_member_, row_k_;
+  // The active members' rows (member, derivative k) in blocks of four rows of one length M+1
+  // (padded with rows into scratch_): block b has length block_len_[b], coefficient l of its
+  // lane i at coef_[block_at_[b] + 4·l + i], and writes lane i to *row_dest_[4·b + i].
+  std::vector<int> block_len_;
+  std::vector<std::size_t> block_at_;
   std::vector<double> coef_;
-  std::array<int, kMaxOrder + 1> rows_with_{};
-  std::vector<double> acc_;
+  double scratch_ = 0.0;
 };
 
 }  // namespace derivlab::estimator
