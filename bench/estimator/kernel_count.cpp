@@ -7,6 +7,7 @@
 //   filter_moments  UniformFilter, FirMethod::kMoments (BM_Uniform/.../2)
 //   alone64         64 Differentiators of the window, Push + Current (per sample of all 64)
 //   shared64        one SharedWindow of the same 64 designs
+//   bank64          VariantBank::Feed of the same 64 variants (shared), outputs included
 //   none            only the signal (subtracted from the others by callgrind.sh)
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include "derivlab/estimator/shared_window.h"
 #include "derivlab/estimator/streaming.h"
 #include "derivlab/estimator/uniform_filter.h"
+#include "derivlab/estimator/variant_bank.h"
 
 namespace est = derivlab::estimator;
 
@@ -88,6 +90,25 @@ int main(int argc, char** argv) {
         shared.Push(k * kTs, y[k]);
         for (int v = 0; v < 64; ++v) sink += shared.Current(v).d[1];
       }
+    }
+  } else if (path == "bank64") {
+    est::VariantBank bank(kTs, 0.01, 0.0);
+    for (int v = 0; v < 64; ++v) {
+      est::VariantSpec s;
+      s.id = "v" + std::to_string(100 + v);
+      s.channel = "x";
+      s.order = 1 + v % order;
+      s.window_s = (taps - 1) * kTs;
+      s.at = v % 2 ? est::EvalPoint::Center() : est::EvalPoint::End();
+      bank.Add(s);
+    }
+    std::vector<est::VariantOutput> out;
+    out.reserve(64);
+    for (long k = 0; k < samples; ++k) {
+      out.clear();
+      const double value = y[k];
+      bank.Feed(k * kTs, [&](const std::string&) { return std::optional<double>(value); }, out);
+      for (const auto& o : out) sink += o.estimate.d[1];
     }
   } else {
     std::fprintf(stderr, "unknown path %s\n", path.c_str());

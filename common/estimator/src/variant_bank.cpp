@@ -159,13 +159,20 @@ void VariantBank::Add(const VariantSpec& spec) {
       return g->channel == spec.channel && g->window.n() == ds.n && !g->window.started();
     });
     if (it == groups_.end()) {
-      groups_.push_back(std::make_shared<Group>(Group{spec.channel, SharedWindow(ds.n, ts_s_)}));
+      groups_.push_back(std::make_shared<Group>(
+          Group{spec.channel, SharedWindow(ds.n, ts_s_), HistoryCap(v.current)}));
       it = groups_.end() - 1;
     }
     v.current.shared = Member(*it, (*it)->window.Add(ds.order, ds.at));
   }
   v.history_cap = HistoryCap(v.current);
   variants_.emplace(spec.id, std::move(v));
+  Reorder();
+}
+
+void VariantBank::Reorder() {
+  order_.clear();
+  for (auto& [id, v] : variants_) order_.push_back(&v);
 }
 
 void VariantBank::Change(const std::string& id, const VariantChange& change) {
@@ -175,6 +182,9 @@ void VariantBank::Change(const std::string& id, const VariantChange& change) {
   // A change while another waits applies to the waiting one's spec: the newest request wins.
   const VariantSpec& base = v.incoming ? v.incoming->spec : v.current.spec;
   auto next = std::make_unique<Running>(Build(change.Applied(base)));  // throws before anything changed
+  if (const Group* g = v.current.shared.group.get(); g != nullptr && !v.incoming) {
+    v.history.assign(g->history.begin(), g->history.end());  // the variant's own from here on
+  }
   const bool new_channel = next->spec.channel != v.current.spec.channel;
   if (new_channel) {
     v.history.clear();  // another signal: the history is not its history
@@ -198,7 +208,11 @@ bool VariantBank::ChangePending(const std::string& id) const {
   return it != variants_.end() && it->second.incoming != nullptr;
 }
 
-bool VariantBank::Remove(const std::string& id) { return variants_.erase(id) != 0; }
+bool VariantBank::Remove(const std::string& id) {
+  const bool removed = variants_.erase(id) != 0;
+  Reorder();
+  return removed;
+}
 
 const VariantSpec* VariantBank::Find(const std::string& id) const {
   auto it = variants_.find(id);
@@ -232,8 +246,8 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
   return r;
 }
 
-VariantOutput VariantBank::Output(Variant& v, Refusal r) {
-  VariantOutput o;
+VariantOutput& VariantBank::Output(Variant& v, Refusal r, std::vector<VariantOutput>& out) {
+  VariantOutput& o = out.emplace_back();
   o.spec = &v.current.spec;
   o.seq = ++v.seq;
   o.revision = v.revision;
@@ -247,20 +261,24 @@ VariantOutput VariantBank::Output(Variant& v, Refusal r) {
 }
 
 void VariantBank::RefuseAll(Refusal refusal, std::vector<VariantOutput>& out) {
-  for (auto& [id, v] : variants_) out.push_back(Output(v, refusal));
+  for (auto& [id, v] : variants_) Output(v, refusal, out);
 }
 
 void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
                           std::vector<VariantOutput>& out) {
   if (!y) {
-    out.push_back(Output(v, Refusal::kNoChannel));
+    Output(v, Refusal::kNoChannel, out);
     return;
   }
   const Group* group = v.current.shared.group.get();
   const Refusal r = group ? group->refusal : v.current.diff->Push(t_s, *y);
   if (r == Refusal::kNone) {
-    v.history.emplace_back(t_s, *y);
-    while (v.history.size() > v.history_cap) v.history.pop_front();
+    // A group keeps its members' (identical) history; a variant with a change waiting keeps
+    // its own (Change copies the group's to start it).
+    if (!group || v.incoming) {
+      v.history.emplace_back(t_s, *y);
+      while (v.history.size() > v.history_cap) v.history.pop_front();
+    }
     if (v.incoming) {
       v.incoming->diff->Push(t_s, *y);
       if (v.incoming->diff->Current().ready()) {  // the waiting design takes over from here
@@ -271,13 +289,12 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
       }
     }
   }
-  VariantOutput o = Output(v, r);
+  VariantOutput& o = Output(v, r, out);
   if (r == Refusal::kNone) {
     // (The current design may have just changed: read the group of the one answering now.)
     const Member& m = v.current.shared;
     o.estimate = m.group ? m.group->window.Current(m.index) : v.current.diff->Current();
   }
-  out.push_back(o);
 }
 
 }  // namespace derivlab::estimator

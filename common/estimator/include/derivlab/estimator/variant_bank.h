@@ -161,6 +161,8 @@ class VariantBank {
   struct Group {
     std::string channel;
     SharedWindow window;
+    std::size_t history_cap = 0;  // each member's (the same window, so the same)
+    std::deque<std::pair<double, double>> history;  // accepted (t, y), newest last
     Refusal refusal = Refusal::kNone;  // of the measurement being fed
   };
   // Membership of a Group; leaves it when destroyed.
@@ -198,14 +200,18 @@ class VariantBank {
   struct Variant {
     Running current;
     std::unique_ptr<Running> incoming;  // a change not ready yet (the file comment)
-    std::deque<std::pair<double, double>> history;  // accepted (t, y), newest last
+    // Accepted (t, y), newest last; empty while the group keeps it (current in a group, no
+    // change waiting).
+    std::deque<std::pair<double, double>> history;
     std::size_t history_cap = 0;
     std::uint64_t seq = 0;
     std::uint32_t revision = 0;
   };
   Running Build(const VariantSpec& spec) const;
   std::size_t HistoryCap(const Running& d) const;
-  VariantOutput Output(Variant& v, Refusal r);
+  // Appends v's output for `r` (without its estimate) to `out`.
+  VariantOutput& Output(Variant& v, Refusal r, std::vector<VariantOutput>& out);
+  void Reorder();
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
 
   double ts_s_;
@@ -213,6 +219,7 @@ class VariantBank {
   int history_samples_;
   std::map<std::string, Variant> variants_;
   std::vector<std::shared_ptr<Group>> groups_;
+  std::vector<Variant*> order_;  // variants_ in id order (what Feed walks)
   std::map<std::string, std::uint64_t> newest_seq_;
 };
 
@@ -223,8 +230,11 @@ void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput
   for (auto& g : groups_) {
     const std::optional<double> y = value_of(g->channel);
     g->refusal = y ? g->window.Push(t_s, *y) : Refusal::kNoChannel;
+    if (g->refusal != Refusal::kNone) continue;
+    g->history.emplace_back(t_s, *y);
+    while (g->history.size() > g->history_cap) g->history.pop_front();
   }
-  for (auto& [id, v] : variants_) FeedOne(v, t_s, value_of(v.current.spec.channel), out);
+  for (Variant* v : order_) FeedOne(*v, t_s, value_of(v->current.spec.channel), out);
 }
 
 }  // namespace derivlab::estimator
