@@ -51,8 +51,8 @@ void SharedWindow::Layout() {
     active_members_.push_back(i);
     active_eval_s_.push_back(members_[i].eval_from_newest_s);
   }
-  block_len_.clear();
-  block_at_.clear();
+  run_len_.clear();
+  run_blocks_.clear();
   coef_.clear();
   row_dest_.clear();
   for (int len = kM1; len >= 1; --len) {
@@ -61,9 +61,11 @@ void SharedWindow::Layout() {
       if (members_[i].config.order + 1 != len) continue;
       for (int k = 0; k < len; ++k) rows.emplace_back(i, k);
     }
+    if (rows.empty()) continue;
+    run_len_.push_back(len);
+    run_blocks_.push_back((rows.size() + 3) / 4);
     for (std::size_t r0 = 0; r0 < rows.size(); r0 += 4) {
-      block_len_.push_back(len);
-      block_at_.push_back(coef_.size());
+      const std::size_t at = coef_.size();
       coef_.resize(coef_.size() + 4 * static_cast<std::size_t>(len), 0.0);
       for (std::size_t lane = 0; lane < 4; ++lane) {
         if (r0 + lane >= rows.size()) {
@@ -72,7 +74,7 @@ void SharedWindow::Layout() {
         }
         const auto [i, k] = rows[r0 + lane];
         for (int l = 0; l < len; ++l) {
-          coef_[block_at_.back() + 4 * l + lane] = members_[i].g[k * kM1 + l];
+          coef_[at + 4 * l + lane] = members_[i].g[k * kM1 + l];
         }
         row_dest_.push_back(&estimates_[i].d[k]);
       }
@@ -83,25 +85,51 @@ void SharedWindow::Layout() {
 namespace {
 
 // Each block's four sums Σ_l g_l·ν_l from 0.0 in the order of l, in one vector (the same
-// operations lane by lane as StreamingEstimator's scalar sums).
-[[gnu::always_inline]] inline void ProjectBlocks(const int* len, const std::size_t* at,
-                                                 std::size_t blocks, const double* coef,
-                                                 const double* nu, double* const* dest) {
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const double* c = coef + at[b];
+// operations lane by lane as StreamingEstimator's scalar sums), for blocks of length L.
+template <int L>
+[[gnu::always_inline]] inline void ProjectRun(const double* coef, std::size_t blocks,
+                                              const double* nu, double* const* dest) {
+  V4 n[L];
+  for (int l = 0; l < L; ++l) n[l] = V4{nu[l], nu[l], nu[l], nu[l]};
+  for (std::size_t b = 0; b < blocks; ++b, coef += 4 * L, dest += 4) {
     V4 acc = V4{0.0, 0.0, 0.0, 0.0};
-    for (int l = 0; l < len[b]; ++l) acc += Load(c + 4 * l) * nu[l];
-    for (int lane = 0; lane < 4; ++lane) *dest[4 * b + lane] = acc[lane];
+    #pragma GCC unroll 8
+    for (int l = 0; l < L; ++l) acc += Load(coef + 4 * l) * n[l];
+    *dest[0] = acc[0];
+    *dest[1] = acc[1];
+    *dest[2] = acc[2];
+    *dest[3] = acc[3];
   }
 }
-[[gnu::target("avx2")]] void ProjectAvx2(const int* len, const std::size_t* at, std::size_t blocks,
-                                         const double* coef, const double* nu,
-                                         double* const* dest) {
-  ProjectBlocks(len, at, blocks, coef, nu, dest);
+
+// Blocks come in runs of one length, longest first: run_len[i], run_blocks[i].
+[[gnu::always_inline]] inline void ProjectBlocks(const int* run_len, const std::size_t* run_blocks,
+                                                 std::size_t runs, const double* coef,
+                                                 const double* nu, double* const* dest) {
+  for (std::size_t i = 0; i < runs; ++i) {
+    const std::size_t b = run_blocks[i];
+    switch (run_len[i]) {
+      case 1: ProjectRun<1>(coef, b, nu, dest); break;
+      case 2: ProjectRun<2>(coef, b, nu, dest); break;
+      case 3: ProjectRun<3>(coef, b, nu, dest); break;
+      case 4: ProjectRun<4>(coef, b, nu, dest); break;
+      case 5: ProjectRun<5>(coef, b, nu, dest); break;
+      case 6: ProjectRun<6>(coef, b, nu, dest); break;
+      default: ProjectRun<7>(coef, b, nu, dest); break;
+    }
+    coef += 4 * static_cast<std::size_t>(run_len[i]) * b;
+    dest += 4 * b;
+  }
 }
-void ProjectBase(const int* len, const std::size_t* at, std::size_t blocks, const double* coef,
-                 const double* nu, double* const* dest) {
-  ProjectBlocks(len, at, blocks, coef, nu, dest);
+static_assert(kMaxOrder == 6, "ProjectBlocks dispatches lengths 1..7");
+[[gnu::target("avx2")]] void ProjectAvx2(const int* run_len, const std::size_t* run_blocks,
+                                         std::size_t runs, const double* coef, const double* nu,
+                                         double* const* dest) {
+  ProjectBlocks(run_len, run_blocks, runs, coef, nu, dest);
+}
+void ProjectBase(const int* run_len, const std::size_t* run_blocks, std::size_t runs,
+                 const double* coef, const double* nu, double* const* dest) {
+  ProjectBlocks(run_len, run_blocks, runs, coef, nu, dest);
 }
 
 }  // namespace
@@ -128,7 +156,7 @@ void SharedWindow::ProjectUniform() {
     nu[l] = sum;
   }
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  (avx2 ? ProjectAvx2 : ProjectBase)(block_len_.data(), block_at_.data(), block_len_.size(),
+  (avx2 ? ProjectAvx2 : ProjectBase)(run_len_.data(), run_blocks_.data(), run_len_.size(),
                                      coef_.data(), nu, row_dest_.data());
   const double y_ref = s.y_ref_;
   const double newest = s.last_t_;

@@ -246,28 +246,28 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
   return r;
 }
 
-VariantOutput& VariantBank::Output(Variant& v, Refusal r, std::vector<VariantOutput>& out) {
-  VariantOutput& o = out.emplace_back();
-  o.spec = &v.current.spec;
-  o.seq = ++v.seq;
-  o.revision = v.revision;
-  o.refusal = r;
-  o.order = v.current.order;
-  o.window_s = v.current.window_s;
-  o.eval_offset_s = v.current.eval_offset_s;
-  o.predicted_delay_s = v.current.predicted_delay_s;
-  o.predicted_std = v.current.predicted_std;
-  return o;
+void VariantBank::Output(Variant& v, Refusal r, const Estimate* e,
+                         std::vector<VariantOutput>& out) {
+  // Built in place, in one go (an output record is written per variant and measurement).
+  const Running& c = v.current;
+  const std::uint64_t seq = ++v.seq;
+  if (e != nullptr) {
+    out.emplace_back(&c.spec, seq, v.revision, r, *e, c.order, c.window_s, c.eval_offset_s,
+                     c.predicted_delay_s, c.predicted_std);
+  } else {
+    out.emplace_back(&c.spec, seq, v.revision, r, Estimate{}, c.order, c.window_s,
+                     c.eval_offset_s, c.predicted_delay_s, c.predicted_std);
+  }
 }
 
 void VariantBank::RefuseAll(Refusal refusal, std::vector<VariantOutput>& out) {
-  for (auto& [id, v] : variants_) Output(v, refusal, out);
+  for (auto& [id, v] : variants_) Output(v, refusal, nullptr, out);
 }
 
 void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
                           std::vector<VariantOutput>& out) {
   if (!y) {
-    Output(v, Refusal::kNoChannel, out);
+    Output(v, Refusal::kNoChannel, nullptr, out);
     return;
   }
   const Group* group = v.current.shared.group.get();
@@ -289,12 +289,13 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
       }
     }
   }
-  VariantOutput& o = Output(v, r, out);
-  if (r == Refusal::kNone) {
-    // (The current design may have just changed: read the group of the one answering now.)
-    const Member& m = v.current.shared;
-    o.estimate = m.group ? m.group->window.Current(m.index) : v.current.diff->Current();
+  if (r != Refusal::kNone) {
+    Output(v, r, nullptr, out);
+    return;
   }
+  // (The current design may have just changed: read the group of the one answering now.)
+  const Member& m = v.current.shared;
+  Output(v, r, m.group ? &m.group->window.Current(m.index) : &v.current.diff->Current(), out);
 }
 
 }  // namespace derivlab::estimator

@@ -69,10 +69,11 @@ class SharedWindow {
   // and instants change at the next.
   bool steady_ = false;
   // The active members' rows (member, derivative k) in blocks of four rows of one length M+1
-  // (padded with rows into scratch_): block b has length block_len_[b], coefficient l of its
-  // lane i at coef_[block_at_[b] + 4·l + i], and writes lane i to *row_dest_[4·b + i].
-  std::vector<int> block_len_;
-  std::vector<std::size_t> block_at_;
+  // (padded with rows into scratch_), in runs of one length, longest first: run i has
+  // run_blocks_[i] blocks of length run_len_[i]; block b (of all) has its coefficients one
+  // after the other, l-major (4·l + lane), and writes lane i to *row_dest_[4·b + i].
+  std::vector<int> run_len_;
+  std::vector<std::size_t> run_blocks_;
   std::vector<double> coef_;
   double scratch_ = 0.0;
 };

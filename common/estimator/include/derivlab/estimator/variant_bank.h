@@ -209,8 +209,8 @@ class VariantBank {
   };
   Running Build(const VariantSpec& spec) const;
   std::size_t HistoryCap(const Running& d) const;
-  // Appends v's output for `r` (without its estimate) to `out`.
-  VariantOutput& Output(Variant& v, Refusal r, std::vector<VariantOutput>& out);
+  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`.
+  void Output(Variant& v, Refusal r, const Estimate* e, std::vector<VariantOutput>& out);
   void Reorder();
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
 
