@@ -301,13 +301,29 @@ TEST(VariantBank, SharedMomentsGiveEachVariantItsOwnOutputBitForBit) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.01);
   std::vector<VariantOutput> out;
+  std::vector<std::pair<double, double>> fed;
   double t = 0.0;
   for (int i = 0; i < 1500; ++i) {
     t += kTs + (i > 800 && i < 850 ? 2e-5 : 0.0) + (i == 600 ? 5 * kTs : 0.0);
     if (i == 300) add(Spec("late", 2));  // starts after the others: a group of its own
     if (i == 1000) bank.Remove("ls5");
     if (i == 1000) alone.erase("ls5");
+    if (i == 1100) {
+      // A change leaves the group: the new design, primed with the variant's history (its
+      // window plus history_s, kept by the group), answers from now on.
+      VariantChange ch;
+      ch.order = 3;
+      bank.Change("ls7", ch);
+      VariantSpec s = *bank.Find("ls7");
+      ASSERT_EQ(s.order, 3);
+      alone["ls7"] = MakeDifferentiator(s.ToDifferentiatorSpec(kTs));
+      const std::size_t keep = 51 + 200;
+      for (std::size_t k = fed.size() - keep; k < fed.size(); ++k) {
+        alone["ls7"]->Push(fed[k].first, fed[k].second);
+      }
+    }
     const double y = 3.0 + std::sin(5.0 * t) + noise(rng);
+    fed.emplace_back(t, y);
     out.clear();
     bank.Feed(t, [&](const std::string& ch) -> std::optional<double> {
       if (ch == "x1") return y;
