@@ -160,7 +160,7 @@ void VariantBank::Add(const VariantSpec& spec) {
     });
     if (it == groups_.end()) {
       groups_.push_back(std::make_shared<Group>(
-          Group{spec.channel, SharedWindow(ds.n, ts_s_), HistoryCap(v.current)}));
+          Group{spec.channel, SharedWindow(ds.n, ts_s_), HistoryCap(v.current), {}}));
       it = groups_.end() - 1;
     }
     v.current.shared = Member(*it, (*it)->window.Add(ds.order, ds.at));
@@ -244,20 +244,6 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
     it->second = seq;
   }
   return r;
-}
-
-void VariantBank::Output(Variant& v, Refusal r, const Estimate* e,
-                         std::vector<VariantOutput>& out) {
-  // Built in place, in one go (an output record is written per variant and measurement).
-  const Running& c = v.current;
-  const std::uint64_t seq = ++v.seq;
-  if (e != nullptr) {
-    out.emplace_back(&c.spec, seq, v.revision, r, *e, c.order, c.window_s, c.eval_offset_s,
-                     c.predicted_delay_s, c.predicted_std);
-  } else {
-    out.emplace_back(&c.spec, seq, v.revision, r, Estimate{}, c.order, c.window_s,
-                     c.eval_offset_s, c.predicted_delay_s, c.predicted_std);
-  }
 }
 
 void VariantBank::RefuseAll(Refusal refusal, std::vector<VariantOutput>& out) {

@@ -149,8 +149,9 @@ class VariantBank {
   SequenceCheck CheckSequence(const std::string& source, std::uint64_t seq);
 
   /// Feeds one measurement (already sequence-checked) to every variant; `value_of(channel)`
-  /// returns the channel's value or std::nullopt when absent (Refusal::kNoChannel). Appends one
-  /// output per variant.
+  /// returns the channel's value or std::nullopt when absent (Refusal::kNoChannel); it is asked
+  /// once per group of shared variants and per other variant, so it must give one answer per
+  /// channel within a call. Appends one output per variant.
   template <class ValueOf>
   void Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out);
   /// Appends an output with `refusal` for every variant (a measurement refused as a whole).
@@ -209,8 +210,19 @@ class VariantBank {
   };
   Running Build(const VariantSpec& spec) const;
   std::size_t HistoryCap(const Running& d) const;
-  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`.
-  void Output(Variant& v, Refusal r, const Estimate* e, std::vector<VariantOutput>& out);
+  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`, built in place in
+  // one go (a record is written per variant and measurement).
+  static void Output(Variant& v, Refusal r, const Estimate* e, std::vector<VariantOutput>& out) {
+    const Running& c = v.current;
+    const std::uint64_t seq = ++v.seq;
+    if (e != nullptr) {
+      out.emplace_back(&c.spec, seq, v.revision, r, *e, c.order, c.window_s, c.eval_offset_s,
+                       c.predicted_delay_s, c.predicted_std);
+    } else {
+      out.emplace_back(&c.spec, seq, v.revision, r, Estimate{}, c.order, c.window_s,
+                       c.eval_offset_s, c.predicted_delay_s, c.predicted_std);
+    }
+  }
   void Reorder();
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
 
@@ -234,7 +246,16 @@ void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput
     g->history.emplace_back(t_s, *y);
     while (g->history.size() > g->history_cap) g->history.pop_front();
   }
-  for (Variant* v : order_) FeedOne(*v, t_s, value_of(v->current.spec.channel), out);
+  for (Variant* v : order_) {
+    // A member of a group with no change waiting, its measurement accepted: FeedOne's result
+    // (the group read the same channel's value), without its history or takeover to do.
+    const Member& m = v->current.shared;
+    if (m.group && !v->incoming && m.group->refusal == Refusal::kNone) {
+      Output(*v, Refusal::kNone, &m.group->window.Current(m.index), out);
+    } else {
+      FeedOne(*v, t_s, value_of(v->current.spec.channel), out);
+    }
+  }
 }
 
 }  // namespace derivlab::estimator
