@@ -1,0 +1,336 @@
+#!/bin/bash
+# The lab across several hosts, on one machine: every host is a network namespace of its own,
+# joined by veth pairs to a bridge in one more namespace (10.213.0.0/24, no route out). Each
+# service runs in its host's namespace with the real lab's Cyclone DDS profile
+# (deploy/cyclonedds/lab-network.xml: multicast SPDP discovery on the host's interface, named
+# through DERIVLAB_DDS_INTERFACE), started directly with the configs its lab file lists. The
+# same lab on loopback (deploy/cyclonedds/loopback.xml) is the reference.
+#
+#   netns_lab_test.sh chen       Chen A/B lab: plant on h1, est-m1/est-m2 on h2, monitor on h3;
+#                                loopback vs hosts, then 5 % and 20 % packet loss on h2, then a
+#                                2 s partition of h2
+#   netns_lab_test.sh pendulum   the lockstep pendulum lab (deploy/lab/pendulum-lockstep.textproto):
+#                                plant on h1, estimators on h2, diagnosis and controller on h3,
+#                                monitor and `derivlab lab events` on h4; loopback vs hosts vs
+#                                5 % loss on h2 until the stabilisation: the same results bit for bit
+#
+# Needs root and `ip netns`; without them it fails (exit 1) and says why. Environment:
+# DERIVLAB_BIN_DIR (the built executables), DERIVLAB_NETNS_DOMAIN (DDS domain of the loopback
+# reference runs), DERIVLAB_NETNS_KEEP=1 keeps the work folder. Namespaces and links are named
+# after this process (dlnet-<case>-<pid>-...) and removed on every way out; a namespace left
+# by a run that was killed (its pid is gone) is removed by the next run.
+set -euo pipefail
+
+CASE=${1:?usage: netns_lab_test.sh chen|pendulum}
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+BIN=${DERIVLAB_BIN_DIR:-$SRC/build/bin}
+DOMAIN=${DERIVLAB_NETNS_DOMAIN:-150}
+PY=/usr/bin/python3
+CHECK="$SRC/tests/netns/netns_check.py"
+LOOPBACK_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
+LAB_URI="file://$SRC/deploy/cyclonedds/lab-network.xml"
+PREFIX="dlnet-$CASE-$$"
+WORK=$(mktemp -d "/tmp/derivlab-netns-$CASE.XXXXXX")
+NAMESPACES=()
+declare -A PID_OF=()
+
+say() { echo "netns[$CASE]: $*"; }
+fail() { echo "netns[$CASE]: FAIL: $*" >&2; exit 1; }
+
+stop_all() {
+  local name pid
+  for name in "${!PID_OF[@]}"; do
+    pid=${PID_OF[$name]}
+    kill -TERM "$pid" 2>/dev/null || true
+  done
+  for name in "${!PID_OF[@]}"; do
+    pid=${PID_OF[$name]}
+    for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || true
+  done
+  PID_OF=()
+}
+
+cleanup() {
+  local rc=$? ns
+  trap - EXIT INT TERM HUP
+  stop_all
+  for ns in "${NAMESPACES[@]}"; do ip netns del "$ns" 2>/dev/null || true; done
+  if [ "$rc" -ne 0 ] || [ "${DERIVLAB_NETNS_KEEP:-0}" = 1 ]; then
+    say "work folder kept: $WORK"
+  else
+    rm -rf "$WORK"
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM HUP
+
+# ---- the network ------------------------------------------------------------------------------
+
+require_netns() {
+  [ "$(id -u)" = 0 ] || fail "this test needs root: it creates network namespaces (ip netns)"
+  command -v ip >/dev/null || fail "'ip' (iproute2) is not installed: cannot create network namespaces"
+  command -v iptables >/dev/null || fail "'iptables' is not installed: cannot drop packets between the hosts"
+  local probe="$PREFIX-probe"
+  ip netns add "$probe" 2>"$WORK/netns-probe.err" ||
+    fail "'ip netns add' does not work here ($(cat "$WORK/netns-probe.err")): network namespaces are required"
+  ip netns del "$probe"
+}
+
+# Namespaces of runs that were killed before their trap ran (their pid is gone).
+remove_stale() {
+  local ns pid
+  for ns in $(ip netns list | awk '{print $1}' | grep -E '^dlnet-[a-z]+-[0-9]+-' || true); do
+    pid=$(echo "$ns" | cut -d- -f3)
+    if ! kill -0 "$pid" 2>/dev/null; then
+      say "removing stale namespace $ns"
+      ip netns del "$ns" 2>/dev/null || true
+    fi
+  done
+}
+
+# make_hosts N: namespaces <prefix>-br (the bridge br0) and <prefix>-h1..hN; host i has the veth
+# h<i>v with 10.213.0.<i>/24 and a multicast route on it (SPDP discovery), the bridge side b<i>.
+# Every link is created inside its namespace, so no name ever appears in the root namespace.
+make_hosts() {
+  local n=$1 i br="$PREFIX-br" h
+  ip netns add "$br"; NAMESPACES+=("$br")
+  ip -n "$br" link set lo up
+  ip -n "$br" link add br0 type bridge
+  ip -n "$br" link set br0 up
+  for i in $(seq "$n"); do
+    h="$PREFIX-h$i"
+    ip netns add "$h"; NAMESPACES+=("$h")
+    ip -n "$h" link set lo up
+    ip -n "$h" link add "h${i}v" type veth peer name "b$i" netns "$br"
+    ip -n "$br" link set "b$i" master br0
+    ip -n "$br" link set "b$i" up
+    ip -n "$h" addr add "10.213.0.$i/24" dev "h${i}v"
+    ip -n "$h" link set "h${i}v" up
+    ip -n "$h" route add 224.0.0.0/4 dev "h${i}v"
+  done
+}
+
+# drop HOST CHAIN-RULE...: iptables in host HOST's namespace, on its veth, both ways.
+drop_on() {
+  local host=$1; shift
+  local ns="$PREFIX-$host" dev="${host}v"
+  ip netns exec "$ns" iptables -A INPUT -i "$dev" "$@" -j DROP
+  ip netns exec "$ns" iptables -A OUTPUT -o "$dev" "$@" -j DROP
+}
+undrop() {
+  local ns="$PREFIX-$1"
+  ip netns exec "$ns" iptables -F INPUT
+  ip netns exec "$ns" iptables -F OUTPUT
+}
+dropped_packets() {
+  ip netns exec "$PREFIX-$1" iptables -L -v -n -x | awk '$3 == "DROP" {s += $1} END {print s + 0}'
+}
+
+# ---- the services -----------------------------------------------------------------------------
+
+# start RUN NAME HOST EXECUTABLE ARGS...: HOST "lo" = loopback profile in this namespace, else
+# the lab network profile in that host's namespace on its veth.
+start() {
+  local run=$1 name=$2 host=$3 exe=$4; shift 4
+  local log="$WORK/$run/$name.log"
+  if [ "$host" = lo ]; then
+    env CYCLONEDDS_URI="$LOOPBACK_URI" DERIVLAB_DOMAIN="$DOMAIN" \
+      nice -n 19 "$BIN/$exe" "$@" >"$log" 2>&1 &
+  else
+    ip netns exec "$PREFIX-$host" env CYCLONEDDS_URI="$LAB_URI" DERIVLAB_DDS_INTERFACE="${host}v" \
+      DERIVLAB_DOMAIN="$DOMAIN" nice -n 19 "$BIN/$exe" "$@" >"$log" 2>&1 &
+  fi
+  PID_OF[$name]=$!
+}
+
+# finish NAME: SIGTERM, wait for it; its exit code must be 0.
+finish() {
+  local name=$1 pid=${PID_OF[$1]} rc=0
+  kill -TERM "$pid" 2>/dev/null || true
+  wait "$pid" || rc=$?
+  unset "PID_OF[$name]"
+  [ "$rc" = 0 ] || { tail -n 20 "$WORK/$CURRENT_RUN/$name.log" >&2; fail "$CURRENT_RUN: $name exited with code $rc"; }
+}
+
+# await_exit NAME TIMEOUT_S [CODES]: the process ends by itself within TIMEOUT_S, with an exit
+# code in CODES (default "0").
+await_exit() {
+  local name=$1 pid=${PID_OF[$1]} rc=0 i codes=" ${3:-0} "
+  for i in $(seq $(($2 * 10))); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$pid" 2>/dev/null && { tail -n 20 "$WORK/$CURRENT_RUN/$name.log" >&2; fail "$CURRENT_RUN: $name did not end within $2 s"; }
+  wait "$pid" || rc=$?
+  unset "PID_OF[$name]"
+  [[ "$codes" == *" $rc "* ]] || { tail -n 20 "$WORK/$CURRENT_RUN/$name.log" >&2; fail "$CURRENT_RUN: $name exited with code $rc"; }
+}
+
+# await_log RUN NAME TEXT TIMEOUT_S: TEXT appears in the service's log (start-up only).
+await_log() {
+  local i
+  for i in $(seq $(($4 * 10))); do grep -q -- "$3" "$WORK/$1/$2.log" && return 0; sleep 0.1; done
+  tail -n 20 "$WORK/$1/$2.log" >&2
+  fail "$1: $2 did not log \"$3\" within $4 s"
+}
+
+# The configs a lab file lists, by process name: the test starts exactly these.
+config_of() {
+  local lab=$1 name=$2 rel
+  rel=$(grep -E "name: \"$name\"" -A3 "$lab" | grep -oE 'config: "[^"]+"' | head -1 | cut -d'"' -f2)
+  [ -n "$rel" ] || fail "$lab lists no process \"$name\""
+  echo "$(dirname "$lab")/$rel"
+}
+
+CURRENT_RUN=""
+
+# ---- the Chen A/B lab -------------------------------------------------------------------------
+
+CHEN_LAB="$SRC/deploy/lab/chen-ab.textproto"
+
+# chen_run RUN PLANT_HOST EST_HOST MONITOR_HOST SECONDS [HOOK]: the lab for SECONDS of wall time
+# after the plant started; HOOK (a function) runs in the meantime, from the plant's start.
+chen_run() {
+  local run=$1 hp=$2 he=$3 hm=$4 secs=$5 hook=${6:-} t0
+  CURRENT_RUN=$run
+  mkdir -p "$WORK/$run/monitor"
+  start "$run" monitor "$hm" derivlab-monitor --config "$(config_of "$CHEN_LAB" monitor)" --out "$WORK/$run/monitor"
+  start "$run" est-m1 "$he" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m1)"
+  start "$run" est-m2 "$he" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m2)"
+  await_log "$run" monitor "monitoring" 30
+  await_log "$run" est-m1 "waiting for measurements" 30
+  await_log "$run" est-m2 "waiting for measurements" 30
+  sleep 1  # the lab file's start_delay_s: the readers match before the first sample
+  start "$run" plant "$hp" derivlab-plant --config "$(config_of "$CHEN_LAB" plant)"
+  t0=$SECONDS
+  await_log "$run" est-m1 "first measurement" 30
+  await_log "$run" est-m2 "first measurement" 30
+  if [ -n "$hook" ]; then "$hook"; fi
+  sleep $((secs - (SECONDS - t0) > 0 ? secs - (SECONDS - t0) : 0))
+  finish plant
+  sleep 0.5  # what is still on its way
+  finish est-m1
+  finish est-m2
+  finish monitor
+  [ -s "$WORK/$run/monitor/report.json" ] || fail "$run: the monitor wrote no report.json"
+  say "$run: done ($(ls "$WORK/$run" | tr '\n' ' '))"
+}
+
+# The link trouble starts once the lab runs: every estimator's first estimate reached the
+# monitor (before that, discovery itself would be under test, and a volatile sample written
+# before its reader matched is not lost but never owed).
+await_estimates() {
+  await_log "$CURRENT_RUN" monitor "new variant m1" 30
+  await_log "$CURRENT_RUN" monitor "new variant m2" 30
+}
+
+LOSS=""
+loss_h2() {
+  await_estimates
+  say "$CURRENT_RUN: dropping $LOSS of h2's packets (in and out) from now on"
+  drop_on h2 -m statistic --mode random --probability "$LOSS"
+}
+
+partition_h2() {
+  await_estimates
+  sleep 2
+  say "$CURRENT_RUN: partition: every packet of h2 dropped for 2 s"
+  drop_on h2
+  sleep 2
+  say "$CURRENT_RUN: partition over ($(dropped_packets h2) packets dropped)"
+  undrop h2
+}
+
+chen_case() {
+  chen_run loopback lo lo lo 6
+  make_hosts 3
+  chen_run hosts h1 h2 h3 6
+  "$PY" "$CHECK" chen "$WORK/loopback" "$WORK/hosts" || fail "hosts vs loopback"
+  for LOSS in 0.05 0.20; do
+    chen_run "loss-$LOSS" h1 h2 h3 6 loss_h2
+    say "loss-$LOSS: $(dropped_packets h2) packets of h2 dropped"
+    undrop h2
+    "$PY" "$CHECK" chen-loss "$WORK/loopback" "$WORK/loss-$LOSS" || fail "loss $LOSS vs loopback"
+  done
+  chen_run partition h1 h2 h3 10 partition_h2
+  "$PY" "$CHECK" chen-partition "$WORK/partition" || fail "partition"
+}
+
+# ---- the lockstep pendulum lab ----------------------------------------------------------------
+
+PEND_LAB="$SRC/deploy/lab/pendulum-lockstep.textproto"
+
+# pendulum_run RUN PLANT_HOST EST_HOST CONTROL_HOST MONITOR_HOST [HOOK]: one experiment, from
+# the plant's first step to the controller's MODE_STOP; `derivlab lab events` records the
+# experiment's events on the monitor's host.
+pendulum_run() {
+  local run=$1 hp=$2 he=$3 hc=$4 hm=$5 hook=${6:-} t0 name
+  CURRENT_RUN=$run
+  mkdir -p "$WORK/$run/monitor"
+  start "$run" events "$hm" derivlab lab events --until-ended plant,diagnosis,controller --timeout 600 --json
+  start "$run" monitor "$hm" derivlab-monitor --config "$(config_of "$PEND_LAB" monitor)" --out "$WORK/$run/monitor"
+  for name in est est-backup; do
+    start "$run" "$name" "$he" derivlab-estimator --config "$(config_of "$PEND_LAB" "$name")"
+  done
+  start "$run" diagnosis "$hc" derivlab-diagnosis --config "$(config_of "$PEND_LAB" diagnosis)"
+  start "$run" controller "$hc" derivlab-controller --config "$(config_of "$PEND_LAB" controller)"
+  await_log "$run" monitor "monitoring" 30
+  sleep 2  # the lab file's start_delay_s; the plant also waits for every reader itself
+  start "$run" plant "$hp" derivlab-plant --config "$(config_of "$PEND_LAB" plant)"
+  t0=$SECONDS
+  if [ -n "$hook" ]; then "$hook"; fi
+  if [ -n "$LIFT_AT" ]; then
+    # The loss covers the side-step, the diagnosis and the swing-up (the stabilisation adds
+    # only length: every lost packet costs the lockstep loop a retransmission).
+    await_log "$run" controller "$LIFT_AT" 600
+    say "$run: loss lifted at \"$LIFT_AT\" ($(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped)"
+    undrop "$LOSS_HOST"
+  fi
+  # A lockstep plant ends with 0 or 4 (its controller ended the experiment).
+  await_exit plant 600 "0 4"
+  await_exit controller 60
+  await_exit diagnosis 60
+  await_exit events 30
+  finish est
+  finish est-backup
+  finish monitor
+  [ -s "$WORK/$run/monitor/report.json" ] || fail "$run: the monitor wrote no report.json"
+  say "$run: done, the experiment took $((SECONDS - t0)) s"
+}
+
+LOSS_HOST=""
+LIFT_AT=""
+loss_on() {
+  await_log "$CURRENT_RUN" monitor "new variant vel-x" 60
+  say "$CURRENT_RUN: dropping $LOSS of $LOSS_HOST's packets (in and out) from now on"
+  drop_on "$LOSS_HOST" -m statistic --mode random --probability "$LOSS"
+}
+
+pendulum_case() {
+  pendulum_run loopback lo lo lo lo
+  make_hosts 4
+  pendulum_run hosts h1 h2 h3 h4
+  "$PY" "$CHECK" pendulum "$WORK/loopback" "$WORK/hosts" || fail "hosts vs loopback"
+  # Loss on the estimators' host: the measurements in and the estimates out, in the control
+  # loop. DERIVLAB_NETNS_PENDULUM_LOSS="HOST:P ..." runs other cases (each as long as the loss
+  # makes it: at 20 % on h2 several minutes); DERIVLAB_NETNS_LIFT_AT="" keeps the loss to the end.
+  local spec
+  LIFT_AT=${DERIVLAB_NETNS_LIFT_AT-"stabilise (LQR)"}
+  for spec in ${DERIVLAB_NETNS_PENDULUM_LOSS:-h2:0.05}; do
+    LOSS_HOST=${spec%%:*} LOSS=${spec#*:}
+    pendulum_run "loss-$LOSS_HOST-$LOSS" h1 h2 h3 h4 loss_on
+    say "loss-$LOSS_HOST-$LOSS: $(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped"
+    undrop "$LOSS_HOST"
+    "$PY" "$CHECK" pendulum "$WORK/loopback" "$WORK/loss-$LOSS_HOST-$LOSS" || fail "loss $LOSS on $LOSS_HOST vs loopback"
+  done
+}
+
+require_netns
+remove_stale
+case "$CASE" in
+  chen) chen_case ;;
+  pendulum) pendulum_case ;;
+  *) fail "unknown case \"$CASE\" (chen or pendulum)" ;;
+esac
+say "PASS"
