@@ -4,7 +4,7 @@
 # (iptables statistic) and, for Chen, a 2 s partition. Needs root and `ip netns` (fails, with the
 # reason, without them). The loopback reference runs use DDS domains 160 (chen) and 161
 # (pendulum); inside the namespaces nothing else can hear them. Measured on the 2-core
-# development machine at load ~2: chen about 60 s, pendulum about TODO s.
+# development machine at load ~2: chen about 60 s, pendulum 3-6 min (it is also labelled long).
 foreach(case chen pendulum)
   add_test(NAME netns.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_lab_test.sh ${case})
 endforeach()
@@ -15,3 +15,4 @@ set_tests_properties(netns.pendulum PROPERTIES ENVIRONMENT
 # One at a time: each runs a real-time lab whose figures suffer from a second one beside it.
 set_tests_properties(netns.chen netns.pendulum PROPERTIES
   TIMEOUT 900 LABELS "netns;multiprocess" RESOURCE_LOCK derivlab_netns)
+set_tests_properties(netns.pendulum PROPERTIES LABELS "netns;multiprocess;long")

@@ -7,6 +7,8 @@ the variant, the field and both values when a check fails.
   netns_check.py chen-loss REF_DIR RUN_DIR       the same, under packet loss (losses counted)
   netns_check.py chen-partition RUN_DIR          liveliness lost and regained, estimates resumed
   netns_check.py pendulum REF_DIR RUN_DIR        lockstep: the same results bit for bit
+  netns_check.py pendulum-loss REF_DIR RUN_DIR   the same, unless the loss made an estimate later
+                                                 than the controller's deadline (backup switch)
 
 A *_DIR holds monitor/report.json and monitor/aligned.csv (and events.log, `derivlab lab events --json`, for the pendulum).
 """
@@ -150,9 +152,14 @@ def chen_partition(run_dir):
               f"{s['liveliness_regained']}; samples in {s['samples_in']}, lost {s['samples_lost']}")
         check(s["liveliness_lost"] >= 1, f"{name}: the partition was not seen (liveliness_lost 0)")
         check(s["liveliness_regained"] >= 1, f"{name}: the plant's writer never came back")
-    er = run["estimate_reader"]
-    print(f"  monitor estimate reader: {er}")
-    check(er["liveliness_lost"] >= 1, "monitor: no liveliness loss of the estimators' writers")
+    # The monitor's own health: its readers lost the writers across the link and got them back
+    # (a run that only ends loses them too, but regains none).
+    m = services.get("monitor")
+    if check(m is not None, "no health of the monitor in the report"):
+        print(f"  monitor: liveliness of writers lost {m['liveliness_lost']}, regained {m['liveliness_regained']}; "
+              f"estimate reader {run['estimate_reader']}")
+        check(m["liveliness_lost"] >= 1 and m["liveliness_regained"] >= 1,
+              f"monitor: liveliness lost {m['liveliness_lost']}, regained {m['liveliness_regained']}: the partition was not seen")
     rows = aligned(run_dir)
     last = max(rows)
     for v in run["variants"]:
@@ -189,8 +196,31 @@ def result_events(d):
     return sorted(es, key=lambda e: (e["source"], e["seq"]))
 
 
-def pendulum(ref_dir, run_dir):
+def pendulum_switched(ref_dir, run_dir, ref, run):
+    """The controller switched to its backup variants: a primary estimate came later than its
+    estimate_deadline_s of wall time, a policy the lockstep loop does not pace. From the switch
+    on the run is another experiment; what must still hold: nothing lost, the same fault
+    decision, the experiment carried through."""
+    ea, eb = result_events(ref_dir), result_events(run_dir)
+    switch = next(e for e in eb if e["kind"] == "backup_switch")
+    print(f"  NOTE: the controller switched to its backup variants ({switch}): an estimate was later "
+          "than its wall-clock deadline; the results after the switch are not compared")
+    for vid, b in variants(run).items():
+        check(b["sequence_gaps"] == 0 and b["source_gaps"] == 0 and b["received"] == variants(ref)[vid]["received"],
+              f"{vid}: received {b['received']}, gaps {b['sequence_gaps']}/{b['source_gaps']}")
+    diag = lambda es: [e for e in es if e["source"] == "diagnosis"]
+    check(diag(ea) == diag(eb), f"diagnosis events {diag(eb)} vs loopback {diag(ea)}")
+    ends = {(e["source"], e["kind"], e["code"]) for e in eb if e["kind"] == "ended"}
+    check(("controller", "ended", 0) in ends and ("plant", "ended", 0) in ends,
+          f"the experiment did not end normally: {ends}")
+
+
+def pendulum(ref_dir, run_dir, lossy):
     ref, run = report(ref_dir), report(run_dir)
+    switched = lambda d: any(e["kind"] == "backup_switch" for e in result_events(d))
+    if lossy and switched(run_dir) and not switched(ref_dir):
+        pendulum_switched(ref_dir, run_dir, ref, run)
+        return
     rv, nv = variants(ref), variants(run)
     check(set(rv) == set(nv), f"variants {sorted(nv)} instead of {sorted(rv)}")
     same = 0
@@ -221,7 +251,9 @@ def main(argv):
     elif mode == "chen-partition":
         chen_partition(argv[2])
     elif mode == "pendulum":
-        pendulum(argv[2], argv[3])
+        pendulum(argv[2], argv[3], lossy=False)
+    elif mode == "pendulum-loss":
+        pendulum(argv[2], argv[3], lossy=True)
     else:
         sys.exit(f"netns_check.py: unknown mode {mode!r}")
     for f in failures:

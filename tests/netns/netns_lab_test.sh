@@ -288,8 +288,8 @@ pendulum_run() {
     undrop "$LOSS_HOST"
   fi
   # A lockstep plant ends with 0 or 4 (its controller ended the experiment).
-  await_exit plant 600 "0 4"
-  await_exit controller 60
+  await_exit plant 600 "${PLANT_CODES:-0 4}"
+  await_exit controller 60 "${CONTROLLER_CODES:-0}"
   await_exit diagnosis 60
   await_exit events 30
   finish est
@@ -322,8 +322,28 @@ pendulum_case() {
     pendulum_run "loss-$LOSS_HOST-$LOSS" h1 h2 h3 h4 loss_on
     say "loss-$LOSS_HOST-$LOSS: $(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped"
     undrop "$LOSS_HOST"
-    "$PY" "$CHECK" pendulum "$WORK/loopback" "$WORK/loss-$LOSS_HOST-$LOSS" || fail "loss $LOSS on $LOSS_HOST vs loopback"
+    "$PY" "$CHECK" pendulum-loss "$WORK/loopback" "$WORK/loss-$LOSS_HOST-$LOSS" || fail "loss $LOSS on $LOSS_HOST vs loopback"
   done
+}
+
+# What the controller does when its estimators' host is cut off for 2 s in the middle of the
+# stabilisation (by hand: `netns_lab_test.sh pendulum-partition`; it prints the events).
+partition_h2_stabilising() {
+  await_log "$CURRENT_RUN" controller "stabilise (LQR)" 600
+  sleep 1
+  say "$CURRENT_RUN: partition: every packet of h2 dropped for 2 s"
+  drop_on h2
+  sleep 2
+  say "$CURRENT_RUN: partition over ($(dropped_packets h2) packets dropped)"
+  undrop h2
+}
+
+pendulum_partition_case() {
+  make_hosts 4
+  PLANT_CODES="0 1 4 5 6" CONTROLLER_CODES="0 1 4 5 6"
+  pendulum_run partition h1 h2 h3 h4 partition_h2_stabilising
+  grep -h '^{' "$WORK/partition/events.log" | grep -v '"source":"monitor"' || true
+  grep -hE "backup|safe|switch|late|lost" "$WORK/partition/controller.log" | grep -v "deadline missed" | head -20 || true
 }
 
 require_netns
@@ -331,6 +351,7 @@ remove_stale
 case "$CASE" in
   chen) chen_case ;;
   pendulum) pendulum_case ;;
+  pendulum-partition) pendulum_partition_case ;;
   *) fail "unknown case \"$CASE\" (chen or pendulum)" ;;
 esac
 say "PASS"
