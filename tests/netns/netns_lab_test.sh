@@ -13,6 +13,8 @@
 #                                plant on h1, estimators on h2, diagnosis and controller on h3,
 #                                monitor and `derivlab lab events` on h4; loopback vs hosts vs
 #                                5 % loss on h2 until the stabilisation: the same results bit for bit
+#   netns_lab_test.sh pendulum-partition   (by hand) h2 cut off for 2 s while the pole is balanced:
+#                                the controller's backup switch and safe stop
 #
 # Needs root and `ip netns`; without them it fails (exit 1) and says why. Environment:
 # DERIVLAB_BIN_DIR (the built executables), DERIVLAB_NETNS_DOMAIN (DDS domain of the loopback
@@ -291,7 +293,8 @@ pendulum_run() {
   await_exit plant 600 "${PLANT_CODES:-0 4}"
   await_exit controller 60 "${CONTROLLER_CODES:-0}"
   await_exit diagnosis 60
-  await_exit events 30
+  # `lab events --until-ended` exits 1 when one of them did not end with 0.
+  await_exit events 30 "${EVENTS_CODES:-0}"
   finish est
   finish est-backup
   finish monitor
@@ -340,10 +343,13 @@ partition_h2_stabilising() {
 
 pendulum_partition_case() {
   make_hosts 4
-  PLANT_CODES="0 1 4 5 6" CONTROLLER_CODES="0 1 4 5 6"
+  PLANT_CODES="0 4" CONTROLLER_CODES="0 1" EVENTS_CODES="0 1"
   pendulum_run partition h1 h2 h3 h4 partition_h2_stabilising
-  grep -h '^{' "$WORK/partition/events.log" | grep -v '"source":"monitor"' || true
-  grep -hE "backup|safe|switch|late|lost" "$WORK/partition/controller.log" | grep -v "deadline missed" | head -20 || true
+  grep -h '^{' "$WORK/partition/events.log" || true
+  # Seen: the backup switch 0.5 s into the partition (the primary's deadline), the safe stop
+  # 1 s in (the backup is on the same host), the plant carried on to the controller's MODE_STOP.
+  grep -q '"kind":"backup_switch"' "$WORK/partition/events.log" || fail "partition: no backup switch"
+  grep -q '"kind":"safe_stop"' "$WORK/partition/events.log" || fail "partition: no safe stop"
 }
 
 require_netns
