@@ -4,7 +4,7 @@
 # (iptables statistic) and, for Chen, a 2 s partition. Needs root and `ip netns` (fails, with the
 # reason, without them). The loopback reference runs use DDS domains 160 (chen) and 161
 # (pendulum); inside the namespaces nothing else can hear them. Measured on the 2-core
-# development machine at load ~2: chen about 60 s, pendulum 3-6 min (it is also labelled long).
+# development machine (load 2-11): chen 60-70 s, pendulum 2.5-6 min (it is also labelled long).
 foreach(case chen pendulum)
   add_test(NAME netns.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_lab_test.sh ${case})
 endforeach()

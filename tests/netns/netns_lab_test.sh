@@ -323,7 +323,7 @@ pendulum_case() {
   for spec in ${DERIVLAB_NETNS_PENDULUM_LOSS:-h2:0.05}; do
     LOSS_HOST=${spec%%:*} LOSS=${spec#*:}
     pendulum_run "loss-$LOSS_HOST-$LOSS" h1 h2 h3 h4 loss_on
-    say "loss-$LOSS_HOST-$LOSS: $(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped"
+    [ -n "$LIFT_AT" ] || say "loss-$LOSS_HOST-$LOSS: $(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped"
     undrop "$LOSS_HOST"
     "$PY" "$CHECK" pendulum-loss "$WORK/loopback" "$WORK/loss-$LOSS_HOST-$LOSS" || fail "loss $LOSS on $LOSS_HOST vs loopback"
   done
