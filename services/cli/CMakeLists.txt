@@ -17,7 +17,7 @@ if(TARGET derivlab_mcap)
   target_link_libraries(derivlab PRIVATE derivlab::mcap)
 endif()
 if(DERIVLAB_LAB)
-  target_link_libraries(derivlab PRIVATE derivlab::lab derivlab::msg)
+  target_link_libraries(derivlab PRIVATE derivlab::lab derivlab::msg derivlab::security)
 endif()
 if(TARGET derivlab_mcap)
   target_compile_definitions(derivlab PRIVATE DERIVLAB_HAVE_MCAP=1)  # estimate reads recordings

@@ -11,9 +11,11 @@
 #include "cli_lab.h"
 #include "command.h"
 #include "derivlab/config/textproto.h"
+#include "derivlab/dds/security_files.h"
 #include "derivlab/lab/launcher.h"
 #include "derivlab/lab/variant_control.h"
 #include "derivlab/process/environment.h"
+#include "derivlab/security/security.h"
 
 namespace derivlab::cli {
 namespace {
@@ -51,7 +53,43 @@ struct UpArgs {
   std::optional<double> duration_s;
   std::string out;
   std::string record;
+  std::string security;
 };
+
+/// With `lab up --security DIR` every process runs with the identity of its role
+/// (security::RoleOfExecutable) and the launcher with "launcher"; each identity's files are
+/// checked before anything starts. Throws UsageError naming the process or the file.
+void SecureProcess(process::ProcessSpec& p, const std::filesystem::path& dir, const std::string& base_uri) {
+  const std::string role = security::RoleOfExecutable(p.executable);
+  if (role.empty()) {
+    throw UsageError("--security " + dir.string() + ": process \"" + p.name + "\" (" + p.executable +
+                     ") is none of the lab's services, so it has no identity");
+  }
+  try {
+    dds::CheckSecurityIdentity(dir / role);
+  } catch (const dds::SecurityFileError& e) {
+    throw UsageError(std::string("--security: ") + e.what());
+  }
+  for (std::string& kv : security::EnvironmentFor(dir, role, base_uri)) p.env.push_back(std::move(kv));
+}
+
+/// The Cyclone profile this process and its children start from, before any security fragment.
+std::string BaseDdsUri() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  return (uri != nullptr && *uri != '\0') ? std::string(uri) : process::DefaultDdsUri();
+}
+
+/// `--security DIR --identity NAME`: this process joins the domain as NAME. Throws UsageError.
+void UseIdentity(const std::string& dir, const std::string& identity) {
+  if (dir.empty()) return;
+  const std::filesystem::path d = std::filesystem::absolute(dir).lexically_normal();
+  try {
+    dds::CheckSecurityIdentity(d / identity);
+  } catch (const dds::SecurityFileError& e) {
+    throw UsageError("--security " + dir + " --identity " + identity + ": " + e.what());
+  }
+  security::UseIdentity(d, identity);
+}
 
 void RunUp(const UpArgs& a) {
   if (a.duration_s && !(*a.duration_s > 0))
@@ -62,6 +100,14 @@ void RunUp(const UpArgs& a) {
   } catch (const config::ConfigError& e) {
     throw UsageError(e.what());
   }
+  const std::string base_uri = BaseDdsUri();
+  const std::filesystem::path security_dir =
+      a.security.empty() ? std::filesystem::path() : std::filesystem::absolute(a.security).lexically_normal();
+  if (!a.security.empty()) {
+    for (auto& p : plan.processes) SecureProcess(p, security_dir, base_uri);
+    UseIdentity(a.security, "launcher");
+    std::cout << "DDS Security on: identities from " << security_dir.string() << '\n';
+  }
   lab::LaunchOptions o;
   o.duration_s = a.duration_s;
   o.out_dir = a.out;
@@ -71,6 +117,7 @@ void RunUp(const UpArgs& a) {
   if (!a.record.empty()) {
     try {
       o.companion = lab::RecorderProcess(a.record, process::SelfDir());
+      if (!a.security.empty()) SecureProcess(*o.companion, security_dir, base_uri);
     } catch (const config::ConfigError& e) {
       throw UsageError(e.what());
     }
@@ -91,6 +138,8 @@ struct VariantArgs {
   std::optional<int> deriv, order;
   std::optional<double> window_s;
   double timeout_s = 10.0;
+  std::string security;
+  std::string identity = "operator";
 };
 
 void RunVariant(VariantArgs& a) {
@@ -104,6 +153,7 @@ void RunVariant(VariantArgs& a) {
     throw UsageError(InFlags(e.what()));
   }
   process::EnsureLoopbackDds();
+  UseIdentity(a.security, a.identity);
   lab::VariantReply reply;
   try {
     reply = lab::SendVariantRequest(a.request, a.timeout_s);
@@ -141,6 +191,9 @@ void AddVariantFlags(CLI::App* sub, const std::shared_ptr<VariantArgs>& a, bool 
   }
   sub->add_option("--timeout", a->timeout_s, "seconds to wait for the lab's estimators and the effect")
       ->capture_default_str();
+  sub->add_option("--security", a->security,
+                  "DDS Security folder (derivlab security init DIR): act with an identity of it");
+  sub->add_option("--identity", a->identity, "identity in --security to act as")->capture_default_str();
   sub->footer("Acts on the lab on DDS domain $DERIVLAB_DOMAIN (default 0).");
 }
 
@@ -160,6 +213,9 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->add_option("--record", up->record,
                   "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
                   "before the lab's processes and stopped after them)");
+  sub->add_option("--security", up->security,
+                  "run every process with DDS Security, each with its role's identity from this "
+                  "folder (derivlab security init DIR)");
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();

@@ -1,5 +1,6 @@
 #include "derivlab/dds/entity.h"
 
+#include "derivlab/dds/security_files.h"
 #include "derivlab/process/environment.h"
 
 #include <cmath>
@@ -44,6 +45,21 @@ Entity MakeDomain(dds_domainid_t domain, const std::string& overlay) {
   const std::string config = (uri != nullptr && *uri != '\0') ? std::string(uri) + "," + overlay : overlay;
   return Entity(dds_create_domain(domain, config.c_str()), "dds_create_domain");
 }
+
+// With a DDS Security identity (DERIVLAB_SECURITY_IDENTITY) its files are checked first, so a
+// missing, unsigned or expired file is named instead of Cyclone's bare refusal.
+Entity CreateParticipant(dds_domainid_t domain) {
+  const auto identity = SecurityIdentityFromEnv();
+  if (identity) CheckSecurityIdentity(*identity);
+  const dds_entity_t p = dds_create_participant(domain, nullptr, nullptr);
+  if (p < 0 && identity) {
+    throw DdsError(p, "dds_create_participant with the DDS Security identity " + identity->string() +
+                          " (refused: is cert.pem signed by ca/identity_ca.pem, are the .p7s files "
+                          "signed by ca/permissions_ca.pem, does governance cover the domain? "
+                          "Cyclone's log has the details)");
+  }
+  return Entity(p, "dds_create_participant");
+}
 }  // namespace
 
 Participant::Participant() : Participant(process::DomainFromEnv()) {}
@@ -51,7 +67,7 @@ Participant::Participant() : Participant(process::DomainFromEnv()) {}
 Participant::Participant(dds_domainid_t domain, const std::string& config_overlay)
     : domain_(domain),
       domain_entity_(MakeDomain(domain, config_overlay)),
-      entity_(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant") {}
+      entity_(CreateParticipant(domain)) {}
 
 GuardCondition::GuardCondition(const Participant& participant)
     : entity_(dds_create_guardcondition(participant.get()), "dds_create_guardcondition") {}

@@ -1,0 +1,213 @@
+// DDS Security end to end: the folder `derivlab security init` makes, a secured Chen A/B lab,
+// participants without credentials or with read-only permissions, expired and unsigned
+// permissions. Real processes on loopback DDS.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "derivlab/dds/entity.h"
+#include "derivlab/dds/qos.h"
+#include "derivlab/dds/security_files.h"
+#include "derivlab/dds/topic.h"
+#include "derivlab/mcap/reader.h"
+#include "derivlab/msg/topics.h"
+#include "derivlab/security/security.h"
+#include "lab_harness.h"
+
+namespace derivlab {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string BaseUri() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  return uri ? uri : "";
+}
+
+/// A security folder of this test's own (ctest runs the tests of this file in parallel).
+const fs::path& SecurityDir() {
+  static const fs::path dir = [] {
+    const fs::path scratch =
+        labtest::ScratchDir(std::string("security-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const fs::path d = scratch / "sec";
+    auto [code, out] = labtest::RunToEnd({labtest::Bin("derivlab"), "security", "init", d.string()}, 120,
+                                         scratch / "init.log");
+    EXPECT_EQ(code, 0) << out;
+    return d;
+  }();
+  return dir;
+}
+
+/// argv that runs `argv` as `identity` of `dir` (through env(1)).
+std::vector<std::string> As(const fs::path& dir, const std::string& identity, std::vector<std::string> argv) {
+  std::vector<std::string> full = {"/usr/bin/env"};
+  for (auto& kv : security::EnvironmentFor(dir, identity, BaseUri())) full.push_back(kv);
+  full.insert(full.end(), argv.begin(), argv.end());
+  return full;
+}
+
+std::map<std::string, std::uint64_t> Counts(const fs::path& file) {
+  const mcap::Recording r = mcap::ReadFile(file);
+  std::map<std::string, std::uint64_t> c;
+  for (const auto& m : r.messages) {
+    if (const auto* ch = r.ChannelOf(m)) ++c[ch->topic];
+  }
+  return c;
+}
+
+const nlohmann::json* Variant(const nlohmann::json& report, const std::string& id) {
+  for (const auto& v : report.at("variants"))
+    if (v.at("id") == id) return &v;
+  return nullptr;
+}
+
+TEST(SecurityInit, MakesDocumentsThatOpensslVerifiesAndTheCommittedProfile) {
+  const fs::path& dir = SecurityDir();
+  const fs::path log = labtest::ScratchDir("security-init") / "verify.log";
+  for (const std::string id : {"plant", "estimator", "monitor", "operator", "observer"}) {
+    auto [c1, o1] = labtest::RunToEnd({"/usr/bin/openssl", "verify", "-CAfile", (dir / "ca/identity_ca.pem").string(),
+                                       (dir / id / "cert.pem").string()}, 60, log);
+    EXPECT_EQ(c1, 0) << id << ": " << o1;
+    auto [c2, o2] = labtest::RunToEnd({"/usr/bin/openssl", "smime", "-verify", "-in", (dir / id / "permissions.p7s").string(),
+                                       "-CAfile", (dir / "ca/permissions_ca.pem").string(), "-out", "/dev/null"},
+                                      60, log);
+    EXPECT_EQ(c2, 0) << id << ": " << o2;
+    EXPECT_NO_THROW(dds::CheckSecurityIdentity(dir / id)) << id;
+  }
+  auto [c3, o3] = labtest::RunToEnd({"/usr/bin/openssl", "smime", "-verify", "-in", (dir / "governance.p7s").string(),
+                                     "-CAfile", (dir / "ca/permissions_ca.pem").string(), "-out", "/dev/null"},
+                                    60, log);
+  EXPECT_EQ(c3, 0) << o3;
+  // The subject the permissions grant is the certificate's own (most specific first).
+  auto [c4, o4] = labtest::RunToEnd({"/usr/bin/openssl", "x509", "-noout", "-subject", "-nameopt", "RFC2253", "-in",
+                                     (dir / "controller/cert.pem").string()}, 60, log);
+  EXPECT_EQ(c4, 0);
+  EXPECT_NE(o4.find("CN=controller,O=derivlab"), std::string::npos) << o4;
+  EXPECT_NE(Slurp(dir / "controller/permissions.xml").find("<subject_name>CN=controller,O=derivlab</subject_name>"),
+            std::string::npos);
+  // Only the operator role may write estimator control, only the controller commands.
+  EXPECT_NE(Slurp(dir / "operator/permissions.xml").find("<topic>derivlab/estimator_control</topic>"), std::string::npos);
+  EXPECT_EQ(Slurp(dir / "monitor/permissions.xml").find("<topic>derivlab/estimator_control</topic>"), std::string::npos);
+  EXPECT_EQ(Slurp(dir / "observer/permissions.xml").find("<publish>"), std::string::npos);
+  // The committed compose/deployment profile is the one init writes.
+  EXPECT_EQ(Slurp(DERIVLAB_SOURCE_DIR "/deploy/cyclonedds/lab-secure.xml"), Slurp(dir / "cyclonedds-secure.xml"));
+  // A second init into the same folder refuses to overwrite it.
+  auto [c5, o5] = labtest::RunToEnd({labtest::Bin("derivlab"), "security", "init", dir.string()}, 60, log);
+  EXPECT_NE(c5, 0);
+  EXPECT_NE(o5.find(dir.string() + ": exists and is not empty"), std::string::npos) << o5;
+}
+
+TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
+  labtest::UseDomain(201);
+  const fs::path& sec = SecurityDir();
+  const fs::path dir = labtest::ScratchDir("secure-lab");
+  labtest::Process lab({labtest::Bin("derivlab"), "lab", "up", DERIVLAB_SOURCE_DIR "/deploy/lab/chen-ab.textproto",
+                        "--duration", "14", "--out", (dir / "out").string(), "--security", sec.string()},
+                       dir / "lab.log");
+  // Two recorders beside it: one with no credentials, one with the recorder's identity.
+  const auto rec_cfg = [&](const std::string& name) {
+    return labtest::WriteFile(dir, name + ".textproto", "name: \"" + name + "\"\nduration_s: 8\n").string();
+  };
+  labtest::Process stranger({labtest::Bin("derivlab-recorder"), "--config", rec_cfg("stranger"), "--out",
+                             (dir / "stranger.mcap").string()},
+                            dir / "stranger.log");
+  labtest::Process member(As(sec, "recorder", {labtest::Bin("derivlab-recorder"), "--config", rec_cfg("member"),
+                                                "--out", (dir / "member.mcap").string()}),
+                          dir / "member.log");
+  // Without credentials and with a read-only identity, a variant change is not accepted.
+  auto [c1, o1] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
+                                     "--timeout", "6"}, 60, dir / "set-none.log");
+  EXPECT_NE(c1, 0) << o1;
+  auto [c2, o2] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
+                                     "--timeout", "6", "--security", sec.string(), "--identity", "observer"},
+                                    60, dir / "set-observer.log");
+  EXPECT_NE(c2, 0) << o2;
+  // The operator's is.
+  auto [c3, o3] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m2", "--order", "3",
+                                     "--timeout", "30", "--security", sec.string(), "--identity", "operator"},
+                                    90, dir / "set-operator.log");
+  EXPECT_EQ(c3, 0) << o3;
+
+  ASSERT_TRUE(stranger.Wait(120)) << stranger.Log();
+  ASSERT_TRUE(member.Wait(120)) << member.Log();
+  ASSERT_TRUE(lab.Wait(240)) << lab.Log();
+  ASSERT_EQ(lab.exit_code(), 0) << lab.Log();
+
+  const auto report = nlohmann::json::parse(Slurp(dir / "out/report.json"));
+  const auto* m1 = Variant(report, "m1");
+  const auto* m2 = Variant(report, "m2");
+  ASSERT_TRUE(m1 && m2) << report.dump();
+  EXPECT_GT(m1->at("received").get<int>(), 0);
+  EXPECT_EQ(m1->at("order").get<int>(), 1) << "a change without operator credentials was applied";
+  EXPECT_EQ(m2->at("order").get<int>(), 3) << "the operator's change was not applied";
+
+  const auto outside = Counts(dir / "stranger.mcap");
+  const auto inside = Counts(dir / "member.mcap");
+  // (It does see the other participant without credentials: the refused set-variant's request.)
+  for (const char* topic : {"derivlab/measurement", "derivlab/ground_truth", "derivlab/estimate",
+                            "derivlab/estimator_control_reply", "derivlab/variant_summary"}) {
+    EXPECT_EQ(outside.count(topic) ? outside.at(topic) : 0u, 0u) << topic << " reached a participant without credentials";
+  }
+  EXPECT_GT(inside.count("derivlab/measurement") ? inside.at("derivlab/measurement") : 0u, 0u);
+  EXPECT_GT(inside.count("derivlab/estimate") ? inside.at("derivlab/estimate") : 0u, 0u);
+}
+
+TEST(SecureParticipant, ReadOnlyIdentityCannotCreateCommandOrControlWriters) {
+  const fs::path& sec = SecurityDir();
+  security::UseIdentity(sec, "observer");
+  dds::Participant p(202);
+  try {
+    dds::Writer<derivlab_msg_ControlCommand> w(p, dds::CommandQos(0.1));
+    ADD_FAILURE() << "a read-only identity created a control-command writer";
+  } catch (const dds::DdsError& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
+  }
+  try {
+    dds::Writer<derivlab_msg_EstimatorControl> w(p, dds::ControlQos());
+    ADD_FAILURE() << "a read-only identity created an estimator-control writer";
+  } catch (const dds::DdsError& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
+  }
+  // Reading is allowed.
+  EXPECT_NO_THROW(dds::Reader<derivlab_msg_Measurement> r(p, dds::SensorStreamQos(0.001)));
+}
+
+TEST(SecureService, ExpiredOrUnsignedPermissionsStopItAtStartNamingTheFile) {
+  const fs::path dir = labtest::ScratchDir("secure-bad");
+  const fs::path sec = dir / "sec";
+  fs::remove_all(sec);
+  fs::copy(SecurityDir(), sec, fs::copy_options::recursive);
+  const fs::path perm = sec / "plant" / "permissions.xml";
+  std::string xml = Slurp(perm);
+  xml = std::regex_replace(xml, std::regex("<not_after>[^<]*</not_after>"), "<not_after>2020-01-01T00:00:00</not_after>");
+  labtest::WriteFile(perm.parent_path(), "permissions.xml", xml);
+  auto [cs, os] = labtest::RunToEnd({labtest::Bin("derivlab"), "security", "sign", sec.string()}, 60, dir / "sign.log");
+  ASSERT_EQ(cs, 0) << os;
+  const std::vector<std::string> plant = {labtest::Bin("derivlab-plant"), "--config",
+                                          DERIVLAB_SOURCE_DIR "/deploy/config/plant-chen.textproto"};
+  auto [c1, o1] = labtest::RunToEnd(As(sec, "plant", plant), 60, dir / "expired.log");
+  EXPECT_NE(c1, 0) << o1;
+  EXPECT_NE(o1.find((sec / "plant/permissions.p7s").string() + ": expired: valid until 2020-01-01T00:00:00"),
+            std::string::npos) << o1;
+  // lab up checks every identity before it starts anything.
+  auto [c2, o2] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "up", DERIVLAB_SOURCE_DIR "/deploy/lab/chen-ab.textproto",
+                                     "--duration", "5", "--security", sec.string()}, 60, dir / "lab-expired.log");
+  EXPECT_EQ(c2, 2) << o2;
+  EXPECT_NE(o2.find("plant/permissions.p7s: expired"), std::string::npos) << o2;
+  // Unsigned: the plain XML where the signed document belongs.
+  fs::copy_file(perm, sec / "plant" / "permissions.p7s", fs::copy_options::overwrite_existing);
+  auto [c3, o3] = labtest::RunToEnd(As(sec, "plant", plant), 60, dir / "unsigned.log");
+  EXPECT_NE(c3, 0) << o3;
+  EXPECT_NE(o3.find((sec / "plant/permissions.p7s").string() + ": not signed"), std::string::npos) << o3;
+}
+
+}  // namespace
+}  // namespace derivlab
