@@ -145,6 +145,9 @@ Service::~Service() {
   if (signal_thread_.joinable()) signal_thread_.join();
   try {
     health_.state = derivlab_msg_SERVICE_STOPPING;
+    // The node that owns the watched readers and writers may be gone by now: their totals are
+    // the last ones read.
+    watched_valid_ = false;
     PublishHealth();
     derivlab_msg_ServiceHealth key{};
     msg::SetName(key.service, options_.name);
@@ -243,16 +246,28 @@ void Service::PublishHealth() {
   h.rejected_bad_time = health_.rejected_bad_time;
   h.rejected_out_of_range = health_.rejected_out_of_range;
   h.rejected_unknown_id = health_.rejected_unknown_id;
-  for (const auto* r : readers_) {
-    h.deadline_missed += r->deadline_missed;
-    h.liveliness_lost += r->liveliness_lost;
-    h.liveliness_regained += r->liveliness_regained();
-    h.samples_lost += r->samples_lost;
-    h.samples_rejected += r->samples_rejected;
+  if (watched_valid_) {
+    WatchedTotals& w = watched_;
+    w = WatchedTotals{};
+    for (const auto* r : readers_) {
+      w.deadline_missed += r->deadline_missed;
+      w.liveliness_lost += r->liveliness_lost;
+      w.liveliness_regained += r->liveliness_regained();
+      w.samples_lost += r->samples_lost;
+      w.samples_rejected += r->samples_rejected;
+    }
+    for (const auto* wr : writers_) w.deadline_missed_offered += wr->offered_deadline_missed;
+    if (main_reader_ != nullptr) w.matched_writers = main_reader_->matched;
+    if (main_writer_ != nullptr) w.matched_readers = main_writer_->matched;
   }
-  for (const auto* w : writers_) h.deadline_missed_offered += w->offered_deadline_missed;
-  if (main_reader_ != nullptr) h.matched_writers = main_reader_->matched;
-  if (main_writer_ != nullptr) h.matched_readers = main_writer_->matched;
+  h.deadline_missed = watched_.deadline_missed;
+  h.liveliness_lost = watched_.liveliness_lost;
+  h.liveliness_regained = watched_.liveliness_regained;
+  h.samples_lost = watched_.samples_lost;
+  h.samples_rejected = watched_.samples_rejected;
+  h.deadline_missed_offered = watched_.deadline_missed_offered;
+  h.matched_writers = watched_.matched_writers;
+  h.matched_readers = watched_.matched_readers;
   h.pub_time_ns = dds::WallTimeNs();
   health_writer_->Write(h);
   last_health_ = std::chrono::steady_clock::now();
@@ -294,7 +309,9 @@ bool Service::Run(dds::WaitSet& ws, double duration_s) {
   ws.AttachStop(stop_);
   if (health_.state == derivlab_msg_SERVICE_STARTING) health_.state = derivlab_msg_SERVICE_RUNNING;
   PublishHealth();
-  return ws.Run(duration_s, options_.health_period_s, [this] { PublishHealth(); });
+  const bool ended_by_duration = ws.Run(duration_s, options_.health_period_s, [this] { PublishHealth(); });
+  PublishHealth();  // the watched totals at the end, while the node that owns them still exists
+  return ended_by_duration;
 }
 
 double Service::uptime_s() const {

@@ -175,6 +175,14 @@ class Service {
   std::vector<const dds::StatusCounters*> writers_;
   const dds::StatusCounters* main_reader_ = nullptr;
   const dds::StatusCounters* main_writer_ = nullptr;
+  /// The watched readers' and writers' totals as last read (the destructor publishes these).
+  struct WatchedTotals {
+    std::uint64_t deadline_missed = 0, liveliness_lost = 0, liveliness_regained = 0,
+                  samples_lost = 0, samples_rejected = 0, deadline_missed_offered = 0;
+    std::uint32_t matched_writers = 0, matched_readers = 0;
+  };
+  WatchedTotals watched_;
+  bool watched_valid_ = true;  // false once the watched counters may be gone (destructor)
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_health_;
   std::atomic<std::int64_t> last_deadline_log_ns_{0};
