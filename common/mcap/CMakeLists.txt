@@ -21,7 +21,7 @@ else()
 endif()
 
 add_library(derivlab_mcap STATIC src/crc32.cpp src/bytes.cpp src/records.cpp src/sink.cpp
-            src/writer.cpp src/reader.cpp src/measurements.cpp)
+            src/writer.cpp src/reader.cpp src/measurements.cpp src/recorded_run.cpp)
 target_include_directories(derivlab_mcap PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(derivlab_mcap PUBLIC derivlab::version PRIVATE ${derivlab_zstd})

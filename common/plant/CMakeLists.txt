@@ -7,3 +7,9 @@ target_link_libraries(derivlab_plant PUBLIC derivlab::chen derivlab::config
                       derivlab::config_proto derivlab::pendulum
                       PRIVATE derivlab::analysis)
 add_library(derivlab::plant ALIAS derivlab_plant)
+# A derivlab MCAP recording as the recorded plant's log (needs derivlab::mcap, i.e. zstd).
+if(TARGET derivlab_mcap)
+  target_sources(derivlab_plant PRIVATE src/recorded_mcap.cpp)
+  target_link_libraries(derivlab_plant PRIVATE derivlab::mcap)
+  target_compile_definitions(derivlab_plant PRIVATE DERIVLAB_HAVE_MCAP=1)
+endif()

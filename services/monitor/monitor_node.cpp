@@ -91,6 +91,7 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
       health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
       control_(svc.participant(), dds::ControlQos()),
+      events_(svc.participant(), dds::EventQos()),
       summaries_(svc.participant(), dds::SummaryQos(),
                  dds::TopicTraits<derivlab_msg_VariantSummary>::kName, svc.LogEvents("summary writer")),
       deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
@@ -257,6 +258,25 @@ void MonitorNode::OnControl(const derivlab_msg_EstimatorControl& c) {
   }
 }
 
+void MonitorNode::OnEvent(const derivlab_msg_LabEvent& e) {
+  if (e.kind != derivlab_msg_EVENT_REFERENCE) return;
+  const std::string source(msg::GetName(e.source));
+  if (!settings_.source.empty() && source != settings_.source) return;
+  const std::string text(msg::GetName(e.text));
+  if (text.empty() || text == announced_reference_) return;
+  announced_reference_ = text;
+  if (settings_.reference.empty()) {
+    svc_.log().info("the ground truth of plant {} is a reference: {}, not the truth", source, text);
+  } else {
+    svc_.log().info("plant {} announces its ground truth as {}; the configured reference \"{}\" is kept",
+                    source, text, settings_.reference);
+  }
+}
+
+const std::string& MonitorNode::Reference() const {
+  return settings_.reference.empty() ? announced_reference_ : settings_.reference;
+}
+
 void MonitorNode::OnHealth(const derivlab_msg_ServiceHealth& h) {
   if (!svc_.Accept(msg::Validate(h), "health")) return;
   const std::string name(msg::GetName(h.service));
@@ -320,13 +340,13 @@ nlohmann::json MonitorNode::Extra() const {
                                {"samples_lost", rc.samples_lost.load()},
                                {"samples_rejected", rc.samples_rejected.load()}}},
           {"services", services}};
-  if (!settings_.reference.empty()) out["reference"] = settings_.reference;
+  if (!Reference().empty()) out["reference"] = Reference();
   return out;
 }
 
 std::string MonitorNode::Table(const std::vector<monitor::VariantSummary>& summaries) const {
   const std::string table = monitor::FormatTable(summaries);
-  return settings_.reference.empty() ? table : "reference: " + settings_.reference + ", not the truth\n" + table;
+  return Reference().empty() ? table : "reference: " + Reference() + ", not the truth\n" + table;
 }
 
 bool MonitorNode::WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries) {
@@ -438,6 +458,12 @@ int MonitorNode::Run() {
     std::lock_guard lock(mu_);
     control_.Take([this](const derivlab_msg_EstimatorControl& c, const dds::SampleInfo& info) {
       if (info.valid_data) OnControl(c);
+    });
+  });
+  ws.Attach(events_.condition(), [this] {
+    std::lock_guard lock(mu_);
+    events_.Take([this](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+      if (info.valid_data) OnEvent(e);
     });
   });
   ws.AttachStop(svc_.stop_guard());

@@ -25,6 +25,10 @@
 /// reader's DDS liveliness and deadline totals are logged and go into health and the report.
 /// The estimator-control topic is read too: a variant removed on purpose is "removed", neither
 /// lost nor missing deadlines, and every requested change is logged beside the table.
+/// The lab events are read for the plant's EVENT_REFERENCE: a plant whose ground truth is a
+/// reference (a recorded log without truth) says so there, and the table, report.json
+/// ("reference") and plots then name that reference instead of the truth. The config's
+/// `reference`, when set, wins.
 
 #include <map>
 #include <mutex>
@@ -67,6 +71,9 @@ class MonitorNode {
   void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
   void OnHealth(const derivlab_msg_ServiceHealth& h);
   void OnControl(const derivlab_msg_EstimatorControl& c);
+  void OnEvent(const derivlab_msg_LabEvent& e);
+  /// What stands in for the truth: the config's `reference`, else the plant's; "" = the truth.
+  const std::string& Reference() const;
   void CountSilence(long long now_ns);
   void Tick();
   nlohmann::json Extra() const;
@@ -83,6 +90,7 @@ class MonitorNode {
   dds::Reader<derivlab_msg_Estimate> estimates_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
+  dds::Reader<derivlab_msg_LabEvent> events_;  // the plant's EVENT_REFERENCE
   dds::Writer<derivlab_msg_VariantSummary> summaries_;
   std::uint64_t summary_seq_ = 0;  // reports published (derivlab_msg_VariantSummary.seq)
   std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
@@ -95,6 +103,7 @@ class MonitorNode {
   long long liveliness_timeout_ns_;
   long long start_ns_;
   long long last_report_ns_ = 0;
+  std::string announced_reference_;  // the plant's EVENT_REFERENCE text
   bool warned_no_truth_ = false;
   bool warned_no_estimates_ = false;
   std::uint64_t truth_samples_ = 0;

@@ -491,6 +491,10 @@ int PlantNode::Finish(service::EndReason reason, const std::string& why) {
     timing_.Publish(age);
     timing_.WaitForAcks(service::EventWriter::EndAckTimeoutS(reason));
   }
+  if (const auto* rec = dynamic_cast<const RecordedPlant*>(model_.get())) {
+    for (const std::string& d : rec->damage())
+      svc_.log().warn("the recording is damaged: {}: played the {} sample(s) before the damage", d, rec->samples());
+  }
   svc_.PublishHealth();
   return events_.Ended(reason, why, last_published_t_s_);
 }
@@ -505,16 +509,24 @@ void PlantNode::LogRecorded(const RecordedPlant& rec) {
   constexpr std::size_t kShown = 10;
   for (std::size_t i = 0; i < rec.bad_rows().size() && i < kShown; ++i) {
     const BadRow& b = rec.bad_rows()[i];
-    svc_.log().warn("{}:{}: time {} is {}: row not published", rec.file().string(), b.line, b.t_s,
-                    estimator::ToString(b.why));
+    svc_.log().warn("{}{}{}: time {} is {}: {} not published", rec.file().string(), rec.mcap() ? ": sample " : ":",
+                    b.line, b.t_s, estimator::ToString(b.why), rec.mcap() ? "sample" : "row");
   }
+  for (const std::string& d : rec.damage())
+    svc_.log().warn("{} (playing the {} sample(s) read before the damage)", d, rec.samples());
   if (rec.bad_rows().size() > kShown)
     svc_.log().warn("{} more bad row(s) not published", rec.bad_rows().size() - kShown);
   svc_.log().info("{}: {} sample(s), median spacing {} s{}", rec.file().string(), rec.samples(), rec.spacing_s(),
                   rec.bad_rows().empty() ? "" : fmt::format(", {} bad row(s) left out", rec.bad_rows().size()));
-  if (!rec.reference_channels().empty())
+  if (!rec.reference_channels().empty()) {
+    // Announced on the lab events (transient-local), so that the monitor heads its results
+    // with it; the text is what stands in for the truth.
+    service::EventFields ref{derivlab_msg_EVENT_REFERENCE};
+    ref.value = rec.spacing_s();
+    events_.Publish(spdlog::level::info, ref, rec.ReferenceText());
     svc_.log().info("ground truth of {} is the offline estimate (M = {}, T = {} s), not the truth",
                     fmt::join(rec.reference_channels(), ", "), rec.reference().order, rec.reference().window_s);
+  }
 }
 
 int PlantNode::Run() {

@@ -34,6 +34,7 @@ const char* EventKindName(derivlab_msg_LabEventKind kind) {
     case derivlab_msg_EVENT_ESTIMATES_SKIPPED: return "estimates_skipped";
     case derivlab_msg_EVENT_FINISHED: return "finished";
     case derivlab_msg_EVENT_ENDED: return "ended";
+    case derivlab_msg_EVENT_REFERENCE: return "reference";
   }
   return "unknown";
 }

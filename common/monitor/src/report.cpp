@@ -189,15 +189,20 @@ OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monito
     files.warnings.push_back("gnuplot with a PNG terminal is not available: no plots drawn");
     return files;
   }
-  plot::Figure truth_fig{"derivlab monitor: truth against each variant (last " +
-                             Fmt(plot_last_s, "%.2g") + " s)",
+  // A reference that stands in for the truth (report.json "reference") is named as such.
+  const bool is_reference = extra.is_object() && extra.contains("reference") && extra["reference"].is_string();
+  const std::string truth_word = is_reference ? "reference" : "truth";
+  plot::Figure truth_fig{"derivlab monitor: " +
+                             (is_reference ? "reference (" + extra["reference"].get<std::string>() + ", not the truth)"
+                                           : std::string("truth")) +
+                             " against each variant (last " + Fmt(plot_last_s, "%.2g") + " s)",
                          {}};
-  plot::Panel err_panel{"estimate - truth", "t [s]", "error", {}};
+  plot::Panel err_panel{"estimate - " + truth_word, "t [s]", "error", {}};
   for (const auto& t : monitor.trackers()) {
     const auto& rec = t->record();
     if (rec.empty()) continue;
     const double t_end = rec.back().t_s;
-    plot::Series tr{"truth x^{(" + std::to_string(t->deriv()) + ")}", {}, {}};
+    plot::Series tr{truth_word + " x^{(" + std::to_string(t->deriv()) + ")}", {}, {}};
     plot::Series es{t->id(), {}, {}};
     plot::Series er{t->id(), {}, {}};
     for (const AlignedRow& r : rec) {

@@ -86,13 +86,24 @@ std::unique_ptr<PlantModel> MakeRecorded(const config::PlantConfig& cfg, const s
   RecordedSpec spec;
   spec.file = m.file();
   if (spec.file.is_relative()) spec.file = std::filesystem::path(file).parent_path() / spec.file;
+  const bool mcap = IsMcapLog(spec.file);
+  if (mcap && !m.time_column().empty())
+    config::FieldError(file, "recorded.time_column", m.time_column(),
+                       "does not apply to an MCAP recording (its time is Measurement.t_s)");
+  if (mcap && !m.truth_columns().empty())
+    config::FieldError(file, "recorded.truth_columns", m.truth_columns().begin()->first,
+                       "does not apply to an MCAP recording (its truth is its derivlab/ground_truth)");
+  if (!mcap && !m.source().empty())
+    config::FieldError(file, "recorded.source", m.source(), "applies to an MCAP recording only");
+  if (m.source().size() > 31) config::FieldError(file, "recorded.source", m.source(), "is longer than 31 bytes");
+  spec.source = m.source();
   if (!m.time_column().empty()) spec.time_column = m.time_column();
   if (m.channels_size() == 0) config::MissingField(file, "recorded.channels", "the columns to publish");
   if (m.channels_size() > 8) config::FieldError(file, "recorded.channels", m.channels_size(), "columns; at most 8");
   std::set<std::string> seen;
   for (const auto& c : m.channels()) {
     if (c.empty() || c.size() > 31) config::FieldError(file, "recorded.channels", c, "is not a name of 1..31 bytes");
-    if (c == spec.time_column) config::FieldError(file, "recorded.channels", c, "is the time column");
+    if (!mcap && c == spec.time_column) config::FieldError(file, "recorded.channels", c, "is the time column");
     if (!seen.insert(c).second) config::FieldError(file, "recorded.channels", c, "is listed twice");
     spec.channels.push_back(c);
   }

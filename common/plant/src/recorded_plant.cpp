@@ -1,28 +1,58 @@
 #include "derivlab/plant/recorded_plant.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
 #include "derivlab/analysis/csv.h"
 #include "derivlab/analysis/estimate_signal.h"
+#include "recorded_log.h"
 
 namespace derivlab::plant {
 
 namespace {
 constexpr int kDefaultReferenceSamples = 50;
+
+detail::LogColumns ReadCsvLog(const RecordedSpec& spec) {
+  const std::string source = spec.file.string();
+  std::ifstream in(spec.file, std::ios::binary);
+  if (!in) throw std::runtime_error(source + ": cannot open the recorded log");
+  std::vector<std::string> names{spec.time_column};
+  for (const auto& c : spec.channels) names.push_back(c);
+  for (const auto& [ch, cols] : spec.truth_columns)
+    for (const auto& c : cols) names.push_back(c);
+  detail::LogColumns out;
+  out.csv = analysis::ReadCsvColumns(in, source, names);
+  out.time_column = spec.time_column;
+  out.truth_columns = spec.truth_columns;
+  return out;
+}
 }  // namespace
+
+#ifndef DERIVLAB_HAVE_MCAP
+bool IsMcapLog(const std::filesystem::path& file) {
+  return file.extension() == ".mcap" || file.extension() == ".MCAP";
+}
+
+namespace detail {
+LogColumns ReadMcapLog(const RecordedSpec& spec) {
+  throw std::runtime_error(spec.file.string() +
+                           ": an MCAP recording, and this derivlab was built without MCAP support (zstd missing)");
+}
+}  // namespace detail
+#endif
 
 RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
   const std::string source = spec_.file.string();
-  std::ifstream in(spec_.file, std::ios::binary);
-  if (!in) throw std::runtime_error(source + ": cannot open the recorded log");
-  std::vector<std::string> names{spec_.time_column};
-  for (const auto& c : spec_.channels) names.push_back(c);
-  for (const auto& [ch, cols] : spec_.truth_columns)
-    for (const auto& c : cols) names.push_back(c);
-  const analysis::CsvColumns csv = analysis::ReadCsvColumns(in, source, names);
-  const std::vector<double>& t = csv.column(spec_.time_column);
+  mcap_ = IsMcapLog(spec_.file);
+  if (mcap_ && !std::filesystem::is_regular_file(spec_.file))
+    throw std::runtime_error(source + ": cannot open the recorded log");
+  detail::LogColumns log = mcap_ ? detail::ReadMcapLog(spec_) : ReadCsvLog(spec_);
+  damage_ = std::move(log.damage);
+  const analysis::CsvColumns& csv = log.csv;
+  const std::string& time_column = log.time_column;
+  const std::vector<double>& t = csv.column(time_column);
 
   // The usable rows: a finite time newer than the newest usable one (CheckSample on the time).
   std::vector<std::size_t> used;
@@ -37,8 +67,9 @@ RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
     newest = t[r];
   }
   if (used.size() < 2)
-    throw std::runtime_error(source + ": " + std::to_string(used.size()) + " usable row(s) of column '" +
-                             spec_.time_column + "' (need 2 with increasing finite times)");
+    throw std::runtime_error(source + ": " + std::to_string(used.size()) + " usable row(s) of " +
+                             (mcap_ ? "Measurement.t_s" : "column '" + time_column + "'") +
+                             " (need 2 with increasing finite times)");
   for (std::size_t r : used) t_s_.push_back(t[r]);
   spacing_s_ = analysis::MedianSpacing(t_s_);
   period_s_ = t_s_.back() - t_s_.front() + spacing_s_;
@@ -65,8 +96,13 @@ RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
     for (std::size_t r : used) values_[c].push_back(y[r]);
     std::vector<TruthValue>& truth = truth_[c];
     truth.resize(used.size());
-    for (std::size_t i = 0; i < used.size(); ++i) truth[i].d[0] = values_[c][i];
-    if (auto it = spec_.truth_columns.find(name); it != spec_.truth_columns.end()) {
+    if (auto v = log.truth_value_columns.find(name); v != log.truth_value_columns.end()) {
+      const std::vector<double>& d0 = csv.column(v->second);
+      for (std::size_t i = 0; i < used.size(); ++i) truth[i].d[0] = d0[used[i]];
+    } else {
+      for (std::size_t i = 0; i < used.size(); ++i) truth[i].d[0] = values_[c][i];
+    }
+    if (auto it = log.truth_columns.find(name); it != log.truth_columns.end()) {
       const int count = static_cast<int>(it->second.size()) + 1;
       for (int j = 1; j < count; ++j) {
         const std::vector<double>& dj = csv.column(it->second[j - 1]);
@@ -85,12 +121,22 @@ RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
     for (auto& v : truth) v.count = count;
     for (int j = 1; j < count; ++j) {
       const analysis::SignalEstimate e = analysis::EstimateSignal(
-          analysis::SortSignalRows(csv, spec_.time_column, name),
+          analysis::SortSignalRows(csv, time_column, name),
           {.config = config, .deriv = j, .mode = estimator::BatchMode::kOffline});
       const std::vector<analysis::RowEstimate> rows = analysis::RowEstimates(e);
       for (std::size_t i = 0; i < used.size(); ++i) truth[i].d[j] = rows[used[i]].value;
     }
   }
+}
+
+std::string RecordedPlant::ReferenceText() const {
+  if (reference_channels_.empty()) return {};
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "offline estimate (M=%d, T=%g s)", reference_.order, reference_.window_s);
+  std::string text = buf;
+  if (reference_channels_.size() == spec_.channels.size()) return text;
+  for (std::size_t i = 0; i < reference_channels_.size(); ++i) text += (i == 0 ? " of " : ", ") + reference_channels_[i];
+  return text;
 }
 
 std::optional<double> RecordedPlant::SampleTime(std::uint64_t k, double /*ts_s*/) const {

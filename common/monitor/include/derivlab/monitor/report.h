@@ -36,7 +36,8 @@ struct OutputFiles {
 
 /// Writes report.json, aligned.csv (seq, t_s and per variant <id>_estimate, <id>_truth,
 /// <id>_error, one row per source sequence number recorded) and, when `plots` is set,
-/// monitor_truth_vs_estimates.png (the last `plot_last_s` seconds) and monitor_error.png into
+/// monitor_truth_vs_estimates.png (the last `plot_last_s` seconds) and monitor_error.png (which
+/// say "reference" instead of "truth" when `extra` has a "reference") into
 /// `dir` (created if needed). A failing plot is a warning, not an error; a report that cannot
 /// be written throws std::runtime_error naming the file.
 /// report.json holds `summaries` (monitor.Summaries(), taken by the caller so that it can

@@ -1,7 +1,10 @@
 #pragma once
 /// @file
-/// A recorded sensor log (CSV) as a plant: no simulation, each usable row of the log is one
-/// sample at its own timestamp (non-uniform spacing kept). Measure() gives the row's recorded
+/// A recorded sensor log as a plant: no simulation, each usable row of the log is one sample at
+/// its own timestamp (non-uniform spacing kept). The log is a CSV file, or a derivlab MCAP
+/// recording (IsMcapLog): its derivlab/measurement samples of one source are the rows (time
+/// Measurement.t_s, log-time order, as `derivlab estimate --input RUN.mcap` reads them) and its
+/// derivlab/ground_truth samples, matched by seq, the truth of every channel they carry. Measure() gives the row's recorded
 /// values; Truth() gives, per channel, the recorded value and either the log's own derivative
 /// columns (truth_columns) or the offline, delay-free estimate of Section IV computed at load
 /// from the whole log (the reference, which is not the truth: reference() says so).
@@ -25,19 +28,25 @@ namespace derivlab::plant {
 
 /// What to play back, validated by LoadRecordedLog.
 struct RecordedSpec {
-  std::filesystem::path file;             ///< the CSV (already resolved)
-  std::string time_column = "t";
+  std::filesystem::path file;             ///< the CSV or MCAP file (already resolved)
+  std::string time_column = "t";          ///< CSV only
+  std::string source;                     ///< MCAP only: the plant source; "" = the only one
   std::vector<std::string> channels;      ///< 1..8 columns
-  /// channel -> columns of its d1, d2, ... (at most kMaxTruthDeriv).
+  /// channel -> columns of its d1, d2, ... (at most kMaxTruthDeriv). CSV only: an MCAP
+  /// recording's truth is its ground truth.
   std::map<std::string, std::vector<std::string>> truth_columns;
   int reference_order = 1;                ///< M of the offline reference
   std::optional<double> reference_window_s;  ///< default 50 median spacings
   bool loop = false;
 };
 
+/// True when `file` is to be read as an MCAP recording: its name ends in ".mcap" or it starts
+/// with the MCAP magic.
+bool IsMcapLog(const std::filesystem::path& file);
+
 /// A row left out of the playback.
 struct BadRow {
-  std::size_t line = 0;  ///< 1-based line in the CSV
+  std::size_t line = 0;  ///< 1-based line in the CSV; in an MCAP recording, the sample's number
   estimator::Refusal why = estimator::Refusal::kNone;
   double t_s = 0.0;
 };
@@ -54,7 +63,10 @@ class RecordedPlant final : public PlantModel {
   /// Reads and checks the log. Throws std::runtime_error (analysis::CsvError for the CSV's
   /// own errors: file:line, column and value) when the file cannot be read, a column is
   /// missing, a cell is not a number, fewer than 2 rows are usable, or the reference window is
-  /// not a whole number of median spacings.
+  /// not a whole number of median spacings; for an MCAP recording when it is not one, has no
+  /// measurement samples, the source is missing or ambiguous or a channel is missing (each
+  /// naming the file). Damage inside a recording is not thrown: the complete chunks before it
+  /// are played and damage() says what is wrong.
   explicit RecordedPlant(const RecordedSpec& spec);
 
   std::string_view kind() const override { return "recorded"; }
@@ -74,6 +86,14 @@ class RecordedPlant final : public PlantModel {
   const std::vector<std::string>& reference_channels() const { return reference_channels_; }
   const ReferenceDesign& reference() const { return reference_; }
   const std::filesystem::path& file() const { return spec_.file; }
+  /// True when the log is an MCAP recording (BadRow::line is then a sample number).
+  bool mcap() const { return mcap_; }
+  /// The recording's damage and skipped samples, "<file>: offset N: what" (empty: sound, CSV).
+  const std::vector<std::string>& damage() const { return damage_; }
+  /// What stands in for the truth, for people and the monitor: "offline estimate (M=2,
+  /// T=0.05 s)", with " of x1, x2" when the log has truth for other channels; "" when every
+  /// channel has its truth.
+  std::string ReferenceText() const;
 
  private:
   RecordedSpec spec_;
@@ -82,6 +102,8 @@ class RecordedPlant final : public PlantModel {
   std::vector<std::vector<TruthValue>> truth_;     // [channel][row]
   std::vector<BadRow> bad_rows_;
   std::vector<std::string> reference_channels_;
+  std::vector<std::string> damage_;
+  bool mcap_ = false;
   ReferenceDesign reference_;
   double spacing_s_ = 0.0;
   double period_s_ = 0.0;  // one pass when looping: last - first + spacing
