@@ -156,7 +156,9 @@ void PlantNode::Publish(std::uint64_t k, double t_s, bool with_measurement) {
   derivlab_msg_GroundTruth g{};
   msg::SetName(m.source, settings_.name);
   msg::SetName(g.source, settings_.name);
-  m.seq = g.seq = k;
+  // A recording is published with its own sample numbers (RecordedPlant::SampleSeq).
+  const auto* rec = dynamic_cast<const RecordedPlant*>(model_.get());
+  m.seq = g.seq = rec != nullptr ? rec->SampleSeq(k) : k;
   m.t_s = g.t_s = t_s;
   m.ts_s = settings_.ts_s;
   m.count = g.count = static_cast<std::uint8_t>(names.size());

@@ -42,3 +42,14 @@ target_compile_definitions(derivlab_lab_bad_samples_test PRIVATE DERIVLAB_SOURCE
 derivlab_gtest(derivlab_recorded_lab_test SOURCES recorded_lab_test.cpp
                LIBS derivlab_lab_harness derivlab::analysis LABELS lab integration multiprocess TIMEOUT 300)
 add_dependencies(derivlab_recorded_lab_test derivlab-plant derivlab-estimator)
+# The recorded plant on a recording of a real Chen run and on a CSV without truth, scored by
+# derivlab-monitor (the recording's truth; the reference the plant announces), and bad
+# recordings (domains 143-145).
+if(TARGET derivlab_mcap AND TARGET derivlab-recorder)
+  derivlab_gtest(derivlab_recorded_source_test SOURCES recorded_source_test.cpp
+                 LIBS derivlab_lab_harness derivlab::mcap nlohmann_json::nlohmann_json
+                 LABELS lab integration multiprocess TIMEOUT 600)
+  add_dependencies(derivlab_recorded_source_test derivlab derivlab-recorder derivlab-plant derivlab-estimator
+                   derivlab-monitor)
+  target_compile_definitions(derivlab_recorded_source_test PRIVATE DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -14,3 +14,10 @@ derivlab_gtest(derivlab_plant_node_test SOURCES plant_node_test.cpp LIBS derivla
 add_executable(derivlab_test_echo_controller echo_controller.cpp)
 target_link_libraries(derivlab_test_echo_controller PRIVATE derivlab::dds derivlab::msg)
 add_dependencies(derivlab_plant_node_test derivlab-plant derivlab_test_echo_controller)
+# The recorded plant on a derivlab MCAP recording written in the test (no DDS).
+if(TARGET derivlab_mcap)
+  derivlab_gtest(derivlab_recorded_mcap_test SOURCES recorded_mcap_test.cpp
+                 LIBS derivlab::plant derivlab::config derivlab::config_proto derivlab::analysis
+                      derivlab::estimator derivlab::mcap
+                 LABELS plant mcap TIMEOUT 60)
+endif()

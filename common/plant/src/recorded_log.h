@@ -1,5 +1,6 @@
 #pragma once
 // The columns of a recorded log, whatever its format, for RecordedPlant.
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@ struct LogColumns {
   /// channel -> column of its true value d0 (else d0 is the recorded value)
   std::map<std::string, std::string> truth_value_columns;
   std::vector<std::string> damage;
+  /// MCAP: each row's Measurement.seq (empty for a CSV: the rows are numbered 0, 1, 2, ...)
+  std::vector<std::uint64_t> seq;
 };
 
 /// An MCAP recording's source `spec.source` as columns "t_s", the channels by name and, where

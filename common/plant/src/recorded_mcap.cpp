@@ -38,6 +38,7 @@ LogColumns ReadMcapLog(const RecordedSpec& spec) {
   csv.values.emplace_back();
   for (const auto& m : run.measurements) csv.values.back().push_back(m.t_s);
   for (std::size_t r = 0; r < rows; ++r) csv.lines.push_back(r + 1);
+  for (const auto& m : run.measurements) out.seq.push_back(m.seq);
   for (const std::string& c : spec.channels) {
     csv.names.push_back(c);
     std::vector<double>& v = csv.values.emplace_back(rows, kNaN);

@@ -71,6 +71,7 @@ RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
                              (mcap_ ? "Measurement.t_s" : "column '" + time_column + "'") +
                              " (need 2 with increasing finite times)");
   for (std::size_t r : used) t_s_.push_back(t[r]);
+  for (std::size_t i = 0; i < used.size(); ++i) seq_.push_back(log.seq.empty() ? i : log.seq[used[i]]);
   spacing_s_ = analysis::MedianSpacing(t_s_);
   period_s_ = t_s_.back() - t_s_.front() + spacing_s_;
 
@@ -144,6 +145,11 @@ std::optional<double> RecordedPlant::SampleTime(std::uint64_t k, double /*ts_s*/
   const std::uint64_t pass = k / n;
   if (pass > 0 && !spec_.loop) return std::nullopt;
   return t_s_[k % n] + static_cast<double>(pass) * period_s_;
+}
+
+std::uint64_t RecordedPlant::SampleSeq(std::uint64_t k) const {
+  const std::uint64_t n = t_s_.size();
+  return seq_[k % n] + (k / n) * (seq_.back() - seq_.front() + 1);
 }
 
 void RecordedPlant::AdvanceTo(double t_s) {

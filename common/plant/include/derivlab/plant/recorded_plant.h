@@ -77,6 +77,12 @@ class RecordedPlant final : public PlantModel {
   bool Measure(std::span<double> out) override;
   std::optional<double> SampleTime(std::uint64_t k, double ts_s) const override;
 
+  /// The sequence number sample k is published with (Measurement.seq, GroundTruth.seq): k for
+  /// a CSV; for an MCAP recording the recorded sample's own seq (its gaps kept), so that
+  /// t_s = seq * Ts holds as it did in the recorded run (a recorder that joined late, or lost
+  /// a chunk, does not shift the times against the numbers). A loop's pass p adds p times the
+  /// seq span of one pass.
+  std::uint64_t SampleSeq(std::uint64_t k) const;
   /// Median spacing of the usable rows' times, seconds (the nominal Ts).
   double spacing_s() const { return spacing_s_; }
   /// Usable rows (samples of one pass).
@@ -98,6 +104,7 @@ class RecordedPlant final : public PlantModel {
  private:
   RecordedSpec spec_;
   std::vector<double> t_s_;                        // usable rows
+  std::vector<std::uint64_t> seq_;                 // their published seq (SampleSeq)
   std::vector<std::vector<double>> values_;        // [channel][row]
   std::vector<std::vector<TruthValue>> truth_;     // [channel][row]
   std::vector<BadRow> bad_rows_;
