@@ -7,11 +7,11 @@ set(DERIVLAB_COMPONENTS "" CACHE STRING "Only build these folders (empty: all)")
 # The folders of the distributed lab (they need Cyclone DDS or protobuf): left out when
 # DERIVLAB_LAB is OFF.
 set(DERIVLAB_LAB_FOLDERS
-  idl common/config common/dds common/lab common/monitor common/msg common/plant common/service
+  idl common/config common/dds common/lab common/monitor common/msg common/plant common/replay common/service
   services/controller services/diagnosis services/estimator services/health services/monitor
   services/plant services/recorder
   tests/config tests/dds tests/deploy tests/lab tests/monitor tests/msg tests/pendulum
-  tests/plant tests/recorder tests/service
+  tests/plant tests/recorder tests/replay tests/service
   bench/lab)
 function(derivlab_component_enabled path out)
   if(NOT DERIVLAB_LAB AND path IN_LIST DERIVLAB_LAB_FOLDERS)

@@ -8,6 +8,9 @@ endif()
 if(NOT TARGET derivlab_mcap)
   list(FILTER derivlab_cli_sources EXCLUDE REGEX "/cli_inspect\\.cpp$")  # no zstd: no MCAP
 endif()
+if(NOT TARGET derivlab_replay)
+  list(FILTER derivlab_cli_sources EXCLUDE REGEX "/cli_replay\\.cpp$")  # no lab or no MCAP
+endif()
 add_executable(derivlab main.cpp ${derivlab_cli_sources})
 target_include_directories(derivlab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(derivlab PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
@@ -21,4 +24,7 @@ if(DERIVLAB_LAB)
 endif()
 if(TARGET derivlab_mcap)
   target_compile_definitions(derivlab PRIVATE DERIVLAB_HAVE_MCAP=1)  # estimate reads recordings
+endif()
+if(TARGET derivlab_replay)
+  target_link_libraries(derivlab PRIVATE derivlab::replay derivlab::process)
 endif()
