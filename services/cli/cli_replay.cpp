@@ -26,6 +26,7 @@ struct ReplayArgs {
   std::optional<int> domain;
   double wait_for_readers_s = 10.0;
   int readers = 1;
+  double start_s = 0.0;
 };
 
 std::atomic<bool> g_stop{false};
@@ -67,6 +68,9 @@ void RunReplay(const ReplayArgs& a) {
   if (!(a.wait_for_readers_s >= 0.0) || !std::isfinite(a.wait_for_readers_s))
     throw UsageError("--wait-for-readers " + Fixed(a.wait_for_readers_s, 3) +
                      " is not a time >= 0 s");
+  if (!(a.start_s >= 0.0) || !std::isfinite(a.start_s))
+    throw UsageError("--start " + Fixed(a.start_s, 3) + " is not a recorded time >= 0 s");
+  o.start_s = a.start_s;
   if (a.readers < 1) throw UsageError("--readers " + std::to_string(a.readers) + " is below 1");
   o.wait_for_readers_s = a.wait_for_readers_s;
   o.readers = static_cast<std::uint32_t>(a.readers);
@@ -77,8 +81,9 @@ void RunReplay(const ReplayArgs& a) {
     std::fflush(stdout);
   };
   hooks.on_progress = [](const replay::Progress& p) {
-    std::printf("replay: %llu messages, recorded time %.1f s reached after %.1f s\n",
-                static_cast<unsigned long long>(p.messages), p.recorded_s, p.wall_s);
+    std::printf("replay: %llu messages, recorded time %.1f of %.1f s reached after %.1f s\n",
+                static_cast<unsigned long long>(p.messages), p.recorded_s, p.recorded_span_s,
+                p.wall_s);
     std::fflush(stdout);
   };
   hooks.stop_requested = [] { return g_stop.load(); };
@@ -135,6 +140,10 @@ const bool kRegistered = RegisterCommand("replay", [](CLI::App& app) {
                   "after the wait it replays anyway)")
       ->capture_default_str();
   sub->add_option("--readers", args->readers, "readers to wait for on each topic")
+      ->capture_default_str();
+  sub->add_option("--start", args->start_s,
+                  "recorded seconds to skip from the first sample (start where a reader of the "
+                  "recorded run started)")
       ->capture_default_str();
   sub->callback([args] { RunReplay(*args); });
 });

@@ -1,9 +1,10 @@
 // `derivlab replay`: a recorded Chen A/B run (`derivlab lab up --record`, DDS domain 143)
-// replayed as fast as the readers take it on domain 144 into estimators started from the same
-// configs: every estimate of the original run is the replayed one bit for bit, and the
-// replayed measurements are the recorded CDR bytes. A damaged recording replays its complete
-// chunks and exits 1 naming the offset; bad flags and unknown topics are refused (domain 145,
-// no readers). Real processes on loopback DDS; no timing asserts.
+// replayed as fast as the readers take it into estimators started from the same configs, one
+// per domain (144: m1, 147: m2), each from the sample its recorded counterpart started with:
+// every estimate of the original run is the replayed one bit for bit, and the replayed
+// measurements are the recorded CDR bytes. A damaged recording replays its complete chunks and
+// exits 1 naming the offset; bad flags and unknown topics are refused (domain 145, no
+// readers). Real processes on loopback DDS; no timing asserts.
 #include <gtest/gtest.h>
 #include <google/protobuf/text_format.h>
 
@@ -103,95 +104,142 @@ fs::path LosslessCopy(const fs::path& dir, const fs::path& file) {
   return WriteFile(dir, file.filename().string(), text);
 }
 
-TEST(Replay, EstimatorsOnAReplayedRunComputeTheRecordedEstimatesBitForBit) {
-  const auto dir = ScratchDir("replay_estimates");
-  const fs::path run = dir / "run.mcap";
-  UseDomain(143);
-  const auto [lab_rc, lab_out] =
-      RunToEnd({Bin("derivlab"), "lab", "up", Source("deploy/lab/chen-ab.textproto").string(),
-                "--duration", "3", "--out", (dir / "lab").string(), "--record", run.string()},
-               180, dir / "lab.log");
-  ASSERT_EQ(lab_rc, 0) << lab_out;
-  const mcap::Recording original = mcap::ReadFile(run);
-  ASSERT_TRUE(original.ok()) << original.Describe(original.problems.front());
-  const auto measurements = On(original, "derivlab/measurement");
-  ASSERT_GT(measurements.size(), 500u);
-  std::map<std::string, std::map<std::uint64_t, Est>> recorded;  // variant -> t bits -> estimate
-  for (const auto* m : On(original, "derivlab/estimate")) {
-    std::string variant;
-    const Est e = DecodeEstimate(*m, &variant);
-    recorded[variant][Bits(e.sample_t_s)] = e;
-  }
-  ASSERT_EQ(recorded.size(), 2u);
-  ASSERT_GT(recorded["m1"].size(), 500u);
-  ASSERT_GT(recorded["m2"].size(), 500u);
-
-  // The replay side: estimators of the same configs, a recorder of the replayed stream, and
-  // this test's reader of the estimates, matched to both estimators before the first sample.
-  UseDomain(144);
-  Collector col;
+// Replays `run` from its measurement `first` (index in `measurements`) on `domain` into one
+// estimator of `config` (made lossless), with a recorder of the replayed stream; checks that
+// every recorded estimate of `variant` is the replayed one bit for bit, and that the replayed
+// measurements are the recorded bytes.
+void ReplayInto(const fs::path& dir, const fs::path& run, int domain, const std::string& variant,
+                const std::string& config, const std::map<std::uint64_t, Est>& recorded,
+                const std::vector<const mcap::Message*>& measurements, std::size_t first) {
+  SCOPED_TRACE(variant);
+  UseDomain(domain);
+  Collector col;  // this test's reader of the estimates, matched before the first sample
   Process recorder({Bin("derivlab-recorder"), "--config", Source("deploy/config/recorder.textproto").string(),
-                    "--out", (dir / "replayed.mcap").string()},
-                   dir / "recorder.log");
-  Process m1({Bin("derivlab-estimator"), "--config",
-              LosslessCopy(dir, Source("deploy/config/estimator-chen-m1.textproto")).string()},
-             dir / "est-m1.log");
-  Process m2({Bin("derivlab-estimator"), "--config",
-              LosslessCopy(dir, Source("deploy/config/estimator-chen-m2.textproto")).string()},
-             dir / "est-m2.log");
-  ASSERT_TRUE(col.WaitForEstimators(2, 60)) << m1.Log() << m2.Log();
-  // Three readers of the measurements: both estimators and the recorder.
+                    "--out", (dir / (variant + ".mcap")).string()},
+                   dir / (variant + "-recorder.log"));
+  Process est({Bin("derivlab-estimator"), "--config", LosslessCopy(dir, Source(config)).string()},
+              dir / (variant + "-est.log"));
+  ASSERT_TRUE(col.WaitForEstimators(1, 60)) << est.Log();
+  // The recorded run's estimator got its first measurement `first` samples after the
+  // recording's first one (it matched the plant later than the recorder): the replay starts
+  // there, half a sampling interval before it.
+  const auto pub = [&](std::size_t k) { return static_cast<double>(measurements[k]->publish_time_ns); };
+  const double start_s = first == 0 ? 0.0 : ((pub(first - 1) + pub(first)) / 2 - pub(0)) * 1e-9;
+  char start[32];
+  std::snprintf(start, sizeof start, "%.9f", start_s);
+  // Two readers of the measurements: the estimator and the recorder.
   const auto [rc, out] = RunToEnd({Bin("derivlab"), "replay", run.string(), "--rate", "max",
-                                   "--topics", "derivlab/measurement", "--domain", "144",
-                                   "--readers", "3", "--wait-for-readers", "60"},
-                                  300, dir / "replay.log");
+                                   "--topics", "derivlab/measurement", "--domain", std::to_string(domain),
+                                   "--readers", "2", "--wait-for-readers", "60", "--start", start},
+                                  300, dir / (variant + "-replay.log"));
   ASSERT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("readers matched: derivlab/measurement 3"), std::string::npos) << out;
-  EXPECT_NE(out.find("replayed " + std::to_string(measurements.size()) + " messages"),
-            std::string::npos)
-      << out;
-  // One estimate per variant and replayed measurement.
-  ASSERT_TRUE(col.WaitFor(
-      [&] { return col.Count("m1") >= measurements.size() && col.Count("m2") >= measurements.size(); },
-      120))
-      << col.Count("m1") << ", " << col.Count("m2") << " of " << measurements.size() << "\n"
-      << m1.Log() << m2.Log();
+  EXPECT_NE(out.find("readers matched: derivlab/measurement 2"), std::string::npos) << out;
+  const std::size_t sent = measurements.size() - first;
+  EXPECT_NE(out.find("replayed " + std::to_string(sent) + " messages"), std::string::npos) << out;
+  // One estimate per replayed measurement.
+  ASSERT_TRUE(col.WaitFor([&] { return col.Count(variant) >= sent; }, 120))
+      << col.Count(variant) << " of " << sent << "\n" << est.Log();
   recorder.Signal(SIGTERM);
   ASSERT_TRUE(recorder.Wait(60));
   EXPECT_EQ(recorder.exit_code(), 0) << recorder.Log();
 
-  for (const auto& [variant, by_t] : recorded) {
-    std::map<std::uint64_t, Est> replayed;
-    for (const Est& e : col.Estimates(variant)) replayed[Bits(e.sample_t_s)] = e;
-    std::size_t missing = 0, different = 0;
-    std::string first;
-    for (const auto& [t, e] : by_t) {
-      const auto it = replayed.find(t);
-      if (it == replayed.end()) {
-        if (missing++ == 0 && first.empty()) first = "missing at t = " + std::to_string(e.sample_t_s);
-        continue;
-      }
-      const std::string d = Differs(e, it->second);
-      if (!d.empty() && different++ == 0 && first.empty())
-        first = "at t = " + std::to_string(e.sample_t_s) + ":" + d;
+  std::map<std::uint64_t, Est> replayed;
+  for (const Est& e : col.Estimates(variant)) replayed[Bits(e.sample_t_s)] = e;
+  std::size_t missing = 0, different = 0;
+  std::string first_problem;
+  for (const auto& [t, e] : recorded) {
+    const auto it = replayed.find(t);
+    if (it == replayed.end()) {
+      if (missing++ == 0 && first_problem.empty())
+        first_problem = "missing at t = " + std::to_string(e.sample_t_s);
+      continue;
     }
-    EXPECT_EQ(missing, 0u) << variant << ": " << first;
-    EXPECT_EQ(different, 0u) << variant << " of " << by_t.size() << ": " << first;
+    const std::string d = Differs(e, it->second);
+    if (!d.empty() && different++ == 0 && first_problem.empty())
+      first_problem = "at t = " + std::to_string(e.sample_t_s) + ":" + d;
   }
+  EXPECT_EQ(missing, 0u) << first_problem;
+  EXPECT_EQ(different, 0u) << "of " << recorded.size() << ": " << first_problem;
+
   // The replayed measurements are the recorded bytes, in the recorded order; the replayed
-  // run's estimates are of the same variants.
-  const mcap::Recording again = mcap::ReadFile(dir / "replayed.mcap");
+  // run's estimates are of the same variant only.
+  const mcap::Recording again = mcap::ReadFile(dir / (variant + ".mcap"));
   std::set<std::string> variants;
   for (const auto* m : On(again, "derivlab/estimate")) {
-    std::string variant;
-    DecodeEstimate(*m, &variant);
-    variants.insert(variant);
+    std::string v;
+    DecodeEstimate(*m, &v);
+    variants.insert(v);
   }
-  EXPECT_EQ(variants, (std::set<std::string>{"m1", "m2"}));
+  EXPECT_EQ(variants, (std::set<std::string>{variant}));
   const auto replayed_measurements = On(again, "derivlab/measurement");
-  ASSERT_EQ(replayed_measurements.size(), measurements.size());
-  for (std::size_t k = 0; k < measurements.size(); ++k)
-    ASSERT_EQ(replayed_measurements[k]->data, measurements[k]->data) << "measurement " << k;
+  ASSERT_EQ(replayed_measurements.size(), sent);
+  for (std::size_t k = 0; k < sent; ++k)
+    ASSERT_EQ(replayed_measurements[k]->data, measurements[first + k]->data) << "measurement " << k;
+}
+
+// One recorded Chen A/B run: its measurements, per variant its estimates by sample time, and
+// per variant the index of the recorded measurement its estimator started with
+// (measurements.size() when the recording lacks it).
+struct RecordedRun {
+  mcap::Recording recording;
+  std::vector<const mcap::Message*> measurements;
+  std::map<std::string, std::map<std::uint64_t, Est>> estimates;
+  std::map<std::string, std::size_t> first;
+};
+
+RecordedRun Record(const fs::path& dir, const fs::path& run) {
+  RecordedRun r;
+  const auto [lab_rc, lab_out] =
+      RunToEnd({Bin("derivlab"), "lab", "up", Source("deploy/lab/chen-ab.textproto").string(),
+                "--duration", "3", "--out", (dir / "lab").string(), "--record", run.string()},
+               180, dir / "lab.log");
+  EXPECT_EQ(lab_rc, 0) << lab_out;
+  r.recording = mcap::ReadFile(run);
+  EXPECT_TRUE(r.recording.ok()) << r.recording.Describe(r.recording.problems.front());
+  r.measurements = On(r.recording, "derivlab/measurement");
+  std::map<std::string, std::uint64_t> first_seq;  // variant -> its first input's Measurement.seq
+  for (const auto* m : On(r.recording, "derivlab/estimate")) {
+    std::string variant;
+    const Est e = DecodeEstimate(*m, &variant);
+    r.estimates[variant][Bits(e.sample_t_s)] = e;
+    if (!first_seq.count(variant) || e.source_seq < first_seq[variant]) first_seq[variant] = e.source_seq;
+  }
+  for (const auto& [variant, seq] : first_seq) {
+    r.first[variant] = r.measurements.size();
+    for (std::size_t k = 0; k < r.measurements.size(); ++k) {
+      mcap::cdr::Reader c(r.measurements[k]->data.data(), r.measurements[k]->data.size());
+      c.ReadString();
+      if (c.Read<std::uint64_t>() == seq) r.first[variant] = k;
+    }
+  }
+  return r;
+}
+
+TEST(Replay, EstimatorsOnAReplayedRunComputeTheRecordedEstimatesBitForBit) {
+  const auto dir = ScratchDir("replay_estimates");
+  const fs::path run = dir / "run.mcap";
+  UseDomain(143);
+  // The estimators' streaming fit keeps running moments, so its bits depend on the first sample
+  // it had: a bit-for-bit replay needs every input the recorded estimators had. The plant does
+  // not wait for its readers, and the recorder may match it a few samples after an estimator
+  // did (discovery on a loaded machine); such a run lacks inputs and is recorded again (at
+  // most 4 runs).
+  RecordedRun r;
+  bool complete = false;
+  for (int attempt = 0; attempt < 4 && !complete; ++attempt) {
+    r = Record(dir, run);
+    complete = r.first.size() == 2 && r.first.count("m1") && r.first.count("m2") &&
+               r.first["m1"] < r.measurements.size() && r.first["m2"] < r.measurements.size();
+  }
+  ASSERT_TRUE(complete) << "in 4 runs the recorder always missed an input an estimator had";
+  ASSERT_GT(r.measurements.size(), 500u);
+  ASSERT_GT(r.estimates["m1"].size(), 500u);
+  ASSERT_GT(r.estimates["m2"].size(), 500u);
+  // One replay per estimator, each on its own domain, from the sample it started with.
+  ReplayInto(dir, run, 144, "m1", "deploy/config/estimator-chen-m1.textproto", r.estimates["m1"],
+             r.measurements, r.first["m1"]);
+  ReplayInto(dir, run, 147, "m2", "deploy/config/estimator-chen-m2.textproto", r.estimates["m2"],
+             r.measurements, r.first["m2"]);
 }
 
 // A recording of `n` measurements of source "synthetic" (Ts 1 ms) in small chunks, as the
@@ -252,6 +300,14 @@ TEST(Replay, ADamagedRecordingReplaysItsCompleteChunksThenNamesTheDamage) {
     EXPECT_EQ(out.find("derivlab/ground_truth"), std::string::npos) << out;
     EXPECT_NE(out.find("not waiting for readers"), std::string::npos) << out;
   }
+  // --start skips the recorded seconds before it: samples 1001..2999 (1 ms apart).
+  {
+    std::vector<std::string> from = flags;
+    from.insert(from.end(), {"--start", "1.0005"});
+    const auto [rc, out] = replay(sound, from);
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("replayed 1999 messages"), std::string::npos) << out;
+  }
   // Cut in the middle of the data: the chunks before the cut are replayed, then exit 1.
   std::ifstream in(sound, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -297,6 +353,7 @@ TEST(Replay, BadFlagsAndUnknownTopicsAreRefusedNamingTheValue) {
   expect_usage({"--domain", "300"}, "--domain 300 is not a DDS domain id 0..232");
   expect_usage({"--wait-for-readers", "-1"}, "--wait-for-readers -1.000 is not a time >= 0 s");
   expect_usage({"--readers", "0"}, "--readers 0 is below 1");
+  expect_usage({"--start", "-1"}, "--start -1.000 is not a recorded time >= 0 s");
   expect_usage({"--topics", "derivlab/measurement,"}, "--topics 'derivlab/measurement,' has an empty item");
   {
     const auto [rc, out] = run({"--topics", "derivlab/estimate"});

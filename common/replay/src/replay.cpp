@@ -144,15 +144,25 @@ struct Stopped {};  // thrown from on_message to end ReadFile early
 
 // The smallest Measurement.ts_s among the first recorded measurements (0: none): the preset's
 // deadline for the streams, so the writers offer what their readers request.
-double RecordedTs(const std::filesystem::path& path, std::vector<std::string>* topics) {
+// Also the recorded topics and, per topic, the first and last publish time (log time where
+// the publish time is 0).
+struct Span {
+  std::uint64_t first_ns = UINT64_MAX, last_ns = 0;
+};
+double RecordedTs(const std::filesystem::path& path, std::vector<std::string>* topics,
+                  std::map<std::string, Span>* spans) {
   double ts = 0.0;
   int seen = 0;
   mcap::ReadOptions ro;
   ro.keep_messages = false;
   ro.on_message = [&](const mcap::Message& m, const mcap::Recording& rec) {
-    if (seen >= 64) return;
     const mcap::Channel* c = rec.ChannelOf(m);
-    if (c == nullptr || c->topic != mcap::kMeasurementTopic) return;
+    if (c == nullptr) return;
+    Span& span = (*spans)[c->topic];
+    const std::uint64_t t_ns = m.publish_time_ns != 0 ? m.publish_time_ns : m.log_time_ns;
+    span.first_ns = std::min(span.first_ns, t_ns);
+    span.last_ns = std::max(span.last_ns, t_ns);
+    if (seen >= 64 || c->topic != mcap::kMeasurementTopic) return;
     try {
       const auto meas = mcap::DecodeMeasurement(m.data.data(), m.data.size());
       if (meas.ts_s > 0 && std::isfinite(meas.ts_s) && (ts == 0.0 || meas.ts_s < ts)) ts = meas.ts_s;
@@ -216,6 +226,8 @@ std::vector<std::string> RecordedTopics(const std::filesystem::path& path) {
 ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
   if (!(options.rate >= 0.0) || !std::isfinite(options.rate))
     throw std::invalid_argument("rate " + std::to_string(options.rate) + " is not >= 0");
+  if (!(options.start_s >= 0.0) || !std::isfinite(options.start_s))
+    throw std::invalid_argument("start " + std::to_string(options.start_s) + " s is not >= 0");
   const std::string file = options.file.string();
   auto note = [&](const std::string& line) {
     if (hooks.on_note) hooks.on_note(line);
@@ -223,7 +235,8 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
 
   // First pass: the recorded topics, and Ts for the stream presets.
   std::vector<std::string> recorded;
-  const double ts_s = RecordedTs(options.file, &recorded);
+  std::map<std::string, Span> spans;
+  const double ts_s = RecordedTs(options.file, &recorded, &spans);
   std::vector<std::string> wanted;
   if (options.topics.empty()) {
     for (const auto& t : kDefaultTopics)
@@ -242,6 +255,18 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
       if (std::find(wanted.begin(), wanted.end(), t) == wanted.end()) wanted.push_back(t);
     }
   }
+
+  Span span;
+  for (const auto& t : wanted) {
+    const auto it = spans.find(t);
+    if (it == spans.end()) continue;
+    span.first_ns = std::min(span.first_ns, it->second.first_ns);
+    span.last_ns = std::max(span.last_ns, it->second.last_ns);
+  }
+  const std::uint64_t from_ns =
+      span.first_ns == UINT64_MAX ? 0 : span.first_ns + static_cast<std::uint64_t>(std::llround(options.start_s * 1e9));
+  const double span_s =
+      span.last_ns > from_ns ? static_cast<double>(span.last_ns - from_ns) * 1e-9 : 0.0;
 
   // The bursts of a fast replay go out in few packets (flushed every kFlushEvery samples and
   // before each wait); the 4 MB writer-history watermarks let a keep-all writer run ahead of
@@ -267,6 +292,8 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
     note(o.kind->name + std::string(": writer ") + o.kind->preset +
          (ts_s > 0 ? ", Ts " + Fixed(ts_s * 1e3, 3) + " ms (recorded)" : ""));
   }
+  if (options.start_s > 0)
+    note("starting " + Fixed(options.start_s, 6) + " s after the first recorded sample");
   note(options.rate == 0.0 ? std::string("rate: max (as fast as the readers take the samples)")
                            : "rate: " + Fixed(options.rate, 3) + " x the recorded timing");
 
@@ -313,6 +340,7 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
     if (hooks.stop_requested && hooks.stop_requested()) throw Stopped{};
     Out& o = outs[it->second];
     const std::uint64_t t_ns = m.publish_time_ns != 0 ? m.publish_time_ns : m.log_time_ns;
+    if (t_ns < from_ns) return;  // before --start
     if (!started) {
       started = true;
       t0_ns = t_ns;
@@ -367,6 +395,7 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
       p.messages = result.messages;
       p.recorded_s = static_cast<double>(last_t_ns - t0_ns) * 1e-9;
       p.wall_s = std::chrono::duration<double>(last_write - start).count();
+      p.recorded_span_s = span_s;
       hooks.on_progress(p);
     }
   };

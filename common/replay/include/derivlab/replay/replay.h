@@ -46,6 +46,10 @@ struct ReplayOptions {
   /// Topics to replay (empty: kDefaultTopics; those of them not recorded are skipped).
   std::vector<std::string> topics;
   std::uint32_t domain = 0;
+  /// Recorded seconds to skip: samples whose time is before the first replayed topic's first
+  /// sample + start_s are not sent (to start where a reader of the recorded run started).
+  /// The timing then counts from the first sample sent. Must be >= 0.
+  double start_s = 0.0;
   /// Before the first sample, wait up to this long until every replayed topic has `readers`
   /// matched readers (0: do not wait). The samples written before a reader matched are lost
   /// to it (volatile topics).
@@ -61,7 +65,7 @@ struct ReplayOptions {
 struct Progress {
   std::uint64_t messages = 0;      ///< samples written so far
   double recorded_s = 0.0;         ///< recorded time reached, from the first sample
-  double recorded_span_s = 0.0;    ///< recorded time of the last sample (as far as known)
+  double recorded_span_s = 0.0;    ///< recorded time of the last sample (the whole replay)
   double wall_s = 0.0;             ///< since the first sample was written
 };
 
@@ -105,7 +109,7 @@ struct ReplayHooks {
 std::vector<std::string> RecordedTopics(const std::filesystem::path& path);
 
 /// Replays `options.file`. Throws ReplayError for an unknown topic (listing the recorded ones)
-/// or a channel that cannot be replayed, std::invalid_argument for a negative rate,
+/// or a channel that cannot be replayed, std::invalid_argument for a negative rate or start,
 /// mcap::ReadError when the file cannot be opened, dds::DdsError when DDS fails. Damage of the
 /// file is not thrown: it is in ReplayResult::problems after every complete chunk before it
 /// was replayed.
