@@ -1,6 +1,6 @@
 # `derivlab replay`: a recorded Chen A/B run replayed into estimators of the same configs gives
 # the recorded estimates bit for bit; damaged files, bad samples, bad flags. Real processes on
-# loopback DDS, domains 143-145 and 147.
+# loopback DDS, domains 183-185 and 187.
 if(NOT TARGET derivlab_replay OR NOT TARGET derivlab-recorder)
   return()
 endif()
