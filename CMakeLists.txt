@@ -38,6 +38,7 @@ if(DERIVLAB_LAB)
   find_package(CycloneDDS REQUIRED)
   find_package(Protobuf REQUIRED)
   find_package(spdlog REQUIRED)  # the services' logs (common/service)
+  find_package(prometheus-cpp CONFIG REQUIRED)  # the services' /metrics (common/service)
 endif()
 
 if(DERIVLAB_BUILD_TESTS)

@@ -114,6 +114,7 @@ ControllerSettings LoadControllerSettings(const std::string& file) {
   s.duration_s = c.duration_s();
   if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
   if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  s.metrics = service::MetricsEndpointOf(file, c.metrics());
   if (c.has_plant_timeout_s()) s.plant_timeout_s = c.plant_timeout_s();
   if (!(s.plant_timeout_s > 0.0) || !std::isfinite(s.plant_timeout_s)) {
     config::FieldError(file, "plant_timeout_s", s.plant_timeout_s, "must be a positive number of seconds");
@@ -145,8 +146,8 @@ ControllerNode::ControllerNode(service::Service& svc, const ControllerSettings& 
       timing_(svc) {
   ctrl_ = std::make_unique<pendulum::PendulumController>(pendulum::PendulumParams{}, side_, up_,
                                                           settings_.controller);
-  svc_.WatchReader(measurements_.counters(), true);
-  svc_.WatchReader(estimates_.counters());
+  svc_.WatchReader(measurements_.counters(), true, measurements_.topic_name());
+  svc_.WatchReader(estimates_.counters(), false, estimates_.topic_name());
   svc_.log().info("{}", side_.report().Summary("side-step"));
   svc_.log().info("{}", up_.report().Summary("swing-up"));
   svc_.log().info("LQR gain K = [{:.3f}, {:.3f}, {:.3f}, {:.3f}]; velocities from {}/{} (backup: {})",
@@ -496,7 +497,7 @@ int ControllerNode::Run(double duration_s) {
     }
   }
   commands_.emplace(svc_.participant(), dds::CommandQos(10.0));
-  svc_.WatchWriter(commands_->counters(), true);
+  svc_.WatchWriter(commands_->counters(), true, commands_->topic_name());
   dds::WaitSet ws(svc_.participant());
   ws.Attach(measurements_.condition(), [this] { OnMeasurements(); });
   ws.Attach(estimates_.condition(), [this] { OnEstimates(); });

@@ -72,6 +72,7 @@ struct ControllerSettings {
   double report_due_t_s = 0.0;
   double duration_s = 0.0;
   double health_period_s = 1.0;
+  service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
   double plant_timeout_s = 10.0;  ///< wall-clock s without a measurement while waiting for one
 };
 

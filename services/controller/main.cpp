@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
       argc, argv, [](const service::CommonFlags& flags) {
         auto settings = controller_service::LoadControllerSettings(flags.config);
         settings.name = flags.Name(settings.name, "controller");
-        service::Service svc({settings.name, "controller", settings.health_period_s, ""});
+        service::Service svc({settings.name, "controller", settings.health_period_s, "", settings.metrics});
         controller_service::ControllerNode node(svc, settings);
         return node.Run(flags.Duration(settings.duration_s));
       });

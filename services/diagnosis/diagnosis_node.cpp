@@ -66,6 +66,7 @@ DiagnosisSettings LoadDiagnosisSettings(const std::string& file) {
   if (!(s.duration_s >= 0.0)) config::FieldError(file, "duration_s", s.duration_s, "must be >= 0");
   if (c.has_health_period_s()) s.health_period_s = c.health_period_s();
   if (!(s.health_period_s > 0.0)) config::FieldError(file, "health_period_s", s.health_period_s, "must be > 0");
+  s.metrics = service::MetricsEndpointOf(file, c.metrics());
   if (c.has_input_timeout_s()) s.input_timeout_s = c.input_timeout_s();
   if (!(s.input_timeout_s > 0.0) || !std::isfinite(s.input_timeout_s)) {
     config::FieldError(file, "input_timeout_s", s.input_timeout_s, "must be a positive number of seconds");
@@ -108,9 +109,9 @@ DiagnosisNode::DiagnosisNode(service::Service& svc, const DiagnosisSettings& set
       events_(svc) {
   diag_ = std::make_unique<pendulum::SideStepDiagnosis>(pendulum::PendulumParams{}, side_, settings_.sensors,
                                                          settings_.diagnosis);
-  svc_.WatchReader(measurements_.counters(), true);
-  svc_.WatchReader(estimates_.counters());
-  svc_.WatchWriter(reports_.counters(), true);
+  svc_.WatchReader(measurements_.counters(), true, measurements_.topic_name());
+  svc_.WatchReader(estimates_.counters(), false, estimates_.topic_name());
+  svc_.WatchWriter(reports_.counters(), true, reports_.topic_name());
   svc_.log().info("{}", side_.report().Summary("side-step"));
   svc_.log().info("predicted fault-free var r1 {:.3e}, var r2 {:.3e}; thresholds var r1 {:.3e}, var r2 {:.3e}",
                   diag_->predicted_r1().predicted_var, diag_->predicted_r2().predicted_var,

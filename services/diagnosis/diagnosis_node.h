@@ -45,6 +45,7 @@ struct DiagnosisSettings {
   double start_timeout_s = 60.0;  ///< wall-clock s from the start to the first measurement
   double duration_s = 0.0;
   double health_period_s = 1.0;
+  service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value.

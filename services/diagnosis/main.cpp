@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
       argc, argv, [](const service::CommonFlags& flags) {
         auto settings = diagnosis_service::LoadDiagnosisSettings(flags.config);
         settings.name = flags.Name(settings.name, "diagnosis");
-        service::Service svc({settings.name, "diagnosis", settings.health_period_s, ""});
+        service::Service svc({settings.name, "diagnosis", settings.health_period_s, "", settings.metrics});
         diagnosis_service::DiagnosisNode node(svc, settings);
         return node.Run(flags.Duration(settings.duration_s));
       });

@@ -1,6 +1,7 @@
 #include "estimator_node.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <ostream>
@@ -65,6 +66,7 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
   if (!(s.duration_s >= 0)) FieldError(file, "duration_s", s.duration_s, "is not >= 0");
   if (cfg.health_period_s() != 0) s.health_period_s = cfg.health_period_s();
   if (!(s.health_period_s > 0)) FieldError(file, "health_period_s", s.health_period_s, "is not positive");
+  s.metrics = service::MetricsEndpointOf(file, cfg.metrics());
   if (cfg.startup_timeout_s() != 0) s.startup_timeout_s = cfg.startup_timeout_s();
   if (!(s.startup_timeout_s > 0)) FieldError(file, "startup_timeout_s", s.startup_timeout_s, "is not positive");
 
@@ -249,8 +251,21 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
   // writer may block in flow control, and a blocked write must not hold unsent samples back:
   // it sends each sample at once.
   estimates_.SetBatching(!settings.lossless);
-  svc_.WatchReader(measurements_.counters(), true);
-  svc_.WatchWriter(estimates_.counters(), true);
+  svc_.WatchReader(measurements_.counters(), true, measurements_.topic_name());
+  svc_.WatchWriter(estimates_.counters(), true, estimates_.topic_name());
+  cost_ = &svc_.metrics().Histogram(
+      "derivlab_estimator_cost_seconds",
+      "compute time of one measurement: every hosted variant updated (wall clock)", {});
+}
+
+prometheus::Counter& EstimatorNode::PublishedCounter(const std::string& variant_id) {
+  auto it = published_.find(variant_id);
+  if (it == published_.end())
+    it = published_.emplace(variant_id, &svc_.metrics().Counter(
+                                            "derivlab_estimates_published_total",
+                                            "estimates published, by variant (rejected ones too)",
+                                            {{"variant", variant_id}})).first;
+  return *it->second;
 }
 
 int EstimatorNode::Run(double duration_s) {
@@ -343,6 +358,7 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
       svc_.log().warn("{} measurement(s) from {} missing before seq {}", seq.missing, source, m.seq);
     }
     const int count = std::min<int>(m.count, derivlab_msg_MAX_CHANNELS);
+    const auto cost_start = std::chrono::steady_clock::now();
     bank_.Feed(
         m.t_s,
         [&](const std::string& channel) -> std::optional<double> {
@@ -351,6 +367,7 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
           return std::nullopt;
         },
         outputs_);
+    cost_->Observe(std::chrono::duration<double>(std::chrono::steady_clock::now() - cost_start).count());
     bool non_finite = false, other = false;
     for (const auto& o : outputs_) {
       non_finite |= o.refusal == estimator::Refusal::kNonFinite;
@@ -415,6 +432,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
     if (svc_.stop_requested()) return;
   }
   svc_.health().samples_out++;
+  PublishedCounter(o.spec->id).Increment();
 }
 
 void EstimatorNode::OnControl() {

@@ -19,6 +19,7 @@
 /// with the measurement handler.
 
 #include <functional>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
@@ -40,6 +41,7 @@ struct EstimatorSettings {
   bool lossless = false;
   double duration_s = 0.0;
   double health_period_s = 1.0;
+  service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
   double startup_timeout_s = 5.0;
   std::vector<estimator::VariantSpec> variants;
   /// The plant's channels from the config ("channel"; empty: learnt from measurements only).
@@ -85,6 +87,10 @@ class EstimatorNode {
   bool got_data_ = false;
   bool warned_ts_ = false;
   bool startup_timeout_reported_ = false;
+  // /metrics: estimates published per variant id, and the compute cost of one measurement.
+  prometheus::Counter& PublishedCounter(const std::string& variant_id);
+  std::map<std::string, prometheus::Counter*, std::less<>> published_;
+  prometheus::Histogram* cost_ = nullptr;
 };
 
 }  // namespace derivlab::estimator_service

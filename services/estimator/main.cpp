@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
         settings.name = flags.Name(settings.name, "estimator");
         // Every measurement gives one estimate per variant: send them as one burst (batched).
         service::Service svc({settings.name, "estimator", settings.health_period_s,
-                              dds::kBurstWriterConfig});
+                              dds::kBurstWriterConfig, settings.metrics});
         estimator_service::EstimatorNode node(svc, settings);
         return node.Run(flags.Duration(settings.duration_s));
       });

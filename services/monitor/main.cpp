@@ -17,7 +17,9 @@ int main(int argc, char** argv) {
         const std::string out = !out_flag.empty()      ? out_flag
                                 : !settings.out.empty() ? settings.out
                                                         : service::OutputDir();
-        service::Service svc({settings.name, "monitor", settings.health_period_s, ""});
+        service::Service svc({settings.name, "monitor", settings.health_period_s, "",
+                              service::MetricsEndpointOf(flags.config, settings.metrics_port,
+                                                         settings.metrics_bind)});
         monitor_service::MonitorNode node(svc, settings, out);
         return node.Run();
       },

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
         auto settings = plant::LoadPlantSettings(flags.config, &model);
         settings.duration_s = flags.Duration(settings.duration_s);
         settings.name = flags.Name(settings.name, "plant");
-        service::Service svc({settings.name, "plant", settings.health_period_s, ""});
+        service::Service svc({settings.name, "plant", settings.health_period_s, "", settings.metrics});
         plant::PlantNode node(svc, settings, std::move(model));
         return node.Run();
       });

@@ -38,6 +38,7 @@ PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantMo
   s.seed = cfg.noise().seed();
   if (cfg.health_period_s() != 0) s.health_period_s = cfg.health_period_s();
   if (!(s.health_period_s > 0)) FieldError(file, "health_period_s", s.health_period_s, "is not positive");
+  s.metrics = service::MetricsEndpointOf(file, cfg.metrics());
   s.controller = cfg.controller();
   if (s.controller.size() > msg::kMaxNameLength)
     FieldError(file, "controller", s.controller, "is longer than 31 bytes");
@@ -101,14 +102,14 @@ PlantNode::PlantNode(service::Service& svc, const PlantSettings& settings,
       hold_after_s_(dds::StreamDeadlineS(settings.ts_s)),
       events_(svc),
       timing_(svc) {
-  svc_.WatchWriter(measurements_.counters(), true);
-  svc_.WatchWriter(truth_.counters());
+  svc_.WatchWriter(measurements_.counters(), true, measurements_.topic_name());
+  svc_.WatchWriter(truth_.counters(), false, truth_.topic_name());
   if (model_->takes_input()) {
     commands_.emplace(svc.participant(), dds::CommandQos(kCommandQosDeadlineS),
                       dds::TopicTraits<derivlab_msg_ControlCommand>::kName,
                       command_writer_.Wrap(dds::AlsoOnMatched(svc.LogEvents("command reader"),
                                                               [this] { peers_matched_.Trigger(); })));
-    svc_.WatchReader(commands_->counters(), true);
+    svc_.WatchReader(commands_->counters(), true, commands_->topic_name());
   }
   if (settings_.pacing == config::LOCKSTEP) lab_events_.emplace(svc.participant(), dds::EventQos());
 }

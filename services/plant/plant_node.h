@@ -67,6 +67,7 @@ struct PlantSettings {
   double quantum = 0.0;
   std::uint64_t seed = 0;
   double health_period_s = 1.0;
+  service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
   std::string controller;          ///< ControlCommand source obeyed; empty = any
   double command_timeout_s = 10.0; ///< LOCKSTEP: wall-clock wait for each step's command
   /// A recorded log: playback speed (1 = its own time, N = N times faster); 0 with

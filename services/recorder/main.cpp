@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
             : !settings.out.empty()
                 ? std::filesystem::path(settings.out)
                 : std::filesystem::path(service::OutputDir()) / "recording.mcap";
-        service::Service svc({settings.name, "recorder", settings.health_period_s, ""});
+        service::Service svc({settings.name, "recorder", settings.health_period_s, "", settings.metrics});
         recorder_service::RecorderNode node(svc, settings, out);
         return node.Run();
       },

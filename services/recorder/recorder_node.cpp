@@ -32,6 +32,7 @@ RecorderSettings LoadRecorderSettings(const fs::path& file) {
       config::FieldError(file, "health_period_s", c.health_period_s(), "is not a period > 0 s");
     s.health_period_s = c.health_period_s();
   }
+  s.metrics = service::MetricsEndpointOf(file, c.metrics());
   if (c.has_flush_period_s()) {
     if (!(c.flush_period_s() > 0) || c.flush_period_s() > 1.0)
       config::FieldError(file, "flush_period_s", c.flush_period_s(), "is not in (0, 1] s");
@@ -96,7 +97,7 @@ void RecorderNode::AddTopic(const dds::Qos& qos, const char* idl_name) {
   t->type = idl_name;
   auto reader = std::make_shared<dds::Reader<T>>(svc_.participant(), qos, t->name,
                                                  svc_.LogEvents(t->name + " reader"));
-  svc_.WatchReader(reader->counters());
+  svc_.WatchReader(reader->counters(), false, reader->topic_name());
   t->reader_entity = reader->get();
   t->condition = reader->condition();
   t->reader = reader;

@@ -31,6 +31,7 @@ struct RecorderSettings {
   std::string out;  ///< "" = recording.mcap in the output folder
   double duration_s = 0.0;
   double health_period_s = 1.0;
+  service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
   double flush_period_s = 0.5;
   bool compress = true;
   config::RecorderConfig proto;  ///< as loaded, for the metadata record

@@ -17,3 +17,5 @@ foreach(source IN ITEMS flag variable)
   set_tests_properties(derivlab_service_bad_log_level_${source} PROPERTIES LABELS unit TIMEOUT 30
                        ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}")
 endforeach()
+# The /metrics endpoint: config and environment, a plain HTTP GET of it (no DDS).
+derivlab_gtest(derivlab_metrics_test SOURCES metrics_test.cpp LIBS derivlab::service LABELS unit)

@@ -27,6 +27,8 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
   if (s.source.size() > 31) FieldError(file, "source", s.source, "is longer than 31 bytes");
   s.duration_s = seconds("duration_s", cfg.duration_s(), true);
   if (cfg.has_health_period_s()) s.health_period_s = seconds("health_period_s", cfg.health_period_s(), false);
+  s.metrics_port = cfg.metrics().port();
+  s.metrics_bind = cfg.metrics().bind();
   if (cfg.has_table_period_s()) s.table_period_s = seconds("table_period_s", cfg.table_period_s(), false);
   if (cfg.has_print_table()) s.print_table = cfg.print_table();
   s.out = cfg.out();

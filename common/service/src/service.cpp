@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <utility>
 
+#include <prometheus/collectable.h>
+#include <prometheus/metric_family.h>
 #include <spdlog/sinks/stdout_sinks.h>
 
 #include "derivlab/service/end_reason.h"
@@ -40,6 +42,99 @@ std::shared_ptr<spdlog::logger> MakeLogger(const std::string& name) {
   return logger;
 }
 }  // namespace
+
+/// The health counters in /metrics: what the last ServiceHealth sample carried, so a scrape and
+/// `derivlab lab status` tell the same numbers (and no scrape reads a reader being destroyed).
+class Service::HealthCollectable final : public prometheus::Collectable {
+ public:
+  explicit HealthCollectable(const Service& svc) : svc_(svc) {}
+
+  std::vector<prometheus::MetricFamily> Collect() const override {
+    derivlab_msg_ServiceHealth h;
+    std::vector<TopicStatus> topics;
+    {
+      std::lock_guard lock(svc_.snapshot_mu_);
+      h = svc_.last_health_sample_;
+      topics = svc_.topic_status_;
+    }
+    const std::string service = svc_.options_.name;
+    std::vector<prometheus::MetricFamily> out;
+    using Labels = std::vector<prometheus::ClientMetric::Label>;
+    auto family = [&](const char* name, const char* help, prometheus::MetricType type) {
+      out.push_back({name, help, type, {}});
+    };
+    auto sample = [&](double value, Labels labels = {}) {
+      prometheus::ClientMetric m;
+      m.label.push_back({"service", service});
+      m.label.insert(m.label.end(), labels.begin(), labels.end());
+      if (out.back().type == prometheus::MetricType::Counter) m.counter.value = value;
+      else m.gauge.value = value;
+      out.back().metric.push_back(std::move(m));
+    };
+    using prometheus::MetricType;
+    family("derivlab_service_info", "1, labelled with the service's kind, version and state",
+           MetricType::Gauge);
+    sample(1, {{"kind", std::string(msg::GetName(h.kind))},
+               {"version", std::string(msg::GetName(h.version))},
+               {"state", msg::ServiceStateName(h.state)}});
+    family("derivlab_uptime_seconds", "seconds since the service started", MetricType::Gauge);
+    sample(h.uptime_s);
+    family("derivlab_samples_in_total", "input samples received", MetricType::Counter);
+    sample(static_cast<double>(h.samples_in));
+    family("derivlab_samples_out_total", "samples published", MetricType::Counter);
+    sample(static_cast<double>(h.samples_out));
+    family("derivlab_samples_rejected_total", "input samples refused, by reason",
+           MetricType::Counter);
+    for (const auto& [reason, n] :
+         {std::pair<const char*, std::uint64_t>{"non_finite", h.rejected_non_finite},
+          {"bad_time", h.rejected_bad_time},
+          {"out_of_range", h.rejected_out_of_range},
+          {"unknown_id", h.rejected_unknown_id},
+          {"duplicate", h.rejected_duplicate},
+          {"out_of_order", h.rejected_out_of_order},
+          {"other", h.rejected_other}})
+      sample(static_cast<double>(n), {{"reason", reason}});
+    family("derivlab_input_gaps_total", "missing input sequence numbers", MetricType::Counter);
+    sample(static_cast<double>(h.gaps));
+    family("derivlab_write_timeouts_total", "writes that blocked past their flow-control limit",
+           MetricType::Counter);
+    sample(static_cast<double>(h.write_timeouts));
+    family("derivlab_startup_timeouts_total", "start-up timeouts: no input arrived in time",
+           MetricType::Counter);
+    sample(static_cast<double>(h.startup_timeouts));
+    family("derivlab_matched_readers", "readers matched by the main writer", MetricType::Gauge);
+    sample(h.matched_readers);
+    family("derivlab_matched_writers", "writers matched by the main reader", MetricType::Gauge);
+    sample(h.matched_writers);
+    family("derivlab_variants", "estimator variants hosted (monitor: tracked)", MetricType::Gauge);
+    sample(h.variants);
+    family("derivlab_deadline_missed_total",
+           "DDS deadline misses: requested (side reader) or offered (side writer), by topic",
+           MetricType::Counter);
+    for (const auto& t : topics)
+      sample(static_cast<double>(t.deadline_missed),
+             {{"side", t.reader ? "reader" : "writer"}, {"topic", t.topic}});
+    family("derivlab_liveliness_changes_total",
+           "remote writers of a read topic that were lost or regained", MetricType::Counter);
+    for (const auto& t : topics) {
+      if (!t.reader) continue;
+      sample(static_cast<double>(t.liveliness_lost), {{"change", "lost"}, {"topic", t.topic}});
+      sample(static_cast<double>(t.liveliness_regained), {{"change", "regained"}, {"topic", t.topic}});
+    }
+    family("derivlab_dds_samples_lost_total", "DDS sample-lost events, by read topic",
+           MetricType::Counter);
+    for (const auto& t : topics)
+      if (t.reader) sample(static_cast<double>(t.samples_lost), {{"topic", t.topic}});
+    family("derivlab_dds_samples_rejected_total",
+           "DDS sample-rejected events (resource limits), by read topic", MetricType::Counter);
+    for (const auto& t : topics)
+      if (t.reader) sample(static_cast<double>(t.samples_rejected), {{"topic", t.topic}});
+    return out;
+  }
+
+ private:
+  const Service& svc_;
+};
 
 std::optional<spdlog::level::level_enum> ParseLogLevel(std::string_view name) {
   using spdlog::level::level_enum;
@@ -135,9 +230,17 @@ Service::Service(ServiceOptions options)
     throw std::invalid_argument("health period " + std::to_string(options_.health_period_s) +
                                 " s is not positive");
   health_writer_.emplace(participant_, dds::HealthQos(options_.health_period_s));
+  msg::SetName(last_health_sample_.service, options_.name);
+  msg::SetName(last_health_sample_.kind, options_.kind);
+  msg::SetName(last_health_sample_.version, kVersion);
+  metrics_ = std::make_unique<Metrics>(options_.name);
+  metrics_->Add(std::make_shared<HealthCollectable>(*this));
+  metrics_->Serve(options_.metrics);  // before the signal thread: a throw here leaves none running
   signal_thread_ = std::thread([this] { WatchSignals(); });
   logger_->info("{} {} started: pid {}, DDS domain {}", options_.kind, options_.name, getpid(),
                 participant_.domain());
+  if (metrics_->port() != 0)
+    logger_->info("metrics: http://{}:{}/metrics", options_.metrics.bind, metrics_->port());
 }
 
 Service::~Service() {
@@ -180,13 +283,15 @@ void Service::RequestStop() noexcept {
   stop_.Trigger();
 }
 
-void Service::WatchReader(const dds::StatusCounters& counters, bool main) {
+void Service::WatchReader(const dds::StatusCounters& counters, bool main, std::string topic) {
   readers_.push_back(&counters);
+  reader_topics_.push_back(std::move(topic));
   if (main) main_reader_ = &counters;
 }
 
-void Service::WatchWriter(const dds::StatusCounters& counters, bool main) {
+void Service::WatchWriter(const dds::StatusCounters& counters, bool main, std::string topic) {
   writers_.push_back(&counters);
+  writer_topics_.push_back(std::move(topic));
   if (main) main_writer_ = &counters;
 }
 
@@ -243,17 +348,31 @@ void Service::PublishHealth() {
   h.rejected_bad_time = health_.rejected_bad_time;
   h.rejected_out_of_range = health_.rejected_out_of_range;
   h.rejected_unknown_id = health_.rejected_unknown_id;
-  for (const auto* r : readers_) {
-    h.deadline_missed += r->deadline_missed;
-    h.liveliness_lost += r->liveliness_lost;
-    h.liveliness_regained += r->liveliness_regained();
-    h.samples_lost += r->samples_lost;
-    h.samples_rejected += r->samples_rejected;
+  std::vector<TopicStatus> topics;
+  for (std::size_t i = 0; i < readers_.size(); ++i) {
+    const auto* r = readers_[i];
+    TopicStatus t{reader_topics_[i], true, r->deadline_missed, r->liveliness_lost,
+                  r->liveliness_regained(), r->samples_lost, r->samples_rejected};
+    h.deadline_missed += t.deadline_missed;
+    h.liveliness_lost += t.liveliness_lost;
+    h.liveliness_regained += t.liveliness_regained;
+    h.samples_lost += t.samples_lost;
+    h.samples_rejected += t.samples_rejected;
+    topics.push_back(std::move(t));
   }
-  for (const auto* w : writers_) h.deadline_missed_offered += w->offered_deadline_missed;
+  for (std::size_t i = 0; i < writers_.size(); ++i) {
+    TopicStatus t{writer_topics_[i], false, writers_[i]->offered_deadline_missed};
+    h.deadline_missed_offered += t.deadline_missed;
+    topics.push_back(std::move(t));
+  }
   if (main_reader_ != nullptr) h.matched_writers = main_reader_->matched;
   if (main_writer_ != nullptr) h.matched_readers = main_writer_->matched;
   h.pub_time_ns = dds::WallTimeNs();
+  {
+    std::lock_guard lock(snapshot_mu_);
+    last_health_sample_ = h;
+    topic_status_ = std::move(topics);
+  }
   health_writer_->Write(h);
   last_health_ = std::chrono::steady_clock::now();
 }

@@ -2,6 +2,7 @@
 /// @file
 /// derivlab-monitor's validated configuration (from idl/config/monitor.proto).
 
+#include <cstdint>
 #include <string>
 
 #include "derivlab/monitor/monitor.h"
@@ -15,6 +16,8 @@ struct MonitorSettings {
   std::string source;             ///< only this plant; "" = any
   double duration_s = 0.0;        ///< wall seconds; 0 = until stopped
   double health_period_s = 1.0;
+  std::uint32_t metrics_port = 0;  ///< config metrics.port: GET /metrics port (0 = off)
+  std::string metrics_bind;        ///< config metrics.bind ("" = the default)
   double table_period_s = 1.0;
   bool print_table = true;
   std::string out;                ///< "" = service::OutputDir()

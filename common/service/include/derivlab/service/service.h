@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,6 +35,7 @@
 #include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
 #include "derivlab/msg/validate.h"
+#include "derivlab/service/metrics.h"
 
 namespace derivlab::service {
 
@@ -107,6 +109,8 @@ struct ServiceOptions {
   /// Cyclone configuration fragment added to CYCLONEDDS_URI's for this process, e.g.
   /// dds::kBurstWriterConfig for a service that writes bursts (the estimator).
   std::string dds_config_overlay;
+  /// GET /metrics endpoint (metrics.h); off unless its port is set.
+  MetricsEndpoint metrics;
 };
 
 /// One running service: logger, signal handling, participant, stop guard, health writer.
@@ -138,10 +142,13 @@ class Service {
   /// drops the sample. Thread-safe.
   bool Accept(const msg::SampleCheck& check, std::string_view what);
   /// Adds a reader's DDS status counters (deadline misses, liveliness, lost/rejected) to the
-  /// health totals; `main` makes its matched count the health's matched_writers.
-  void WatchReader(const dds::StatusCounters& counters, bool main = false);
+  /// health totals; `main` makes its matched count the health's matched_writers. `topic` labels
+  /// its counters in /metrics.
+  void WatchReader(const dds::StatusCounters& counters, bool main = false, std::string topic = "");
   /// Adds a writer's counters (offered deadline misses); `main` -> matched_readers.
-  void WatchWriter(const dds::StatusCounters& counters, bool main = false);
+  void WatchWriter(const dds::StatusCounters& counters, bool main = false, std::string topic = "");
+  /// This process's metric registry (and /metrics endpoint when configured).
+  Metrics& metrics() noexcept { return *metrics_; }
   /// A StatusCallback that logs each event of `what` (e.g. "measurement reader") with this
   /// service's logger (deadline misses rate-limited to one line per second): warnings while the
   /// service runs, info once a stop was requested (the lab's peers stop with it).
@@ -159,6 +166,17 @@ class Service {
   double uptime_s() const;
 
  private:
+  class HealthCollectable;
+  /// DDS status totals of one watched reader or writer, as of the last health sample.
+  struct TopicStatus {
+    std::string topic;
+    bool reader = true;
+    std::uint64_t deadline_missed = 0;  // requested (reader) or offered (writer)
+    std::uint64_t liveliness_lost = 0;
+    std::uint64_t liveliness_regained = 0;
+    std::uint64_t samples_lost = 0;
+    std::uint64_t samples_rejected = 0;
+  };
   void WatchSignals();
 
   ServiceOptions options_;
@@ -173,12 +191,18 @@ class Service {
   HealthCounters health_;
   std::vector<const dds::StatusCounters*> readers_;
   std::vector<const dds::StatusCounters*> writers_;
+  std::vector<std::string> reader_topics_;
+  std::vector<std::string> writer_topics_;
+  mutable std::mutex snapshot_mu_;  // guards the two below (loop thread writes, scrapes read)
+  derivlab_msg_ServiceHealth last_health_sample_{};
+  std::vector<TopicStatus> topic_status_;
   const dds::StatusCounters* main_reader_ = nullptr;
   const dds::StatusCounters* main_writer_ = nullptr;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_health_;
   std::atomic<std::int64_t> last_deadline_log_ns_{0};
   std::atomic<std::uint64_t> faults_logged_[5] = {};  // per msg::SampleFault
+  std::unique_ptr<Metrics> metrics_;  // last: its endpoint stops first
 };
 
 }  // namespace derivlab::service
