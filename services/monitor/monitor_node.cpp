@@ -96,8 +96,25 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
       deadline_ns_(static_cast<long long>(dds::StreamDeadlineS(settings.ts_s) * 1e9)),
       liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
-  svc_.WatchReader(estimates_.counters(), true);
-  svc_.WatchReader(truth_.counters());
+  svc_.WatchReader(estimates_.counters(), true, estimates_.topic_name());
+  svc_.WatchReader(truth_.counters(), false, truth_.topic_name());
+}
+
+MonitorNode::VariantMetrics& MonitorNode::MetricsOf(const std::string& id) {
+  auto it = variant_metrics_.find(id);
+  if (it != variant_metrics_.end()) return it->second;
+  auto& m = svc_.metrics();
+  const char* latency_help =
+      "latency of a variant's estimates by hop: estimator = source sample published to estimate "
+      "published, end_to_end = source sample published to estimate received by the monitor";
+  VariantMetrics v;
+  v.received = &m.Counter("derivlab_estimates_received_total",
+                          "estimates received by the monitor, by variant", {{"variant", id}});
+  v.estimator_hop = &m.Histogram("derivlab_hop_latency_seconds", latency_help,
+                                 {{"variant", id}, {"hop", "estimator"}});
+  v.end_to_end = &m.Histogram("derivlab_hop_latency_seconds", latency_help,
+                              {{"variant", id}, {"hop", "end_to_end"}});
+  return variant_metrics_.emplace(id, v).first->second;
 }
 
 void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
@@ -166,6 +183,10 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   }
   link.writer = info.publication_handle;
   const bool is_new = monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), s);
+  VariantMetrics& vm = MetricsOf(id);
+  vm.received->Increment();
+  if (std::isfinite(s.estimator_latency_s)) vm.estimator_hop->Observe(s.estimator_latency_s);
+  if (std::isfinite(s.latency_s)) vm.end_to_end->Observe(s.latency_s);
   monitor::VariantTracker* t = monitor_.Find(id);
   if (is_new) {
     svc_.log().info("new variant {}: channel {}, deriv {}, order {}, window {} s, from {}", id,

@@ -99,6 +99,15 @@ class MonitorNode {
   bool warned_no_estimates_ = false;
   std::uint64_t truth_samples_ = 0;
   std::uint64_t truth_rejected_ = 0;
+  // /metrics, per variant id: estimates received (report.json's "received") and the two hops'
+  // latencies (source published -> estimate published, source published -> received here).
+  struct VariantMetrics {
+    prometheus::Counter* received = nullptr;
+    prometheus::Histogram* estimator_hop = nullptr;
+    prometheus::Histogram* end_to_end = nullptr;
+  };
+  VariantMetrics& MetricsOf(const std::string& id);
+  std::map<std::string, VariantMetrics> variant_metrics_;
 };
 
 }  // namespace derivlab::monitor_service
