@@ -5,7 +5,7 @@
 # simulation); the scenario's report and figures.
 add_library(derivlab_lab STATIC
   src/launcher.cpp src/variant_control.cpp
-  src/step_joiner.cpp src/event_watch.cpp
+  src/step_joiner.cpp src/event_watch.cpp src/lab_status.cpp
   src/scenario.cpp src/scenario_configs.cpp src/scenario_listener.cpp src/scenario_result.cpp
   src/scenario_services.cpp
   src/scenario_report.cpp)

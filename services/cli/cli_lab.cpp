@@ -7,6 +7,8 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_lab.h"
 #include "command.h"
@@ -51,6 +53,8 @@ struct UpArgs {
   std::optional<double> duration_s;
   std::string out;
   std::string record;
+  std::uint32_t metrics_base = 0;
+  std::string metrics_bind = "127.0.0.1";
 };
 
 void RunUp(const UpArgs& a) {
@@ -76,6 +80,21 @@ void RunUp(const UpArgs& a) {
     }
     std::cout << "recording every derivlab/* topic into "
               << std::filesystem::absolute(a.record).lexically_normal().string() << '\n';
+  }
+  if (a.metrics_base != 0) {
+    std::vector<process::ProcessSpec*> specs;
+    for (auto& p : plan.processes) specs.push_back(&p);
+    if (o.companion) specs.push_back(&*o.companion);
+    std::vector<std::pair<std::string, std::uint16_t>> ports;
+    try {
+      ports = lab::AssignMetricsPorts(specs, a.metrics_base, a.metrics_bind);
+    } catch (const config::ConfigError& e) {
+      throw UsageError(e.what());
+    }
+    const std::string host = a.metrics_bind.find(':') != std::string::npos ? "[" + a.metrics_bind + "]" : a.metrics_bind;
+    for (const auto& [name, port] : ports)
+      std::cout << "metrics: " << name << " http://" << host << ':' << port << "/metrics\n";
+    std::cout << std::flush;
   }
   const lab::LabResult r = lab::RunLab(plan, o);
   if (!a.record.empty()) {
@@ -160,6 +179,12 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->add_option("--record", up->record,
                   "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
                   "before the lab's processes and stopped after them)");
+  sub->add_option("--metrics", up->metrics_base,
+                  "serve Prometheus /metrics from every process, on consecutive ports from this "
+                  "one (in start order; printed at start)")
+      ->check(CLI::Range(1, 65535));
+  sub->add_option("--metrics-bind", up->metrics_bind, "address the /metrics endpoints listen on")
+      ->capture_default_str();
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();
@@ -188,6 +213,7 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->callback([rm] { RunVariant(*rm); });
 
   AddLabEventsCommand(lab);
+  AddLabStatusCommand(lab);
 });
 
 }  // namespace

@@ -119,6 +119,23 @@ LabPlan LoadDeployment(const fs::path& file, const fs::path& bin_dir) {
   return plan;
 }
 
+std::vector<std::pair<std::string, std::uint16_t>> AssignMetricsPorts(
+    const std::vector<ProcessSpec*>& processes, std::uint32_t base, const std::string& bind) {
+  if (base == 0 || base + processes.size() - 1 > 65535)
+    throw config::ConfigError("--metrics " + std::to_string(base) + ": the ports " +
+                              std::to_string(base) + ".." +
+                              std::to_string(base + processes.size() - 1) +
+                              " of the lab's processes are not all in 1..65535");
+  std::vector<std::pair<std::string, std::uint16_t>> ports;
+  for (std::size_t i = 0; i < processes.size(); ++i) {
+    const auto port = static_cast<std::uint16_t>(base + i);
+    processes[i]->env.push_back("DERIVLAB_METRICS_PORT=" + std::to_string(port));
+    processes[i]->env.push_back("DERIVLAB_METRICS_BIND=" + bind);
+    ports.emplace_back(processes[i]->name, port);
+  }
+  return ports;
+}
+
 ProcessSpec RecorderProcess(const fs::path& mcap_file, const fs::path& bin_dir) {
   const auto exe = FindExecutable("derivlab-recorder", bin_dir, bin_dir);
   if (!exe)

@@ -10,10 +10,12 @@
 /// environment has one), DERIVLAB_DOMAIN as the caller has it, DERIVLAB_OUT when an output
 /// folder is given, and with instances > 1 DERIVLAB_INSTANCE and DERIVLAB_SERVICE_NAME.
 
+#include <cstdint>
 #include <filesystem>
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "derivlab/process/spec.h"
@@ -53,6 +55,13 @@ struct LaunchOptions {
 /// not found, std::runtime_error when the folder or the config cannot be written.
 process::ProcessSpec RecorderProcess(const std::filesystem::path& mcap_file,
                                      const std::filesystem::path& bin_dir);
+
+/// `lab up --metrics BASEPORT`: gives the i-th of `processes` DERIVLAB_METRICS_PORT=base+i and
+/// DERIVLAB_METRICS_BIND=`bind`, which every derivlab service prefers to its config's `metrics`
+/// field (common/service/metrics.h). Returns each process's name and port, in order. Throws
+/// config::ConfigError when `base` is 0 or the last port would pass 65535.
+std::vector<std::pair<std::string, std::uint16_t>> AssignMetricsPorts(
+    const std::vector<process::ProcessSpec*>& processes, std::uint32_t base, const std::string& bind);
 
 /// The outcome of a run.
 struct LabResult {
