@@ -16,6 +16,7 @@ x-host: &host
   network_mode: host
   environment:
     CYCLONEDDS_URI: file:///etc/derivlab/cyclonedds/loopback.xml
+    DERIVLAB_METRICS_BIND: 127.0.0.1
 
 services:
   monitor: *host
@@ -29,3 +30,11 @@ services:
   pendulum-diagnosis: *host
   pendulum-controller: *host
   pendulum-plant: *host
+  # Its own image (docker/prometheus), on the host's network: the targets are 127.0.0.1 there.
+  prometheus:
+    build:
+      context: prometheus
+      network: host
+    network_mode: host
+    command: [prometheus, --config.file=/etc/derivlab-prometheus/host-network.yml,
+              --storage.tsdb.path=/var/lib/prometheus/metrics2, --web.listen-address=127.0.0.1:9090]

@@ -43,6 +43,9 @@ x-derivlab: &derivlab
 x-env: &derivlab-env
   CYCLONEDDS_URI: file:///etc/derivlab/cyclonedds/lab-network.xml
   DERIVLAB_DOMAIN: ${DERIVLAB_DOMAIN:-0}
+  # GET /metrics (Prometheus text format) of each Chen lab service, on its own port (below), so
+  # that they do not collide on a shared host network; scraped by the "metrics" profile.
+  DERIVLAB_METRICS_BIND: ${DERIVLAB_METRICS_BIND:-0.0.0.0}
 
 # The pendulum lab's own DDS domain: the two labs can run at once without sharing topics.
 x-pendulum-env: &pendulum-env
@@ -59,6 +62,7 @@ services:
     environment:
       <<: *derivlab-env
       DERIVLAB_SERVICE_NAME: monitor
+      DERIVLAB_METRICS_PORT: "9101"
       DERIVLAB_OUT: /var/lib/derivlab/reports
     volumes:
       - ../deploy:/etc/derivlab:ro
@@ -75,6 +79,7 @@ services:
     environment:
       <<: *derivlab-env
       DERIVLAB_SERVICE_NAME: est-m1
+      DERIVLAB_METRICS_PORT: "9102"
 
   est-m2:
     <<: *derivlab
@@ -82,6 +87,7 @@ services:
     environment:
       <<: *derivlab-env
       DERIVLAB_SERVICE_NAME: est-m2
+      DERIVLAB_METRICS_PORT: "9103"
 
   # Chen's oscillator in real time with sensor noise; started after its readers, as
   # chen-ab.textproto does, so that they see its stream from the first sample.
@@ -91,7 +97,20 @@ services:
     environment:
       <<: *derivlab-env
       DERIVLAB_SERVICE_NAME: chen
+      DERIVLAB_METRICS_PORT: "9104"
     depends_on: [monitor, est-m1, est-m2]
+
+  # Prometheus (compose profile "metrics"), scraping the Chen lab's /metrics every 5 s
+  # (docker/prometheus/*.yml); its image is Debian's `prometheus` package. Its web UI and API
+  # on port 9090:
+  #   docker-compose -f docker/docker-compose.yaml --profile metrics up -d
+  prometheus:
+    image: derivlab-prometheus:${DERIVLAB_TAG:-latest}
+    profiles: [metrics]
+    build:
+      context: prometheus
+    restart: unless-stopped
+    depends_on: [monitor, est-m1, est-m2, plant]
 
   # ---- the inverted-pendulum lab (deploy/lab/pendulum.textproto), profile "pendulum" ---------
   # A REALTIME plant with a 20 % actuator loss (f_a = 0.8), two estimator processes, the

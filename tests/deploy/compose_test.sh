@@ -288,6 +288,8 @@ for name, cfg in (("host-network", host), ("lab-network", lab)):
         errors.append(f"{name}: services {sorted(missing)} missing")
     for s, c in services.items():
         env = c.get("environment", {})
+        if c.get("profiles") == ["metrics"]:
+            continue  # Prometheus: no DDS, no derivlab config
         if s in pendulum:
             if c.get("profiles") != ["pendulum"]:
                 errors.append(f"{name}: {s}: profiles {c.get('profiles')!r}, not [pendulum]")
@@ -326,10 +328,12 @@ for s, c in host["services"].items():
         errors.append(f"host-network: {s}: joins networks {c['networks']}")
     if c.get("build", {}).get("network") != "host":
         errors.append(f"host-network: {s}: build network {c.get('build', {}).get('network')!r}, not host")
-    if not uri.endswith("/cyclonedds/loopback.xml"):
+    if not uri.endswith("/cyclonedds/loopback.xml") and c.get("profiles") != ["metrics"]:
         errors.append(f"host-network: {s}: CYCLONEDDS_URI {uri!r} is not the loopback profile")
 for s, c in lab["services"].items():
     uri = c.get("environment", {}).get("CYCLONEDDS_URI", "")
+    if c.get("profiles") == ["metrics"]:
+        continue
     if c.get("network_mode") == "host" or not uri.endswith("/cyclonedds/lab-network.xml"):
         errors.append(f"lab-network: {s}: not on the lab network profile ({uri!r})")
 for m in ("monitor", "pendulum-monitor"):
