@@ -248,6 +248,7 @@ Service::~Service() {
   if (signal_thread_.joinable()) signal_thread_.join();
   try {
     health_.state = derivlab_msg_SERVICE_STOPPING;
+    watched_gone_ = true;  // the node that owned them was destroyed before this service
     PublishHealth();
     derivlab_msg_ServiceHealth key{};
     msg::SetName(key.service, options_.name);
@@ -349,7 +350,22 @@ void Service::PublishHealth() {
   h.rejected_out_of_range = health_.rejected_out_of_range;
   h.rejected_unknown_id = health_.rejected_unknown_id;
   std::vector<TopicStatus> topics;
-  for (std::size_t i = 0; i < readers_.size(); ++i) {
+  if (watched_gone_) {
+    // The node, and with it the readers and writers watched, is gone (~Service runs after it):
+    // their totals are the last ones read.
+    std::lock_guard lock(snapshot_mu_);
+    const derivlab_msg_ServiceHealth& last = last_health_sample_;
+    h.deadline_missed = last.deadline_missed;
+    h.deadline_missed_offered = last.deadline_missed_offered;
+    h.liveliness_lost = last.liveliness_lost;
+    h.liveliness_regained = last.liveliness_regained;
+    h.samples_lost = last.samples_lost;
+    h.samples_rejected = last.samples_rejected;
+    h.matched_readers = last.matched_readers;
+    h.matched_writers = last.matched_writers;
+    topics = topic_status_;
+  }
+  for (std::size_t i = 0; !watched_gone_ && i < readers_.size(); ++i) {
     const auto* r = readers_[i];
     TopicStatus t{reader_topics_[i], true, r->deadline_missed, r->liveliness_lost,
                   r->liveliness_regained(), r->samples_lost, r->samples_rejected};
@@ -360,13 +376,13 @@ void Service::PublishHealth() {
     h.samples_rejected += t.samples_rejected;
     topics.push_back(std::move(t));
   }
-  for (std::size_t i = 0; i < writers_.size(); ++i) {
+  for (std::size_t i = 0; !watched_gone_ && i < writers_.size(); ++i) {
     TopicStatus t{writer_topics_[i], false, writers_[i]->offered_deadline_missed};
     h.deadline_missed_offered += t.deadline_missed;
     topics.push_back(std::move(t));
   }
-  if (main_reader_ != nullptr) h.matched_writers = main_reader_->matched;
-  if (main_writer_ != nullptr) h.matched_readers = main_writer_->matched;
+  if (!watched_gone_ && main_reader_ != nullptr) h.matched_writers = main_reader_->matched;
+  if (!watched_gone_ && main_writer_ != nullptr) h.matched_readers = main_writer_->matched;
   h.pub_time_ns = dds::WallTimeNs();
   {
     std::lock_guard lock(snapshot_mu_);

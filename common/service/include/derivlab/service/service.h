@@ -120,7 +120,8 @@ class Service {
  public:
   /// Throws dds::DdsError or std::invalid_argument (bad DERIVLAB_DOMAIN, empty name).
   explicit Service(ServiceOptions options);
-  /// Publishes a last STOPPING health sample, unregisters, stops the signal thread. Never throws.
+  /// Publishes a last STOPPING health sample (DDS status totals as last read: the node owning the
+  /// watched readers and writers is destroyed first), unregisters, stops the signal thread. Never throws.
   ~Service();
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
@@ -196,6 +197,7 @@ class Service {
   mutable std::mutex snapshot_mu_;  // guards the two below (loop thread writes, scrapes read)
   derivlab_msg_ServiceHealth last_health_sample_{};
   std::vector<TopicStatus> topic_status_;
+  bool watched_gone_ = false;  // ~Service: the watched readers/writers no longer exist
   const dds::StatusCounters* main_reader_ = nullptr;
   const dds::StatusCounters* main_writer_ = nullptr;
   std::chrono::steady_clock::time_point start_;
