@@ -42,3 +42,10 @@ target_compile_definitions(derivlab_lab_bad_samples_test PRIVATE DERIVLAB_SOURCE
 derivlab_gtest(derivlab_recorded_lab_test SOURCES recorded_lab_test.cpp
                LIBS derivlab_lab_harness derivlab::analysis LABELS lab integration multiprocess TIMEOUT 300)
 add_dependencies(derivlab_recorded_lab_test derivlab-plant derivlab-estimator)
+# `lab up --metrics` and `lab status` on a short Chen A/B lab (domains 84-85): every service's
+# /metrics scraped and parsed, its counters checked against report.json and `lab status --json`.
+add_test(NAME derivlab_lab_metrics
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/metrics_lab_test.py
+                 ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
+set_tests_properties(derivlab_lab_metrics PROPERTIES ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}"
+                     TIMEOUT 300 LABELS "lab;integration;multiprocess;metrics")
