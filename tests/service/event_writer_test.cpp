@@ -23,7 +23,7 @@ namespace {
 // a LabEvent reader on its participant.
 struct Fixture {
   explicit Fixture(const std::string& name, const char* pattern)
-      : svc((::setenv("DERIVLAB_DOMAIN", "90", 1), ServiceOptions{name, "test", 1.0, ""})),
+      : svc((::setenv("DERIVLAB_DOMAIN", "90", 1), ServiceOptions{name, "test", 1.0, "", {}})),
         sink(std::make_shared<spdlog::sinks::ostream_sink_st>(out)),
         reader(svc.participant(), dds::EventQos()) {
     sink->set_pattern(pattern);

@@ -36,7 +36,7 @@ std::optional<PlantEnd> WaitEnded(PlantWatch& watch, const dds::StatusCounters& 
 
 TEST(PlantWatch, ThePlantsRailHitEndsItsConsumerAndOtherEventsDoNot) {
   ::setenv("DERIVLAB_DOMAIN", "91", 1);
-  Service svc({"plant-watch-test", "test", 1.0, ""});
+  Service svc({"plant-watch-test", "test", 1.0, "", {}});
   PlantWatch watch(svc, "plant-a");
   dds::StatusCounters counters;  // a measurement reader that never matched a writer
   dds::Writer<derivlab_msg_LabEvent> events(svc.participant(), dds::EventQos());
@@ -52,7 +52,7 @@ TEST(PlantWatch, ThePlantsRailHitEndsItsConsumerAndOtherEventsDoNot) {
 
 TEST(PlantWatch, ThePlantsEndedEventNamesItsCode) {
   ::setenv("DERIVLAB_DOMAIN", "91", 1);
-  Service svc({"plant-watch-ended", "test", 1.0, ""});
+  Service svc({"plant-watch-ended", "test", 1.0, "", {}});
   PlantWatch watch(svc, "plant-c");
   dds::StatusCounters counters;
   dds::Writer<derivlab_msg_LabEvent> events(svc.participant(), dds::EventQos());
@@ -64,7 +64,7 @@ TEST(PlantWatch, ThePlantsEndedEventNamesItsCode) {
 
 TEST(PlantWatch, AMeasurementWriterNotMatchedAnyMoreIsALostPlant) {
   ::setenv("DERIVLAB_DOMAIN", "91", 1);
-  Service svc({"plant-watch-lost", "test", 1.0, ""});
+  Service svc({"plant-watch-lost", "test", 1.0, "", {}});
   PlantWatch watch(svc, "plant-d");
   dds::StatusCounters counters;
   counters.matched_total = 1;  // as the reader's listener leaves them when its writer was deleted

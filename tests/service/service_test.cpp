@@ -17,7 +17,7 @@ class ServiceEvents : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { ::setenv("DERIVLAB_DOMAIN", "90", 1); }
   void SetUp() override {
-    svc_.emplace(ServiceOptions{"svc-test", "test", 1.0, ""});
+    svc_.emplace(ServiceOptions{"svc-test", "test", 1.0, "", {}});
     sink_ = std::make_shared<spdlog::sinks::ostream_sink_st>(out_);
     sink_->set_pattern("%l: %v");
     svc_->log().sinks().push_back(sink_);

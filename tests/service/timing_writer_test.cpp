@@ -19,7 +19,7 @@ namespace {
 
 TEST(TimingWriter, LogsTheSummaryAndPublishesTheFigures) {
   ::setenv("DERIVLAB_DOMAIN", "92", 1);  // a domain of its own
-  Service svc(ServiceOptions{"timing-test", "test", 1.0, ""});
+  Service svc(ServiceOptions{"timing-test", "test", 1.0, "", {}});
   std::ostringstream out;
   auto sink = std::make_shared<spdlog::sinks::ostream_sink_st>(out);
   sink->set_pattern("%l: %v");
