@@ -9,6 +9,7 @@ usage: metrics_lab_test.py BIN_DIR SOURCE_DIR   (DDS domains 84 and 85)
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -130,6 +131,7 @@ def main():
     except SystemExit:
         log.seek(0)
         print(log.read()[-6000:])
+        print("work folder kept: " + work)
         raise
     finally:
         # The launcher stops its children (each in a process group of its own) on SIGTERM;
@@ -148,7 +150,9 @@ def main():
                         os.kill(int(pid), signal.SIGKILL)
             except (FileNotFoundError, ProcessLookupError):
                 pass
-    print("PASS (work folder %s)" % work)
+    log.close()
+    shutil.rmtree(work, ignore_errors=True)  # kept when the test fails
+    print("PASS")
 
 
 def wait_for(what, fn, timeout_s=180):
