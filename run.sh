@@ -20,6 +20,7 @@ packages=(
   gnuplot-nox
   libzstd-dev
   openssl
+  prometheus-cpp-dev
   pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest
 )
 
