@@ -7,10 +7,10 @@ set(DERIVLAB_COMPONENTS "" CACHE STRING "Only build these folders (empty: all)")
 # The folders of the distributed lab (they need Cyclone DDS or protobuf): left out when
 # DERIVLAB_LAB is OFF.
 set(DERIVLAB_LAB_FOLDERS
-  idl common/config common/dds common/lab common/monitor common/msg common/plant common/service
+  idl common/config common/dashboard common/dds common/lab common/monitor common/msg common/plant common/service
   services/controller services/diagnosis services/estimator services/health services/monitor
   services/plant services/recorder
-  tests/config tests/dds tests/deploy tests/lab tests/monitor tests/msg tests/pendulum
+  tests/config tests/dashboard tests/dds tests/deploy tests/lab tests/monitor tests/msg tests/pendulum
   tests/plant tests/recorder tests/service
   bench/lab)
 function(derivlab_component_enabled path out)

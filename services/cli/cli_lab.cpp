@@ -1,5 +1,6 @@
 // derivlab lab: bring a lab deployment up (launcher), and hot-swap estimator variants in a
 // running lab through the estimator-control topic.
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -48,6 +49,7 @@ std::string InFlags(std::string message) {
 
 struct UpArgs {
   std::string file;
+  int dashboard_port = 0;
   std::optional<double> duration_s;
   std::string out;
   std::string record;
@@ -77,6 +79,7 @@ void RunUp(const UpArgs& a) {
     std::cout << "recording every derivlab/* topic into "
               << std::filesystem::absolute(a.record).lexically_normal().string() << '\n';
   }
+  if (a.dashboard_port != 0) SetDashboardPort(a.dashboard_port);
   const lab::LabResult r = lab::RunLab(plan, o);
   if (!a.record.empty()) {
     const auto out = std::filesystem::absolute(a.record).lexically_normal();
@@ -160,6 +163,7 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->add_option("--record", up->record,
                   "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
                   "before the lab's processes and stopped after them)");
+  AddDashboardFlag(sub, up->dashboard_port);
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();
@@ -191,4 +195,18 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
 });
 
 }  // namespace
+
+void AddDashboardFlag(CLI::App* sub, int& port) {
+  sub->add_option("--dashboard", port,
+                  "serve the live dashboard (plots, variant table, control) from the lab's monitor "
+                  "on 127.0.0.1:PORT; the monitor prints the address and the control token and "
+                  "writes the token into its output folder (dashboard.token)")
+      ->check(CLI::Range(1, 65535))
+      ->option_text("PORT");
+}
+
+void SetDashboardPort(int port) {
+  ::setenv("DERIVLAB_DASHBOARD_PORT", std::to_string(port).c_str(), 1);
+}
+
 }  // namespace derivlab::cli

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_lab.h"
 #include "cli_scenario.h"
 #include "command.h"
 #include "derivlab/estimator/design.h"
@@ -48,6 +49,11 @@ void RunScenarioCommand(const ScenarioArgs& a) {
     if (!(a.kill_primary_at_s >= 0.0) || !std::isfinite(a.kill_primary_at_s)) {
       throw UsageError("--kill-primary-at " + Fmt("%g", a.kill_primary_at_s) + " is not a plant time >= 0 s");
     }
+  }
+  if (a.dashboard_port != 0) {
+    if (a.in_process) throw UsageError("--dashboard needs the distributed run (not --in-process)");
+    if (a.no_monitor) throw UsageError("--dashboard needs the monitor (not --no-monitor)");
+    SetDashboardPort(a.dashboard_port);
   }
   const std::filesystem::path dir(a.out);
   std::error_code ec;
@@ -105,6 +111,7 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
                   "must switch to the backup (or stop safely with --no-backup)");
   sub->add_flag("--no-backup", args->no_backup, "no backup velocity variants (no second estimator process)");
   sub->add_flag("--no-monitor", args->no_monitor, "do not run derivlab-monitor (the estimates' delay/noise table)");
+  AddDashboardFlag(sub, args->dashboard_port);
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

@@ -33,6 +33,7 @@ struct ScenarioArgs {
   double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
   bool no_backup = false;
   bool no_monitor = false;
+  int dashboard_port = 0;  ///< --dashboard: the monitor serves the live dashboard on this port
 };
 
 /// The whole lab in this process (pendulum::RunScenario) with the fault-free companion run and

@@ -2,9 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
+#include "derivlab/lab/variant_control.h"
 #include "derivlab/monitor/report.h"
+#include "derivlab/process/environment.h"
 #include "derivlab/msg/family.h"
 #include "derivlab/service/event_writer.h"
 
@@ -111,8 +116,9 @@ void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
     t.seq = s.seq;
     t.t_s = s.t_s;
     for (int k = 0; k <= monitor::kTruthMaxDeriv; ++k) t.d[k] = k < ch.count ? ch.d[k] : kNaN;
-    if (monitor_.OnTruth(std::string(msg::GetName(ch.name)), t) != monitor::TruthStatus::kStored)
-      ++truth_rejected_;
+    const std::string name(msg::GetName(ch.name));
+    if (monitor_.OnTruth(name, t) != monitor::TruthStatus::kStored) ++truth_rejected_;
+    else if (live_) live_->AddTruth(name, s.seq, s.t_s, t.d.data(), std::min<int>(ch.count, monitor::kTruthMaxDeriv + 1));
   }
 }
 
@@ -166,6 +172,8 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   }
   link.writer = info.publication_handle;
   const bool is_new = monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), s);
+  if (live_ && e.status != derivlab_msg_ESTIMATE_NOT_READY && e.status != derivlab_msg_ESTIMATE_REJECTED)
+    live_->AddEstimate(id, std::string(msg::GetName(e.channel)), e.deriv, e.source_seq, e.sample_t_s, e.value);
   monitor::VariantTracker* t = monitor_.Find(id);
   if (is_new) {
     svc_.log().info("new variant {}: channel {}, deriv {}, order {}, window {} s, from {}", id,
@@ -383,12 +391,19 @@ void MonitorNode::Tick() {
   svc_.health().state = degraded ? derivlab_msg_SERVICE_DEGRADED : derivlab_msg_SERVICE_RUNNING;
   // The monitor reports when it prints its table or its report period elapsed: then the
   // figures go on the topic too (computed once for all of them).
-  const bool table = settings_.print_table && !monitor_.trackers().empty();
+  const bool table = (settings_.print_table || dashboard_) && !monitor_.trackers().empty();
   const bool report = settings_.report_period_s > 0 &&
                       now - last_report_ns_ >= static_cast<long long>(settings_.report_period_s * 1e9);
   if (table || report) {
     const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
-    if (table) {
+    if (dashboard_) {
+      dashboard_table_ = monitor::ReportJson(summaries)["variants"];
+      for (auto& v : dashboard_table_) {
+        if (auto it = links_.find(v.value("id", "")); it != links_.end()) v["estimator"] = it->second.estimator;
+      }
+      dashboard_table_fresh_ = true;
+    }
+    if (table && settings_.print_table) {
       const std::string text = Table(summaries);
       std::printf("monitor t=%.1f s\n%s", since_start_s, text.c_str());
       std::fflush(stdout);
@@ -446,11 +461,13 @@ int MonitorNode::Run() {
   svc_.log().info("monitoring (Ts {} s, deadline {} s, delay window {} s), output to {}",
                   settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s),
                   settings_.monitor.tracker.delay_window_s, out_dir_);
+  StartDashboard();
   const double tick_s = std::min(settings_.table_period_s, settings_.health_period_s);
   ws.Run(settings_.duration_s, tick_s, [this] {
     std::lock_guard lock(mu_);
     Tick();
   });
+  dashboard_.reset();  // its hooks take mu_
   // Stop the listeners (each returns once a handler in progress is done), drain what already
   // arrived, then report.
   truth_.SetDataListener({});
@@ -479,6 +496,76 @@ int MonitorNode::Run() {
   truth_.RethrowListenerError();  // the report holds what came in before; the error says why
   estimates_.RethrowListenerError();
   return ok ? 0 : 1;
+}
+
+void MonitorNode::StartDashboard() {
+  int port = settings_.dashboard_port;
+  if (const char* env = std::getenv("DERIVLAB_DASHBOARD_PORT"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long p = std::strtol(env, &end, 10);
+    if (*end != '\0' || p < 1 || p > 65535)
+      throw std::invalid_argument(std::string("DERIVLAB_DASHBOARD_PORT: value \"") + env +
+                                  "\" is not a TCP port (1..65535)");
+    port = static_cast<int>(p);
+  }
+  if (port == 0) return;
+  {
+    std::lock_guard lock(mu_);
+    live_ = std::make_unique<dashboard::LiveSeries>(settings_.dashboard_window_s, 500);
+  }
+  dashboard::ServerOptions o;
+  o.address = settings_.dashboard_address;
+  o.port = port;
+  o.www_dir = process::SelfDir().parent_path() / "share" / "derivlab" / "dashboard";
+  dashboard::ServerHooks hooks;
+  hooks.state = [this] { return DashboardState(); };
+  hooks.next_event = [this] { return DashboardEvent(); };
+  hooks.control = [this](const lab::VariantRequest& r) {
+    svc_.log().info("dashboard: variant request for {}", r.id);
+    return lab::SendVariantRequest(r, 10.0);
+  };
+  dashboard_ = std::make_unique<dashboard::Server>(o, std::move(hooks));
+  const std::filesystem::path token_file = std::filesystem::path(out_dir_) / "dashboard.token";
+  std::filesystem::create_directories(out_dir_);
+  {
+    std::ofstream f(token_file, std::ios::trunc);
+    f << dashboard_->token() << '\n';
+    if (!f) throw std::runtime_error("cannot write the dashboard token into " + token_file.string());
+  }
+  std::filesystem::permissions(token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::printf("dashboard: %s#token=%s\ndashboard: control token %s (also in %s)\n",
+              dashboard_->url().c_str(), dashboard_->token().c_str(), dashboard_->token().c_str(),
+              token_file.string().c_str());
+  std::fflush(stdout);
+  svc_.log().info("dashboard at {} (token in {})", dashboard_->url(), token_file.string());
+}
+
+nlohmann::json MonitorNode::DashboardState() {
+  std::lock_guard lock(mu_);
+  nlohmann::json services = nlohmann::json::array();
+  for (const auto& [name, h] : services_) services.push_back(h);
+  nlohmann::json out = {{"monitor", svc_.name()},
+                        {"uptime_s", svc_.uptime_s()},
+                        {"ts_s", settings_.ts_s},
+                        {"variants", dashboard_table_},
+                        {"services", std::move(services)},
+                        {"series", live_ ? live_->History() : nlohmann::json::object()}};
+  if (!settings_.reference.empty()) out["reference"] = settings_.reference;
+  return out;
+}
+
+nlohmann::json MonitorNode::DashboardEvent() {
+  std::lock_guard lock(mu_);
+  nlohmann::json out = {{"uptime_s", svc_.uptime_s()},
+                        {"series", live_ ? live_->TakeNew() : nlohmann::json::object()}};
+  if (dashboard_table_fresh_) {
+    out["variants"] = dashboard_table_;
+    nlohmann::json services = nlohmann::json::array();
+    for (const auto& [name, h] : services_) services.push_back(h);
+    out["services"] = std::move(services);
+    dashboard_table_fresh_ = false;
+  }
+  return out;
 }
 
 }  // namespace derivlab::monitor_service

@@ -25,14 +25,22 @@
 /// reader's DDS liveliness and deadline totals are logged and go into health and the report.
 /// The estimator-control topic is read too: a variant removed on purpose is "removed", neither
 /// lost nor missing deadlines, and every requested change is logged beside the table.
+///
+/// With a dashboard port (settings or DERIVLAB_DASHBOARD_PORT) it also serves the live
+/// dashboard (derivlab::dashboard): the decimated truth, estimates and errors, the table's
+/// figures and every service's health, and variant changes through lab::SendVariantRequest,
+/// the client of `derivlab lab set-variant`.
 
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "derivlab/dashboard/live_series.h"
+#include "derivlab/dashboard/server.h"
 #include "derivlab/monitor/monitor.h"
 #include "derivlab/service/service.h"
 #include "derivlab/monitor/settings.h"
@@ -74,6 +82,11 @@ class MonitorNode {
   std::string Table(const std::vector<monitor::VariantSummary>& summaries) const;
   bool WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries);
   void PublishSummaries(const std::vector<monitor::VariantSummary>& summaries, bool final_summary);
+  /// Starts the dashboard when a port is configured; prints its address and token and writes
+  /// the token into the output folder. Throws std::runtime_error when it cannot.
+  void StartDashboard();
+  nlohmann::json DashboardState();
+  nlohmann::json DashboardEvent();
 
   service::Service& svc_;
   monitor::MonitorSettings settings_;
@@ -99,6 +112,11 @@ class MonitorNode {
   bool warned_no_estimates_ = false;
   std::uint64_t truth_samples_ = 0;
   std::uint64_t truth_rejected_ = 0;
+  // The dashboard (null when off). Its hooks lock mu_: destroy it without holding mu_.
+  std::unique_ptr<dashboard::LiveSeries> live_;
+  std::unique_ptr<dashboard::Server> dashboard_;
+  nlohmann::json dashboard_table_ = nlohmann::json::array();  // the newest summaries
+  bool dashboard_table_fresh_ = false;  // not yet sent in an event
 };
 
 }  // namespace derivlab::monitor_service

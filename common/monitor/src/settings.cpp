@@ -39,6 +39,13 @@ MonitorSettings LoadMonitorSettings(const std::string& file) {
   if (cfg.has_liveliness_timeout_s())
     s.liveliness_timeout_s = seconds("liveliness_timeout_s", cfg.liveliness_timeout_s(), false);
 
+  if (cfg.dashboard_port() > 65535)
+    FieldError(file, "dashboard_port", cfg.dashboard_port(), "is not a TCP port (1..65535)");
+  s.dashboard_port = static_cast<int>(cfg.dashboard_port());
+  if (!cfg.dashboard_address().empty()) s.dashboard_address = cfg.dashboard_address();
+  if (cfg.has_dashboard_window_s())
+    s.dashboard_window_s = seconds("dashboard_window_s", cfg.dashboard_window_s(), false);
+
   monitor::TrackerConfig& t = s.monitor.tracker;
   if (cfg.has_delay_window_s()) t.delay_window_s = seconds("delay_window_s", cfg.delay_window_s(), false);
   if (cfg.has_delay_search_min_s()) {

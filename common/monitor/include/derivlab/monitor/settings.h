@@ -26,6 +26,9 @@ struct MonitorSettings {
   double liveliness_timeout_s = 3.5;
   std::string reference;          ///< what stands in for the truth; "" = the truth
   monitor::MonitorConfig monitor; ///< the measurement settings
+  int dashboard_port = 0;         ///< the live dashboard's TCP port; 0 = no dashboard
+  std::string dashboard_address = "127.0.0.1";
+  double dashboard_window_s = 10.0;  ///< seconds of signal the live plots show
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, the field and the
