@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 
+#include "derivlab/lab/event_watch.h"
 #include "derivlab/lab/variant_control.h"
 #include "derivlab/monitor/report.h"
 #include "derivlab/process/environment.h"
@@ -462,6 +463,20 @@ int MonitorNode::Run() {
                   settings_.ts_s, dds::StreamDeadlineS(settings_.ts_s),
                   settings_.monitor.tracker.delay_window_s, out_dir_);
   StartDashboard();
+  if (lab_events_) {
+    ws.Attach(lab_events_->condition(), [this] {
+      std::lock_guard lock(mu_);
+      lab_events_->Take([this](const derivlab_msg_LabEvent& e, const dds::SampleInfo& info) {
+        if (info.valid_data) OnLabEvent(e);
+      });
+    });
+    ws.Attach(fault_reports_->condition(), [this] {
+      std::lock_guard lock(mu_);
+      fault_reports_->Take([this](const derivlab_msg_FaultReport& r, const dds::SampleInfo& info) {
+        if (info.valid_data) OnFaultReport(r);
+      });
+    });
+  }
   const double tick_s = std::min(settings_.table_period_s, settings_.health_period_s);
   ws.Run(settings_.duration_s, tick_s, [this] {
     std::lock_guard lock(mu_);
@@ -524,6 +539,8 @@ void MonitorNode::StartDashboard() {
     svc_.log().info("dashboard: variant request for {}", r.id);
     return lab::SendVariantRequest(r, 10.0);
   };
+  lab_events_ = std::make_unique<dds::Reader<derivlab_msg_LabEvent>>(svc_.participant(), dds::EventQos());
+  fault_reports_ = std::make_unique<dds::Reader<derivlab_msg_FaultReport>>(svc_.participant(), dds::ControlQos());
   dashboard_ = std::make_unique<dashboard::Server>(o, std::move(hooks));
   const std::filesystem::path token_file = std::filesystem::path(out_dir_) / "dashboard.token";
   std::filesystem::create_directories(out_dir_);
@@ -540,6 +557,43 @@ void MonitorNode::StartDashboard() {
   svc_.log().info("dashboard at {} (token in {})", dashboard_->url(), token_file.string());
 }
 
+void MonitorNode::OnLabEvent(const derivlab_msg_LabEvent& e) {
+  const nlohmann::json j = lab::ToJson(lab::FromMsg(e));
+  if (e.kind == derivlab_msg_EVENT_PHASE && j.contains("mode")) dashboard_phase_ = j["mode"].get<std::string>();
+  dashboard_events_.push_back(j);
+  constexpr std::size_t kKeptEvents = 50;
+  if (dashboard_events_.size() > kKeptEvents) dashboard_events_.erase(dashboard_events_.begin());
+  dashboard_pendulum_fresh_ = true;
+}
+
+void MonitorNode::OnFaultReport(const derivlab_msg_FaultReport& r) {
+  if (!svc_.Accept(msg::Validate(r), "fault report")) return;
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  const char* kind = "none";
+  switch (r.kind) {
+    case derivlab_msg_FAULT_ACTUATOR: kind = "actuator"; break;
+    case derivlab_msg_FAULT_X_OFFSET: kind = "x_offset"; break;
+    case derivlab_msg_FAULT_PHI_OFFSET: kind = "phi_offset"; break;
+    case derivlab_msg_FAULT_NONE: break;
+  }
+  const std::string source(msg::GetName(r.source));
+  dashboard_faults_[source] = {
+      {"source", source}, {"seq", r.seq}, {"kind", kind}, {"estimate", num(r.estimate)},
+      {"decision_t_s", num(r.decision_t_s)},
+      {"residuals", nlohmann::json::array({
+           {{"name", "r1"}, {"mean", num(r.r1_mean)}, {"var", num(r.r1_var)}, {"var_predicted", num(r.r1_var_predicted)}},
+           {{"name", "r2"}, {"mean", num(r.r2_mean)}, {"var", num(r.r2_var)}, {"var_predicted", num(r.r2_var_predicted)}},
+           {{"name", "x - x*"}, {"mean", num(r.xdev_mean)}, {"var", num(r.xdev_var)},
+            {"var_predicted", num(r.xdev_var_predicted)}}})}};
+  dashboard_pendulum_fresh_ = true;
+}
+
+nlohmann::json MonitorNode::Pendulum() const {
+  nlohmann::json faults = nlohmann::json::array();
+  for (const auto& [source, f] : dashboard_faults_) faults.push_back(f);
+  return {{"phase", dashboard_phase_}, {"events", dashboard_events_}, {"faults", std::move(faults)}};
+}
+
 nlohmann::json MonitorNode::DashboardState() {
   std::lock_guard lock(mu_);
   nlohmann::json services = nlohmann::json::array();
@@ -549,7 +603,8 @@ nlohmann::json MonitorNode::DashboardState() {
                         {"ts_s", settings_.ts_s},
                         {"variants", dashboard_table_},
                         {"services", std::move(services)},
-                        {"series", live_ ? live_->History() : nlohmann::json::object()}};
+                        {"series", live_ ? live_->History() : nlohmann::json::object()},
+                        {"pendulum", Pendulum()}};
   if (!settings_.reference.empty()) out["reference"] = settings_.reference;
   return out;
 }
@@ -564,6 +619,10 @@ nlohmann::json MonitorNode::DashboardEvent() {
     for (const auto& [name, h] : services_) services.push_back(h);
     out["services"] = std::move(services);
     dashboard_table_fresh_ = false;
+  }
+  if (dashboard_pendulum_fresh_) {
+    out["pendulum"] = Pendulum();
+    dashboard_pendulum_fresh_ = false;
   }
   return out;
 }

@@ -29,7 +29,8 @@
 /// With a dashboard port (settings or DERIVLAB_DASHBOARD_PORT) it also serves the live
 /// dashboard (derivlab::dashboard): the decimated truth, estimates and errors, the table's
 /// figures and every service's health, and variant changes through lab::SendVariantRequest,
-/// the client of `derivlab lab set-variant`.
+/// the client of `derivlab lab set-variant`; for the pendulum also the lab's events (the
+/// controller's phase) and the diagnosis's fault reports with their decision statistics.
 
 #include <map>
 #include <memory>
@@ -117,6 +118,16 @@ class MonitorNode {
   std::unique_ptr<dashboard::Server> dashboard_;
   nlohmann::json dashboard_table_ = nlohmann::json::array();  // the newest summaries
   bool dashboard_table_fresh_ = false;  // not yet sent in an event
+  // Read only with the dashboard: the lab's events and the fault reports, for its pendulum view.
+  std::unique_ptr<dds::Reader<derivlab_msg_LabEvent>> lab_events_;
+  std::unique_ptr<dds::Reader<derivlab_msg_FaultReport>> fault_reports_;
+  void OnLabEvent(const derivlab_msg_LabEvent& e);
+  void OnFaultReport(const derivlab_msg_FaultReport& r);
+  nlohmann::json Pendulum() const;
+  nlohmann::json dashboard_events_ = nlohmann::json::array();   // the newest, oldest first
+  std::map<std::string, nlohmann::json> dashboard_faults_;       // newest report per source
+  std::string dashboard_phase_;                                  // the controller's newest mode
+  bool dashboard_pendulum_fresh_ = false;
 };
 
 }  // namespace derivlab::monitor_service

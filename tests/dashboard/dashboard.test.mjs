@@ -49,14 +49,20 @@ try {
     const ids = window.derivlabDashboard.variants().map((v) => v.id);
     return ids.includes("m1") && ids.includes("m2");
   }, null, { timeout: LONG, polling: 250 });
+  const delays = {};
   for (const id of ["m1", "m2"]) {
     const row = page.locator(`#variants tr[data-variant="${id}"]`);
     await until(`a measured delay for ${id}`, async () =>
       !["", "–"].includes((await row.locator(".delay-measured").textContent()).trim()));
     const pred = (await row.locator(".delay-predicted").textContent()).trim();
     const meas = (await row.locator(".delay-measured").textContent()).trim();
-    check(Number(pred) > 0 && Number.isFinite(Number(meas)), `table row ${id}: predicted delay ${pred} ms, measured ${meas} ms`);
+    check(Number.isFinite(Number(pred)) && Number.isFinite(Number(meas)),
+          `table row ${id}: predicted delay ${pred} ms, measured ${meas} ms`);
+    delays[id] = Number(pred);
   }
+  // M = j lags by half its window; M = j + 1 has no predicted delay (the paper, Section III).
+  check(delays.m1 > delays.m2, `table: m1 (M = 1) predicts more delay than m2 (M = 2): ${delays.m1} > ${delays.m2} ms`);
+  check(errors.length === 0, `the page loaded with no console error (${errors.join(" | ")})`);
   const m1Order = Number((await page.locator('#variants tr[data-variant="m1"] .order').textContent()).trim());
   check(m1Order === 1, `table: m1 has M = ${m1Order} at the start`);
 
@@ -123,7 +129,10 @@ try {
     (await page.locator("#variants td.id").allTextContents()).includes(evil));
   check((await page.locator("img").count()) === 0, "no <img> element in the page: the id is text");
 
-  check(errors.length === 0, `no console error (${errors.join(" | ")})`);
+  // The refused requests above are logged by the browser as failed loads with their status;
+  // anything else is an error of the page.
+  const unexpected = errors.filter((e) => !/status of (400|409) /.test(e));
+  check(unexpected.length === 0, `no other console error (${unexpected.join(" | ")})`);
   await page.screenshot({ path: path.join(out, "dashboard.png"), fullPage: true });
   console.log(`screenshot: ${path.join(out, "dashboard.png")}`);
 } catch (e) {

@@ -176,12 +176,58 @@
     }
   }
 
+  // The newest truth row of a channel (d[0], d[1], ...), or null.
+  function newestTruth(ch) {
+    const r = truth.get(ch);
+    return r && isFinite(r.top) ? get(r, r.top) : null;
+  }
+
+  function renderPendulum(p) {
+    if (p) {
+      if (p.phase) $("phase").textContent = p.phase;
+      const faults = $("faults");
+      faults.replaceChildren();
+      for (const f of p.faults || []) {
+        const h = document.createElement("h3");
+        h.textContent = `fault report from ${f.source} (#${f.seq}): ${f.kind}` +
+          (f.estimate != null ? `, estimate ${num(f.estimate)}` : "") +
+          (f.decision_t_s != null ? ` at t = ${num(f.decision_t_s)} s` : "");
+        const t = document.createElement("table");
+        const head = document.createElement("tr");
+        for (const c of ["residual", "mean", "variance", "predicted variance", "ratio"]) {
+          const th = document.createElement("th"); th.textContent = c; head.appendChild(th);
+        }
+        t.appendChild(head);
+        for (const r of f.residuals || []) {
+          const tr = document.createElement("tr");
+          cell(tr, r.name); cell(tr, num(r.mean)); cell(tr, num(r.var)); cell(tr, num(r.var_predicted));
+          cell(tr, r.var != null && r.var_predicted ? num(r.var / r.var_predicted, 3) : "–");
+          t.appendChild(tr);
+        }
+        faults.append(h, t);
+      }
+      const ol = $("events");
+      ol.replaceChildren();
+      for (const e of (p.events || []).slice(-12)) {
+        const li = document.createElement("li");
+        li.textContent = `${e.source}: ${e.text}`;
+        ol.appendChild(li);
+      }
+      if (p.phase || (p.faults || []).length || (p.events || []).length) $("pendulum").hidden = false;
+    }
+    const phi = newestTruth("phi"), x = newestTruth("x");
+    if (phi || x) $("pendulum").hidden = false;
+    if (phi && phi[0] != null) $("angle").textContent = `${phi[0].toFixed(3)} rad (${(phi[0] * 180 / Math.PI).toFixed(1)}°)`;
+    if (x && x[0] != null) $("cart").textContent = `${x[0].toFixed(3)} m`;
+  }
+
   function apply(msg) {
     if (msg.monitor) $("monitor-name").textContent = msg.monitor;
     if (msg.uptime_s != null) $("uptime").textContent = `up ${msg.uptime_s.toFixed(1)} s`;
     if (msg.series) addSeries(msg.series);
     if (msg.variants) renderVariants(msg.variants);
     if (msg.services) renderServices(msg.services);
+    renderPendulum(msg.pendulum);
   }
 
   // The control token: from the address (#token=...), kept for this tab.
@@ -237,7 +283,13 @@
     services: () => serviceRows.map((s) => s.service),
   };
 
-  fetch("api/state").then((r) => r.json()).then((s) => { apply(s); connect(); })
-    .catch((e) => { $("conn").textContent = "cannot read the state: " + e; $("conn").className = "conn bad"; });
+  // The stream first, then the history: no point falls between the two (a point that comes in
+  // both lands in the same bucket).
+  connect();
+  fetch("api/state").then((r) => r.json()).then((s) => {
+    if (variantRows.length) delete s.variants;  // an event already brought a newer table
+    if (serviceRows.length) delete s.services;
+    apply(s);
+  }).catch((e) => { $("conn").textContent = "cannot read the state: " + e; $("conn").className = "conn bad"; });
   requestAnimationFrame(frame);
 })();
