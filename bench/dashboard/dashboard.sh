@@ -44,7 +44,8 @@ run() {
   sleep 5  # discovery and the first full windows
   local browser=""
   if [[ $page != none ]]; then
-    node "$node_dir/fps.mjs" "http://127.0.0.1:$port/" "$chromium" "$window" >"$dir/fps.txt" 2>"$dir/fps.err" &
+    # open for the whole CPU window (it starts 5 s after the browser)
+    node "$node_dir/fps.mjs" "http://127.0.0.1:$port/" "$chromium" $((window + 8)) >"$dir/fps.txt" 2>"$dir/fps.err" &
     browser=$!
     sleep 5  # the page loaded
   fi

@@ -116,5 +116,18 @@ TEST(LoadMonitorSettings, AMissingFileIsNamed) {
   }
 }
 
+TEST(LoadMonitorSettings, TheDashboardIsOffUnlessAPortIsGiven) {
+  MonitorSettings s = LoadMonitorSettings(WriteConfig("ts_s: 0.01\n"));
+  EXPECT_EQ(s.dashboard_port, 0);
+  EXPECT_EQ(s.dashboard_address, "127.0.0.1");
+  s = LoadMonitorSettings(WriteConfig("ts_s: 0.01\ndashboard_port: 8080\ndashboard_window_s: 5\n"));
+  EXPECT_EQ(s.dashboard_port, 8080);
+  EXPECT_DOUBLE_EQ(s.dashboard_window_s, 5.0);
+  const std::string bad = Refusal("ts_s: 0.01\ndashboard_port: 70000\n");
+  EXPECT_NE(bad.find("dashboard_port"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("70000"), std::string::npos) << bad;
+  EXPECT_NE(Refusal("ts_s: 0.01\ndashboard_window_s: 0\n").find("dashboard_window_s"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace derivlab::monitor
