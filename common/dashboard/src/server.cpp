@@ -117,6 +117,8 @@ Server::Server(ServerOptions options, ServerHooks hooks)
                              std::to_string(options_.port) + " (in use, or not an address of this machine)");
   }
   http_thread_ = std::thread([this] { http_->listen_after_bind(); });
+  // Until it listens, stop() would not end it: the destructor could not join it.
+  for (int i = 0; i < 5000 && !http_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   event_thread_ = std::thread([this] { EventLoop(); });
 }
 
