@@ -9,6 +9,7 @@
   const series = new Map();   // variant id -> {channel, deriv, ring}
   const truth = new Map();    // channel -> ring of d[] rows
   const plotted = {};         // variant id -> points received for its plot (cumulative)
+  const kMaxPoints = 12000, kDrawHz = 10;
   let bucketS = 0.02, points = 500, dirty = false, frames = 0;
   let variantRows = [], serviceRows = [];
 
@@ -91,18 +92,22 @@
       const tr = truth.get(g.channel);
       if (tr) top = Math.max(top, tr.top);
       if (!isFinite(top)) continue;
-      const from = top - points + 1;
-      const xs = new Array(points), tv = new Array(points);
-      for (let i = 0; i < points; ++i) {
-        const k = from + i;
+      // Many variants: every stride-th bucket, so that a plot draws at most kMaxPoints points
+      // (the canvas's raster work, not the arrays, limits the frame rate).
+      const stride = Math.max(1, Math.ceil(((g.ids.length + 1) * points) / kMaxPoints));
+      const from = Math.floor((top - points + 1) / stride) * stride;
+      const n = Math.floor((top - from) / stride) + 1;
+      const xs = new Array(n), tv = new Array(n);
+      for (let i = 0; i < n; ++i) {
+        const k = from + i * stride;
         xs[i] = k * bucketS;
         const row = tr ? get(tr, k) : null;
         tv[i] = row && row[g.deriv] != null ? row[g.deriv] : null;
       }
       const vals = [], errs = [];
       for (const id of g.ids) {
-        const e = series.get(id), a = new Array(points), b = new Array(points);
-        for (let i = 0; i < points; ++i) { a[i] = get(e.val, from + i); b[i] = get(e.err, from + i); }
+        const e = series.get(id), a = new Array(n), b = new Array(n);
+        for (let i = 0; i < n; ++i) { a[i] = get(e.val, from + i * stride); b[i] = get(e.err, from + i * stride); }
         vals.push(a); errs.push(b);
       }
       g.plot.setData([xs, tv, ...vals]);
@@ -110,9 +115,12 @@
     }
   }
 
-  function frame() {
+  // Redrawn at most kDrawHz times a second: the events come at 20 Hz, and a redraw less often
+  // leaves the browser time for its other frames.
+  let lastDraw = 0;
+  function frame(now) {
     frames++;
-    if (dirty) { dirty = false; draw(); }
+    if (dirty && now - lastDraw >= 1000 / kDrawHz) { dirty = false; lastDraw = now; draw(); }
     requestAnimationFrame(frame);
   }
 
