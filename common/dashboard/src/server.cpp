@@ -63,6 +63,7 @@ Server::Server(ServerOptions options, ServerHooks hooks)
       seen = event_seq_;
     }
     res.set_header("Cache-Control", "no-store");
+    ++listeners_;
     res.set_chunked_content_provider("text/event-stream", [this, seen](std::size_t, httplib::DataSink& sink) mutable {
       std::unique_lock lock(mu_);
       cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_ || event_seq_ > seen; });
@@ -79,7 +80,7 @@ Server::Server(ServerOptions options, ServerHooks hooks)
       lock.unlock();
       if (out.empty()) out = ": keep-alive\n\n";
       return sink.write(out.data(), out.size());
-    });
+    }, [this](bool) { --listeners_; });
   });
 
   s.Post("/api/variants", [this](const httplib::Request& req, httplib::Response& res) {
@@ -150,6 +151,9 @@ void Server::EventLoop() {
   while (!stopping_) {
     next += period;
     if (cv_.wait_until(lock, next, [this] { return stopping_; })) break;
+    // A late tick (a loaded machine) does not make up for lost ones in a burst.
+    if (std::chrono::steady_clock::now() > next + period) next = std::chrono::steady_clock::now();
+    if (listeners_.load() == 0) continue;  // nobody listens: the points wait for the next one
     lock.unlock();
     std::string text;
     try {
@@ -161,8 +165,6 @@ void Server::EventLoop() {
     recent_.emplace_back(++event_seq_, std::move(text));
     while (recent_.size() > kRecentEvents) recent_.pop_front();
     cv_.notify_all();
-    // A late tick (a loaded machine) does not make up for lost ones in a burst.
-    if (std::chrono::steady_clock::now() > next + period) next = std::chrono::steady_clock::now();
   }
 }
 

@@ -115,7 +115,7 @@
     }
   }
 
-  // Redrawn at most kDrawHz times a second: the events come at 20 Hz, and a redraw less often
+  // Redrawn at most kDrawHz times a second: the events come at 12.5 Hz, and a redraw less often
   // leaves the browser time for its other frames.
   let lastDraw = 0;
   function frame(now) {

@@ -4,7 +4,8 @@
 ///   GET  /                the page and its files, from `www_dir`
 ///   GET  /api/state       the whole state as JSON (state())
 ///   GET  /api/events      Server-Sent Events: one `data: {json}` event (next_event()) every
-///                         1 / event_rate_hz seconds
+///                         1 / event_rate_hz seconds while a page listens (none is made, and
+///                         next_event is not called, while none does)
 ///   POST /api/variants    a variant change (ParseVariantRequest), with the control token in the
 ///                         X-Derivlab-Token header: 403 without it, 400 naming the field for a
 ///                         bad body, 409 with the estimator's reason when it refuses, 504 when
@@ -36,7 +37,7 @@ struct ServerOptions {
   int port = 0;                   ///< 1..65535; 0 = any free port (see Server::port())
   std::string token;              ///< "" = a random one (RandomToken())
   std::filesystem::path www_dir;  ///< the page's files (index.html, app.js, uPlot)
-  double event_rate_hz = 20.0;
+  double event_rate_hz = 12.5;    ///< the page redraws at 10 Hz
 };
 
 /// The callbacks. state and next_event are called from the server's threads: they must lock
@@ -65,7 +66,7 @@ class Server {
   const std::string& token() const noexcept { return options_.token; }
   /// The port it listens on.
   int port() const noexcept { return options_.port; }
-  /// Events sent so far (one per tick, whether or not a page listens).
+  /// Events made so far.
   std::uint64_t events() const;
 
  private:
@@ -80,6 +81,7 @@ class Server {
   std::condition_variable cv_;
   bool stopping_ = false;
   std::uint64_t event_seq_ = 0;
+  std::atomic<int> listeners_{0};  // open event streams
   std::deque<std::pair<std::uint64_t, std::string>> recent_;  // the last events, oldest first
   std::mutex control_mu_;  // one variant request at a time
 };
