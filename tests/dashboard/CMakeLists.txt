@@ -10,8 +10,9 @@ add_test(NAME derivlab_dashboard_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_test.sh ${CMAKE_CURRENT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/node ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work)
+# SERIAL: a 1 kHz lab of four processes and a browser are load enough for a 2-core machine.
 set_tests_properties(derivlab_dashboard_browser PROPERTIES
-  LABELS "node;dds;dashboard" TIMEOUT 600
+  LABELS "node;dds;dashboard" TIMEOUT 600 RUN_SERIAL TRUE
   ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI};DERIVLAB_DOMAIN=140")
 
 # The page's parts without a browser or DDS: the decimated series, the POST body, the server's
