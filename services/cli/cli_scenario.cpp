@@ -59,6 +59,11 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw UsageError("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
+  if (a.dashboard_port != 0) {
+    // The monitor's own lines (with the token) go to its log in this folder.
+    std::printf("dashboard: http://127.0.0.1:%d/ while the lab runs (control token in %s)\n", a.dashboard_port,
+                (dir / "monitor" / "dashboard.token").string().c_str());
+  }
 
   pd::LabDesigns designs;
   try {
