@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_lab.h"
 #include "cli_scenario.h"
 #include "command.h"
 #include "derivlab/estimator/design.h"
@@ -49,10 +50,20 @@ void RunScenarioCommand(const ScenarioArgs& a) {
       throw UsageError("--kill-primary-at " + Fmt("%g", a.kill_primary_at_s) + " is not a plant time >= 0 s");
     }
   }
+  if (a.dashboard_port != 0) {
+    if (a.in_process) throw UsageError("--dashboard needs the distributed run (not --in-process)");
+    if (a.no_monitor) throw UsageError("--dashboard needs the monitor (not --no-monitor)");
+    SetDashboardPort(a.dashboard_port);
+  }
   const std::filesystem::path dir(a.out);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw UsageError("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
+  if (a.dashboard_port != 0) {
+    // The monitor's own lines (with the token) go to its log in this folder.
+    std::printf("dashboard: http://127.0.0.1:%d/ while the lab runs (control token in %s)\n", a.dashboard_port,
+                (dir / "monitor" / "dashboard.token").string().c_str());
+  }
 
   pd::LabDesigns designs;
   try {
@@ -105,6 +116,7 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
                   "must switch to the backup (or stop safely with --no-backup)");
   sub->add_flag("--no-backup", args->no_backup, "no backup velocity variants (no second estimator process)");
   sub->add_flag("--no-monitor", args->no_monitor, "do not run derivlab-monitor (the estimates' delay/noise table)");
+  AddDashboardFlag(sub, args->dashboard_port);
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

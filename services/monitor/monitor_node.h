@@ -29,14 +29,23 @@
 /// reference (a recorded log without truth) says so there, and the table, report.json
 /// ("reference") and plots then name that reference instead of the truth. The config's
 /// `reference`, when set, wins.
+///
+/// With a dashboard port (settings or DERIVLAB_DASHBOARD_PORT) it also serves the live
+/// dashboard (derivlab::dashboard): the decimated truth, estimates and errors, the table's
+/// figures and every service's health, and variant changes through lab::SendVariantRequest,
+/// the client of `derivlab lab set-variant`; for the pendulum also the lab's events (the
+/// controller's phase) and the diagnosis's fault reports with their decision statistics.
 
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "derivlab/dashboard/live_series.h"
+#include "derivlab/dashboard/server.h"
 #include "derivlab/monitor/monitor.h"
 #include "derivlab/service/service.h"
 #include "derivlab/monitor/settings.h"
@@ -81,6 +90,11 @@ class MonitorNode {
   std::string Table(const std::vector<monitor::VariantSummary>& summaries) const;
   bool WriteReport(bool final_report, const std::vector<monitor::VariantSummary>& summaries);
   void PublishSummaries(const std::vector<monitor::VariantSummary>& summaries, bool final_summary);
+  /// Starts the dashboard when a port is configured; prints its address and token and writes
+  /// the token into the output folder. Throws std::runtime_error when it cannot.
+  void StartDashboard();
+  nlohmann::json DashboardState();
+  nlohmann::json DashboardEvent();
 
   service::Service& svc_;
   monitor::MonitorSettings settings_;
@@ -117,6 +131,21 @@ class MonitorNode {
   };
   VariantMetrics& MetricsOf(const std::string& id);
   std::map<std::string, VariantMetrics> variant_metrics_;
+  // The dashboard (null when off). Its hooks lock mu_: destroy it without holding mu_.
+  std::unique_ptr<dashboard::LiveSeries> live_;
+  std::unique_ptr<dashboard::Server> dashboard_;
+  nlohmann::json dashboard_table_ = nlohmann::json::array();  // the newest summaries
+  bool dashboard_table_fresh_ = false;  // not yet sent in an event
+  // Read only with the dashboard: the fault reports, for its pendulum view (the lab's events
+  // come from events_).
+  std::unique_ptr<dds::Reader<derivlab_msg_FaultReport>> fault_reports_;
+  void OnLabEvent(const derivlab_msg_LabEvent& e);
+  void OnFaultReport(const derivlab_msg_FaultReport& r);
+  nlohmann::json Pendulum() const;
+  nlohmann::json dashboard_events_ = nlohmann::json::array();   // the newest, oldest first
+  std::map<std::string, nlohmann::json> dashboard_faults_;       // newest report per source
+  std::string dashboard_phase_;                                  // the controller's newest mode
+  bool dashboard_pendulum_fresh_ = false;
 };
 
 }  // namespace derivlab::monitor_service
