@@ -71,6 +71,7 @@ void RunUp(const UpArgs& a) {
   if (!a.record.empty()) {
     try {
       o.companion = lab::RecorderProcess(a.record, process::SelfDir());
+      o.plan_env.push_back(lab::RecordedLabEnv());
     } catch (const config::ConfigError& e) {
       throw UsageError(e.what());
     }
@@ -159,7 +160,8 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->add_option("--out", up->out, "output folder, passed to the services as DERIVLAB_OUT");
   sub->add_option("--record", up->record,
                   "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
-                  "before the lab's processes and stopped after them)");
+                  "before the lab's processes and stopped after them; the streams' writers wait "
+                  "for it, so that it holds every sample)");
   sub->callback([up] { RunUp(*up); });
 
   auto set = std::make_shared<VariantArgs>();

@@ -224,6 +224,9 @@ std::string EstimatorNode::Describe(const estimator::VariantSpec& s) const {
 namespace {
 }  // namespace
 
+/// How long the estimator waits for a recorded lab's recorder before it goes on without.
+constexpr double kAwaitRecorderS = 30.0;
+
 EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& settings)
     : svc_(svc),
       settings_(settings),
@@ -254,6 +257,8 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
 }
 
 int EstimatorNode::Run(double duration_s) {
+  // A recorded lab's recording holds every estimate: measurements wait in the reader meanwhile.
+  svc_.AwaitRecorder(estimates_, "estimate writer", kAwaitRecorderS);
   dds::WaitSet ws(svc_.participant());
   const auto locked = [this](void (EstimatorNode::*fn)()) {
     return [this, fn] {

@@ -524,6 +524,10 @@ int PlantNode::Run() {
                          fmt::format("its readers and writers did not match within start_timeout_s = {} s",
                                      settings_.start_timeout_s));
   }
+  // A recorded lab's recording starts with the plant's first sample.
+  svc_.AwaitRecorder(measurements_, "measurement writer", settings_.start_timeout_s);
+  svc_.AwaitRecorder(truth_, "ground-truth writer", settings_.start_timeout_s);
+  if (svc_.stop_requested()) return events_.Ended(service::EndReason::kCompleted, "stop requested before the start");
   if (const auto* rec = dynamic_cast<const RecordedPlant*>(model_.get())) LogRecorded(*rec);
   const std::uint64_t last_k =
       settings_.duration_s > 0 && !settings_.recorded ? static_cast<std::uint64_t>(std::llround(settings_.duration_s / settings_.ts_s))

@@ -94,8 +94,22 @@ void RecorderNode::AddTopic(const dds::Qos& qos, const char* idl_name) {
   auto t = std::make_unique<Topic>();
   t->name = dds::TopicTraits<T>::kName;
   t->type = idl_name;
-  auto reader = std::make_shared<dds::Reader<T>>(svc_.participant(), qos, t->name,
-                                                 svc_.LogEvents(t->name + " reader"));
+  // Tagged, so that a recorded lab's writers wait for this reader before their first sample.
+  dds::Qos tagged = qos;
+  tagged.UserData(dds::kRecorderTag);
+  // Writers going away is how a lab ends (its processes stop before the recorder): counted in
+  // health, logged at info, never a warning.
+  auto log = svc_.LogEvents(t->name + " reader");
+  auto logger = svc_.logger();
+  auto on_event = [log, logger, topic = t->name](dds::StatusEvent e, std::uint64_t total) {
+    if (e == dds::StatusEvent::kLivelinessLost) {
+      logger->info("{}: a writer went away (its service stopped or was lost; {} so far)", topic,
+                   total);
+      return;
+    }
+    log(e, total);
+  };
+  auto reader = std::make_shared<dds::Reader<T>>(svc_.participant(), tagged, t->name, on_event);
   svc_.WatchReader(reader->counters());
   t->reader_entity = reader->get();
   t->condition = reader->condition();

@@ -87,11 +87,10 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
               std::string::npos);
   }
 
-  // What the monitor received the recorder received too, but for the first samples: a reader
-  // gets a volatile topic's samples from when it matched the writer, and the recorder may
-  // match the plant a few samples after the monitor does (6 of about 5000 seen under load).
-  // From its first sample on it misses none (the measurements below, without a gap). The
-  // per-topic counts are in the metadata and the summary.
+  // What the monitor received the recorder received too: in a recorded lab the plant and the
+  // estimators wait for the recorder's readers before their first sample, so the recording
+  // holds every sample any reader got (the measurements below start at the plant's first).
+  // The per-topic counts are in the metadata and the summary.
   std::ifstream rf(dir / "out" / "report.json");
   ASSERT_TRUE(rf) << "no report.json";
   const auto report = nlohmann::json::parse(rf);
@@ -100,10 +99,16 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
     monitor_estimates += v.at("received").get<std::uint64_t>();
   const auto counts = Counts(r);
   EXPECT_GT(monitor_estimates, 0u);
-  EXPECT_GE(counts.at("derivlab/estimate"), 0.95 * static_cast<double>(monitor_estimates));
-  if (report.contains("truth_samples")) {
-    EXPECT_GE(counts.at("derivlab/ground_truth"),
-              0.95 * report.at("truth_samples").get<double>());
+  EXPECT_GE(counts.at("derivlab/estimate"), monitor_estimates);
+  ASSERT_TRUE(report.contains("truth_samples"));
+  EXPECT_GE(counts.at("derivlab/ground_truth"), report.at("truth_samples").get<std::uint64_t>());
+  EXPECT_EQ(counts.at("derivlab/ground_truth"), counts.at("derivlab/measurement"))
+      << "the plant writes one ground truth per measurement";
+  // A normal end is not a fault: the lab's writers going away is logged without a warning.
+  for (std::size_t pos = out.find("recorder"); pos != std::string::npos;
+       pos = out.find("recorder", pos + 1)) {
+    const std::string line = out.substr(pos, out.find('\n', pos) - pos);
+    EXPECT_EQ(line.find("liveliness lost"), std::string::npos) << line;
   }
   const auto* final_counts = FindMetadata(r, "derivlab.counts");
   ASSERT_NE(final_counts, nullptr);
@@ -115,8 +120,7 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
   // Every measurement decodes from its CDR: the plant's samples without a gap, t = k Ts.
   const auto measurements = On(r, "derivlab/measurement");
   ASSERT_GT(measurements.size(), 100u);
-  std::uint64_t expect_seq = 0;
-  bool first = true;
+  std::uint64_t expect_seq = 0;  // from the plant's first sample
   std::uint32_t expect_sequence = 0;
   for (const auto* m : measurements) {
     mcap::cdr::Reader cdr(m->data.data(), m->data.size());
@@ -130,10 +134,7 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
     const std::string channel = cdr.ReadString();
     const double value = cdr.Read<double>();
     EXPECT_EQ(source, "chen");
-    if (!first) {
-      EXPECT_EQ(seq, expect_seq) << "a measurement is missing";
-    }
-    first = false;
+    ASSERT_EQ(seq, expect_seq) << "a measurement is missing";
     expect_seq = seq + 1;
     EXPECT_NEAR(t_s, static_cast<double>(seq) * ts_s, 1e-9);
     EXPECT_DOUBLE_EQ(ts_s, 0.001);

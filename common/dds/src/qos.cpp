@@ -71,6 +71,11 @@ Qos& Qos::NoAutoDispose() {
   return *this;
 }
 
+Qos& Qos::UserData(const std::string& tag) {
+  dds_qset_userdata(q_, tag.data(), tag.size());
+  return *this;
+}
+
 double StreamDeadlineS(double ts_s) { return std::max(10.0 * ts_s, 0.05); }
 
 namespace {

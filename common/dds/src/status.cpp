@@ -110,6 +110,39 @@ bool StatusState::WaitMatched(std::uint32_t count, double timeout_s) const {
   return matched_cv_.wait_until(lock, until, [&] { return counters.matched.load() >= count; });
 }
 
+bool StatusState::WaitMatchedUntil(const std::function<bool()>& ok, double timeout_s) const {
+  constexpr double kForeverS = 100.0 * 365 * 24 * 3600;
+  const auto timeout = std::chrono::duration<double>(timeout_s > 0 ? std::min(timeout_s, kForeverS) : 0.0);
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
+  for (;;) {
+    const std::uint64_t total = counters.matched_total.load();
+    if (ok()) return true;
+    std::unique_lock lock(matched_mu_);
+    if (!matched_cv_.wait_until(lock, until, [&] { return counters.matched_total.load() != total; }))
+      break;
+  }
+  return ok();
+}
+
+bool MatchesReaderTagged(dds_entity_t writer, const std::string& tag) {
+  dds_instance_handle_t handles[256];
+  const dds_return_t n = dds_get_matched_subscriptions(writer, handles, 256);
+  if (n < 0) return false;
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, 256); ++i) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, handles[i]);
+    if (ep == nullptr) continue;
+    void* value = nullptr;
+    size_t size = 0;
+    const bool tagged = ep->qos != nullptr && dds_qget_userdata(ep->qos, &value, &size) &&
+                        std::string(static_cast<const char*>(value), size) == tag;
+    dds_free(value);
+    dds_builtintopic_free_endpoint(ep);
+    if (tagged) return true;
+  }
+  return false;
+}
+
 StatusCallback AlsoOnMatched(StatusCallback next, std::function<void()> on_matched) {
   return [next = std::move(next), on_matched = std::move(on_matched)](StatusEvent e, std::uint64_t total) {
     if (e == StatusEvent::kMatched && on_matched) on_matched();

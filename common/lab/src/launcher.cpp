@@ -18,6 +18,7 @@
 
 #include "derivlab/config/textproto.h"
 #include "derivlab/process/child.h"
+#include "derivlab/service/service.h"
 #include "launch.pb.h"
 #include "recorder.pb.h"
 
@@ -145,6 +146,8 @@ ProcessSpec RecorderProcess(const fs::path& mcap_file, const fs::path& bin_dir) 
   return s;
 }
 
+std::string RecordedLabEnv() { return std::string(service::kRecordedLabEnv) + "=1"; }
+
 bool LabResult::ok() const {
   return std::none_of(processes.begin(), processes.end(), [](const auto& p) { return p.failed; });
 }
@@ -206,7 +209,9 @@ class Lab {
     for (const auto& spec : plan_.processes) {
       if (spec.start_delay_s > 0) Pump(Clock::now() + Seconds(spec.start_delay_s));
       if (stopping_) break;
-      Start(spec);
+      ProcessSpec s = spec;
+      s.env.insert(s.env.end(), o_.plan_env.begin(), o_.plan_env.end());
+      Start(s);
     }
     const auto end = duration > 0 ? t0 + Seconds(duration) : Clock::time_point::max();
     while (AnyRunning()) {

@@ -180,6 +180,33 @@ void Service::RequestStop() noexcept {
   stop_.Trigger();
 }
 
+bool LabIsRecorded() {
+  const char* env = std::getenv(kRecordedLabEnv);
+  return env != nullptr && std::string_view(env) == "1";
+}
+
+bool Service::AwaitTagged(const std::function<bool(double)>& wait, const std::string& what,
+                          double timeout_s) {
+  if (wait(0.0)) return true;
+  logger_->info("{}: waiting up to {} s for the recorder's reader", what, timeout_s);
+  const double end = uptime_s() + timeout_s;
+  // In slices, so that a stop is noticed within one.
+  while (!stop_requested()) {
+    const double left = end - uptime_s();
+    if (left <= 0) {
+      logger_->warn("{}: the recorder's reader did not match within {} s: the recording may "
+                    "miss the first samples",
+                    what, timeout_s);
+      return false;
+    }
+    if (wait(std::min(left, 0.25))) {
+      logger_->info("{}: the recorder's reader matched", what);
+      return true;
+    }
+  }
+  return false;
+}
+
 void Service::WatchReader(const dds::StatusCounters& counters, bool main) {
   readers_.push_back(&counters);
   if (main) main_reader_ = &counters;

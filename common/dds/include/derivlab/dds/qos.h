@@ -24,6 +24,8 @@
 
 #include <dds/dds.h>
 
+#include <string>
+
 namespace derivlab::dds {
 
 /// Owns a dds_qos_t; copyable value type with chainable setters. Never throws except
@@ -59,12 +61,18 @@ class Qos {
   Qos& LivelinessAutomatic(double lease_s);
   /// Keep instances registered after the writer is gone (no auto-dispose on unregister).
   Qos& NoAutoDispose();
+  /// Sets the USER_DATA policy to `tag`: matched peers see it (MatchesReaderTagged).
+  Qos& UserData(const std::string& tag);
 
   const dds_qos_t* get() const noexcept { return q_; }
 
  private:
   dds_qos_t* q_;
 };
+
+/// The USER_DATA of derivlab-recorder's readers: writers whose every sample must be recorded
+/// wait for a matched reader with it (Writer::WaitForTaggedReader) before their first write.
+inline constexpr const char* kRecorderTag = "derivlab-recorder";
 
 /// How a stream writer behaves when a reader falls behind.
 enum class Delivery {

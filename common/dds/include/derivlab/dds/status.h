@@ -68,6 +68,9 @@ struct StatusState {
   /// Blocks until at least `count` peers are matched or `timeout_s` seconds passed (<= 0: does
   /// not block); true when they matched. Woken by SetMatched, no polling. Any thread.
   bool WaitMatched(std::uint32_t count, double timeout_s) const;
+  /// Blocks until `ok()` is true or `timeout_s` seconds passed; `ok` is evaluated now and after
+  /// every new match (woken by SetMatched), outside the lock. True when `ok()` held.
+  bool WaitMatchedUntil(const std::function<bool()>& ok, double timeout_s) const;
   StatusCallback callback;
   std::string topic;
   /// Reader only: called on Cyclone's receive thread when data arrived (see
@@ -81,6 +84,9 @@ struct StatusState {
   mutable std::mutex matched_mu_;               // orders SetMatched before a waiter's check
   mutable std::condition_variable matched_cv_;  // notified on every matched-status change
 };
+
+/// True when `writer` matched a reader whose USER_DATA is `tag` (Qos::UserData).
+bool MatchesReaderTagged(dds_entity_t writer, const std::string& tag);
 
 /// Creates a listener that updates `state` for every status above and, with `data_available`,
 /// calls `state->on_data` when data arrived. Caller owns the listener (dds_delete_listener

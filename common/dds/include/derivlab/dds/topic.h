@@ -109,6 +109,12 @@ class Writer {
   /// Waits up to `timeout_s` for at least `count` matched readers; true when they matched.
   /// Blocks on the publication-matched status (StatusState::WaitMatched), no polling.
   bool WaitForReaders(std::uint32_t count, double timeout_s) const;
+  /// Waits up to `timeout_s` until a reader whose USER_DATA is `tag` (e.g. kRecorderTag)
+  /// matched this writer; true when it did. Woken by matches, no polling.
+  bool WaitForTaggedReader(const std::string& tag, double timeout_s) const {
+    return state_->WaitMatchedUntil([&] { return MatchesReaderTagged(writer_.get(), tag); },
+                                    timeout_s);
+  }
   /// Waits up to `timeout_s` until every matched reliable reader acknowledged all samples.
   bool WaitForAcks(double timeout_s) const {
     return dds_wait_for_acks(writer_.get(), ToDuration(timeout_s)) == DDS_RETCODE_OK;

@@ -45,6 +45,8 @@ struct LaunchOptions {
   /// only once every process of the plan has ended. Its failure is reported (and fails the
   /// result) but does not stop the lab.
   std::optional<process::ProcessSpec> companion;
+  /// NAME=value added to the environment of every process of the plan (not the companion's).
+  std::vector<std::string> plan_env;
 };
 
 /// The recorder of `lab up --record FILE`: derivlab-recorder (from `bin_dir`, else PATH)
@@ -53,6 +55,11 @@ struct LaunchOptions {
 /// not found, std::runtime_error when the folder or the config cannot be written.
 process::ProcessSpec RecorderProcess(const std::filesystem::path& mcap_file,
                                      const std::filesystem::path& bin_dir);
+
+/// The LaunchOptions::plan_env entry of a recorded lab (service::kRecordedLabEnv=1): the
+/// streams' writers wait for the recorder's readers before their first sample, so that the
+/// recording holds every sample any reader got.
+std::string RecordedLabEnv();
 
 /// The outcome of a run.
 struct LabResult {

@@ -31,6 +31,7 @@
 #include <spdlog/spdlog.h>
 
 #include "derivlab/dds/qos.h"
+#include "derivlab/dds/topic.h"
 #include "derivlab/dds/waitset.h"
 #include "derivlab/msg/topics.h"
 #include "derivlab/msg/validate.h"
@@ -75,6 +76,13 @@ int RunMain(const std::string& service_kind, const std::string& description, int
 
 /// The lab output folder: $DERIVLAB_OUT, else "out" (created when missing).
 std::string OutputDir();
+
+/// Set to "1" by `derivlab lab up --record` (and `derivlab scenario --record`) for every
+/// process of the lab: a recorder runs, and the streams' writers wait for it before their first
+/// sample (Service::AwaitRecorder).
+inline constexpr const char* kRecordedLabEnv = "DERIVLAB_RECORDED_LAB";
+/// True when kRecordedLabEnv is "1".
+bool LabIsRecorded();
 
 /// Counters a node updates from any thread; published in ServiceHealth.
 struct HealthCounters {
@@ -147,6 +155,18 @@ class Service {
   /// service runs, info once a stop was requested (the lab's peers stop with it).
   dds::StatusCallback LogEvents(const std::string& what);
 
+  /// In a recorded lab (LabIsRecorded), waits up to `timeout_s` until `writer` (`what`, e.g.
+  /// "measurement writer") matched the recorder's reader (dds::kRecorderTag), so that the
+  /// recording holds the writer's first sample; returns at once in a lab without a recorder.
+  /// A stop ends the wait; a timeout is logged as a warning (the recording may then miss the
+  /// first samples) and the service goes on. True when it need not or no longer has to wait.
+  template <class T>
+  bool AwaitRecorder(const dds::Writer<T>& writer, const std::string& what, double timeout_s) {
+    if (!LabIsRecorded()) return true;
+    return AwaitTagged([&](double s) { return writer.WaitForTaggedReader(dds::kRecorderTag, s); },
+                       what, timeout_s);
+  }
+
   /// Publishes one health sample now (loop thread).
   void PublishHealth();
   /// Publishes health when the health period elapsed since the last one (loop thread).
@@ -160,6 +180,8 @@ class Service {
 
  private:
   void WatchSignals();
+  bool AwaitTagged(const std::function<bool(double)>& wait, const std::string& what,
+                   double timeout_s);
 
   ServiceOptions options_;
   std::shared_ptr<spdlog::logger> logger_;
