@@ -1,14 +1,17 @@
 // derivlab/mcap/writer.h, reader.h and sink.h: what is written reads back; a damaged file yields
 // every complete chunk before the damage and a problem that names the offset.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "derivlab/mcap/reader.h"
@@ -338,6 +341,53 @@ TEST(Reader, AFileCutInTheMiddleOfAChunkYieldsTheChunksBeforeIt) {
                 " runs past the end of the file (size " + std::to_string(head.size()) + ")");
   EXPECT_EQ(r.channels.size(), 3u);  // all channels had a message in the first chunk
   EXPECT_EQ(r.statistics.message_count, r.messages.size());
+}
+
+TEST(Reader, AFileTruncatedWhileItIsReadReadsAsACutFile) {
+  // A file that another process cuts (and restores) while it is read: each read sees a prefix
+  // of it, so yields a prefix of its messages, and the process survives (a mapped file would
+  // be killed by SIGBUS on a page past the new end).
+  const fs::path dir = TempDir();
+  const fs::path file = dir / "run.mcap";
+  WriterOptions options;
+  options.chunk_size_bytes = 64 * 1024;
+  Written written;
+  {
+    Writer w(file, options);
+    written = WriteSample(w, 40000);
+  }
+  const Bytes bytes = Slurp(file);
+  const std::size_t half = bytes.size() / 2;
+  std::atomic<bool> done{false};
+  std::atomic<int> cuts{0};
+  std::thread cutter([&] {
+    const int fd = ::open(file.c_str(), O_WRONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0) << std::strerror(errno);
+    while (!done.load()) {
+      ASSERT_EQ(::ftruncate(fd, static_cast<off_t>(half)), 0) << std::strerror(errno);
+      ++cuts;
+      ASSERT_EQ(::pwrite(fd, bytes.data() + half, bytes.size() - half, static_cast<off_t>(half)),
+                static_cast<ssize_t>(bytes.size() - half));
+    }
+    ::close(fd);
+  });
+  int complete = 0;
+  for (int i = 0; i < 20 || cuts.load() == 0; ++i) {
+    const Recording r = ReadFile(file);
+    ASSERT_LE(r.messages.size(), written.messages.size());
+    for (std::size_t k = 0; k < r.messages.size(); ++k)
+      ExpectSameMessage(r.messages[k], written.messages[k]);
+    if (r.ok()) {
+      EXPECT_EQ(r.messages.size(), written.messages.size());
+      ++complete;
+    } else {
+      EXPECT_FALSE(r.summary_intact);
+    }
+  }
+  done = true;
+  cutter.join();
+  EXPECT_GT(cuts.load(), 0);
+  RecordProperty("complete_reads", complete);
 }
 
 class DamagedFile : public ::testing::TestWithParam<Compression> {};

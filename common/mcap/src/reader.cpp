@@ -3,7 +3,6 @@
 #include "derivlab/mcap/reader.h"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zstd.h>
@@ -12,6 +11,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <optional>
 
 #include "derivlab/mcap/crc32.h"
@@ -500,10 +500,14 @@ Recording ReadBytes(const std::uint8_t* data, std::size_t size, const std::strin
 
 namespace {
 
-/// A file mapped read-only into memory for the duration of a read.
-class MappedFile {
+/// A file's bytes, read into memory for the duration of a read (not mapped: a file that is
+/// truncated while it is read would raise SIGBUS on a mapped page past its new end). Read with
+/// pread in large blocks up to the size fstat gave; a file that shrinks meanwhile is read up
+/// to where it ends (the scanner then reports the truncation like any cut file), one that grows
+/// up to the size it had.
+class FileImage {
  public:
-  explicit MappedFile(const std::filesystem::path& path) {
+  explicit FileImage(const std::filesystem::path& path) {
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd_ < 0) Fail(path, "cannot open");
     struct stat st {};
@@ -512,37 +516,45 @@ class MappedFile {
       errno = EISDIR;
       Fail(path, "cannot read");
     }
-    size_ = static_cast<std::size_t>(st.st_size);
-    if (size_ == 0) return;  // mmap refuses an empty mapping
-    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
-    if (p == MAP_FAILED) Fail(path, "cannot map");
-    data_ = static_cast<const std::uint8_t*>(p);
-    ::madvise(p, size_, MADV_SEQUENTIAL);
+    const auto want = static_cast<std::size_t>(st.st_size);
+    ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
+    data_.reset(new std::uint8_t[want == 0 ? 1 : want]);  // not value-initialised: read over
+    constexpr std::size_t kBlock = std::size_t{8} << 20;
+    while (size_ < want) {
+      const ssize_t n = ::pread(fd_, data_.get() + size_, std::min(kBlock, want - size_),
+                                static_cast<off_t>(size_));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) Fail(path, "cannot read");
+      if (n == 0) break;  // truncated since fstat
+      size_ += static_cast<std::size_t>(n);
+    }
+    ::close(fd_);
+    fd_ = -1;
   }
-  ~MappedFile() {
-    if (data_ != nullptr) ::munmap(const_cast<std::uint8_t*>(data_), size_);
+  ~FileImage() {
     if (fd_ >= 0) ::close(fd_);
   }
-  MappedFile(const MappedFile&) = delete;
-  MappedFile& operator=(const MappedFile&) = delete;
-  const std::uint8_t* data() const { return data_; }
+  FileImage(const FileImage&) = delete;
+  FileImage& operator=(const FileImage&) = delete;
+  const std::uint8_t* data() const { return data_.get(); }
   std::size_t size() const { return size_; }
 
  private:
   [[noreturn]] void Fail(const std::filesystem::path& path, const char* what) {
     const int err = errno;
     if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
     throw ReadError(path.string() + ": " + what + ": " + std::strerror(err));
   }
   int fd_ = -1;
-  const std::uint8_t* data_ = nullptr;
+  std::unique_ptr<std::uint8_t[]> data_;
   std::size_t size_ = 0;
 };
 
 }  // namespace
 
 Recording ReadFile(const std::filesystem::path& path, const ReadOptions& options) {
-  const MappedFile file(path);
+  const FileImage file(path);
   return ReadBytes(file.data(), file.size(), path.string(), options);
 }
 

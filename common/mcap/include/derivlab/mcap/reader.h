@@ -80,8 +80,8 @@ struct ReadOptions {
   bool keep_messages = true;
 };
 
-/// Reads the file at `path` (mapped into memory; a file that a writer appends to can be read,
-/// one truncated while it is read cannot). Throws ReadError only when the file cannot be
+/// Reads the file at `path` (read into memory, up to the size it has when opened: a file that a
+/// writer appends to can be read, and one truncated while it is read reads as a cut file). Throws ReadError only when the file cannot be
 /// opened or read; every problem with its contents is in Recording::problems.
 Recording ReadFile(const std::filesystem::path& path, const ReadOptions& options = {});
 
