@@ -67,9 +67,15 @@ fs::path CreateParent(const fs::path& out) {
   return out;
 }
 
+/// Samples a stream reader of the recorder holds before it refuses more: about 1 s of 64
+/// variants' estimates at 1 kHz (Cyclone keeps each as its CDR, a few hundred bytes).
+constexpr int kStreamCacheSamples = 1 << 16;
+/// Samples taken per dds_takecdr call.
+constexpr int kTakeBatch = 256;
+
 /// Returns the serialized samples of a dds_takecdr call, also when writing one throws.
 struct SerdataBatch {
-  ddsi_serdata* data[64] = {};
+  ddsi_serdata* data[kTakeBatch] = {};
   int n = 0;
   ~SerdataBatch() {
     for (int i = 0; i < n; ++i) ddsi_serdata_unref(data[i]);
@@ -128,10 +134,17 @@ RecorderNode::RecorderNode(service::Service& svc, const RecorderSettings& settin
     q.KeepAll().ResourceLimits(dds::kReaderMaxSamples);
     return q;
   };
-  const dds::Qos stream = dds::SensorStreamQos(0.0, dds::Delivery::kLossless);
+  // The streams' caches hold kStreamCacheSamples: a real-time (keep-last) writer cannot wait
+  // for a recorder that the scheduler holds off for a while, and a sample its cache refuses is
+  // lost once the writer's history moved on.
+  auto big_cache = [](dds::Qos q) {
+    q.ResourceLimits(kStreamCacheSamples);
+    return q;
+  };
+  const dds::Qos stream = big_cache(dds::SensorStreamQos(0.0, dds::Delivery::kLossless));
   AddTopic<derivlab_msg_Measurement>(stream, "derivlab::msg::Measurement");
   AddTopic<derivlab_msg_GroundTruth>(stream, "derivlab::msg::GroundTruth");
-  AddTopic<derivlab_msg_Estimate>(dds::EstimateQos(0.0, dds::Delivery::kLossless),
+  AddTopic<derivlab_msg_Estimate>(big_cache(dds::EstimateQos(0.0, dds::Delivery::kLossless)),
                                   "derivlab::msg::Estimate");
   AddTopic<derivlab_msg_EstimatorControl>(keep_all(dds::ControlQos()),
                                           "derivlab::msg::EstimatorControl");
@@ -171,8 +184,9 @@ void RecorderNode::TakeAll(Topic& t) {
   if (failed_) return;
   for (;;) {
     SerdataBatch batch;
-    dds_sample_info_t info[64];
-    const dds_return_t n = dds_takecdr(t.reader_entity, batch.data, 64, info, DDS_ANY_STATE);
+    dds_sample_info_t info[kTakeBatch];
+    const dds_return_t n =
+        dds_takecdr(t.reader_entity, batch.data, kTakeBatch, info, DDS_ANY_STATE);
     if (n < 0) throw dds::DdsError(n, "dds_takecdr " + t.name);
     batch.n = n;
     const std::uint64_t now = WallNs();
@@ -192,7 +206,7 @@ void RecorderNode::TakeAll(Topic& t) {
       ++t.messages;
       ++svc_.health().samples_in;
     }
-    if (n < 64) return;
+    if (n < kTakeBatch) return;
   }
 }
 
