@@ -40,6 +40,8 @@ void RunScenarioCommand(const ScenarioArgs& a) {
     throw UsageError("--ab-window " + Fmt("%g", a.ab_window_s) + ": " + e.what());
   }
   if (a.in_process && a.distributed) throw UsageError("--in-process and --distributed: choose one");
+  if (a.in_process && !a.record.empty())
+    throw UsageError("--record " + a.record + " needs the distributed run (not --in-process): it records the DDS topics");
   if (a.domain && (*a.domain < 0 || *a.domain > 232)) {
     throw UsageError("--domain " + std::to_string(*a.domain) + " is not a DDS domain id 0..232");
   }
@@ -105,6 +107,9 @@ const bool kRegistered = RegisterCommand("scenario", [](CLI::App& app) {
                   "must switch to the backup (or stop safely with --no-backup)");
   sub->add_flag("--no-backup", args->no_backup, "no backup velocity variants (no second estimator process)");
   sub->add_flag("--no-monitor", args->no_monitor, "do not run derivlab-monitor (the estimates' delay/noise table)");
+  sub->add_option("--record", args->record,
+                  "record every derivlab/* topic of the run into this MCAP file (derivlab-recorder, "
+                  "as `lab up --record` does; not the --ab runs)");
   sub->callback([args] { RunScenarioCommand(*args); });
 });
 

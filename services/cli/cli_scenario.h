@@ -33,6 +33,7 @@ struct ScenarioArgs {
   double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
   bool no_backup = false;
   bool no_monitor = false;
+  std::string record;  ///< --record RUN.mcap ("" = none)
 };
 
 /// The whole lab in this process (pendulum::RunScenario) with the fault-free companion run and

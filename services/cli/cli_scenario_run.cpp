@@ -91,6 +91,7 @@ void RunScenarioDistributed(const ScenarioArgs& a, const pd::PendulumFaults& fau
   spec.label = "scenario";
   spec.monitor = !a.no_monitor;
   spec.monitor_plots = !a.no_plot && plot::GnuplotAvailable();
+  if (!a.record.empty()) spec.record = std::filesystem::absolute(a.record).lexically_normal();
   lab::DistributedResult d;
   std::unique_ptr<lab::DistributedResult> ab1, ab2;
   try {
@@ -106,6 +107,7 @@ void RunScenarioDistributed(const ScenarioArgs& a, const pd::PendulumFaults& fau
         s.dir = spec.dir / (m == 1 ? "ab-M1" : "ab-M2");
         s.label = m == 1 ? "ab M=1" : "ab M=2";
         s.monitor = false;
+        s.record.clear();
         std::filesystem::create_directories(s.dir);
         (m == 1 ? ab1 : ab2) = std::make_unique<lab::DistributedResult>(RunOne(s, designs));
       }
@@ -130,6 +132,8 @@ void RunScenarioDistributed(const ScenarioArgs& a, const pd::PendulumFaults& fau
   in.processes = lab::ProcessRuns{&d, ab1.get(), ab2.get(), spec.domain, spec.realtime, spec.backup, spec.dir};
   Print(a, lab::WriteScenarioReport(in));
   if (!d.have_report && !a.json_out) std::cout << "note: no fault report arrived from derivlab-diagnosis\n";
+  if (!spec.record.empty() && !a.json_out)
+    std::cout << "recording: " << spec.record.string() << " (derivlab inspect " << spec.record.string() << ")\n";
 }
 
 void RunScenarioInProcess(const ScenarioArgs& a, const pd::PendulumFaults& faults, const pd::LabDesigns& designs,

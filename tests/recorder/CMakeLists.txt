@@ -1,7 +1,8 @@
 # derivlab-recorder: a Chen A/B lab recorded with `derivlab lab up --record` and read back with
 # derivlab::mcap; a recorder started late still gets the transient-local topics; a recorder
-# killed with SIGKILL leaves its flushed chunks readable; a write error ends it with exit 1.
-# Real processes on loopback DDS, domains 61 and 62 (63: the reference reader check).
+# killed with SIGKILL leaves its flushed chunks readable; a write error ends it with exit 1;
+# `derivlab scenario --record` records the pendulum run from its first step.
+# Real processes on loopback DDS, domains 61, 62 and 64 (63: the reference reader check).
 if(NOT TARGET derivlab-recorder)
   return()
 endif()
@@ -10,7 +11,7 @@ derivlab_gtest(derivlab_recorder_test SOURCES recorder_test.cpp
                LABELS recorder lab multiprocess TIMEOUT 300)
 target_include_directories(derivlab_recorder_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/lab)
 add_dependencies(derivlab_recorder_test derivlab derivlab-recorder derivlab-plant
-                 derivlab-estimator derivlab-monitor)
+                 derivlab-estimator derivlab-monitor derivlab-diagnosis derivlab-controller)
 
 # The format's reference TypeScript reader decodes a real recording with its embedded IDL
 # (the packages tests/mcap/node pins, installed by npm ci into this build folder).

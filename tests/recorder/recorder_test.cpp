@@ -147,6 +147,36 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
   }
 }
 
+TEST(Recorder, ScenarioRecordHoldsThePendulumRunFromItsFirstStep) {
+  labtest::UseDomain(64);
+  const auto dir = labtest::ScratchDir("recorder-scenario");
+  const fs::path run = dir / "scenario.mcap";
+  auto [code, out] = labtest::RunToEnd(
+      {labtest::Bin("derivlab"), "scenario", "--no-plot", "--no-backup", "--out",
+       (dir / "out").string(), "--record", run.string()},
+      400, dir / "scenario.log");
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("recording: " + run.string()), std::string::npos) << out;
+  const mcap::Recording r = mcap::ReadFile(run);
+  for (const auto& p : r.problems) ADD_FAILURE() << r.Describe(p);
+  EXPECT_TRUE(r.summary_intact);
+  auto counts = Counts(r);
+  // The lockstep plant waits for the recorder: every step from the first, each with its
+  // ground truth, and the controller's commands.
+  const auto measurements = On(r, "derivlab/measurement");
+  ASSERT_GT(measurements.size(), 100u);
+  for (std::size_t k = 0; k < measurements.size(); ++k) {
+    mcap::cdr::Reader cdr(measurements[k]->data.data(), measurements[k]->data.size());
+    cdr.ReadString();
+    ASSERT_EQ(cdr.Read<std::uint64_t>(), k) << "a step is missing";
+  }
+  EXPECT_EQ(counts["derivlab/ground_truth"], measurements.size());
+  EXPECT_GE(counts["derivlab/control_command"] + 1, measurements.size());
+  EXPECT_GT(counts["derivlab/estimate"], 0u);
+  EXPECT_GT(counts["derivlab/health"], 0u);
+  EXPECT_GT(counts["derivlab/lab_event"], 0u);
+}
+
 TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedChunks) {
   labtest::UseDomain(62);
   const auto dir = labtest::ScratchDir("recorder-late");

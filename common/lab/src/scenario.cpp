@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "derivlab/lab/launcher.h"
 #include "derivlab/lab/scenario_configs.h"
 #include "derivlab/service/end_reason.h"
 #include "scenario_listener.h"
@@ -43,6 +44,11 @@ ScenarioListener::Say SayFor(const DistributedSpec& spec) {
 
 void StartServices(Run& run) {
   const DistributedSpec& spec = run.spec;
+  if (!spec.record.empty()) {
+    process::ProcessSpec rec = RecorderProcess(spec.record, spec.bin_dir);
+    rec.name = kRecorderName;
+    run.services.Start(std::move(rec));
+  }
   if (spec.monitor) run.services.Start("monitor", "derivlab-monitor", "monitor.textproto");
   run.services.Start("est", "derivlab-estimator", "est.textproto");
   if (spec.backup) run.services.Start("est-backup", "derivlab-estimator", "est-backup.textproto");

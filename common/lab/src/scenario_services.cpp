@@ -4,9 +4,11 @@
 
 #include <cstdlib>
 
+#include "derivlab/lab/launcher.h"
 #include "derivlab/service/end_reason.h"
 
 namespace derivlab::lab {
+namespace fs = std::filesystem;
 
 ScenarioServices::ScenarioServices(const DistributedSpec& spec) : spec_(spec) {
   const char* e = std::getenv("CYCLONEDDS_URI");
@@ -18,8 +20,14 @@ void ScenarioServices::Start(const std::string& name, const std::string& exe, co
   ps.name = name;
   ps.executable = (spec_.bin_dir / exe).string();
   ps.args = {"--config", (spec_.dir / config).string()};
-  ps.env = {"DERIVLAB_DOMAIN=" + std::to_string(spec_.domain)};
-  children_.push_back(std::make_unique<process::ChildProcess>(ps, spec_.dir / (name + ".log"), dds_uri_));
+  Start(std::move(ps));
+}
+
+void ScenarioServices::Start(process::ProcessSpec ps) {
+  ps.env.push_back("DERIVLAB_DOMAIN=" + std::to_string(spec_.domain));
+  if (!spec_.record.empty()) ps.env.push_back(RecordedLabEnv());
+  const fs::path log = spec_.dir / (ps.name + ".log");
+  children_.push_back(std::make_unique<process::ChildProcess>(ps, log, dds_uri_));
 }
 
 process::ChildProcess* ScenarioServices::Find(const std::string& name) const {
@@ -31,7 +39,7 @@ process::ChildProcess* ScenarioServices::Find(const std::string& name) const {
 
 process::ChildProcess* ScenarioServices::FirstFailure(bool startup) {
   for (auto& c : children_) {
-    if (c->Running()) continue;
+    if (c->Running() || c->name() == kRecorderName) continue;  // its failure does not stop the run
     const auto& r = c->result();
     if (startup) return c.get();  // nothing may end before the plant even started
     // The controller's and the plant's ends of the experiment (hold, rail hit, a peer's end)
@@ -55,7 +63,10 @@ void ScenarioServices::Finish(bool failed_early) {
     if (process::ChildProcess* c = Find(name)) c->Wait(failed_early ? 1.0 : 10.0, 3.0);
   }
   // Estimators and the monitor run until stopped (the monitor writes its report then).
-  for (auto& c : children_) c->Stop(c->name() == "monitor" ? 20.0 : 5.0);
+  // The recorder last, once it has seen all they published.
+  for (auto& c : children_)
+    if (c->name() != kRecorderName) c->Stop(c->name() == "monitor" ? 20.0 : 5.0);
+  if (process::ChildProcess* r = Find(kRecorderName)) r->Stop(10.0);
 }
 
 std::vector<ServiceOutcome> ScenarioServices::Outcomes() const {

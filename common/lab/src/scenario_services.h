@@ -11,6 +11,9 @@
 
 namespace derivlab::lab {
 
+/// The recorder's process name (DistributedSpec::record).
+inline constexpr const char* kRecorderName = "recorder";
+
 class ScenarioServices {
  public:
   /// Children get DERIVLAB_DOMAIN = spec.domain and the caller's CYCLONEDDS_URI; configs and
@@ -20,6 +23,9 @@ class ScenarioServices {
   /// Starts <bin_dir>/`exe` --config <dir>/`config` as `name` (log <dir>/<name>.log). Throws
   /// std::runtime_error when it cannot be started.
   void Start(const std::string& name, const std::string& exe, const std::string& config);
+  /// Starts `ps` (env: the domain, and in a recorded run DERIVLAB_RECORDED_LAB) with its log
+  /// <dir>/<name>.log.
+  void Start(process::ProcessSpec ps);
   /// The process called `name`, or nullptr.
   process::ChildProcess* Find(const std::string& name) const;
   std::size_t size() const noexcept { return children_.size(); }

@@ -44,6 +44,10 @@ struct DistributedSpec {
   double kill_primary_at_s = std::numeric_limits<double>::quiet_NaN();
   bool monitor = true;            ///< also derivlab-monitor: each variant against the ground truth
   bool monitor_plots = false;     ///< the monitor's own PNGs (into <dir>/monitor)
+  /// "" = no recording; else derivlab-recorder records every derivlab/* topic into this MCAP
+  /// file: started first, stopped last, and the streams' writers wait for it (as in
+  /// `lab up --record`). Its failure fails the run but does not stop it.
+  std::filesystem::path record;
   std::string label = "run";      ///< progress-line prefix
   bool progress = true;           ///< progress lines on stderr
 };
