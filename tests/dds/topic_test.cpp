@@ -177,6 +177,33 @@ TEST(Topic, WaitForReadersReturnsOnceAReaderAppearsFromAnotherThread) {
   EXPECT_LT(waited_s, 60.0);  // woken by the match, not by the 120 s timeout
 }
 
+TEST(Topic, WaitForTaggedReaderWaitsForTheReaderWithThatUserData) {
+  UseDomain(178);
+  Participant p;
+  Writer<derivlab_msg_Measurement> writer(p, SensorStreamQos(0.001), "test/wait_tagged");
+  Reader<derivlab_msg_Measurement> untagged(p, SensorStreamQos(0.001, Delivery::kLossless),
+                                            "test/wait_tagged");
+  ASSERT_TRUE(writer.WaitForReaders(1, 60.0));
+  EXPECT_FALSE(writer.WaitForTaggedReader(kRecorderTag, 0.3)) << "an untagged reader does not count";
+  std::optional<Participant> peer;
+  std::optional<Reader<derivlab_msg_Measurement>> tagged;
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    peer.emplace();
+    Qos q = SensorStreamQos(0.001, Delivery::kLossless);
+    q.UserData(kRecorderTag);
+    tagged.emplace(*peer, q, "test/wait_tagged");
+  });
+  const auto start = Clock::now();
+  const bool matched = writer.WaitForTaggedReader(kRecorderTag, 120.0);
+  const double waited_s = SecondsSince(start);
+  late.join();
+  ASSERT_TRUE(matched);
+  EXPECT_EQ(writer.matched(), 2u);
+  EXPECT_LT(waited_s, 60.0);  // woken by the match, not by the 120 s timeout
+  EXPECT_FALSE(writer.WaitForTaggedReader("another-tag", 0.0));
+}
+
 TEST(Topic, WaitForWritersReturnsOnceAWriterAppearsFromAnotherThread) {
   UseDomain(178);
   Participant p;
