@@ -123,6 +123,7 @@ void RunUp(const UpArgs& a) {
   if (!a.record.empty()) {
     try {
       o.companion = lab::RecorderProcess(a.record, process::SelfDir());
+      o.plan_env.push_back(lab::RecordedLabEnv());
       if (!a.security.empty()) SecureProcess(*o.companion, security_dir, base_uri);
     } catch (const config::ConfigError& e) {
       throw UsageError(e.what());
@@ -234,7 +235,8 @@ const bool kRegistered = RegisterCommand("lab", [](CLI::App& app) {
   sub->add_option("--out", up->out, "output folder, passed to the services as DERIVLAB_OUT");
   sub->add_option("--record", up->record,
                   "record every derivlab/* topic into this MCAP file (derivlab-recorder, started "
-                  "before the lab's processes and stopped after them)");
+                  "before the lab's processes and stopped after them; the streams' writers wait "
+                  "for it, so that it holds every sample)");
   sub->add_option("--security", up->security,
                   "run every process with DDS Security, each with its role's identity from this "
                   "folder (derivlab security init DIR)");

@@ -34,6 +34,7 @@ struct ScenarioArgs {
   bool no_backup = false;
   bool no_monitor = false;
   int dashboard_port = 0;  ///< --dashboard: the monitor serves the live dashboard on this port
+  std::string record;  ///< --record RUN.mcap ("" = none)
 };
 
 /// The whole lab in this process (pendulum::RunScenario) with the fault-free companion run and

@@ -47,6 +47,8 @@ struct LaunchOptions {
   /// only once every process of the plan has ended. Its failure is reported (and fails the
   /// result) but does not stop the lab.
   std::optional<process::ProcessSpec> companion;
+  /// NAME=value added to the environment of every process of the plan (not the companion's).
+  std::vector<std::string> plan_env;
 };
 
 /// The recorder of `lab up --record FILE`: derivlab-recorder (from `bin_dir`, else PATH)
@@ -62,6 +64,10 @@ process::ProcessSpec RecorderProcess(const std::filesystem::path& mcap_file,
 /// config::ConfigError when `base` is 0 or the last port would pass 65535.
 std::vector<std::pair<std::string, std::uint16_t>> AssignMetricsPorts(
     const std::vector<process::ProcessSpec*>& processes, std::uint32_t base, const std::string& bind);
+/// The LaunchOptions::plan_env entry of a recorded lab (service::kRecordedLabEnv=1): the
+/// streams' writers wait for the recorder's readers before their first sample, so that the
+/// recording holds every sample any reader got.
+std::string RecordedLabEnv();
 
 /// The outcome of a run.
 struct LabResult {
