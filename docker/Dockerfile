@@ -38,7 +38,7 @@ COPY services/ /src/services/
 # controller are the pendulum lab's); nothing else is compiled. DERIVLAB_EXTRA_TARGETS adds more, e.g. "derivlab" for the CLI (hot swap of
 # variants from a container; it roughly doubles the compile time: it holds the pendulum
 # scenario and the offline studies).
-ARG DERIVLAB_TARGETS="derivlab-health derivlab-plant derivlab-estimator derivlab-monitor derivlab-diagnosis derivlab-controller"
+ARG DERIVLAB_TARGETS="derivlab-health derivlab-plant derivlab-estimator derivlab-monitor derivlab-diagnosis derivlab-controller derivlab-recorder"
 ARG DERIVLAB_EXTRA_TARGETS=""
 ARG DERIVLAB_JOBS=""
 RUN targets="${DERIVLAB_TARGETS} ${DERIVLAB_EXTRA_TARGETS}" \

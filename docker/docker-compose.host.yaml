@@ -23,6 +23,7 @@ services:
   est-m1: *host
   est-m2: *host
   plant: *host
+  recorder: *host
   # The pendulum lab (profile "pendulum").
   pendulum-monitor: *host
   pendulum-est: *host

@@ -98,7 +98,24 @@ services:
       <<: *derivlab-env
       DERIVLAB_SERVICE_NAME: chen
       DERIVLAB_METRICS_PORT: "9104"
-    depends_on: [monitor, est-m1, est-m2]
+    depends_on: [monitor, est-m1, est-m2, recorder]
+
+  # Records every derivlab/* topic of the Chen lab into run.mcap in the reports volume (CDR as
+  # on the wire, the IDL of each type, zstd chunks flushed every 0.5 s); derivlab inspect and
+  # Foxglove open it. Started before the plant, so that it has the stream from the first
+  # sample. A restart by the policy records into run-2.mcap, run-3.mcap, ... and keeps the
+  # earlier file (keep_existing in recorder-compose.textproto).
+  recorder:
+    <<: *derivlab
+    command: [derivlab-recorder, --config, /etc/derivlab/config/recorder-compose.textproto,
+              --out, /var/lib/derivlab/reports/run.mcap]
+    environment:
+      <<: *derivlab-env
+      DERIVLAB_SERVICE_NAME: recorder
+      DERIVLAB_METRICS_PORT: "9105"
+    volumes:
+      - ../deploy:/etc/derivlab:ro
+      - ${DERIVLAB_REPORTS_DIR:-../out/lab}:/var/lib/derivlab/reports
 
   # Prometheus (compose profile "metrics"), scraping the Chen lab's /metrics every 5 s
   # (docker/prometheus/*.yml); its image is Debian's `prometheus` package. Its web UI and API

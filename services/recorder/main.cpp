@@ -15,11 +15,12 @@ int main(int argc, char** argv) {
         auto settings = recorder_service::LoadRecorderSettings(flags.config);
         settings.duration_s = flags.Duration(settings.duration_s);
         settings.name = flags.Name(settings.name, "recorder");
-        const std::filesystem::path out =
+        const std::filesystem::path out = recorder_service::RecordingPath(
             !out_flag.empty() ? std::filesystem::path(out_flag)
             : !settings.out.empty()
                 ? std::filesystem::path(settings.out)
-                : std::filesystem::path(service::OutputDir()) / "recording.mcap";
+                : std::filesystem::path(service::OutputDir()) / "recording.mcap",
+            settings.keep_existing);
         service::Service svc({settings.name, "recorder", settings.health_period_s, "", settings.metrics});
         recorder_service::RecorderNode node(svc, settings, out);
         return node.Run();

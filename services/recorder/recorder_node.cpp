@@ -39,7 +39,17 @@ RecorderSettings LoadRecorderSettings(const fs::path& file) {
     s.flush_period_s = c.flush_period_s();
   }
   if (c.has_compress()) s.compress = c.compress();
+  s.keep_existing = c.keep_existing();
   return s;
+}
+
+std::filesystem::path RecordingPath(const std::filesystem::path& out, bool keep_existing) {
+  if (!keep_existing || !std::filesystem::exists(out)) return out;
+  for (int i = 2;; ++i) {
+    std::filesystem::path p = out;
+    p.replace_filename(out.stem().string() + "-" + std::to_string(i) + out.extension().string());
+    if (!std::filesystem::exists(p)) return p;
+  }
 }
 
 namespace {

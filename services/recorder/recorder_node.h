@@ -34,11 +34,16 @@ struct RecorderSettings {
   service::MetricsEndpoint metrics;  ///< GET /metrics endpoint (config field `metrics`)
   double flush_period_s = 0.5;
   bool compress = true;
+  bool keep_existing = false;
   config::RecorderConfig proto;  ///< as loaded, for the metadata record
 };
 
 /// Loads and validates `file`. Throws config::ConfigError naming the file, field and value.
 RecorderSettings LoadRecorderSettings(const std::filesystem::path& file);
+
+/// `out` itself, or with `keep_existing` and a file at `out`, the first of <stem>-2<ext>,
+/// <stem>-3<ext>, ... that does not exist.
+std::filesystem::path RecordingPath(const std::filesystem::path& out, bool keep_existing);
 
 /// One recorded topic: its name, the IDL name of its type and how many samples were recorded.
 struct TopicCount {

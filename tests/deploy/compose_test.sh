@@ -558,6 +558,19 @@ left=$(docker ps -aq --filter "label=com.docker.compose.project=$project")
 [[ -s $reports/report.json ]] || fail "no report.json on the monitor's volume after the run"
 report_has_variants "final report" "$reports/report.json" "${variants[@]}" ||
   fail "the final report.json lacks estimates of a variant"
+# The recorder's file, closed on its SIGTERM: every Chen stream is in it, and it reads whole.
+[[ -s $reports/run.mcap ]] || fail "no run.mcap from the recorder on the reports volume"
+[[ -x $derivlab_cli ]] || fail "no $derivlab_cli to inspect the recording (build the derivlab target)"
+"$derivlab_cli" inspect --json "$reports/run.mcap" >"$work/inspect.json" 2>"$work/inspect.err" ||
+  fail "derivlab inspect failed on the compose recording: $(tail -n 3 "$work/inspect.err")"
+/usr/bin/python3 - "$work/inspect.json" <<'PY' || fail "the compose recording lacks a stream"
+import json, sys
+d = json.load(open(sys.argv[1]))
+n = {c["topic"]: c["messages"] for c in d["channels"]}
+missing = [t for t in ("derivlab/measurement", "derivlab/ground_truth", "derivlab/estimate") if n.get(t, 0) == 0]
+print("    recording: " + ", ".join(f"{t} {n.get(t, 0)}" for t in sorted(n)))
+sys.exit(1 if missing else 0)
+PY
 ls "$reports" | sed 's/^/    reports: /'
 
 # ---- 9. the pendulum lab ---------------------------------------------------------------------
