@@ -1,5 +1,7 @@
 #include "estimator_node.h"
 
+#include "control_request.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -164,61 +166,14 @@ derivlab_msg_EstimateStatus ToMsg(estimator::EstimateStatus s) {
   }
   return derivlab_msg_ESTIMATE_NOT_READY;
 }
-// A request refused because of its channel (counted as an unknown id).
-struct ChannelRefused : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
-// The family of a request: "" keeps `current`; an unknown name is refused with the known ones.
-estimator::Family FamilyOf(const derivlab_msg_EstimatorControl& c, estimator::Family current) {
-  const std::string_view text = msg::GetName(c.family);
-  if (text.empty()) return current;
-  const auto f = estimator::ParseFamily(text);
-  if (!f) {
-    throw std::invalid_argument("family \"" + std::string(text) +
-                                "\" is not ls, jacobi, kalman, levant or butterworth");
-  }
-  return *f;
-}
-
-// The family parameters a request sets (params_given) applied to `change`.
-void ApplyParams(const derivlab_msg_EstimatorControl& c, estimator::VariantChange& ch) {
-  constexpr std::uint32_t kAll = derivlab_msg_PARAM_ALPHA | derivlab_msg_PARAM_BETA |
-                                 derivlab_msg_PARAM_CHAIN_ORDER | derivlab_msg_PARAM_Q |
-                                 derivlab_msg_PARAM_R_VAR | derivlab_msg_PARAM_LEVANT_ORDER |
-                                 derivlab_msg_PARAM_LIPSCHITZ | derivlab_msg_PARAM_FILTER_ORDER |
-                                 derivlab_msg_PARAM_CUTOFF_HZ;
-  const std::uint32_t g = c.params_given;
-  if ((g & ~kAll) != 0) throw std::invalid_argument("params_given " + std::to_string(g) + " has unknown bits");
-  const auto& p = c.params;
-  if (g & derivlab_msg_PARAM_ALPHA) ch.alpha = p.alpha;
-  if (g & derivlab_msg_PARAM_BETA) ch.beta = p.beta;
-  if (g & derivlab_msg_PARAM_CHAIN_ORDER) ch.chain_order = p.chain_order;
-  if (g & derivlab_msg_PARAM_Q) ch.q = p.q;
-  if (g & derivlab_msg_PARAM_R_VAR) ch.r_var = p.r_var;
-  if (g & derivlab_msg_PARAM_LEVANT_ORDER) ch.levant_order = p.levant_order;
-  if (g & derivlab_msg_PARAM_LIPSCHITZ) ch.lipschitz = p.lipschitz;
-  if (g & derivlab_msg_PARAM_FILTER_ORDER) ch.filter_order = p.filter_order;
-  if (g & derivlab_msg_PARAM_CUTOFF_HZ) ch.cutoff_hz = p.cutoff_hz;
-}
-
 derivlab_msg_DifferentiatorFamily ToMsg(estimator::Family f) {
   return static_cast<derivlab_msg_DifferentiatorFamily>(static_cast<int>(f));
 }
 
-// A request setting a parameter of another family than the variant's is refused: it would
-// be kept silently and never used.
-void RequireOwnParams(const derivlab_msg_EstimatorControl& c, estimator::Family f) {
-  const std::uint32_t foreign = c.params_given & ~msg::FamilyParamBits(ToMsg(f));
-  if (foreign != 0 && (foreign & ~0x1FFu) == 0) {
-    throw std::invalid_argument(std::string(msg::FamilyParamName(foreign)) +
-                                " is not a parameter of family " + estimator::ToString(f));
-  }
-}
 }  // namespace
 
 std::string EstimatorNode::Describe(const estimator::VariantSpec& s) const {
-  return fmt::format("{} on {}: j={} {}", s.id, s.channel, s.deriv, s.Describe(settings_.ts_s));
+  return DescribeVariant(s, settings_.ts_s);
 }
 
 namespace {
@@ -425,110 +380,26 @@ void EstimatorNode::OnControl() {
 }
 
 void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
-  const std::string id(msg::GetName(c.variant_id));
-  const std::string target(msg::GetName(c.estimator));
-  const bool for_me = target.empty() ? bank_.Has(id) : target == svc_.name();
-  if (!for_me) return;
+  const ControlOutcome o =
+      ApplyControl(bank_, c, {svc_.name(), settings_.source, settings_.ts_s, known_channels_});
+  if (!o.for_me) return;
   auto& h = svc_.health();
-  try {
-    switch (c.action) {
-      case derivlab_msg_CONTROL_ADD: {
-        estimator::VariantSpec spec;
-        spec.id = id;
-        spec.channel = std::string(msg::GetName(c.channel));
-        spec.deriv = c.deriv >= 0 ? c.deriv : 1;
-        spec.order = c.order >= 0 ? c.order : spec.deriv;
-        spec.window_s = c.window_s;
-        const std::string at(msg::GetName(c.at));
-        spec.at = at.empty() ? estimator::EvalPoint::End() : estimator::EvalPoint::Parse(at);
-        spec.family = FamilyOf(c, estimator::Family::kLeastSquares);
-        RequireOwnParams(c, spec.family);
-        estimator::VariantChange params;
-        ApplyParams(c, params);
-        spec = params.Applied(spec);
-        if (bank_.Has(id)) {
-          // A repeated request (e.g. transient-local history): identical means nothing to do.
-          const estimator::VariantSpec* cur = bank_.Find(id);
-          if (cur->channel == spec.channel && cur->SameDesign(spec)) {
-            Reply(c, "");
-            return;
-          }
-        }
-        RequireKnownChannel(spec.channel);
-        bank_.Add(spec);
-        svc_.log().info("control {}: added variant {}", c.request_id, Describe(spec));
-        break;
-      }
-      case derivlab_msg_CONTROL_CHANGE: {
-        estimator::VariantChange ch;
-        if (c.channel[0] != '\0') {
-          ch.channel = std::string(msg::GetName(c.channel));
-          RequireKnownChannel(*ch.channel);
-        }
-        if (c.deriv >= 0) ch.deriv = c.deriv;
-        if (c.order >= 0) ch.order = c.order;
-        if (c.window_s > 0) ch.window_s = c.window_s;
-        if (c.at[0] != '\0') ch.at = estimator::EvalPoint::Parse(std::string(msg::GetName(c.at)));
-        // A change builds on the pending one, if any (Change applies it to that spec too).
-        const estimator::VariantSpec* target = bank_.Target(id);
-        const estimator::Family now = target ? target->family : estimator::Family::kLeastSquares;
-        ch.family = FamilyOf(c, now);
-        RequireOwnParams(c, *ch.family);
-        ApplyParams(c, ch);
-        bank_.Change(id, ch);
-        if (bank_.ChangePending(id)) {
-          svc_.log().info("control {}: variant {} changes once its new differentiator is ready "
-                          "(the old one answers until then)", c.request_id, Describe(*bank_.Find(id)));
-        } else {
-          svc_.log().info("control {}: changed variant {}", c.request_id, Describe(*bank_.Find(id)));
-        }
-        break;
-      }
-      case derivlab_msg_CONTROL_REMOVE: {
-        const estimator::VariantSpec* spec = bank_.Find(id);
-        if (spec == nullptr) {  // only when named: a request to whoever hosts it reaches only hosts
-          std::string hosted;
-          for (const auto& v : bank_.Ids()) hosted += (hosted.empty() ? "" : ", ") + v;
-          throw std::invalid_argument("estimator " + svc_.name() + " hosts no variant \"" + id +
-                                      "\" (hosted: " + (hosted.empty() ? "none" : hosted) + ")");
-        }
-        derivlab_msg_Estimate key{};
-        msg::SetName(key.variant_id, id);
-        msg::SetName(key.channel, spec->channel);
-        bank_.Remove(id);
-        estimates_.Dispose(key);
-        estimates_.Flush();
-        svc_.log().info("control {}: removed variant {}", c.request_id, id);
-        break;
-      }
-      default:
-        throw std::invalid_argument("unknown action " + std::to_string(static_cast<int>(c.action)));
-    }
-    Reply(c, "");
-  } catch (const ChannelRefused& e) {
-    h.rejected_unknown_id++;
-    svc_.log().error("control {} for variant {} rejected: {}", c.request_id, id, e.what());
-    Reply(c, e.what());
-  } catch (const std::invalid_argument& e) {
-    h.rejected_other++;
-    svc_.log().error("control {} for variant {} rejected: {}", c.request_id, id, e.what());
-    Reply(c, e.what());
+  if (o.removed) {
+    derivlab_msg_Estimate key{};
+    msg::SetName(key.variant_id, o.removed->first);
+    msg::SetName(key.channel, o.removed->second);
+    estimates_.Dispose(key);
+    estimates_.Flush();
   }
+  if (!o.refusal.empty()) {
+    (o.unknown_channel ? h.rejected_unknown_id : h.rejected_other)++;
+    svc_.log().error("control {} for variant {} rejected: {}", c.request_id, msg::GetName(c.variant_id),
+                     o.refusal);
+  } else if (!o.done.empty()) {
+    svc_.log().info("control {}: {}", c.request_id, o.done);
+  }
+  Reply(c, o.refusal);
   h.variants = static_cast<std::uint32_t>(bank_.size());
-}
-
-void EstimatorNode::RequireKnownChannel(const std::string& channel) const {
-  if (known_channels_.count(channel) != 0) return;
-  if (known_channels_.empty()) {
-    throw ChannelRefused("channel \"" + channel + "\" cannot be checked: estimator " + svc_.name() +
-                         " has received no measurement yet and its config lists no channel; "
-                         "retry once the plant runs, or list the plant's channels in its config");
-  }
-  std::string known;
-  for (const auto& k : known_channels_) known += (known.empty() ? "" : ", ") + k;
-  throw ChannelRefused("channel \"" + channel + "\" is not measured by the plant" +
-                       (settings_.source.empty() ? "" : " " + settings_.source) +
-                       " (known channels: " + known + ")");
 }
 
 void EstimatorNode::Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal) {

@@ -62,8 +62,6 @@ class EstimatorNode {
   void OnControl();
   void Handle(const derivlab_msg_Measurement& m);
   void Apply(const derivlab_msg_EstimatorControl& c);
-  /// Throws ChannelRefused unless `channel` is one the config lists or a measurement carried.
-  void RequireKnownChannel(const std::string& channel) const;
   void Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal);
   void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
   void Tick();
