@@ -12,6 +12,7 @@ set(DERIVLAB_LAB_FOLDERS
   services/plant services/recorder
   tests/config tests/dds tests/deploy tests/lab tests/monitor tests/msg tests/pendulum
   tests/plant tests/recorder tests/service
+  tests/fuzz
   bench/lab)
 function(derivlab_component_enabled path out)
   if(NOT DERIVLAB_LAB AND path IN_LIST DERIVLAB_LAB_FOLDERS)
