@@ -8,6 +8,11 @@ target_compile_definitions(derivlab_lab_harness PRIVATE
 
 derivlab_gtest(derivlab_variant_control_test SOURCES variant_control_test.cpp
                LIBS derivlab::lab derivlab::estimator LABELS lab TIMEOUT 60)
+# derivlab-estimator's judgement of control requests (its source compiled here; no DDS).
+derivlab_gtest(derivlab_control_request_test SOURCES control_request_test.cpp
+               ${PROJECT_SOURCE_DIR}/services/estimator/control_request.cpp
+               LIBS derivlab::estimator derivlab::msg LABELS lab unit TIMEOUT 60)
+target_include_directories(derivlab_control_request_test PRIVATE ${PROJECT_SOURCE_DIR}/services/estimator)
 derivlab_gtest(derivlab_lab_test SOURCES lab_test.cpp bad_input_test.cpp launcher_test.cpp
                LIBS derivlab_lab_harness derivlab::config derivlab::lab
                LABELS lab integration TIMEOUT 90)
