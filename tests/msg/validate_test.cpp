@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -401,6 +403,44 @@ TEST(ValidateServiceHealth, EveryReason) {
   h = good;
   h.kind[0] = '\0';
   EXPECT_FAULT(Validate(h), kUnknownId, "kind");
+}
+
+// A sample may carry any 32-bit value in an enum field, also one outside the C++
+// enumeration's range (loading that as the enum is undefined): each is refused by its raw value
+// (the sanitized build of this test checks that no such load happens).
+template <class E>
+void SetRaw(E& field, std::int32_t v) {
+  static_assert(sizeof field == sizeof v);
+  std::memcpy(&field, &v, sizeof v);
+}
+
+TEST(ValidateEnums, AValueFarOutsideItsEnumerationIsRefusedByItsRawValue) {
+  for (const std::int32_t v : {1000, -1, 0x7fffffff}) {
+    auto e = GoodEstimate();
+    SetRaw(e.status, v);
+    EXPECT_FAULT(Validate(e), kOutOfRange, "status");
+    e = GoodEstimate();
+    SetRaw(e.reject_reason, v);
+    EXPECT_FAULT(Validate(e), kOutOfRange, "reject_reason");
+    e = GoodEstimate();
+    SetRaw(e.family, v);
+    EXPECT_FAULT(Validate(e), kOutOfRange, "family");
+    auto c = GoodControl();
+    SetRaw(c.action, v);
+    EXPECT_FAULT(Validate(c), kOutOfRange, "action");
+    auto u = GoodCommand();
+    SetRaw(u.mode, v);
+    EXPECT_FAULT(Validate(u), kOutOfRange, "mode");
+    auto r = GoodReport();
+    SetRaw(r.kind, v);
+    EXPECT_FAULT(Validate(r), kOutOfRange, "kind");
+    derivlab_msg_ServiceHealth h{};
+    SetName(h.service, "est");
+    SetName(h.kind, "estimator");
+    h.uptime_s = 1;
+    SetRaw(h.state, v);
+    EXPECT_FAULT(Validate(h), kOutOfRange, "state");
+  }
 }
 
 }  // namespace

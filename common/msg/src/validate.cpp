@@ -1,6 +1,8 @@
 #include "derivlab/msg/validate.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace derivlab::msg {
 namespace {
@@ -12,6 +14,17 @@ bool Empty(const char (&name)[N]) noexcept {
   return name[0] == '\0';
 }
 bool Finite(double v) noexcept { return std::isfinite(v); }
+
+// An enum field within [lo, hi], judged on its raw bytes: a sample may carry any 32-bit value,
+// and loading one outside the C++ enumeration's range is undefined behaviour. Once in range,
+// the field may be read as the enum.
+template <class E>
+bool InRange(const E& field, E lo, E hi) noexcept {
+  static_assert(sizeof(E) == sizeof(std::int32_t));
+  std::int32_t v;
+  std::memcpy(&v, &field, sizeof v);
+  return v >= static_cast<std::int32_t>(lo) && v <= static_cast<std::int32_t>(hi);
+}
 
 // A sample time: NaN/Inf -> kNonFinite; negative or beyond kMaxSampleTime_s -> kBadTime.
 SampleCheck SampleTime(double t_s, const char* field) noexcept {
@@ -90,12 +103,12 @@ SampleCheck Validate(const derivlab_msg_Estimate& e) noexcept {
   if (Empty(e.source)) return {SampleFault::kUnknownId, "source"};
   if (e.order > derivlab_msg_MAX_ORDER) return {SampleFault::kOutOfRange, "order"};
   if (e.deriv > e.order) return {SampleFault::kOutOfRange, "deriv"};
-  if (e.status < derivlab_msg_ESTIMATE_NOT_READY || e.status > derivlab_msg_ESTIMATE_REJECTED)
+  if (!InRange(e.status, derivlab_msg_ESTIMATE_NOT_READY, derivlab_msg_ESTIMATE_REJECTED))
     return {SampleFault::kOutOfRange, "status"};
-  if (e.reject_reason < derivlab_msg_REJECT_NONE || e.reject_reason > derivlab_msg_REJECT_NO_CHANNEL)
+  if (!InRange(e.reject_reason, derivlab_msg_REJECT_NONE, derivlab_msg_REJECT_NO_CHANNEL))
     return {SampleFault::kOutOfRange, "reject_reason"};
   if (auto c = SampleTime(e.sample_t_s, "sample_t_s"); !c.ok()) return c;
-  if (e.family < derivlab_msg_FAMILY_LS || e.family > derivlab_msg_FAMILY_BUTTERWORTH)
+  if (!InRange(e.family, derivlab_msg_FAMILY_LS, derivlab_msg_FAMILY_BUTTERWORTH))
     return {SampleFault::kOutOfRange, "family"};
   // A window belongs to the windowed families; the recursive ones publish window_s = 0.
   const bool windowed = e.family == derivlab_msg_FAMILY_LS || e.family == derivlab_msg_FAMILY_JACOBI;
@@ -142,7 +155,7 @@ SampleCheck Validate(const derivlab_msg_Estimate& e) noexcept {
 
 SampleCheck Validate(const derivlab_msg_EstimatorControl& c) noexcept {
   if (Empty(c.variant_id)) return {SampleFault::kUnknownId, "variant_id"};
-  if (c.action < derivlab_msg_CONTROL_ADD || c.action > derivlab_msg_CONTROL_REMOVE)
+  if (!InRange(c.action, derivlab_msg_CONTROL_ADD, derivlab_msg_CONTROL_REMOVE))
     return {SampleFault::kOutOfRange, "action"};
   if (c.action == derivlab_msg_CONTROL_ADD) {
     if (Empty(c.estimator)) return {SampleFault::kUnknownId, "estimator"};
@@ -159,7 +172,7 @@ SampleCheck Validate(const derivlab_msg_EstimatorControl& c) noexcept {
 SampleCheck ValidateEnvelope(const derivlab_msg_ControlCommand& c) noexcept {
   if (Empty(c.source)) return {SampleFault::kUnknownId, "source"};
   if (Empty(c.plant)) return {SampleFault::kUnknownId, "plant"};
-  if (c.mode < derivlab_msg_MODE_IDLE || c.mode > derivlab_msg_MODE_STOP) return {SampleFault::kOutOfRange, "mode"};
+  if (!InRange(c.mode, derivlab_msg_MODE_IDLE, derivlab_msg_MODE_STOP)) return {SampleFault::kOutOfRange, "mode"};
   if (auto s = SampleTime(c.t_s, "t_s"); !s.ok()) return s;
   if (auto s = Stamp(c.pub_time_ns, "pub_time_ns"); !s.ok()) return s;
   return kOk;
@@ -174,7 +187,7 @@ SampleCheck Validate(const derivlab_msg_ControlCommand& c) noexcept {
 
 SampleCheck Validate(const derivlab_msg_FaultReport& r) noexcept {
   if (Empty(r.source)) return {SampleFault::kUnknownId, "source"};
-  if (r.kind < derivlab_msg_FAULT_NONE || r.kind > derivlab_msg_FAULT_PHI_OFFSET)
+  if (!InRange(r.kind, derivlab_msg_FAULT_NONE, derivlab_msg_FAULT_PHI_OFFSET))
     return {SampleFault::kOutOfRange, "kind"};
   if (r.kind != derivlab_msg_FAULT_NONE && !Finite(r.estimate)) return {SampleFault::kNonFinite, "estimate"};
   // Scenario time (plant time plus the controller's offset): it may be negative.
@@ -187,7 +200,7 @@ SampleCheck Validate(const derivlab_msg_FaultReport& r) noexcept {
 SampleCheck Validate(const derivlab_msg_ServiceHealth& h) noexcept {
   if (Empty(h.service)) return {SampleFault::kUnknownId, "service"};
   if (Empty(h.kind)) return {SampleFault::kUnknownId, "kind"};
-  if (h.state < derivlab_msg_SERVICE_STARTING || h.state > derivlab_msg_SERVICE_STOPPING)
+  if (!InRange(h.state, derivlab_msg_SERVICE_STARTING, derivlab_msg_SERVICE_STOPPING))
     return {SampleFault::kOutOfRange, "state"};
   if (!Finite(h.uptime_s)) return {SampleFault::kNonFinite, "uptime_s"};
   if (h.uptime_s < 0) return {SampleFault::kBadTime, "uptime_s"};
