@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace derivlab;
   const mcap::Recording r = mcap::ReadBytes(data, size, "fuzz.mcap");
   for (const mcap::Message& m : r.messages) {
-    const auto channel = r.channels.find(m.channel_id);
-    if (channel == r.channels.end()) fuzz::Fail("a message on a channel the reader did not list");
-    if (channel->second.topic != mcap::kMeasurementTopic) continue;
+    // A damaged file may hold a message of a channel it never defines (ChannelOf: nullptr).
+    const mcap::Channel* channel = r.ChannelOf(m);
+    if (channel == nullptr || channel->topic != mcap::kMeasurementTopic) continue;
     try {
       const mcap::RecordedMeasurement s = mcap::DecodeMeasurement(m.data.data(), m.data.size());
       if (s.channels.size() > static_cast<std::size_t>(mcap::kMaxMeasurementChannels))
