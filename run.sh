@@ -21,6 +21,7 @@ packages=(
   libzstd-dev
   openssl
   prometheus-cpp-dev
+  clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest
   libcpp-httplib-dev  # the monitor's live dashboard (its HTTP server)
   chromium            # the dashboard's browser test (driven by playwright-core)

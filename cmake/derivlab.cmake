@@ -11,7 +11,7 @@ set(DERIVLAB_LAB_FOLDERS
   common/replay common/security common/service
   services/controller services/diagnosis services/estimator services/health services/monitor
   services/plant services/recorder
-  tests/config tests/dashboard tests/dds tests/deploy tests/lab tests/monitor tests/msg
+  tests/config tests/dashboard tests/dds tests/deploy tests/fuzz tests/lab tests/monitor tests/msg
   tests/netns tests/pendulum tests/plant tests/recorder tests/replay tests/security tests/service
   bench/lab)
 function(derivlab_component_enabled path out)
