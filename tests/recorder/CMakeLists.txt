@@ -2,7 +2,8 @@
 # derivlab::mcap; a recorder started late still gets the transient-local topics; a recorder
 # killed with SIGKILL leaves its flushed chunks readable; a write error ends it with exit 1;
 # `derivlab scenario --record` records the pendulum run from its first step.
-# Real processes on loopback DDS, domains 61, 62 and 64 (63: the reference reader check).
+# A recorder with keep_existing adds run-2.mcap beside an existing run.mcap.
+# Real processes on loopback DDS, domains 61, 62, 64 and 186 (63: the reference reader check).
 if(NOT TARGET derivlab-recorder)
   return()
 endif()

@@ -270,5 +270,26 @@ TEST(Recorder, AWriteErrorEndsItWithAClearErrorAndBadConfigIsRefused) {
       << out;
 }
 
+TEST(Recorder, KeepExistingAddsARecordingInsteadOfReplacingOne) {
+  labtest::UseDomain(186);
+  const auto dir = labtest::ScratchDir("recorder-keep");
+  const auto cfg = RecorderConfig(dir, "keep_existing: true\nduration_s: 1\n");
+  const fs::path run = dir / "run.mcap";
+  for (int i = 0; i < 2; ++i) {
+    auto [code, out] = labtest::RunToEnd(
+        {labtest::Bin("derivlab-recorder"), "--config", cfg.string(), "--out", run.string()}, 60,
+        dir / ("keep" + std::to_string(i) + ".log"));
+    ASSERT_EQ(code, 0) << out;
+  }
+  const auto first = mcap::ReadFile(run);
+  const auto second = mcap::ReadFile(dir / "run-2.mcap");
+  // Both are whole recordings (closed, with the recorder's metadata).
+  EXPECT_TRUE(first.ok()) << first.problems.size() << " problem(s) in " << run;
+  EXPECT_TRUE(second.ok()) << second.problems.size() << " problem(s) in run-2.mcap";
+  EXPECT_NE(FindMetadata(first, "derivlab"), nullptr);
+  EXPECT_NE(FindMetadata(second, "derivlab"), nullptr);
+  EXPECT_FALSE(fs::exists(dir / "run-3.mcap"));
+}
+
 }  // namespace
 }  // namespace derivlab
