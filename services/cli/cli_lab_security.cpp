@@ -30,8 +30,8 @@ const bool kRegistered = RegisterCommand("security", [](CLI::App& app) {
       "--identity operator.\nEach process runs with DERIVLAB_SECURITY_IDENTITY=DIR/<identity> and "
       "CYCLONEDDS_URI=<network profile>,file://DIR/cyclonedds-secure.xml.");
   sub->callback([init] {
-    if (!(init->valid_days > 0)) {
-      throw UsageError("--days " + std::to_string(init->valid_days) + " is not a positive number of days");
+    if (!(init->valid_days > 0) || !(init->valid_days <= 36500)) {
+      throw UsageError("--days " + std::to_string(init->valid_days) + " is not a number of days in (0, 36500]");
     }
     security::Init(*init, std::cout);
   });

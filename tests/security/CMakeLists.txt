@@ -2,7 +2,7 @@
 # with `lab up --security`; a participant without credentials receives nothing and changes
 # nothing; a read-only identity cannot write estimator control or commands; an expired or
 # unsigned permissions file stops a service at start, naming the file. Real processes on
-# loopback DDS, domains 201 and 202.
+# loopback DDS, domains 201, 202 and 203.
 if(NOT TARGET derivlab-recorder)
   return()
 endif()

@@ -2,6 +2,7 @@
 // participants without credentials or with read-only permissions, expired and unsigned
 // permissions. Real processes on loopback DDS.
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -113,8 +114,10 @@ TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
                         "--duration", "14", "--out", (dir / "out").string(), "--security", sec.string()},
                        dir / "lab.log");
   // Two recorders beside it: one with no credentials, one with the recorder's identity.
+  // No duration: they record until the lab has ended and they are stopped, however slowly the
+  // secured participants match.
   const auto rec_cfg = [&](const std::string& name) {
-    return labtest::WriteFile(dir, name + ".textproto", "name: \"" + name + "\"\nduration_s: 8\n").string();
+    return labtest::WriteFile(dir, name + ".textproto", "name: \"" + name + "\"\n").string();
   };
   labtest::Process stranger({labtest::Bin("derivlab-recorder"), "--config", rec_cfg("stranger"), "--out",
                              (dir / "stranger.mcap").string()},
@@ -122,24 +125,30 @@ TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
   labtest::Process member(As(sec, "recorder", {labtest::Bin("derivlab-recorder"), "--config", rec_cfg("member"),
                                                 "--out", (dir / "member.mcap").string()}),
                           dir / "member.log");
-  // Without credentials and with a read-only identity, a variant change is not accepted.
+  // The operator's variant change is accepted: the lab's estimators are up and answering.
+  auto [c3, o3] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m2", "--order", "3",
+                                     "--timeout", "60", "--security", sec.string(), "--identity", "operator"},
+                                    120, dir / "set-operator.log");
+  EXPECT_EQ(c3, 0) << o3;
+  // Then, without credentials, no estimator is even seen; the read-only identity may not write.
   auto [c1, o1] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
                                      "--timeout", "6"}, 60, dir / "set-none.log");
   EXPECT_NE(c1, 0) << o1;
+  EXPECT_NE(o1.find("no estimator is listening"), std::string::npos) << o1;
   auto [c2, o2] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
                                      "--timeout", "6", "--security", sec.string(), "--identity", "observer"},
                                     60, dir / "set-observer.log");
   EXPECT_NE(c2, 0) << o2;
-  // The operator's is.
-  auto [c3, o3] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m2", "--order", "3",
-                                     "--timeout", "30", "--security", sec.string(), "--identity", "operator"},
-                                    90, dir / "set-operator.log");
-  EXPECT_EQ(c3, 0) << o3;
+  EXPECT_NE(o2.find("Not Allowed By Security"), std::string::npos) << o2;
 
-  ASSERT_TRUE(stranger.Wait(120)) << stranger.Log();
-  ASSERT_TRUE(member.Wait(120)) << member.Log();
   ASSERT_TRUE(lab.Wait(240)) << lab.Log();
   ASSERT_EQ(lab.exit_code(), 0) << lab.Log();
+  stranger.Signal(SIGTERM);
+  member.Signal(SIGTERM);
+  ASSERT_TRUE(stranger.Wait(60)) << stranger.Log();
+  ASSERT_TRUE(member.Wait(60)) << member.Log();
+  EXPECT_EQ(stranger.exit_code(), 0) << stranger.Log();
+  EXPECT_EQ(member.exit_code(), 0) << member.Log();
 
   const auto report = nlohmann::json::parse(Slurp(dir / "out/report.json"));
   const auto* m1 = Variant(report, "m1");
@@ -156,6 +165,8 @@ TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
                             "derivlab/estimator_control_reply", "derivlab/variant_summary"}) {
     EXPECT_EQ(outside.count(topic) ? outside.at(topic) : 0u, 0u) << topic << " reached a participant without credentials";
   }
+  // It did record: the other participant without credentials, the refused request's writer.
+  EXPECT_GT(outside.count("derivlab/estimator_control") ? outside.at("derivlab/estimator_control") : 0u, 0u);
   EXPECT_GT(inside.count("derivlab/measurement") ? inside.at("derivlab/measurement") : 0u, 0u);
   EXPECT_GT(inside.count("derivlab/estimate") ? inside.at("derivlab/estimate") : 0u, 0u);
 }
@@ -181,6 +192,7 @@ TEST(SecureParticipant, ReadOnlyIdentityCannotCreateCommandOrControlWriters) {
 }
 
 TEST(SecureService, ExpiredOrUnsignedPermissionsStopItAtStartNamingTheFile) {
+  labtest::UseDomain(203);  // should a check let the plant through, not beside anyone's lab
   const fs::path dir = labtest::ScratchDir("secure-bad");
   const fs::path sec = dir / "sec";
   fs::remove_all(sec);

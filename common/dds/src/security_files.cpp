@@ -73,7 +73,10 @@ std::optional<std::chrono::system_clock::time_point> ParsePermissionsTime(const 
   return std::chrono::system_clock::from_time_t(timegm(&tm));
 }
 
-void CheckSecurityIdentity(const fs::path& dir, std::chrono::system_clock::time_point now) {
+void CheckSecurityIdentity(const fs::path& given, std::chrono::system_clock::time_point now) {
+  // DIR/plant/ and DIR/plant are the same identity.
+  fs::path dir = given.lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();
   if (!fs::is_directory(dir)) {
     throw SecurityFileError(dir.string() + ": no such identity folder (derivlab security init DIR makes "
                                            "DIR/<identity> for every service and operator)");

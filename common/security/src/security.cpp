@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include "derivlab/dds/security_files.h"
 #include "derivlab/process/child.h"
 #include "derivlab/process/environment.h"
@@ -39,7 +41,7 @@ std::string Utc(Clock::time_point t) {
   return buf;
 }
 
-constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max></id_range></domains>";
+constexpr const char* kDomains = "<domains><id_range><min>0</min><max>232</max></id_range></domains>";
 
 void WriteFile(const fs::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
@@ -55,13 +57,18 @@ void Openssl(const std::string& openssl, const std::vector<std::string>& args, c
   spec.executable = openssl;
   if (openssl.find('/') == std::string::npos) {
     // ChildProcess wants a path: look it up in PATH.
+    spec.executable.clear();
     const char* path = std::getenv("PATH");
     std::istringstream dirs(path ? path : "/usr/bin:/bin");
     for (std::string d; std::getline(dirs, d, ':');) {
-      if (!d.empty() && fs::exists(fs::path(d) / openssl)) {
-        spec.executable = (fs::path(d) / openssl).string();
+      const fs::path candidate = fs::path(d.empty() ? "." : d) / openssl;
+      if (access(candidate.c_str(), X_OK) == 0 && !fs::is_directory(candidate)) {
+        spec.executable = candidate.string();
         break;
       }
+    }
+    if (spec.executable.empty()) {
+      throw std::runtime_error(openssl + ": not found in PATH (install Debian's openssl package)");
     }
   }
   spec.args = args;
@@ -219,8 +226,9 @@ void Init(const InitOptions& o, std::ostream& log) {
   if (fs::exists(o.dir) && !fs::is_empty(o.dir) && !o.force) {
     throw std::runtime_error(o.dir.string() + ": exists and is not empty (--force overwrites its files)");
   }
-  if (!(o.valid_days > 0.0)) {
-    throw std::runtime_error("security init: --days " + std::to_string(o.valid_days) + " must be > 0");
+  if (!(o.valid_days > 0.0) || !(o.valid_days <= 36500.0)) {
+    throw std::runtime_error("security init: --days " + std::to_string(o.valid_days) +
+                             " is not a number of days in (0, 36500]");
   }
   const fs::path dir = fs::absolute(o.dir).lexically_normal();
   fs::create_directories(dir / "ca");
@@ -245,6 +253,13 @@ void Init(const InitOptions& o, std::ostream& log) {
     if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos) {
       throw std::runtime_error("security init: --operator \"" + name + "\": use lower-case letters, digits, - and _");
     }
+    for (const auto& [taken, role] : identities) {
+      if (taken == name) {
+        throw std::runtime_error("security init: --operator \"" + name + "\" is " +
+                                 (role == op && name != "operator" ? "given twice" : "a role's identity already"));
+      }
+    }
+    if (name == "ca") throw std::runtime_error("security init: --operator \"ca\" is the CAs' folder");
     identities.emplace_back(name, op);
   }
   for (const auto& [name, role] : identities) {
