@@ -16,6 +16,8 @@ x-host: &host
   network_mode: host
   environment:
     CYCLONEDDS_URI: file:///etc/derivlab/cyclonedds/loopback.xml
+    # /metrics on the host's loopback only (the services would bind 0.0.0.0 on the lab network).
+    DERIVLAB_METRICS_BIND: 127.0.0.1
     DERIVLAB_METRICS_BIND: 127.0.0.1
 
 services:

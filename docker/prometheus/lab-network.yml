@@ -6,4 +6,4 @@ global:
 scrape_configs:
   - job_name: derivlab
     static_configs:
-      - targets: ["monitor:9101", "est-m1:9102", "est-m2:9103", "plant:9104"]
+      - targets: ["monitor:9101", "est-m1:9102", "est-m2:9103", "plant:9104", "recorder:9105"]

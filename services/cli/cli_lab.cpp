@@ -131,7 +131,16 @@ void RunUp(const UpArgs& a) {
     std::cout << "recording every derivlab/* topic into "
               << std::filesystem::absolute(a.record).lexically_normal().string() << '\n';
   }
-  if (a.metrics_base != 0) {
+  if (a.metrics_base == 0) {
+    // A DERIVLAB_METRICS_PORT exported in this shell would give every process the same port:
+    // without --metrics the processes keep their configs' (an empty value is unset). Entries of
+    // the deployment file itself come later and win.
+    auto clear = [](process::ProcessSpec& p) {
+      p.env.insert(p.env.begin(), {"DERIVLAB_METRICS_PORT=", "DERIVLAB_METRICS_BIND="});
+    };
+    for (auto& p : plan.processes) clear(p);
+    if (o.companion) clear(*o.companion);
+  } else {
     std::vector<process::ProcessSpec*> specs;
     for (auto& p : plan.processes) specs.push_back(&p);
     if (o.companion) specs.push_back(&*o.companion);

@@ -58,7 +58,7 @@ if(TARGET derivlab_mcap AND TARGET derivlab-recorder)
                    derivlab-monitor)
   target_compile_definitions(derivlab_recorded_source_test PRIVATE DERIVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-# `lab up --metrics` and `lab status` on a short Chen A/B lab (domains 84-85): every service's
+# `lab up --metrics` and `lab status` on a short Chen A/B lab (domains 84 and 188): every service's
 # /metrics scraped and parsed, its counters checked against report.json and `lab status --json`.
 add_test(NAME derivlab_lab_metrics
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/metrics_lab_test.py

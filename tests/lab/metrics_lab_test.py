@@ -4,7 +4,7 @@ service's endpoint is scraped over plain HTTP, the text exposition format parsed
 checked against the monitor's report.json, `derivlab lab status --json` and each other.
 `derivlab lab status` itself: exit 0 while every service is alive, exit 1 on a domain with none.
 
-usage: metrics_lab_test.py BIN_DIR SOURCE_DIR   (DDS domains 84 and 85)
+usage: metrics_lab_test.py BIN_DIR SOURCE_DIR   (DDS domains 84 and 188)
 """
 import json
 import os
@@ -21,7 +21,7 @@ import urllib.request
 
 BIN, SRC = sys.argv[1], sys.argv[2]
 DERIVLAB = os.path.join(BIN, "derivlab")
-DOMAIN, EMPTY_DOMAIN = "84", "85"
+DOMAIN, EMPTY_DOMAIN = "84", "188"  # 188: no test runs a service there
 SERVICES = ["monitor", "est-m1", "est-m2", "plant"]  # start order = port order
 SETTLING = {"derivlab_samples_in_total", "derivlab_samples_out_total", "derivlab_samples_rejected_total",
             "derivlab_estimates_published_total", "derivlab_estimates_received_total",
