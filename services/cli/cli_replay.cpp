@@ -93,6 +93,10 @@ void RunReplay(const ReplayArgs& a) {
   replay::ReplayResult r;
   try {
     r = replay::Replay(o, hooks);  // ReplayError, ReadError: main prints them (exit 1)
+  } catch (const std::invalid_argument& e) {  // a --start past the recording
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    throw UsageError(std::string("--start: ") + e.what());
   } catch (...) {
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);

@@ -20,6 +20,9 @@
 namespace derivlab::replay {
 namespace {
 
+// Refused samples named in Result::refused (the rest are only counted per topic).
+constexpr std::size_t kNamedRefusals = 20;
+
 using Clock = std::chrono::steady_clock;
 
 /// The writer side of a topic's preset, for a stream sampled every `ts_s` (0: unknown).
@@ -263,6 +266,12 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
     span.first_ns = std::min(span.first_ns, it->second.first_ns);
     span.last_ns = std::max(span.last_ns, it->second.last_ns);
   }
+  if (span.first_ns != UINT64_MAX && span.last_ns >= span.first_ns &&
+      options.start_s * 1e9 > static_cast<double>(span.last_ns - span.first_ns)) {
+    throw std::invalid_argument("start " + Fixed(options.start_s, 6) + " s is past the recording's " +
+                                Fixed(static_cast<double>(span.last_ns - span.first_ns) * 1e-9, 6) +
+                                " s of the replayed topics");
+  }
   const std::uint64_t from_ns =
       span.first_ns == UINT64_MAX ? 0 : span.first_ns + static_cast<std::uint64_t>(std::llround(options.start_s * 1e9));
   const double span_s =
@@ -367,7 +376,8 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
                                                                      m.data.size());
     if (sd == nullptr) {
       ++o.result.refused;
-      result.refused.push_back(file + ": " + c->topic + " sequence " + std::to_string(m.sequence) +
+      // The first few are named; a foreign or damaged file must not print a line per sample.
+      if (result.refused.size() < kNamedRefusals) result.refused.push_back(file + ": " + c->topic + " sequence " + std::to_string(m.sequence) +
                                " (log time " + std::to_string(m.log_time_ns) + " ns, " +
                                std::to_string(m.data.size()) + " bytes): not a sample of its type");
       return;
@@ -408,7 +418,7 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
   }
   flush();
   if (started) {
-    result.wall_s = std::chrono::duration<double>(last_write - start).count();
+    result.wall_s = std::chrono::duration<double>(std::max(last_write, start) - start).count();
     result.recorded_span_s = static_cast<double>(last_t_ns - t0_ns) * 1e-9;
   }
   // Readers get what was written before the writers go (reliable: until acknowledged).

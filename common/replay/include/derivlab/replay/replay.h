@@ -88,7 +88,8 @@ struct ReplayResult {
   /// Damage of the file ("<file>: offset N: what"); the complete chunks before it were
   /// replayed. Empty for a sound file.
   std::vector<std::string> problems;
-  /// Samples not sent because their bytes do not deserialize ("<file>: <topic> sequence S ...").
+  /// The first 20 samples not sent because their bytes do not deserialize ("<file>: <topic>
+  /// sequence S ..."); TopicResult::refused counts them all.
   std::vector<std::string> refused;
   /// True when the file was sound and every sample was sent.
   bool ok() const { return problems.empty() && refused.empty(); }
