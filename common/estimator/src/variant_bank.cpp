@@ -159,8 +159,9 @@ void VariantBank::Add(const VariantSpec& spec) {
       return g->channel == spec.channel && g->window.n() == ds.n && !g->window.started();
     });
     if (it == groups_.end()) {
-      groups_.push_back(std::make_shared<Group>(
-          Group{spec.channel, SharedWindow(ds.n, ts_s_), HistoryCap(v.current), {}}));
+      // Built in place: a SharedWindow is neither copied nor moved.
+      groups_.push_back(std::shared_ptr<Group>(
+          new Group{spec.channel, SharedWindow(ds.n, ts_s_), HistoryCap(v.current), {}}));
       it = groups_.end() - 1;
     }
     v.current.shared = Member(*it, (*it)->window.Add(ds.order, ds.at));

@@ -26,6 +26,9 @@ class SharedWindow {
  public:
   /// Throws std::invalid_argument for a bad window (DesignSpec::Validate of order 0).
   SharedWindow(int n, double ts_s);
+  // It keeps pointers into its own buffers (the rows' destinations): neither copied nor moved.
+  SharedWindow(const SharedWindow&) = delete;
+  SharedWindow& operator=(const SharedWindow&) = delete;
 
   /// Adds a design of `order` evaluated at `at`; returns its member index. Throws
   /// std::invalid_argument for a bad design, std::logic_error after the first push.
