@@ -16,3 +16,12 @@ set_tests_properties(netns.pendulum PROPERTIES ENVIRONMENT
 set_tests_properties(netns.chen netns.pendulum PROPERTIES
   TIMEOUT 900 LABELS "netns;multiprocess" RESOURCE_LOCK derivlab_netns)
 set_tests_properties(netns.pendulum PROPERTIES LABELS "netns;multiprocess;long")
+# The Chen A/B lab with DDS Security, every service on a host of its own with its role's
+# identity, beside a stranger host without credentials (a recorder and a set-variant) and an
+# operator host. DDS domain 162 (inside the namespaces only).
+if(TARGET derivlab-recorder)
+  add_test(NAME netns.chen-secure COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_lab_test.sh chen-secure)
+  set_tests_properties(netns.chen-secure PROPERTIES
+    ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI};DERIVLAB_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};DERIVLAB_NETNS_DOMAIN=162"
+    TIMEOUT 600 LABELS "netns;security;multiprocess" RESOURCE_LOCK derivlab_netns)
+endif()

@@ -6,6 +6,10 @@ the variant, the field and both values when a check fails.
   netns_check.py chen REF_DIR RUN_DIR            same lab, other network: within the noise
   netns_check.py chen-loss REF_DIR RUN_DIR       the same, under packet loss (losses counted)
   netns_check.py chen-partition RUN_DIR          liveliness lost and regained, estimates resumed
+  netns_check.py chen-secure RUN_DIR EST_M1_CFG EST_M2_CFG STRANGER_FLAGS OPERATOR_FLAGS
+                                                 the secured lab complete, the stranger (no
+                                                 credentials) recorded none of it and changed
+                                                 nothing, the operator's change applied
   netns_check.py pendulum REF_DIR RUN_DIR        lockstep: the same results bit for bit
   netns_check.py pendulum-loss REF_DIR RUN_DIR   the same, unless the loss made an estimate later
                                                  than the controller's deadline (backup switch)
@@ -15,6 +19,7 @@ A *_DIR holds monitor/report.json and monitor/aligned.csv (and events.log, `deri
 import csv
 import json
 import math
+import re
 import sys
 
 import numpy as np
@@ -172,6 +177,84 @@ def chen_partition(run_dir):
         check(got > len(tail) // 2, f"{v['id']}: estimates did not resume after the partition ({got} in the last second)")
 
 
+def configured_order(path):
+    """The order M of the one variant an estimator config lists."""
+    with open(path) as f:
+        m = re.search(r"\border:\s*(\d+)", f.read())
+    if not m:
+        sys.exit(f"{path}: no variant order found")
+    return int(m.group(1))
+
+
+def change_of(flags):
+    """'--id m2 --order 3' -> ('m2', 3)."""
+    words = flags.split()
+    return words[words.index("--id") + 1], int(words[words.index("--order") + 1])
+
+
+# What a participant without credentials must not receive from the secured lab.
+SECURED_STREAMS = ("derivlab/measurement", "derivlab/ground_truth", "derivlab/estimate",
+                   "derivlab/variant_summary", "derivlab/estimator_control_reply")
+
+
+def chen_secure(run_dir, est_configs, stranger_flags, operator_flags):
+    """The secured lab across the hosts is complete; the stranger's recording holds none of its
+    streams; the stranger's variant change was not applied, the operator's was."""
+    run = report(run_dir)
+    rv = variants(run)
+    ordered = {}
+    for path in est_configs:
+        with open(path) as f:
+            vid = re.search(r'variant\s*\{\s*id:\s*"([^"]+)"', f.read()).group(1)
+        ordered[vid] = configured_order(path)
+    check(set(rv) == set(ordered), f"variants {sorted(rv)} instead of {sorted(ordered)}")
+    for vid in sorted(rv):
+        v = rv[vid]
+        print_variant("secure", v)
+        print(f"  {vid}: first estimate at seq {v['segments'][0]['first_seq']} (the plant does not wait for its readers)")
+        check(v["received"] > 0, f"{vid}: no estimate reached the monitor")
+        check(v["sequence_gaps"] == 0 and v["source_gaps"] == 0,
+              f"{vid}: gaps {v['sequence_gaps']}/{v['source_gaps']} on a healthy network")
+        span = sum(s["last_seq"] - s["first_seq"] + 1 for s in v["segments"])
+        check(v["received"] == span, f"{vid}: received {v['received']} of the {span} estimates of its segments")
+    for ch, t in run["truth"].items():
+        check(t["missing"] == 0, f"ground truth {ch}: {t['missing']} samples missing")
+    # Every service's health crossed the secured network (one plant, the estimators, the monitor).
+    kinds = sorted(s["kind"] for s in run["services"])
+    want = sorted(["plant", "monitor"] + ["estimator"] * len(est_configs))
+    print(f"  health heard from: {', '.join(s['service'] + ' (' + s['kind'] + ')' for s in run['services'])}")
+    check(kinds == want, f"health of {kinds} reached the monitor, not of {want}")
+    for s in run["services"]:
+        if s["kind"] == "estimator":
+            print(f"  {s['service']}: measurements in {s['samples_in']}, gaps {s['gaps']}, lost {s['samples_lost']}")
+            check(s["samples_in"] > 0 and s["gaps"] == 0 and s["samples_lost"] == 0,
+                  f"{s['service']}: measurements in {s['samples_in']}, {s['gaps']} gaps, {s['samples_lost']} lost")
+    # The variants' orders at the end of the run.
+    sid, sorder = change_of(stranger_flags)
+    oid, oorder = change_of(operator_flags)
+    check(sorder != ordered.get(sid) and oorder != ordered.get(oid), "a change that changes nothing proves nothing")
+    if sid in rv:
+        print(f"  {sid}: order {rv[sid]['order']} (configured {ordered[sid]}; the stranger asked for {sorder})")
+        check(rv[sid]["order"] == ordered[sid],
+              f"{sid}: order {rv[sid]['order']}: the change of a participant without credentials was applied")
+    if oid in rv:
+        print(f"  {oid}: order {rv[oid]['order']} (configured {ordered[oid]}; the operator asked for {oorder})")
+        check(rv[oid]["order"] == oorder, f"{oid}: order {rv[oid]['order']}: the operator's change to {oorder} was not applied")
+    # The stranger's recording: none of the lab's streams, only what participants without
+    # credentials said themselves (its own set-variant's request: the recorder did record).
+    with open(f"{run_dir}/stranger.json") as f:
+        rec = json.load(f)
+    counts = {}
+    for c in rec["channels"]:
+        counts[c["topic"]] = counts.get(c["topic"], 0) + c["messages"]
+    print(f"  stranger's recording: {rec['messages']} messages; per topic {counts}; problems {rec['problems']}")
+    check(not rec["problems"], f"stranger's recording: {rec['problems']}")
+    for topic in SECURED_STREAMS:
+        check(counts.get(topic, 0) == 0, f"{topic}: {counts.get(topic)} samples reached the recorder without credentials")
+    check(counts.get("derivlab/estimator_control", 0) >= 1,
+          "the stranger's recording does not even hold its own set-variant's request: did it record at all?")
+
+
 def events(d):
     out = []
     with open(f"{d}/events.log") as f:
@@ -250,6 +333,8 @@ def main(argv):
         chen(argv[2], argv[3], lossy=True)
     elif mode == "chen-partition":
         chen_partition(argv[2])
+    elif mode == "chen-secure":
+        chen_secure(argv[2], argv[3:5], argv[5], argv[6])
     elif mode == "pendulum":
         pendulum(argv[2], argv[3], lossy=False)
     elif mode == "pendulum-loss":

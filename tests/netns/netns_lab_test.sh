@@ -9,6 +9,11 @@
 #   netns_lab_test.sh chen       Chen A/B lab: plant on h1, est-m1/est-m2 on h2, monitor on h3;
 #                                loopback vs hosts, then 5 % and 20 % packet loss on h2, then a
 #                                2 s partition of h2
+#   netns_lab_test.sh chen-secure  the Chen A/B lab with DDS Security: plant h1, est-m1 h2, est-m2
+#                                h3, monitor h4, each as its role's identity; an operator's
+#                                set-variant from h5; a stranger on h6 without credentials (a
+#                                recorder, a set-variant): nothing reaches it, it changes nothing
+#   netns_lab_test.sh chen-secure-cost  (by hand) hop latency and CPU, plain vs secured
 #   netns_lab_test.sh pendulum   the lockstep pendulum lab (deploy/lab/pendulum-lockstep.textproto):
 #                                plant on h1, estimators on h2, diagnosis and controller on h3,
 #                                monitor and `derivlab lab events` on h4; loopback vs hosts vs
@@ -23,7 +28,7 @@
 # by a run that was killed (its pid is gone) is removed by the next run.
 set -euo pipefail
 
-CASE=${1:?usage: netns_lab_test.sh chen|pendulum}
+CASE=${1:?usage: netns_lab_test.sh chen|chen-secure|chen-secure-cost|pendulum|pendulum-partition}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BIN=${DERIVLAB_BIN_DIR:-$SRC/build/bin}
 DOMAIN=${DERIVLAB_NETNS_DOMAIN:-150}
@@ -31,7 +36,7 @@ PY=/usr/bin/python3
 CHECK="$SRC/tests/netns/netns_check.py"
 LOOPBACK_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
 LAB_URI="file://$SRC/deploy/cyclonedds/lab-network.xml"
-PREFIX="dlnet-$CASE-$$"
+PREFIX="dlnet-${CASE//-/}-$$"  # one word per case: the pid is its third field
 WORK=$(mktemp -d "/tmp/derivlab-netns-$CASE.XXXXXX")
 NAMESPACES=()
 declare -A PID_OF=()
@@ -135,15 +140,23 @@ dropped_packets() {
 # ---- the services -----------------------------------------------------------------------------
 
 # start RUN NAME HOST EXECUTABLE ARGS...: HOST "lo" = loopback profile in this namespace, else
-# the lab network profile in that host's namespace on its veth.
+# the lab network profile in that host's namespace on its veth. With AS=IDENTITY (a variable
+# set for the call) the process runs with DDS Security as that identity of the folder $SEC
+# (`derivlab security init`): DERIVLAB_SECURITY_IDENTITY, and the security fragment after the
+# network profile, as security::EnvironmentFor gives them.
 start() {
   local run=$1 name=$2 host=$3 exe=$4; shift 4
-  local log="$WORK/$run/$name.log"
+  local log="$WORK/$run/$name.log" uri ident=()
+  if [ "$host" = lo ]; then uri=$LOOPBACK_URI; else uri=$LAB_URI; fi
+  if [ -n "${AS:-}" ]; then
+    uri="$uri,file://$SEC/cyclonedds-secure.xml"
+    ident=(DERIVLAB_SECURITY_IDENTITY="$SEC/$AS")
+  fi
   if [ "$host" = lo ]; then
-    env CYCLONEDDS_URI="$LOOPBACK_URI" DERIVLAB_DOMAIN="$DOMAIN" \
+    env CYCLONEDDS_URI="$uri" "${ident[@]}" DERIVLAB_DOMAIN="$DOMAIN" \
       nice -n 19 "$BIN/$exe" "$@" >"$log" 2>&1 &
   else
-    ip netns exec "$PREFIX-$host" env CYCLONEDDS_URI="$LAB_URI" DERIVLAB_DDS_INTERFACE="${host}v" \
+    ip netns exec "$PREFIX-$host" env CYCLONEDDS_URI="$uri" "${ident[@]}" DERIVLAB_DDS_INTERFACE="${host}v" \
       DERIVLAB_DOMAIN="$DOMAIN" nice -n 19 "$BIN/$exe" "$@" >"$log" 2>&1 &
   fi
   PID_OF[$name]=$!
@@ -191,20 +204,25 @@ CURRENT_RUN=""
 
 CHEN_LAB="$SRC/deploy/lab/chen-ab.textproto"
 
+# The identity a service runs as when SECURE=1: its role's (the name security init gives it).
+secure_role() { if [ "${SECURE:-0}" = 1 ]; then echo "$1"; fi; }
+
 # chen_run RUN PLANT_HOST EST_HOST MONITOR_HOST SECONDS [HOOK]: the lab for SECONDS of wall time
 # after the plant started; HOOK (a function) runs in the meantime, from the plant's start.
+# EST_HOST "h2/h3" puts est-m1 on h2 and est-m2 on h3. With SECURE=1 every service runs as its
+# role's identity of $SEC (plant, estimator, monitor).
 chen_run() {
-  local run=$1 hp=$2 he=$3 hm=$4 secs=$5 hook=${6:-} t0
+  local run=$1 hp=$2 he1=${3%/*} he2=${3#*/} hm=$4 secs=$5 hook=${6:-} t0
   CURRENT_RUN=$run
   mkdir -p "$WORK/$run/monitor"
-  start "$run" monitor "$hm" derivlab-monitor --config "$(config_of "$CHEN_LAB" monitor)" --out "$WORK/$run/monitor"
-  start "$run" est-m1 "$he" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m1)"
-  start "$run" est-m2 "$he" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m2)"
+  AS=$(secure_role monitor) start "$run" monitor "$hm" derivlab-monitor --config "$(config_of "$CHEN_LAB" monitor)" --out "$WORK/$run/monitor"
+  AS=$(secure_role estimator) start "$run" est-m1 "$he1" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m1)"
+  AS=$(secure_role estimator) start "$run" est-m2 "$he2" derivlab-estimator --config "$(config_of "$CHEN_LAB" est-m2)"
   await_log "$run" monitor "monitoring" 30
   await_log "$run" est-m1 "waiting for measurements" 30
   await_log "$run" est-m2 "waiting for measurements" 30
   sleep 1  # the lab file's start_delay_s: the readers match before the first sample
-  start "$run" plant "$hp" derivlab-plant --config "$(config_of "$CHEN_LAB" plant)"
+  AS=$(secure_role plant) start "$run" plant "$hp" derivlab-plant --config "$(config_of "$CHEN_LAB" plant)"
   t0=$SECONDS
   await_log "$run" est-m1 "first measurement" 30
   await_log "$run" est-m2 "first measurement" 30
@@ -257,6 +275,87 @@ chen_case() {
   done
   chen_run partition h1 h2 h3 10 partition_h2
   "$PY" "$CHECK" chen-partition "$WORK/partition" || fail "partition"
+}
+
+# ---- the Chen A/B lab with DDS Security -------------------------------------------------------
+
+# The secured lab with every service on a host of its own: plant h1, est-m1 h2, est-m2 h3,
+# monitor h4, an operator on h5 (`lab set-variant --identity operator`), and a stranger on h6
+# without credentials: a derivlab-recorder for the whole run and a `lab set-variant`.
+STRANGER_CHANGE=(--id m1 --order 3)
+OPERATOR_CHANGE=(--id m2 --order 3)
+
+secure_hook() {
+  await_estimates
+  say "$CURRENT_RUN: set-variant ${STRANGER_CHANGE[*]} from h6 without credentials, ${OPERATOR_CHANGE[*]} from h5 as operator"
+  start "$CURRENT_RUN" set-stranger h6 derivlab lab set-variant "${STRANGER_CHANGE[@]}" --timeout 5
+  AS=operator start "$CURRENT_RUN" set-operator h5 derivlab lab set-variant "${OPERATOR_CHANGE[@]}" --timeout 30 \
+    --security "$SEC" --identity operator
+  # Refused: nobody with credentials hears the stranger, so no estimator confirms (exit 1).
+  await_exit set-stranger 60 1
+  await_exit set-operator 60 0
+  say "$CURRENT_RUN: stranger: $(tail -n 1 "$WORK/$CURRENT_RUN/set-stranger.log")"
+  say "$CURRENT_RUN: operator: $(tail -n 1 "$WORK/$CURRENT_RUN/set-operator.log")"
+}
+
+chen_secure_case() {
+  local run=secure
+  SEC="$WORK/sec"
+  "$BIN/derivlab" security init "$SEC" >"$WORK/security-init.log" 2>&1 ||
+    { cat "$WORK/security-init.log" >&2; fail "derivlab security init $SEC failed"; }
+  make_hosts 6
+  mkdir -p "$WORK/$run"
+  printf 'name: "stranger"\n' >"$WORK/stranger.textproto"
+  CURRENT_RUN=$run
+  start "$run" stranger h6 derivlab-recorder --config "$WORK/stranger.textproto" --out "$WORK/$run/stranger.mcap"
+  await_log "$run" stranger "recording" 30
+  SECURE=1 chen_run "$run" h1 h2/h3 h4 15 secure_hook
+  finish stranger
+  "$BIN/derivlab" inspect "$WORK/$run/stranger.mcap" --json >"$WORK/$run/stranger.json" ||
+    fail "$run: derivlab inspect $WORK/$run/stranger.mcap failed"
+  "$PY" "$CHECK" chen-secure "$WORK/$run" "$(config_of "$CHEN_LAB" est-m1)" "$(config_of "$CHEN_LAB" est-m2)" \
+    "${STRANGER_CHANGE[*]}" "${OPERATOR_CHANGE[*]}" || fail "secured lab"
+}
+
+# What DDS Security costs across the hosts (by hand: `netns_lab_test.sh chen-secure-cost`,
+# PAIRS=3 DURATION=20): the Chen lab with plant h1, est-m1 h2, est-m2 h3, monitor h4, plain and
+# secured, interleaved. Per run the monitor's hop latency (measurement published -> estimate
+# received) p50 and p99, the mean over the variants, and the CPU time (user + sys) of the lab's
+# processes (this shell's waited-for children), as bench/lab/security_cost.sh on loopback.
+children_cpu_ticks() { awk '{print $16 + $17}' "/proc/$$/stat"; }
+
+chen_secure_cost_case() {
+  local pairs=${PAIRS:-3} secs=${DURATION:-20} i mode c0 c1 tck
+  tck=$(getconf CLK_TCK)
+  SEC="$WORK/sec"
+  "$BIN/derivlab" security init "$SEC" >"$WORK/security-init.log" 2>&1 ||
+    { cat "$WORK/security-init.log" >&2; fail "derivlab security init $SEC failed"; }
+  make_hosts 4
+  : >"$WORK/cost.txt"
+  for i in $(seq "$pairs"); do
+    for mode in plain secure; do
+      c0=$(children_cpu_ticks)
+      SECURE=$([ "$mode" = secure ] && echo 1 || echo 0) chen_run "$mode-$i" h1 h2/h3 h4 "$secs"
+      c1=$(children_cpu_ticks)
+      "$PY" - "$WORK/$mode-$i/monitor/report.json" "$mode" "$(((c1 - c0) * 100 / tck))" >>"$WORK/cost.txt" <<'PY'
+import json, sys
+v = json.load(open(sys.argv[1]))["variants"]
+p50 = sum(x["latency_p50_s"] for x in v) / len(v) * 1e6
+p99 = sum(x["latency_p99_s"] for x in v) / len(v) * 1e6
+first = max(x["segments"][0]["first_seq"] for x in v)
+print(f"{sys.argv[2]} {p50:.0f} {p99:.0f} {int(sys.argv[3]) / 100:.2f} {first}")
+PY
+      say "$mode-$i: $(tail -n 1 "$WORK/cost.txt") (p50 us, p99 us, CPU s, first estimate's seq)"
+    done
+  done
+  "$PY" - "$WORK/cost.txt" <<'PY'
+import statistics, sys
+rows = [l.split() for l in open(sys.argv[1])]
+def med(mode, i): return statistics.median(float(r[i]) for r in rows if r[0] == mode)
+for name, i in (("hop p50 [us]", 1), ("hop p99 [us]", 2), ("lab CPU [s]", 3), ("first estimate's seq", 4)):
+    a, b = med("plain", i), med("secure", i)
+    print(f"median {name}: plain {a:g}, secure {b:g}" + (f", secure/plain {b / a:.2f}" if a else ""))
+PY
 }
 
 # ---- the lockstep pendulum lab ----------------------------------------------------------------
@@ -356,8 +455,10 @@ require_netns
 remove_stale
 case "$CASE" in
   chen) chen_case ;;
+  chen-secure) chen_secure_case ;;
+  chen-secure-cost) chen_secure_cost_case ;;
   pendulum) pendulum_case ;;
   pendulum-partition) pendulum_partition_case ;;
-  *) fail "unknown case \"$CASE\" (chen or pendulum)" ;;
+  *) fail "unknown case \"$CASE\" (chen, chen-secure, chen-secure-cost, pendulum, pendulum-partition)" ;;
 esac
 say "PASS"
