@@ -219,7 +219,8 @@ def chen_secure(run_dir, est_configs, stranger_flags, operator_flags):
         check(v["received"] == span, f"{vid}: received {v['received']} of the {span} estimates of its segments")
     for ch, t in run["truth"].items():
         check(t["missing"] == 0, f"ground truth {ch}: {t['missing']} samples missing")
-    # Every service's health crossed the secured network (one plant, the estimators, the monitor).
+    # Every service's health crossed the secured network (one plant, the estimators, the monitor),
+    # the stranger's recorder's did not.
     kinds = sorted(s["kind"] for s in run["services"])
     want = sorted(["plant", "monitor"] + ["estimator"] * len(est_configs))
     print(f"  health heard from: {', '.join(s['service'] + ' (' + s['kind'] + ')' for s in run['services'])}")
