@@ -110,6 +110,16 @@ void RunUp(const UpArgs& a) {
   const std::filesystem::path security_dir =
       a.security.empty() ? std::filesystem::path() : std::filesystem::absolute(a.security).lexically_normal();
   if (!a.security.empty()) {
+    std::uint32_t domain = 0;
+    try {
+      domain = process::DomainFromEnv();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+    if (domain > 230) {
+      throw UsageError("--security: DDS domain " + std::to_string(domain) +
+                       " is above 230, the last one a governance document covers (DERIVLAB_DOMAIN)");
+    }
     for (auto& p : plan.processes) SecureProcess(p, security_dir, base_uri);
     UseIdentity(a.security, "launcher");
     std::cout << "DDS Security on: identities from " << security_dir.string() << '\n';

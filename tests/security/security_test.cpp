@@ -130,11 +130,16 @@ TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
                                      "--timeout", "60", "--security", sec.string(), "--identity", "operator"},
                                     120, dir / "set-operator.log");
   EXPECT_EQ(c3, 0) << o3;
-  // Then, without credentials, no estimator is even seen; the read-only identity may not write.
+  // Then, without credentials, no estimator sees the request; the read-only identity may not
+  // write it.
   auto [c1, o1] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
                                      "--timeout", "6"}, 60, dir / "set-none.log");
   EXPECT_NE(c1, 0) << o1;
-  EXPECT_NE(o1.find("no estimator is listening"), std::string::npos) << o1;
+  // (The stranger's recorder reads estimator control too: the request may reach it, never an
+  // estimator.)
+  EXPECT_TRUE(o1.find("no estimator is listening") != std::string::npos ||
+              o1.find("no estimate of variant m1 showed it") != std::string::npos)
+      << o1;
   auto [c2, o2] = labtest::RunToEnd({labtest::Bin("derivlab"), "lab", "set-variant", "--id", "m1", "--order", "3",
                                      "--timeout", "6", "--security", sec.string(), "--identity", "observer"},
                                     60, dir / "set-observer.log");

@@ -41,7 +41,7 @@ std::string Utc(Clock::time_point t) {
   return buf;
 }
 
-constexpr const char* kDomains = "<domains><id_range><min>0</min><max>232</max></id_range></domains>";
+constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max></id_range></domains>";
 
 void WriteFile(const fs::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);

@@ -42,7 +42,7 @@ const std::vector<Role>& Roles();
 /// "launcher"); "" when it is none of the lab's.
 std::string RoleOfExecutable(std::string_view executable);
 
-/// The governance document: domains 0..232, no unauthenticated participants, join access
+/// The governance document: domains 0..230 (the most Cyclone DDS 0.10 parses in a governance), no unauthenticated participants, join access
 /// control, discovery and liveliness encrypted, read and write access control on every
 /// derivlab/* topic, the control topics (estimator control and its replies, control commands)
 /// signed and encrypted, the streams in clear (authenticated, access-controlled).
