@@ -64,6 +64,7 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
   if (cfg.has_history_s()) s.history_s = cfg.history_s();
   if (!(s.history_s >= 0) || !std::isfinite(s.history_s)) FieldError(file, "history_s", s.history_s, "is not >= 0");
   s.lossless = cfg.lossless();
+  if (cfg.recorded_source()) s.clock = msg::SampleClock::kLogged;
   s.duration_s = cfg.duration_s();
   if (!(s.duration_s >= 0)) FieldError(file, "duration_s", s.duration_s, "is not >= 0");
   if (cfg.health_period_s() != 0) s.health_period_s = cfg.health_period_s();
@@ -238,9 +239,10 @@ int EstimatorNode::Run(double duration_s) {
   };
   ws.Attach(control_.condition(), locked(&EstimatorNode::OnControl));
   // Health is published by the service's tick; the start-up timeout is checked there too.
-  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{} ({})",
+  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{}{} ({})",
                   bank_.size(), settings_.ts_s, settings_.sigma,
                   settings_.source.empty() ? "" : " from " + settings_.source,
+                  settings_.clock == msg::SampleClock::kLogged ? " of a recorded log (its own times)" : "",
                   on_receive_thread_ ? "real time: handled on the DDS receive thread"
                                      : "lossless: handled on the waitset thread");
   // The listener is removed on every way out of Run (it uses this node's state).
@@ -291,7 +293,15 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
   auto& h = svc_.health();
   h.samples_in++;
   // A non-finite channel value is refused per variant below (a REJECTED estimate).
-  if (!svc_.Accept(msg::ValidateEnvelope(m), "measurement")) return;
+  const msg::SampleCheck check = msg::ValidateEnvelope(m, settings_.clock);
+  if (!check.ok() && !hinted_clock_ && check.fault == msg::SampleFault::kBadTime &&
+      settings_.clock == msg::SampleClock::kGrid && msg::ValidateEnvelope(m, msg::SampleClock::kLogged).ok()) {
+    hinted_clock_ = true;
+    svc_.log().warn("measurement {} from {} at t = {} s is not on its grid seq * ts_s = {} s: if {} plays a "
+                    "recorded log, set recorded_source: true in this estimator's config",
+                    m.seq, source, m.t_s, static_cast<double>(m.seq) * m.ts_s, source);
+  }
+  if (!svc_.Accept(check, "measurement")) return;
   for (int i = 0; i < m.count; ++i) {
     const std::string_view name = msg::GetName(m.channels[i].name);
     if (known_channels_.find(name) == known_channels_.end()) known_channels_.emplace(name);

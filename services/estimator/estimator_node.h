@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "derivlab/msg/validate.h"
 #include "derivlab/service/service.h"
 #include "estimator.pb.h"
 #include "derivlab/estimator/variant_bank.h"
@@ -46,6 +47,8 @@ struct EstimatorSettings {
   std::vector<estimator::VariantSpec> variants;
   /// The plant's channels from the config ("channel"; empty: learnt from measurements only).
   std::vector<std::string> channels;
+  /// How measurement times relate to their numbers: kLogged for a recorded source.
+  msg::SampleClock clock = msg::SampleClock::kGrid;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value
@@ -84,6 +87,7 @@ class EstimatorNode {
   std::set<std::string, std::less<>> known_channels_;
   bool got_data_ = false;
   bool warned_ts_ = false;
+  bool hinted_clock_ = false;  // a grid-clock refusal of a time a log could have was explained
   bool startup_timeout_reported_ = false;
   // /metrics: estimates published per variant id, and the compute cost of one measurement.
   prometheus::Counter& PublishedCounter(const std::string& variant_id);

@@ -8,11 +8,13 @@
 #include <fmt/ranges.h>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/msg/validate.h"
 #include "derivlab/plant/recorded_plant.h"
 
 namespace derivlab::plant {
 
 using config::FieldError;
+static_assert(kMaxLabTime_s == msg::kMaxSampleTime_s, "a recorded log's origin follows the lab's time range");
 
 PlantSettings LoadPlantSettings(const std::string& file, std::unique_ptr<PlantModel>* model) {
   const auto cfg = config::LoadTextProto<config::PlantConfig>(file);
@@ -521,6 +523,10 @@ void PlantNode::LogRecorded(const RecordedPlant& rec) {
     svc_.log().warn("{} more bad row(s) not published", rec.bad_rows().size() - kShown);
   svc_.log().info("{}: {} sample(s), median spacing {} s{}", rec.file().string(), rec.samples(), rec.spacing_s(),
                   rec.bad_rows().empty() ? "" : fmt::format(", {} bad row(s) left out", rec.bad_rows().size()));
+  if (rec.origin_s() != 0.0)
+    svc_.log().info("{}: its times lie outside the lab's 0 .. {} s: lab time 0 is the log's first time {} s, "
+                    "and samples are published at their time minus it",
+                    rec.file().string(), kMaxLabTime_s, rec.origin_s());
   if (!rec.reference_channels().empty()) {
     // Announced on the lab events (transient-local), so that the monitor heads its results
     // with it; the text is what stands in for the truth.

@@ -65,3 +65,10 @@ add_test(NAME derivlab_lab_metrics
                  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
 set_tests_properties(derivlab_lab_metrics PROPERTIES ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}"
                      TIMEOUT 300 LABELS "lab;integration;multiprocess;metrics")
+# A CSV log with epoch timestamps, jitter and clock drift through plant, estimator and monitor:
+# every good sample accepted at its own time, the estimates those of `derivlab estimate` on the
+# same CSV (domain 170).
+derivlab_gtest(derivlab_recorded_clock_test SOURCES recorded_clock_test.cpp
+               LIBS derivlab_lab_harness derivlab::analysis nlohmann_json::nlohmann_json
+               LABELS lab integration multiprocess TIMEOUT 300)
+add_dependencies(derivlab_recorded_clock_test derivlab derivlab-plant derivlab-estimator derivlab-monitor)

@@ -124,7 +124,7 @@ void Collector::Loop() {
       if (!info.valid_data) return;
       est_[id].push_back(Est{e.seq, e.source_seq, e.sample_t_s, e.value, e.predicted_delay_s,
                              e.predicted_std, e.window_s, e.order, e.deriv, e.status,
-                             e.reject_reason, e.config_revision});
+                             e.reject_reason, e.config_revision, e.eval_t_s});
     });
   });
   ws.Attach(truth_.condition(), [this] {

@@ -61,6 +61,7 @@ struct Est {
   double sample_t_s, value, predicted_delay_s, predicted_std, window_s;
   int order, deriv, status, reject;
   std::uint32_t revision;
+  double eval_t_s;  ///< the time the estimate is of (a rejected one: its sample time)
 };
 
 /// Subscribes (in a thread) to estimates, ground truth and health on the current domain.

@@ -90,6 +90,29 @@ TEST(ValidateMeasurement, BadTime) {
   EXPECT_FAULT(Validate(m), kBadTime, "pub_time_ns");
 }
 
+// A recorded log's times are its own (jitter, drift, gaps against the median spacing): only
+// their range is judged; a simulated plant's stay on the grid.
+TEST(ValidateMeasurement, LoggedClockKeepsTheLogsTimes) {
+  auto m = GoodMeasurement();
+  m.t_s = 0.2;  // not seq * ts_s
+  EXPECT_FAULT(Validate(m), kBadTime, "t_s");
+  EXPECT_FAULT(Validate(m, SampleClock::kGrid), kBadTime, "t_s");
+  EXPECT_TRUE(Validate(m, SampleClock::kLogged).ok());
+  EXPECT_TRUE(ValidateEnvelope(m, SampleClock::kLogged).ok());
+  m.t_s = -0.0005;
+  EXPECT_FAULT(Validate(m, SampleClock::kLogged), kBadTime, "t_s");
+  m.t_s = 1735689600.123;  // an epoch timestamp: the plant publishes it after the log's first
+  EXPECT_FAULT(Validate(m, SampleClock::kLogged), kBadTime, "t_s");
+  m.t_s = kNaN;
+  EXPECT_FAULT(Validate(m, SampleClock::kLogged), kNonFinite, "t_s");
+  m = GoodMeasurement();
+  m.ts_s = 0;
+  EXPECT_FAULT(Validate(m, SampleClock::kLogged), kBadTime, "ts_s");
+  m = GoodMeasurement();
+  m.channels[0].value = kNaN;
+  EXPECT_FAULT(Validate(m, SampleClock::kLogged), kNonFinite, "channels[].value");
+}
+
 TEST(ValidateMeasurement, OutOfRange) {
   auto m = GoodMeasurement();
   m.count = derivlab_msg_MAX_CHANNELS + 1;

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "derivlab/analysis/csv.h"
@@ -107,11 +109,38 @@ TEST_F(RecordedPlantTest, BadRowsAreLeftOutWithTheirLinesAndNonFiniteValuesKept)
 TEST_F(RecordedPlantTest, LoopingRepeatsTheLogOnePeriodLater) {
   WriteCsv("log.csv", "t,x\n1,1\n1.5,2\n2,3\n");
   auto model = MakePlantModel(ParsePlantConfig(R"(recorded { file: "log.csv" channels: "x" loop: true })"), config_);
+  EXPECT_EQ(dynamic_cast<RecordedPlant&>(*model).origin_s(), 0.0);  // the log's own times
   EXPECT_EQ(model->SampleTime(3, 0.0), 2.5);  // 1 + (2 - 1 + 0.5)
   model->AdvanceTo(3.5);
   double y = 0;
   model->Measure(std::span<double>(&y, 1));
   EXPECT_EQ(y, 3.0);
+}
+
+// Epoch timestamps with jitter: beyond the lab's times, so lab time 0 is the first usable row;
+// each sample's lab time plus the origin is its row's own time, exactly (the log spans far less
+// than its first time).
+TEST_F(RecordedPlantTest, EpochTimesArePlayedFromTheFirstRowExactly) {
+  std::string text = "t,x\nnan,1\n";  // a bad first row does not set the origin
+  std::vector<double> times;
+  char buf[64];
+  for (int k = 0; k < 50; ++k) {
+    const double t = 1735689600.123 + k * 0.002 * (1 + 1e-4) + ((k * 7) % 5 - 2) * 0.0001;
+    std::snprintf(buf, sizeof buf, "%.17g,%d\n", t, k);
+    text += buf;
+    times.push_back(t);
+  }
+  WriteCsv("log.csv", text);
+  auto model = MakePlantModel(ParsePlantConfig(R"(recorded { file: "log.csv" channels: "x" })"), config_);
+  auto& rec = dynamic_cast<RecordedPlant&>(*model);
+  ASSERT_EQ(rec.samples(), times.size());
+  EXPECT_EQ(rec.origin_s(), times.front());
+  for (std::uint64_t k = 0; k < times.size(); ++k) {
+    const double t = *rec.SampleTime(k, rec.spacing_s());
+    EXPECT_EQ(t + rec.origin_s(), times[k]) << k;
+    EXPECT_EQ(t, times[k] - times.front()) << k;
+  }
+  EXPECT_EQ(rec.SampleTime(0, rec.spacing_s()), 0.0);
 }
 
 // The reference of a log without truth columns: per row, d_j of the offline estimate on the

@@ -57,13 +57,13 @@ const char* ToString(SampleFault fault) noexcept {
   return "?";
 }
 
-SampleCheck ValidateEnvelope(const derivlab_msg_Measurement& m) noexcept {
+SampleCheck ValidateEnvelope(const derivlab_msg_Measurement& m, SampleClock clock) noexcept {
   if (Empty(m.source)) return {SampleFault::kUnknownId, "source"};
   if (m.count > derivlab_msg_MAX_CHANNELS) return {SampleFault::kOutOfRange, "count"};
   if (auto c = Period(m.ts_s, "ts_s"); !c.ok()) return c;
   if (auto c = SampleTime(m.t_s, "t_s"); !c.ok()) return c;
-  // t_s = seq * ts_s (IDL); half a period of slack for rounding.
-  if (std::abs(m.t_s - static_cast<double>(m.seq) * m.ts_s) > 0.5 * m.ts_s)
+  // t_s = seq * ts_s (IDL); half a period of slack for rounding. A log keeps its own times.
+  if (clock == SampleClock::kGrid && std::abs(m.t_s - static_cast<double>(m.seq) * m.ts_s) > 0.5 * m.ts_s)
     return {SampleFault::kBadTime, "t_s"};
   if (auto c = Stamp(m.pub_time_ns, "pub_time_ns"); !c.ok()) return c;
   for (int i = 0; i < m.count; ++i) {
@@ -75,8 +75,8 @@ SampleCheck ValidateEnvelope(const derivlab_msg_Measurement& m) noexcept {
   return kOk;
 }
 
-SampleCheck Validate(const derivlab_msg_Measurement& m) noexcept {
-  if (auto c = ValidateEnvelope(m); !c.ok()) return c;
+SampleCheck Validate(const derivlab_msg_Measurement& m, SampleClock clock) noexcept {
+  if (auto c = ValidateEnvelope(m, clock); !c.ok()) return c;
   for (int i = 0; i < m.count; ++i)
     if (!Finite(m.channels[i].value)) return {SampleFault::kNonFinite, "channels[].value"};
   return kOk;

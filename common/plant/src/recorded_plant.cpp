@@ -70,7 +70,12 @@ RecordedPlant::RecordedPlant(const RecordedSpec& spec) : spec_(spec) {
     throw std::runtime_error(source + ": " + std::to_string(used.size()) + " usable row(s) of " +
                              (mcap_ ? "Measurement.t_s" : "column '" + time_column + "'") +
                              " (need 2 with increasing finite times)");
-  for (std::size_t r : used) t_s_.push_back(t[r]);
+  // Times the lab cannot take are played from the first usable one: t - origin is exact
+  // (Sterbenz) while t lies in [origin, 2 origin], so the distances between samples, and the
+  // fits on them, stay the log's.
+  const double first = t[used.front()], last = t[used.back()];
+  origin_s_ = !mcap_ && (first < 0 || last > kMaxLabTime_s) ? first : 0.0;
+  for (std::size_t r : used) t_s_.push_back(t[r] - origin_s_);
   for (std::size_t i = 0; i < used.size(); ++i) seq_.push_back(log.seq.empty() ? i : log.seq[used[i]]);
   spacing_s_ = analysis::MedianSpacing(t_s_);
   period_s_ = t_s_.back() - t_s_.front() + spacing_s_;

@@ -13,8 +13,10 @@
 ///
 /// Times: sample times (t_s) are the plant's simulated time k*Ts from 0 and must lie in
 /// [0, kMaxSampleTime_s]; a Measurement's t_s must be its seq*ts_s within half a period (so a
-/// time that goes backwards while seq goes forwards is refused); pub_time_ns fields must not be
-/// negative (0 = not stamped).
+/// time that goes backwards while seq goes forwards is refused), unless its source plays a
+/// recorded log (SampleClock::kLogged): a log's timestamps are its sensor's own, with jitter,
+/// drift and gaps against the nominal Ts, and only their range is judged here (their order is
+/// the estimator's, per sample); pub_time_ns fields must not be negative (0 = not stamped).
 
 #include <cstdint>
 #include <string_view>
@@ -48,14 +50,21 @@ inline constexpr double kMaxSampleTime_s = 1e7;
 /// Longest sampling period or window accepted, seconds.
 inline constexpr double kMaxPeriod_s = 1e3;
 
+/// How a source's sample times relate to its sample numbers.
+enum class SampleClock : std::uint8_t {
+  kGrid,    ///< a simulated plant: t_s = seq * ts_s (within half a period for rounding)
+  kLogged,  ///< a recorded log: t_s is the log's own timestamp (seconds after its first one);
+            ///< ts_s is the log's median spacing, which t_s need not follow
+};
+
 /// A Measurement's identity and timing: source non-empty; ts_s in (0, kMaxPeriod_s]; t_s in
-/// [0, kMaxSampleTime_s] and within ts_s/2 of seq*ts_s; pub_time_ns >= 0; count <=
-/// MAX_CHANNELS; every channel named, no name twice. The channel values are not judged: a
-/// non-finite value is one channel's dropout, which a receiver may refuse per channel (the
-/// estimator answers it with a REJECTED estimate for the variants on that channel).
-SampleCheck ValidateEnvelope(const derivlab_msg_Measurement& m) noexcept;
-/// ValidateEnvelope(m), then every channel value finite (kNonFinite, "channels[].value").
-SampleCheck Validate(const derivlab_msg_Measurement& m) noexcept;
+/// [0, kMaxSampleTime_s] and, on a kGrid clock, within ts_s/2 of seq*ts_s; pub_time_ns >= 0;
+/// count <= MAX_CHANNELS; every channel named, no name twice. The channel values are not
+/// judged: a non-finite value is one channel's dropout, which a receiver may refuse per channel
+/// (the estimator answers it with a REJECTED estimate for the variants on that channel).
+SampleCheck ValidateEnvelope(const derivlab_msg_Measurement& m, SampleClock clock = SampleClock::kGrid) noexcept;
+/// ValidateEnvelope(m, clock), then every channel value finite (kNonFinite, "channels[].value").
+SampleCheck Validate(const derivlab_msg_Measurement& m, SampleClock clock = SampleClock::kGrid) noexcept;
 
 /// source non-empty; t_s in [0, kMaxSampleTime_s]; pub_time_ns >= 0; count <= MAX_CHANNELS;
 /// every channel named, with channels[i].count <= MAX_TRUTH_DERIV + 1 and d[0..count) finite.

@@ -9,6 +9,10 @@
 /// columns (truth_columns) or the offline, delay-free estimate of Section IV computed at load
 /// from the whole log (the reference, which is not the truth: reference() says so).
 ///
+/// A CSV's times are played as they are when the lab can take them, else relative to its
+/// first usable row (origin_s(): epoch seconds); either way with the log's jitter, drift and
+/// gaps.
+///
 /// Rows are sorted out as estimator::CheckSample does on their time: a row whose time is not
 /// finite, equal to or older than the newest usable row's is refused (bad_rows(), with its line)
 /// and never sampled. A non-finite channel value is kept: the estimator refuses it per variant,
@@ -25,6 +29,10 @@
 #include "derivlab/plant/plant_model.h"
 
 namespace derivlab::plant {
+
+/// The latest sample time the lab takes, seconds (msg::kMaxSampleTime_s, which the plant
+/// service checks it equals; this library has no DDS types).
+inline constexpr double kMaxLabTime_s = 1e7;
 
 /// What to play back, validated by LoadRecordedLog.
 struct RecordedSpec {
@@ -85,6 +93,12 @@ class RecordedPlant final : public PlantModel {
   std::uint64_t SampleSeq(std::uint64_t k) const;
   /// Median spacing of the usable rows' times, seconds (the nominal Ts).
   double spacing_s() const { return spacing_s_; }
+  /// The log's time of lab time 0, seconds; SampleTime(k) + origin_s() is row k's own time.
+  /// 0 (the log's times are the lab's) while a CSV's usable times lie in [0, kMaxLabTime_s],
+  /// and for an MCAP recording, whose times are a lab run's already. A CSV with times beyond
+  /// (epoch seconds such as 1735689600.123) or before 0 is played from its first usable time:
+  /// each sample at its distance from it, exact while the log spans less than its first time.
+  double origin_s() const { return origin_s_; }
   /// Usable rows (samples of one pass).
   std::size_t samples() const { return t_s_.size(); }
   const std::vector<BadRow>& bad_rows() const { return bad_rows_; }
@@ -113,6 +127,7 @@ class RecordedPlant final : public PlantModel {
   bool mcap_ = false;
   ReferenceDesign reference_;
   double spacing_s_ = 0.0;
+  double origin_s_ = 0.0;
   double period_s_ = 0.0;  // one pass when looping: last - first + spacing
   std::size_t row_ = 0;    // current row of the current pass
   std::uint64_t pass_ = 0;
