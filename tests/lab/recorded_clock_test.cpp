@@ -163,7 +163,7 @@ TEST(RecordedClock, EpochJitterAndDriftPlayWithEverySampleAcceptedAtItsOwnTime) 
   // Every published sample has its estimate, at its row's own time.
   const auto got = col.Estimates("ls");
   ASSERT_EQ(got.size(), published);
-  std::size_t compared = 0, degraded = 0, rejected = 0, edge_ties = 0;
+  std::size_t compared = 0, identical = 0, degraded = 0, rejected = 0, edge_ties = 0;
   const double edge_s = n * ts_s + 0.01 * ts_s;
   const auto AtWindowEdge = [&](double t) {  // a row lies within 1 us of the window's start
     for (auto it = offline.lower_bound(t - edge_s - 1e-6); it != offline.end() && it->first <= t - edge_s + 1e-6; ++it)
@@ -197,14 +197,15 @@ TEST(RecordedClock, EpochJitterAndDriftPlayWithEverySampleAcceptedAtItsOwnTime) 
     EXPECT_NEAR(e.value, w.d1, 1e-9 * (1 + std::abs(w.d1))) << "sample " << e.source_seq;
     EXPECT_NEAR(e.eval_t_s + origin_s, w.t_eval, 1e-6) << "sample " << e.source_seq;
     degraded += e.status == derivlab_msg_ESTIMATE_DEGRADED;
+    identical += e.value == w.d1;
     ++compared;
   }
   EXPECT_EQ(rejected, 1u);  // the NaN value
   EXPECT_GT(degraded, 0u);  // the windows over the gap
   EXPECT_GT(compared, published - 3 * n);
   EXPECT_LE(edge_ties, 5u);  // about 1.4 expected: 2 x 2.4e-7 s of 2 ms per window
-  std::printf("%zu estimates equal to derivlab estimate's, %zu degraded, %zu at a window-edge tie\n", compared,
-              degraded, edge_ties);
+  std::printf("%zu estimates equal to derivlab estimate's (%zu bit for bit), %zu degraded, %zu at a window-edge tie\n",
+              compared, identical, degraded, edge_ties);
 
   // Counted as before: the plant leaves out the repeated and the older time; the estimator
   // refuses the NaN value and no time.
