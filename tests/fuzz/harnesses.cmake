@@ -18,7 +18,7 @@ set(lab ${PROJECT_SOURCE_DIR}/common/lab)
 add_library(fuzz_lab_parts STATIC ${lab}/src/step_joiner.cpp ${lab}/src/launcher.cpp)
 target_include_directories(fuzz_lab_parts PUBLIC ${lab}/include)
 target_link_libraries(fuzz_lab_parts PUBLIC derivlab::process derivlab::config derivlab::config_proto
-                      derivlab::msg PRIVATE derivlab::text)
+                      derivlab::msg PRIVATE derivlab::text derivlab::service)
 derivlab_fuzzer(fuzz_config_estimator SOURCES config_fuzz.cpp ${services}/estimator/estimator_node.cpp
   ${services}/estimator/control_request.cpp
   LIBS derivlab::estimator derivlab::service derivlab::config_proto

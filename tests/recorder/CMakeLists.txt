@@ -3,7 +3,8 @@
 # killed with SIGKILL leaves its flushed chunks readable; a write error ends it with exit 1;
 # `derivlab scenario --record` records the pendulum run from its first step.
 # A recorder with keep_existing adds run-2.mcap beside an existing run.mcap.
-# Real processes on loopback DDS, domains 61, 62, 64 and 186 (63: the reference reader check).
+# Real processes on loopback DDS, domains 110-113 and 186 (114: the reference reader check;
+# 61-64 belong to the diagnosis and controller service tests).
 if(NOT TARGET derivlab-recorder)
   return()
 endif()

@@ -49,7 +49,7 @@ fs::path RecorderConfig(const fs::path& dir, const std::string& extra = "") {
 }
 
 TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
-  labtest::UseDomain(61);
+  labtest::UseDomain(110);
   const auto dir = labtest::ScratchDir("recorder-chen");
   const fs::path run = dir / "run.mcap";
   auto [code, out] = labtest::RunToEnd(
@@ -148,7 +148,7 @@ TEST(Recorder, RecordsAChenLabRunThatTheMonitorSaw) {
 }
 
 TEST(Recorder, ScenarioRecordHoldsThePendulumRunFromItsFirstStep) {
-  labtest::UseDomain(64);
+  labtest::UseDomain(112);
   const auto dir = labtest::ScratchDir("recorder-scenario");
   const fs::path run = dir / "scenario.mcap";
   auto [code, out] = labtest::RunToEnd(
@@ -178,7 +178,7 @@ TEST(Recorder, ScenarioRecordHoldsThePendulumRunFromItsFirstStep) {
 }
 
 TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedChunks) {
-  labtest::UseDomain(62);
+  labtest::UseDomain(111);
   const auto dir = labtest::ScratchDir("recorder-late");
   dds::Participant p;
   dds::Writer<derivlab_msg_EstimatorControl> control(p, dds::ControlQos());
@@ -252,7 +252,7 @@ TEST(Recorder, ALateRecorderGetsTheTransientLocalTopicsAndAKillLeavesTheFlushedC
 }
 
 TEST(Recorder, AWriteErrorEndsItWithAClearErrorAndBadConfigIsRefused) {
-  labtest::UseDomain(62);
+  labtest::UseDomain(113);
   const auto dir = labtest::ScratchDir("recorder-errors");
   auto [code, out] =
       labtest::RunToEnd({labtest::Bin("derivlab-recorder"), "--config",

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Records a short Chen A/B lab with `derivlab lab up --record` (DDS domain 63) and has the
+# Records a short Chen A/B lab with `derivlab lab up --record` (DDS domain 114) and has the
 # format's reference TypeScript reader decode every message with the recorded omgidl schema
 # (recording.mjs), as Foxglove does. The reader (pinned by tests/mcap/node/package-lock.json)
 # is installed with `npm ci` into NODE_DIR.
@@ -28,7 +28,7 @@ cp "$src/tests/recorder/recording.mjs" "$node_dir/"
 
 rm -rf "$work"
 mkdir -p "$work"
-DERIVLAB_DOMAIN=63 "$bin/derivlab" lab up "$src/deploy/lab/chen-ab.textproto" --duration 4 \
+DERIVLAB_DOMAIN=114 "$bin/derivlab" lab up "$src/deploy/lab/chen-ab.textproto" --duration 4 \
   --out "$work/out" --record "$work/run.mcap" > "$work/lab.log" 2>&1 || {
   cat "$work/lab.log"
   echo "error: the recorded lab failed (log above)" >&2

@@ -210,18 +210,14 @@ class VariantBank {
   };
   Running Build(const VariantSpec& spec) const;
   std::size_t HistoryCap(const Running& d) const;
-  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`, built in place in
-  // one go (a record is written per variant and measurement).
+  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`, in one go (a record
+  // is written per variant and measurement). Braces, not emplace_back's parentheses: clang 14
+  // (the sanitized build) has no parenthesised aggregate initialisation.
   static void Output(Variant& v, Refusal r, const Estimate* e, std::vector<VariantOutput>& out) {
     const Running& c = v.current;
     const std::uint64_t seq = ++v.seq;
-    if (e != nullptr) {
-      out.emplace_back(&c.spec, seq, v.revision, r, *e, c.order, c.window_s, c.eval_offset_s,
-                       c.predicted_delay_s, c.predicted_std);
-    } else {
-      out.emplace_back(&c.spec, seq, v.revision, r, Estimate{}, c.order, c.window_s,
-                       c.eval_offset_s, c.predicted_delay_s, c.predicted_std);
-    }
+    out.push_back(VariantOutput{&c.spec, seq, v.revision, r, e != nullptr ? *e : Estimate{}, c.order,
+                                c.window_s, c.eval_offset_s, c.predicted_delay_s, c.predicted_std});
   }
   void Reorder();
   void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
