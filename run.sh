@@ -23,8 +23,8 @@ packages=(
   prometheus-cpp-dev
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest
-  libcpp-httplib-dev  # the monitor's live dashboard (its HTTP server)
-  chromium            # the dashboard's browser test (driven by playwright-core)
+  libcpp-httplib-dev  # the monitor's live dashboard: its HTTP server
+  chromium            # the dashboard's browser test, driven by playwright-core
 )
 
 # The check of derivlab's MCAP files by the format's reference TypeScript reader

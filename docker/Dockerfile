@@ -15,9 +15,10 @@ ENV DEBIAN_FRONTEND=noninteractive
 
 # One source of truth for the build's Debian packages: run.sh's packages=(...) list, read from
 # run.sh itself, less what only the tests, the benchmarks and the plots use (tests and
-# benchmarks are off here; gnuplot is a runtime package, installed in the runtime stage).
+# benchmarks are off here; gnuplot is a runtime package, installed in the runtime stage; clang
+# builds the fuzzing tree, chromium runs the dashboard's browser test).
 COPY run.sh /src/run.sh
-ARG DERIVLAB_BUILD_SKIP="googletest libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox"
+ARG DERIVLAB_BUILD_SKIP="googletest libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox clang libclang-rt-14-dev chromium"
 RUN set -e; \
     pkgs=$(bash -c 'eval "$(sed -n "/^packages=(/,/)/p" /src/run.sh)"; echo "${packages[@]}"'); \
     if [ -z "$pkgs" ]; then echo "no packages=(...) list in run.sh" >&2; exit 1; fi; \

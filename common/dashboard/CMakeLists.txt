@@ -20,8 +20,12 @@ add_library(derivlab::dashboard ALIAS derivlab_dashboard)
 
 find_program(DERIVLAB_NPM npm)
 if(NOT DERIVLAB_NPM)
-  message(FATAL_ERROR "npm not found: the dashboard page's uPlot is installed with `npm ci` "
-                      "(./run.sh deps installs Debian's npm)")
+  # The container image builds the services without Node.js: its monitor serves the dashboard's
+  # API but not the page.
+  message(WARNING "npm not found: the dashboard page (uPlot, installed with `npm ci`) is not "
+                  "built; ./run.sh deps installs Debian's npm")
+  add_custom_target(derivlab_dashboard_www)
+  return()
 endif()
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
 set(uplot_dist ${npm_dir}/node_modules/uplot/dist)
