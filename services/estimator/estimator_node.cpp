@@ -179,9 +179,6 @@ std::string EstimatorNode::Describe(const estimator::VariantSpec& s) const {
   return DescribeVariant(s, settings_.ts_s);
 }
 
-namespace {
-}  // namespace
-
 /// How long the estimator waits for a recorded lab's recorder before it goes on without.
 constexpr double kAwaitRecorderS = 30.0;
 

@@ -45,21 +45,21 @@ void CheckSigned(const fs::path& file, const std::string& doc) {
   }
 }
 
-std::string Utc(std::chrono::system_clock::time_point t) {
-  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  return buf;
-}
-
 }  // namespace
 
 std::optional<fs::path> SecurityIdentityFromEnv() {
   const char* v = std::getenv(kSecurityIdentityEnv);
   if (v == nullptr || *v == '\0') return std::nullopt;
   return fs::path(v);
+}
+
+std::string FormatPermissionsTime(std::chrono::system_clock::time_point t) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
 }
 
 std::optional<std::chrono::system_clock::time_point> ParsePermissionsTime(const std::string& text) {
@@ -99,10 +99,10 @@ void CheckSecurityIdentity(const fs::path& given, std::chrono::system_clock::tim
   if (!from) throw SecurityFileError(permissions.string() + ": <not_before> \"" + *before + "\" is not YYYY-MM-DDTHH:MM:SS");
   if (!until) throw SecurityFileError(permissions.string() + ": <not_after> \"" + *after + "\" is not YYYY-MM-DDTHH:MM:SS");
   if (now > *until) {
-    throw SecurityFileError(permissions.string() + ": expired: valid until " + *after + " (UTC), now " + Utc(now));
+    throw SecurityFileError(permissions.string() + ": expired: valid until " + *after + " (UTC), now " + FormatPermissionsTime(now));
   }
   if (now < *from) {
-    throw SecurityFileError(permissions.string() + ": not valid yet: valid from " + *before + " (UTC), now " + Utc(now));
+    throw SecurityFileError(permissions.string() + ": not valid yet: valid from " + *before + " (UTC), now " + FormatPermissionsTime(now));
   }
 }
 

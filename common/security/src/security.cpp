@@ -32,14 +32,7 @@ std::vector<std::string> With(std::vector<std::string> own) {
   return own;
 }
 
-std::string Utc(Clock::time_point t) {
-  const std::time_t tt = Clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  return buf;
-}
+std::string Utc(Clock::time_point t) { return dds::FormatPermissionsTime(t); }
 
 constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max></id_range></domains>";
 
@@ -203,7 +196,8 @@ std::string CycloneProfile(const std::string& plugin_dir) {
     << "<!--\n  derivlab's DDS Security profile (Cyclone DDS built-in plugins), a fragment added after the\n"
     << "  network profile: CYCLONEDDS_URI=file://.../loopback.xml,file://.../lab-secure.xml. Every\n"
     << "  file comes from DERIVLAB_SECURITY_IDENTITY=DIR/<identity> (derivlab security init DIR);\n"
-    << "  DERIVLAB_DDS_SECURITY_PLUGINS overrides the plugins' folder.\n-->\n"
+    << "  DERIVLAB_DDS_SECURITY_PLUGINS overrides the plugins' folder. It sets no interface: the\n"
+    << "  network profile before it does (loopback.xml pins lo; lab-network.xml is the real lab's).\n-->\n"
     << "<CycloneDDS xmlns=\"https://cdds.io/config\">\n  <Domain id=\"any\">\n    <Security>\n"
     << "      <Authentication>\n"
     << "        <Library path=\"" << lib << "/libdds_security_auth.so\" initFunction=\"init_authentication\" finalizeFunction=\"finalize_authentication\"/>\n"

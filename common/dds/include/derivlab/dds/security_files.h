@@ -37,5 +37,7 @@ void CheckSecurityIdentity(const std::filesystem::path& dir,
 /// Parses the `<not_before>`/`<not_after>` form of DDS Security permissions
 /// (YYYY-MM-DDTHH:MM:SS, UTC, optional trailing Z); nullopt when it is not of that form.
 std::optional<std::chrono::system_clock::time_point> ParsePermissionsTime(const std::string& text);
+/// `t` in that form (UTC, whole seconds): the inverse of ParsePermissionsTime.
+std::string FormatPermissionsTime(std::chrono::system_clock::time_point t);
 
 }  // namespace derivlab::dds
