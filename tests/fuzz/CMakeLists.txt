@@ -32,12 +32,14 @@ list(JOIN targets "," targets)
 add_test(NAME derivlab_sanitize_build
          COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${tree}
                  -DCXX=${DERIVLAB_CLANGXX} -DCC=${DERIVLAB_CLANG} ${launcher}
-                 -DCOMPONENTS=${components} -DTARGETS=${targets}
+                 -DCOMPONENTS=${components} -DTARGETS=${targets} -DJOBS=1
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/sanitize_build.cmake)
-# Alone (RUN_SERIAL), like the other second build: two compilers beside a real-time test are
-# load no test asked for.
-set_tests_properties(derivlab_sanitize_build PROPERTIES LABELS "fuzz;sanitize" TIMEOUT 1800
-                     RUN_SERIAL TRUE FIXTURES_SETUP derivlab_sanitize_tree)
+# One compiler at a time (-DJOBS=1): the build takes one of ctest's slots like any other test,
+# so the rest of the suite runs beside it instead of waiting (as RUN_SERIAL with two compilers
+# did, about 6 min of a fresh 2-core machine's run). COST starts it first: it is the longest
+# test and the fuzz tests wait for it. From nothing it is about 750 s of compile on an idle core.
+set_tests_properties(derivlab_sanitize_build PROPERTIES LABELS "fuzz;sanitize" TIMEOUT 3600
+                     COST 10000 FIXTURES_SETUP derivlab_sanitize_tree)
 
 # A report stops the test: halt on the first UBSan finding, with its stack.
 set(sanitizer_env

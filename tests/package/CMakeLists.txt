@@ -38,10 +38,12 @@ if(DERIVLAB_LAB)
   add_test(NAME derivlab_package_no_lab_build
            COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/no-lab -DCXX=${CMAKE_CXX_COMPILER}
-                   -DCC=${CMAKE_C_COMPILER} ${derivlab_no_lab_launcher}
+                   -DCC=${CMAKE_C_COMPILER} ${derivlab_no_lab_launcher} -DJOBS=1
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/no_lab_build.cmake)
-  # A build from nothing took 22 min at -j1 beside another build on the 2-core machine. It runs
-  # alone (RUN_SERIAL): two compilers beside a real-time test would be load no test asked for.
-  set_tests_properties(derivlab_package_no_lab_build PROPERTIES LABELS package TIMEOUT 1800 RUN_SERIAL TRUE
+  # A build from nothing took 22 min at -j1 beside another build on the loaded 2-core machine.
+  # One compiler at a time (-DJOBS=1) takes one of ctest's slots like any other test, so the
+  # suite goes on beside it (RUN_SERIAL with two compilers held the whole machine); COST starts
+  # it early, as one of the longest tests.
+  set_tests_properties(derivlab_package_no_lab_build PROPERTIES LABELS package TIMEOUT 3600 COST 5000
                        ENVIRONMENT "CYCLONEDDS_URI=${DERIVLAB_DDS_URI}")
 endif()
