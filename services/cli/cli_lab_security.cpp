@@ -29,12 +29,8 @@ const bool kRegistered = RegisterCommand("security", [](CLI::App& app) {
       "Then: derivlab lab up FILE --security DIR, and derivlab lab set-variant ... --security DIR "
       "--identity operator.\nEach process runs with DERIVLAB_SECURITY_IDENTITY=DIR/<identity> and "
       "CYCLONEDDS_URI=<network profile>,file://DIR/cyclonedds-secure.xml.");
-  sub->callback([init] {
-    if (!(init->valid_days > 0) || !(init->valid_days <= 36500)) {
-      throw UsageError("--days " + std::to_string(init->valid_days) + " is not a number of days in (0, 36500]");
-    }
-    security::Init(*init, std::cout);
-  });
+  // Init checks --days and every --operator before it writes anything.
+  sub->callback([init] { security::Init(*init, std::cout); });
 
   auto dir = std::make_shared<std::string>();
   sub = sec->add_subcommand("sign", "re-sign DIR/governance.xml and every DIR/<identity>/permissions.xml "

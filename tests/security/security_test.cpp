@@ -106,6 +106,34 @@ TEST(SecurityInit, MakesDocumentsThatOpensslVerifiesAndTheCommittedProfile) {
   EXPECT_NE(o5.find(dir.string() + ": exists and is not empty"), std::string::npos) << o5;
 }
 
+TEST(SecurityInit, RefusedNamesAndDaysLeaveNoFolderBehind) {
+  const fs::path scratch = labtest::ScratchDir("security-init-refused");
+  const fs::path log = scratch / "init.log";
+  struct Case {
+    std::vector<std::string> flags;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--operator", "plant"}, "--operator \"plant\" is a role's identity already"},
+      {{"--operator", "alice", "--operator", "alice"}, "--operator \"alice\" is given twice"},
+      {{"--operator", "Bad Name"}, "--operator \"Bad Name\": use lower-case letters"},
+      {{"--operator", "ca"}, "--operator \"ca\" is the CAs' folder"},
+      {{"--days", "0"}, "--days 0 is not a number of days in (0, 36500]"},
+      {{"--days", "1e9"}, "--days 1e+09 is not a number of days in (0, 36500]"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path dir = scratch / ("sec" + std::to_string(i++));
+    fs::remove_all(dir);
+    std::vector<std::string> argv = {labtest::Bin("derivlab"), "security", "init", dir.string()};
+    argv.insert(argv.end(), c.flags.begin(), c.flags.end());
+    auto [code, out] = labtest::RunToEnd(argv, 60, log);
+    EXPECT_NE(code, 0) << c.message;
+    EXPECT_NE(out.find(c.message), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(dir)) << c.message << ": the refused init wrote " << dir;
+  }
+}
+
 TEST(SecureLab, RunsAndKeepsParticipantsWithoutCredentialsOut) {
   labtest::UseDomain(201);
   const fs::path& sec = SecurityDir();

@@ -221,24 +221,13 @@ void Init(const InitOptions& o, std::ostream& log) {
     throw std::runtime_error(o.dir.string() + ": exists and is not empty (--force overwrites its files)");
   }
   if (!(o.valid_days > 0.0) || !(o.valid_days <= 36500.0)) {
-    throw std::runtime_error("security init: --days " + std::to_string(o.valid_days) +
+    std::ostringstream shown;
+    shown << o.valid_days;
+    throw std::runtime_error("security init: --days " + shown.str() +
                              " is not a number of days in (0, 36500]");
   }
-  const fs::path dir = fs::absolute(o.dir).lexically_normal();
-  fs::create_directories(dir / "ca");
-  const std::string days = std::to_string(static_cast<long>(std::ceil(o.valid_days)));
-  MakeCa(o.openssl, dir, "identity_ca", "derivlab identity CA", days);
-  MakeCa(o.openssl, dir, "permissions_ca", "derivlab permissions CA", days);
-  log << "CAs:         " << (dir / "ca").string() << " (identity_ca.pem, permissions_ca.pem; keep the *_key.pem private)\n";
-
-  WriteFile(dir / "governance.xml", GovernanceXml());
-  SignDocument(o.openssl, dir, dir / "governance.xml", dir / "governance.p7s");
-  log << "governance:  " << (dir / "governance.p7s").string() << '\n';
-
-  // Permissions start an hour back, so that clocks a little apart accept them at once.
-  const Clock::time_point from = Clock::now() - std::chrono::hours(1);
-  const Clock::time_point until =
-      Clock::now() + std::chrono::seconds(static_cast<long long>(o.valid_days * 86400.0));
+  // Every name is checked before the first file is written: a refused --operator leaves no
+  // half-made folder behind.
   std::vector<std::pair<std::string, const Role*>> identities;
   for (const Role& r : Roles()) identities.emplace_back(r.name, &r);
   const Role* op = nullptr;
@@ -256,6 +245,21 @@ void Init(const InitOptions& o, std::ostream& log) {
     if (name == "ca") throw std::runtime_error("security init: --operator \"ca\" is the CAs' folder");
     identities.emplace_back(name, op);
   }
+  const fs::path dir = fs::absolute(o.dir).lexically_normal();
+  fs::create_directories(dir / "ca");
+  const std::string days = std::to_string(static_cast<long>(std::ceil(o.valid_days)));
+  MakeCa(o.openssl, dir, "identity_ca", "derivlab identity CA", days);
+  MakeCa(o.openssl, dir, "permissions_ca", "derivlab permissions CA", days);
+  log << "CAs:         " << (dir / "ca").string() << " (identity_ca.pem, permissions_ca.pem; keep the *_key.pem private)\n";
+
+  WriteFile(dir / "governance.xml", GovernanceXml());
+  SignDocument(o.openssl, dir, dir / "governance.xml", dir / "governance.p7s");
+  log << "governance:  " << (dir / "governance.p7s").string() << '\n';
+
+  // Permissions start an hour back, so that clocks a little apart accept them at once.
+  const Clock::time_point from = Clock::now() - std::chrono::hours(1);
+  const Clock::time_point until =
+      Clock::now() + std::chrono::seconds(static_cast<long long>(o.valid_days * 86400.0));
   for (const auto& [name, role] : identities) {
     const fs::path id = dir / name;
     fs::create_directories(id);
