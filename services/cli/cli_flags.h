@@ -4,7 +4,9 @@
 /// UsageError with one line that names the flag and the value.
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -14,11 +16,27 @@
 
 #include "command.h"
 #include "derivlab/estimator/design.h"
+#include "derivlab/process/environment.h"
 #include "derivlab/text/number.h"
 
 namespace derivlab::cli::flags {
 
 using text::Num;
+
+/// The DDS domain of `--domain` when given (0..232), else of $DERIVLAB_DOMAIN (else 0).
+inline std::uint32_t DomainOrEnv(const std::optional<int>& flag) {
+  if (flag) {
+    if (*flag < 0 || *flag > 232) {
+      throw UsageError("--domain " + std::to_string(*flag) + " is not a DDS domain id 0..232");
+    }
+    return static_cast<std::uint32_t>(*flag);
+  }
+  try {
+    return process::DomainFromEnv();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
 
 /// `flag` must be a finite value > 0.
 inline void RequirePositive(const std::string& flag, double v, const std::string& unit = "") {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_flags.h"
 #include "cli_lab.h"
 #include "command.h"
 #include "derivlab/lab/lab_status.h"
@@ -15,7 +16,7 @@ namespace derivlab::cli {
 namespace {
 
 struct StatusArgs {
-  std::optional<std::uint32_t> domain;
+  std::optional<int> domain;
   double wait_s = 3.0;
   double max_age_s = 5.0;
   bool json = false;
@@ -28,11 +29,7 @@ void RunStatus(const StatusArgs& a) {
   lab::StatusOptions o;
   o.wait_s = a.wait_s;
   o.max_age_s = a.max_age_s;
-  try {
-    o.domain = a.domain ? *a.domain : process::DomainFromEnv();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  o.domain = flags::DomainOrEnv(a.domain);
   const std::vector<lab::ServiceStatus> services = lab::ReadLabStatus(o);
   bool any_lost = false;
   nlohmann::json array = nlohmann::json::array();

@@ -58,13 +58,7 @@ void RunReplay(const ReplayArgs& a) {
   o.file = a.file;
   o.rate = ParseRate(a.rate);
   if (!a.topics.empty()) o.topics = flags::ParseList("--topics", a.topics);
-  if (a.domain && (*a.domain < 0 || *a.domain > 232))
-    throw UsageError("--domain " + std::to_string(*a.domain) + " is not a DDS domain id 0..232");
-  try {
-    o.domain = a.domain ? static_cast<std::uint32_t>(*a.domain) : process::DomainFromEnv();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  o.domain = flags::DomainOrEnv(a.domain);
   if (!(a.wait_for_readers_s >= 0.0) || !std::isfinite(a.wait_for_readers_s))
     throw UsageError("--wait-for-readers " + Fixed(a.wait_for_readers_s, 3) +
                      " is not a time >= 0 s");

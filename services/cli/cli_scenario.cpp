@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_flags.h"
 #include "cli_lab.h"
 #include "cli_scenario.h"
 #include "command.h"
@@ -43,9 +44,7 @@ void RunScenarioCommand(const ScenarioArgs& a) {
   if (a.in_process && a.distributed) throw UsageError("--in-process and --distributed: choose one");
   if (a.in_process && !a.record.empty())
     throw UsageError("--record " + a.record + " needs the distributed run (not --in-process): it records the DDS topics");
-  if (a.domain && (*a.domain < 0 || *a.domain > 232)) {
-    throw UsageError("--domain " + std::to_string(*a.domain) + " is not a DDS domain id 0..232");
-  }
+  (void)flags::DomainOrEnv(a.domain);  // a bad --domain or DERIVLAB_DOMAIN fails before any run
   if (!std::isnan(a.kill_primary_at_s)) {
     if (a.in_process) throw UsageError("--kill-primary-at needs the distributed run (not --in-process)");
     if (!(a.kill_primary_at_s >= 0.0) || !std::isfinite(a.kill_primary_at_s)) {

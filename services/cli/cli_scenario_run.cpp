@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "cli_flags.h"
 #include "cli_scenario.h"
 #include "derivlab/lab/scenario.h"
 #include "command.h"
@@ -51,16 +52,6 @@ void Print(const ScenarioArgs& a, const lab::ScenarioReport& report) {
   SetExitCode(report.Passed() ? 0 : 1);
 }
 
-/// --domain, else DERIVLAB_DOMAIN; a bad DERIVLAB_DOMAIN is a usage error (exit 2).
-int DomainFor(const ScenarioArgs& a) {
-  if (a.domain) return *a.domain;
-  try {
-    return static_cast<int>(process::DomainFromEnv());
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-}
-
 /// Runs one distributed scenario, with progress on stderr; says which process failed.
 lab::DistributedResult RunOne(const lab::DistributedSpec& spec, const pd::LabDesigns& designs) {
   lab::DistributedResult d = lab::RunDistributedScenario(spec, designs);
@@ -83,7 +74,7 @@ void RunScenarioDistributed(const ScenarioArgs& a, const pd::PendulumFaults& fau
   lab::DistributedSpec spec;
   spec.scenario = cfg;
   spec.realtime = a.realtime;
-  spec.domain = DomainFor(a);
+  spec.domain = static_cast<int>(flags::DomainOrEnv(a.domain));
   spec.dir = std::filesystem::absolute(dir);
   spec.bin_dir = process::SelfDir();
   spec.backup = !a.no_backup;

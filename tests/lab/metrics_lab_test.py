@@ -284,6 +284,10 @@ def run(up, base, log, out_dir):
     code, text, err = status(EMPTY_DOMAIN, "--wait", "1")
     if code != 1 or "no derivlab service" not in err:
         fail("lab status on an empty domain: exit %d, stderr %r" % (code, err))
+    # A domain id DDS does not have is a usage error naming the flag, before any DDS traffic.
+    code, text, err = status("233")
+    if code != 2 or "--domain 233 is not a DDS domain id 0..232" not in err:
+        fail("lab status --domain 233: exit %d, stderr %r" % (code, err))
 
 
 main()
