@@ -4,7 +4,8 @@
 // every estimate of the original run is the replayed one bit for bit, and the replayed
 // measurements are the recorded CDR bytes. A damaged recording replays its complete chunks and
 // exits 1 naming the offset; bad flags and unknown topics are refused (domain 185, no
-// readers). Real processes on loopback DDS; no timing asserts.
+// readers); Ctrl-C ends a wait for readers (domain 189, none). Real processes on loopback DDS;
+// no timing asserts.
 #include <gtest/gtest.h>
 #include <google/protobuf/text_format.h>
 
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -281,6 +283,25 @@ std::uint64_t Count(const fs::path& path, const std::string& topic) {
   for (const auto& [id, c] : r.channels)
     if (c.topic == topic) return r.statistics.channel_message_counts.count(id) ? r.statistics.channel_message_counts.at(id) : 0;
   return 0;
+}
+
+TEST(Replay, CtrlCWhileWaitingForReadersStopsTheWait) {
+  const auto dir = ScratchDir("replay_interrupted");
+  const fs::path file = SyntheticRecording(dir / "run.mcap", 100);
+  // Domain 189 has no reader: the replay would wait the full 300 s for one.
+  Process replay({Bin("derivlab"), "replay", file.string(), "--domain", "189", "--wait-for-readers", "300"},
+                 dir / "replay.log");
+  for (int i = 0; i < 600 && replay.Log().find("waiting up to 300.0 s") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_NE(replay.Log().find("waiting up to 300.0 s"), std::string::npos) << replay.Log();
+  replay.Signal(SIGINT);
+  ASSERT_TRUE(replay.Wait(120)) << "still waiting after SIGINT:\n" << replay.Log();
+  EXPECT_EQ(replay.exit_code(), 0) << replay.Log();
+  const std::string log = replay.Log();
+  EXPECT_NE(log.find("stopped while waiting for readers"), std::string::npos) << log;
+  EXPECT_NE(log.find("replayed 0 messages"), std::string::npos) << log;
+  EXPECT_NE(log.find("(stopped early)"), std::string::npos) << log;
+  EXPECT_EQ(log.find("not enough readers after"), std::string::npos) << log;
 }
 
 TEST(Replay, ADamagedRecordingReplaysItsCompleteChunksThenNamesTheDamage) {

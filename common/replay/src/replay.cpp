@@ -182,8 +182,10 @@ double RecordedTs(const std::filesystem::path& path, std::vector<std::string>* t
 
 // Waits up to `timeout_s` until every writer of `outs` has `count` matched readers, on the
 // publication-matched status (a waitset, no polling). Returns the topics still short of them.
+// A stop request ends the wait within 0.1 s.
 std::vector<std::string> WaitForReaders(dds_entity_t participant, std::vector<Out>& outs,
-                                        std::uint32_t count, double timeout_s) {
+                                        std::uint32_t count, double timeout_s,
+                                        const std::function<bool()>& stop_requested) {
   dds::Entity ws(dds_create_waitset(participant), "dds_create_waitset");
   for (auto& o : outs) {
     dds::Check(dds_set_status_mask(o.writer.get(), DDS_PUBLICATION_MATCHED_STATUS), "dds_set_status_mask");
@@ -201,9 +203,11 @@ std::vector<std::string> WaitForReaders(dds_entity_t participant, std::vector<Ou
       if (st.current_count < count) short_of.push_back(o.kind->name);
     }
     const auto now = Clock::now();
-    if (short_of.empty() || now >= until) break;
+    if (short_of.empty() || now >= until || (stop_requested && stop_requested())) break;
     dds_waitset_wait(ws.get(), nullptr, 0,
-                     std::chrono::duration_cast<std::chrono::nanoseconds>(until - now).count());
+                     std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::min<Clock::duration>(until - now, std::chrono::milliseconds(100)))
+                         .count());
   }
   for (auto& o : outs) dds_waitset_detach(ws.get(), o.writer.get());
   return short_of;
@@ -310,15 +314,20 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
     note("waiting up to " + Fixed(options.wait_for_readers_s, 1) + " s for " +
          std::to_string(options.readers) + " reader(s) on each topic, on DDS domain " +
          std::to_string(options.domain));
-    const auto missing = WaitForReaders(participant.get(), outs, options.readers, options.wait_for_readers_s);
+    const auto missing = WaitForReaders(participant.get(), outs, options.readers, options.wait_for_readers_s,
+                                        hooks.stop_requested);
     std::string matched;
     for (const auto& o : outs)
       matched += (matched.empty() ? "" : ", ") + o.result.topic + " " + std::to_string(o.result.readers);
-    note(missing.empty() ? "readers matched: " + matched
-                         : "not enough readers after " + Fixed(options.wait_for_readers_s, 1) +
-                               " s (" + matched + "): replaying anyway");
+    if (hooks.stop_requested && hooks.stop_requested()) {
+      note("stopped while waiting for readers (" + matched + ")");
+    } else {
+      note(missing.empty() ? "readers matched: " + matched
+                           : "not enough readers after " + Fixed(options.wait_for_readers_s, 1) +
+                                 " s (" + matched + "): replaying anyway");
+    }
   } else {
-    WaitForReaders(participant.get(), outs, 0, 0.0);  // only counts them
+    WaitForReaders(participant.get(), outs, 0, 0.0, nullptr);  // only counts them
     note("not waiting for readers (samples without a reader are lost)");
   }
 
@@ -411,6 +420,7 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
   };
   mcap::Recording rec;
   try {
+    if (hooks.stop_requested && hooks.stop_requested()) throw Stopped{};  // during the reader wait
     rec = mcap::ReadFile(options.file, ro);
     for (const auto& p : rec.problems) result.problems.push_back(rec.Describe(p));
   } catch (const Stopped&) {
@@ -424,12 +434,22 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
   // Readers get what was written before the writers go (reliable: until acknowledged).
   const auto acks_until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(options.wait_for_acks_s));
+  // In slices of 0.1 s: a stop request that comes during this wait ends it (one that stopped
+  // the replay early still lets the readers have what was written); what is not acknowledged
+  // by then is reported as such.
+  const bool stop_seen = result.stopped;
   for (auto& o : outs) {
-    const auto left = std::max(Clock::duration::zero(), acks_until - Clock::now());
-    if (dds_wait_for_acks(o.writer.get(),
-                          std::chrono::duration_cast<std::chrono::nanoseconds>(left).count()) !=
-        DDS_RETCODE_OK)
-      result.acknowledged = false;
+    dds_return_t rc = DDS_RETCODE_TIMEOUT;
+    for (;;) {
+      const auto left = std::max(Clock::duration::zero(), acks_until - Clock::now());
+      rc = dds_wait_for_acks(o.writer.get(), std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                 std::min<Clock::duration>(left, std::chrono::milliseconds(100)))
+                                                 .count());
+      if (rc != DDS_RETCODE_TIMEOUT || left <= std::chrono::milliseconds(100)) break;
+      const bool stop_now = hooks.stop_requested && hooks.stop_requested();
+      if (stop_now && !stop_seen) break;
+    }
+    if (rc != DDS_RETCODE_OK) result.acknowledged = false;
   }
   for (auto& o : outs) result.topics.push_back(o.result);
   return result;
