@@ -53,6 +53,46 @@ bool HasMcapMagic(const std::filesystem::path& path) {
   return std::equal(kMagic.begin(), kMagic.end(), reinterpret_cast<const std::uint8_t*>(head));
 }
 
+MeasurementScan ScanMeasurements(const Recording& rec, const std::string& source,
+                                 const std::string& how_to_choose) {
+  MeasurementScan out;
+  std::set<std::uint16_t> topic_ids;
+  std::set<std::string> topics;
+  for (const auto& [id, c] : rec.channels) {
+    topics.insert(c.topic);
+    if (c.topic == kMeasurementTopic && c.message_encoding == "cdr") topic_ids.insert(id);
+  }
+  if (topic_ids.empty()) {
+    out.error = std::string("no ") + kMeasurementTopic + " channel with cdr encoding (topics: " +
+                Join({topics.begin(), topics.end()}) + ")";
+    return out;
+  }
+  for (const Message* m : rec.MessagesInLogTimeOrder()) {
+    if (!topic_ids.count(m->channel_id)) continue;
+    try {
+      out.samples.push_back(DecodeMeasurement(m->data.data(), m->data.size()));
+    } catch (const std::runtime_error& e) {
+      out.skipped.push_back(std::string(kMeasurementTopic) + " message sequence " + std::to_string(m->sequence) +
+                            " (log time " + std::to_string(m->log_time_ns) + " ns) skipped: " + e.what());
+    }
+  }
+  std::set<std::string> sources;
+  for (const auto& s : out.samples) sources.insert(s.source);
+  out.sources.assign(sources.begin(), sources.end());
+  if (sources.empty()) {
+    out.error = std::string("no ") + kMeasurementTopic + " samples";
+  } else if (source.empty() && sources.size() != 1) {
+    out.error = std::to_string(sources.size()) + " sources publish " + kMeasurementTopic + ": " + how_to_choose +
+                " (sources: " + Join(out.sources) + ")";
+  } else if (!source.empty() && !sources.count(source)) {
+    out.error = std::string("no ") + kMeasurementTopic + " samples of source " + source + " (sources: " +
+                Join(out.sources) + ")";
+  } else {
+    out.source = source.empty() ? out.sources.front() : source;
+  }
+  return out;
+}
+
 RecordedSignal ReadRecordedMeasurements(const std::filesystem::path& path,
                                         const std::string& channel, const std::string& source) {
   const Recording rec = ReadFile(path);
@@ -60,53 +100,21 @@ RecordedSignal ReadRecordedMeasurements(const std::filesystem::path& path,
   out.file = rec.file;
   out.problems = rec.problems;
   for (const Problem& p : rec.problems) out.problem_text.push_back(rec.Describe(p));
-
-  std::set<std::uint16_t> topic_ids;
-  for (const auto& [id, c] : rec.channels) {
-    if (c.topic == kMeasurementTopic && c.message_encoding == "cdr") topic_ids.insert(id);
-  }
-  std::vector<RecordedMeasurement> samples;
-  for (const Message* m : rec.MessagesInLogTimeOrder()) {
-    if (!topic_ids.count(m->channel_id)) continue;
-    try {
-      samples.push_back(DecodeMeasurement(m->data.data(), m->data.size()));
-    } catch (const std::runtime_error& e) {
-      const std::string what = std::string(kMeasurementTopic) + " message sequence " +
-                               std::to_string(m->sequence) + " (log time " +
-                               std::to_string(m->log_time_ns) + " ns) skipped: " + e.what();
-      out.problems.push_back({0, what});
-      out.problem_text.push_back(out.file + ": " + what);
-    }
-  }
   // A choice that cannot be made also says how the file is damaged: the damage may be why.
   const auto fail = [&out](const std::string& what) {
     std::string text = what;
     for (const std::string& p : out.problem_text) text += "; the file is damaged: " + p;
     throw std::runtime_error(text);
   };
-  if (topic_ids.empty()) {
-    std::set<std::string> topics;
-    for (const auto& [id, c] : rec.channels) topics.insert(c.topic);
-    fail(out.file + ": no " + kMeasurementTopic + " channel with cdr encoding "
-                             "(topics: " + Join({topics.begin(), topics.end()}) + ")");
+  MeasurementScan scan = ScanMeasurements(rec, source, "pick one with --source");
+  for (const std::string& what : scan.skipped) {
+    out.problems.push_back({0, what});
+    out.problem_text.push_back(out.file + ": " + what);
   }
-
-  std::set<std::string> sources;
-  for (const auto& s : samples) sources.insert(s.source);
-  out.sources.assign(sources.begin(), sources.end());
-  if (source.empty()) {
-    if (out.sources.size() != 1) {
-      fail(out.file + ": " + std::to_string(out.sources.size()) +
-                               " sources publish " + kMeasurementTopic + ": pick one with "
-                               "--source (sources: " + Join(out.sources) + ")");
-    }
-    out.source = out.sources.front();
-  } else if (!sources.count(source)) {
-    fail(out.file + ": no " + kMeasurementTopic + " samples of source " +
-                             source + " (sources: " + Join(out.sources) + ")");
-  } else {
-    out.source = source;
-  }
+  if (!scan.error.empty()) fail(out.file + ": " + scan.error);
+  const std::vector<RecordedMeasurement>& samples = scan.samples;
+  out.sources = scan.sources;
+  out.source = scan.source;
 
   std::set<std::string> names;
   for (const auto& s : samples) {

@@ -2,21 +2,11 @@
 
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 #include "derivlab/mcap/cdr.h"
 
 namespace derivlab::mcap {
-namespace {
-
-std::string Join(const std::set<std::string>& names) {
-  if (names.empty()) return "none";
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
-
-}  // namespace
-
 RecordedTruth DecodeGroundTruth(const std::uint8_t* data, std::size_t size) {
   cdr::Reader r(data, size);
   RecordedTruth g;
@@ -65,48 +55,30 @@ RecordedRun ReadRecordedRun(const std::filesystem::path& path, const std::string
     for (const std::string& p : out.problem_text) text += "; the file is damaged: " + p;
     throw std::runtime_error(text);
   };
-  const auto skipped = [&out](const Message& m, const char* topic, const std::exception& e) {
-    const std::string what = std::string(topic) + " message sequence " + std::to_string(m.sequence) +
-                             " (log time " + std::to_string(m.log_time_ns) + " ns) skipped: " + e.what();
-    out.problems.push_back({0, what});
-    out.problem_text.push_back(out.file + ": " + what);
-  };
-
-  std::set<std::uint16_t> measurement_ids, truth_ids;
-  std::set<std::string> topics;
+  MeasurementScan scan = ScanMeasurements(rec, source, "choose one");
+  std::set<std::uint16_t> truth_ids;
   for (const auto& [id, c] : rec.channels) {
-    topics.insert(c.topic);
-    if (c.message_encoding != "cdr") continue;
-    if (c.topic == kMeasurementTopic) measurement_ids.insert(id);
-    if (c.topic == kGroundTruthTopic) truth_ids.insert(id);
+    if (c.message_encoding == "cdr" && c.topic == kGroundTruthTopic) truth_ids.insert(id);
   }
-  if (measurement_ids.empty())
-    fail(std::string("no ") + kMeasurementTopic + " channel with cdr encoding (topics: " + Join(topics) + ")");
-
-  std::vector<RecordedMeasurement> all;
   std::vector<RecordedTruth> truth;
+  std::vector<std::string> skipped = std::move(scan.skipped);
   for (const Message* m : rec.MessagesInLogTimeOrder()) {
+    if (!truth_ids.count(m->channel_id)) continue;
     try {
-      if (measurement_ids.count(m->channel_id)) all.push_back(DecodeMeasurement(m->data.data(), m->data.size()));
-      if (truth_ids.count(m->channel_id)) truth.push_back(DecodeGroundTruth(m->data.data(), m->data.size()));
+      truth.push_back(DecodeGroundTruth(m->data.data(), m->data.size()));
     } catch (const std::runtime_error& e) {
-      skipped(*m, measurement_ids.count(m->channel_id) ? kMeasurementTopic : kGroundTruthTopic, e);
+      skipped.push_back(std::string(kGroundTruthTopic) + " message sequence " + std::to_string(m->sequence) +
+                        " (log time " + std::to_string(m->log_time_ns) + " ns) skipped: " + e.what());
     }
   }
-  std::set<std::string> sources;
-  for (const auto& s : all) sources.insert(s.source);
-  out.sources.assign(sources.begin(), sources.end());
-  if (sources.empty()) fail(std::string("no ") + kMeasurementTopic + " samples");
-  if (source.empty()) {
-    if (sources.size() != 1)
-      fail(std::to_string(sources.size()) + " sources publish " + kMeasurementTopic +
-           ": choose one (sources: " + Join(sources) + ")");
-    out.source = *sources.begin();
-  } else if (!sources.count(source)) {
-    fail(std::string("no ") + kMeasurementTopic + " samples of source " + source + " (sources: " + Join(sources) + ")");
-  } else {
-    out.source = source;
+  for (const std::string& what : skipped) {
+    out.problems.push_back({0, what});
+    out.problem_text.push_back(out.file + ": " + what);
   }
+  if (!scan.error.empty()) fail(scan.error);
+  out.sources = scan.sources;
+  out.source = scan.source;
+  std::vector<RecordedMeasurement>& all = scan.samples;
   std::set<std::string> names;
   for (auto& s : all) {
     if (s.source != out.source) continue;

@@ -62,6 +62,26 @@ struct RecordedSignal {
 RecordedSignal ReadRecordedMeasurements(const std::filesystem::path& path,
                                         const std::string& channel, const std::string& source);
 
+/// The `derivlab/measurement` samples of a recording and the plant source chosen among them
+/// (what ReadRecordedMeasurements and ReadRecordedRun share).
+struct MeasurementScan {
+  std::vector<RecordedMeasurement> samples;  ///< every source's, in log-time order
+  std::vector<std::string> sources;          ///< every source found, sorted
+  std::string source;                        ///< the chosen one
+  /// Samples that did not decode, skipped: "derivlab/measurement message sequence N (log time
+  /// T ns) skipped: why".
+  std::vector<std::string> skipped;
+  /// Empty when `source` is chosen; else what is wrong, without the file's name: no such
+  /// channel (listing the topics), no sample, no sample of the source asked for, or several
+  /// sources and no choice.
+  std::string error;
+};
+
+/// Decodes the cdr `derivlab/measurement` samples of `rec` and picks `source` (empty: the only
+/// one; with several, the error says `how_to_choose`, e.g. "pick one with --source").
+MeasurementScan ScanMeasurements(const Recording& rec, const std::string& source,
+                                 const std::string& how_to_choose);
+
 /// True when the file at `path` starts with the MCAP magic (false if it cannot be read).
 bool HasMcapMagic(const std::filesystem::path& path);
 
