@@ -9,7 +9,8 @@
 //   BM_Variants64/<path>  64 least-squares variants on one channel (n+1 = 51, M = 1..3, j = 1,
 //                  end or centre), per variant and sample: path 0 64 independent
 //                  Differentiators (Push + Current), 1 one SharedWindow, 2 VariantBank::Feed
-//                  (shared, with its outputs and history)
+//                  (shared, with its outputs and history) appending to a vector, 3 the same
+//                  reading the bank's own output records (Feed(t, value_of))
 //   BM_Family/<f>  Differentiator::Push + Current of each family (differentiator.h), j = 1, at a
 //                  setting of its own (f: 0 ls M=2 n=50, 1 jacobi α=1 β=0 M=2 n=50, 2 kalman
 //                  r=3, 3 levant n_L=2, 4 butterworth order 2 at 20 Hz)
@@ -182,7 +183,7 @@ void BM_Variants64(benchmark::State& state) {
       if (!shared) shared.emplace(50, kTs);
       shared->Add(s.order, s.at);
     }
-    if (state.range(0) == 2) bank.Add(s);
+    if (state.range(0) >= 2) bank.Add(s);
   }
   std::int64_t k = 0;
   double sink = 0.0;
@@ -197,10 +198,13 @@ void BM_Variants64(benchmark::State& state) {
     } else if (state.range(0) == 1) {
       shared->Push(t, v);
       for (int m = 0; m < kVariants; ++m) sink += shared->Current(m).d[1];
-    } else {
+    } else if (state.range(0) == 2) {
       out.clear();
       bank.Feed(t, [&](const std::string&) { return std::optional<double>(v); }, out);
       for (const auto& o : out) sink += o.estimate.d[1];
+    } else {
+      for (const auto& o : bank.Feed(t, [&](const std::string&) { return std::optional<double>(v); }))
+        sink += o.estimate.d[1];
     }
     ++k;
   };
@@ -259,5 +263,5 @@ BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DirectFir)->Apply(Sizes);
 BENCHMARK(BM_Uniform)->Apply(UniformSizes);
-BENCHMARK(BM_Variants64)->DenseRange(0, 2);
+BENCHMARK(BM_Variants64)->DenseRange(0, 3);
 BENCHMARK(BM_Family)->DenseRange(0, 4);

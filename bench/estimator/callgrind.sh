@@ -4,7 +4,7 @@
 # derivlab_kernel_count, so start-up and design costs cancel, less the same for making the
 # signal alone (path none). Needs valgrind.
 #   bench/estimator/callgrind.sh [build dir, default build] [N, default 20000]
-# Prints a Markdown table: path, n+1, M, instructions per sample (for alone64/shared64/bank64: per
+# Prints a Markdown table: path, n+1, M, instructions per sample (for alone64/shared64/bank64*: per
 # sample and variant, i.e. divided by 64).
 set -euo pipefail
 build=${1:-build}
@@ -33,4 +33,4 @@ for taps in ${TAPS:-51 251 1001}; do
     for path in stream direct_loop filter_direct filter_moments; do run $path "$taps" "$m"; done
   done
 done
-for path in alone64 shared64 bank64; do run $path 51 3 64; done
+for path in alone64 shared64 bank64 bank64_span; do run $path 51 3 64; done

@@ -7,7 +7,9 @@
 //   filter_moments  UniformFilter, FirMethod::kMoments (BM_Uniform/.../2)
 //   alone64         64 Differentiators of the window, Push + Current (per sample of all 64)
 //   shared64        one SharedWindow of the same 64 designs
-//   bank64          VariantBank::Feed of the same 64 variants (shared), outputs included
+//   bank64          VariantBank::Feed of the same 64 variants (shared), its outputs appended to
+//                   a vector (Feed(t, value_of, out))
+//   bank64_span     the same, the outputs read in the bank's own records (Feed(t, value_of))
 //   none            only the signal (subtracted from the others by callgrind.sh)
 #include <cmath>
 #include <cstdio>
@@ -91,7 +93,7 @@ int main(int argc, char** argv) {
         for (int v = 0; v < 64; ++v) sink += shared.Current(v).d[1];
       }
     }
-  } else if (path == "bank64") {
+  } else if (path == "bank64" || path == "bank64_span") {
     est::VariantBank bank(kTs, 0.01, 0.0);
     for (int v = 0; v < 64; ++v) {
       est::VariantSpec s;
@@ -104,11 +106,17 @@ int main(int argc, char** argv) {
     }
     std::vector<est::VariantOutput> out;
     out.reserve(64);
+    const bool span = path == "bank64_span";
     for (long k = 0; k < samples; ++k) {
-      out.clear();
       const double value = y[k];
-      bank.Feed(k * kTs, [&](const std::string&) { return std::optional<double>(value); }, out);
-      for (const auto& o : out) sink += o.estimate.d[1];
+      auto value_of = [&](const std::string&) { return std::optional<double>(value); };
+      if (span) {
+        for (const auto& o : bank.Feed(k * kTs, value_of)) sink += o.estimate.d[1];
+      } else {
+        out.clear();
+        bank.Feed(k * kTs, value_of, out);
+        for (const auto& o : out) sink += o.estimate.d[1];
+      }
     }
   } else {
     std::fprintf(stderr, "unknown path %s\n", path.c_str());

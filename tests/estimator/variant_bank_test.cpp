@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <span>
 
 #include "derivlab/estimator/variant_bank.h"
 
@@ -337,6 +338,161 @@ TEST(VariantBank, SharedMomentsGiveEachVariantItsOwnOutputBitForBit) {
     }
   }
   EXPECT_EQ(out.front().estimate.status, EstimateStatus::kReady);
+}
+
+// The records Feed returns are held by the bank and rewritten in place, a shared variant's only
+// in its counter, refusal and estimate: every field must still be what the variant alone gives
+// through refusals of one group, a refusal of the whole measurement, a change that waits, a
+// change that leaves its group, a removal and a late addition; and the appending call must give
+// the same records.
+TEST(VariantBank, HeldOutputRecordsAreEachVariantsOwnThroughRefusalsAndChanges) {
+  VariantBank bank(kTs, 0.01, 0.2);
+  VariantBank twin(kTs, 0.01, 0.2);  // fed through Feed(t, value_of, out)
+  std::map<std::string, std::unique_ptr<Differentiator>> alone;
+  std::map<std::string, std::unique_ptr<Differentiator>> waiting;  // a change not ready yet
+  std::map<std::string, std::uint64_t> seq;
+  std::map<std::string, std::uint32_t> revision;
+  auto add = [&](VariantSpec s) {
+    bank.Add(s);
+    twin.Add(s);
+    alone[s.id] = MakeDifferentiator(s.ToDifferentiatorSpec(kTs));
+  };
+  for (int v = 0; v < 16; ++v) {
+    VariantSpec s = Spec("ls" + std::to_string(10 + v), 1 + v % 3, v < 12 ? 0.05 : 0.1, v % 5 == 4 ? 0 : 1);
+    if (v % 2 == 1) s.at = EvalPoint::Center();
+    add(s);
+  }
+  for (int v = 0; v < 3; ++v) {
+    VariantSpec s = Spec("x2_" + std::to_string(v), 1 + v);
+    s.channel = "x2";
+    add(s);
+  }
+  VariantSpec kalman = Spec("kalman", 1);
+  kalman.family = Family::kKalman;
+  add(kalman);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<std::pair<double, double>> fed;  // x1's accepted samples
+  std::vector<VariantOutput> appended;
+  auto expect_design = [&](const VariantOutput& o) {
+    const std::string& id = o.spec->id;
+    ASSERT_EQ(o.seq, seq[id]) << id;
+    ASSERT_EQ(o.revision, revision[id]) << id;
+    const VariantSpec* now = bank.Find(id);
+    ASSERT_EQ(o.spec, now) << id << ": the spec answering now";
+    if (now->family != Family::kLeastSquares) return;
+    const DifferentiatorSpec ds = now->ToDifferentiatorSpec(kTs);
+    const Design design(DesignSpec{ds.deriv, ds.order, ds.n, kTs, ds.at});
+    ASSERT_EQ(o.order, now->order) << id;
+    ASSERT_EQ(o.window_s, ds.n * kTs) << id;
+    ASSERT_EQ(o.eval_offset_s, ds.at.OffsetIn(ds.n * kTs)) << id;
+    ASSERT_EQ(o.predicted_delay_s, design.DelayS()) << id;
+    ASSERT_EQ(o.predicted_std, design.PredictedStd(0.01)) << id;
+  };
+  double t = 0.0;
+  for (int i = 0; i < 1400; ++i) {
+    t += kTs;
+    if (i == 600) {
+      // A measurement refused as a whole: an output with the reason, nothing fed.
+      appended.clear();
+      twin.RefuseAll(Refusal::kDuplicate, appended);
+      appended.clear();
+      bank.RefuseAll(Refusal::kDuplicate, appended);
+      for (const VariantOutput& o : appended) {
+        ++seq[o.spec->id];
+        ASSERT_EQ(o.refusal, Refusal::kDuplicate);
+        expect_design(o);
+      }
+    }
+    if (i == 700) {
+      // Beyond the kept history (window 0.05 + 0.2 s): the old design answers until it is ready.
+      VariantChange ch;
+      ch.window_s = 0.5;
+      bank.Change("ls13", ch);
+      twin.Change("ls13", ch);
+      ASSERT_TRUE(bank.ChangePending("ls13"));
+      waiting["ls13"] = MakeDifferentiator(bank.Target("ls13")->ToDifferentiatorSpec(kTs));
+      for (std::size_t k = fed.size() - (51 + 200); k < fed.size(); ++k)
+        waiting["ls13"]->Push(fed[k].first, fed[k].second);
+    }
+    if (i == 900) {
+      // Ready at once from the history: it leaves its group.
+      VariantChange ch;
+      ch.order = 3;
+      ch.at = EvalPoint::Center();
+      bank.Change("ls15", ch);
+      twin.Change("ls15", ch);
+      ASSERT_FALSE(bank.ChangePending("ls15"));
+      ++revision["ls15"];
+      alone["ls15"] = MakeDifferentiator(bank.Find("ls15")->ToDifferentiatorSpec(kTs));
+      for (std::size_t k = fed.size() - (51 + 200); k < fed.size(); ++k)
+        alone["ls15"]->Push(fed[k].first, fed[k].second);
+    }
+    if (i == 1000) {
+      ASSERT_TRUE(bank.Remove("ls10"));
+      ASSERT_TRUE(twin.Remove("ls10"));
+      alone.erase("ls10");
+      add(Spec("late", 2));  // after the others started: a group of its own
+    }
+    const double x1 = i == 400 ? std::numeric_limits<double>::quiet_NaN()
+                               : 3.0 + std::sin(5.0 * t) + noise(rng);
+    const bool has_x2 = i < 500 || i > 520;  // x2's group is refused alone meanwhile
+    const double x2 = std::cos(3.0 * t);
+    auto value_of = [&](const std::string& ch) -> std::optional<double> {
+      if (ch == "x1") return x1;
+      if (ch == "x2" && has_x2) return x2;
+      return std::nullopt;
+    };
+    appended.clear();
+    twin.Feed(t, value_of, appended);
+    const std::span<const VariantOutput> held = bank.Feed(t, value_of);
+    ASSERT_EQ(held.size(), alone.size());
+    ASSERT_EQ(appended.size(), held.size());
+    if (std::isfinite(x1)) fed.emplace_back(t, x1);
+    for (std::size_t r = 0; r < held.size(); ++r) {
+      const VariantOutput& o = held[r];
+      const std::string& id = o.spec->id;
+      SCOPED_TRACE(id + " at " + std::to_string(i));
+      ++seq[id];
+      const bool x2_channel = o.spec->channel == "x2";
+      Refusal expected = Refusal::kNone;
+      Differentiator& d = *alone.at(id);
+      if (x2_channel && !has_x2) {
+        expected = Refusal::kNoChannel;
+      } else {
+        expected = d.Push(t, x2_channel ? x2 : x1);
+        if (auto w = waiting.find(id); w != waiting.end() && expected == Refusal::kNone) {
+          w->second->Push(t, x1);
+          if (!bank.ChangePending(id)) {  // the waiting design took over at this sample
+            alone[id] = std::move(w->second);
+            waiting.erase(w);
+            ++revision[id];
+          }
+        }
+      }
+      ASSERT_EQ(o.refusal, expected);
+      expect_design(o);
+      if (expected == Refusal::kNone) {
+        ExpectSameEstimate(o.estimate, alone.at(id)->Current(), id, i);
+      } else {
+        ASSERT_FALSE(o.estimate.ready()) << "a refused sample carries no estimate";
+      }
+      // The appending call's record is the same, field by field.
+      const VariantOutput& a = appended[r];
+      ASSERT_EQ(a.spec->id, id);
+      ASSERT_EQ(a.seq, o.seq);
+      ASSERT_EQ(a.revision, o.revision);
+      ASSERT_EQ(a.refusal, o.refusal);
+      ASSERT_EQ(a.order, o.order);
+      ASSERT_EQ(std::memcmp(&a.window_s, &o.window_s, sizeof o.window_s), 0);
+      ASSERT_EQ(std::memcmp(&a.eval_offset_s, &o.eval_offset_s, sizeof o.eval_offset_s), 0);
+      ASSERT_EQ(std::memcmp(&a.predicted_delay_s, &o.predicted_delay_s, sizeof o.predicted_delay_s), 0);
+      ASSERT_EQ(std::memcmp(&a.predicted_std, &o.predicted_std, sizeof o.predicted_std), 0);
+      if (o.refusal == Refusal::kNone) ExpectSameEstimate(a.estimate, o.estimate, id, i);
+    }
+  }
+  EXPECT_TRUE(waiting.empty()) << "the waiting change took over";
+  EXPECT_EQ(revision["ls13"], 1u);
 }
 
 }  // namespace

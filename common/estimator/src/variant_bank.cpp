@@ -168,12 +168,27 @@ void VariantBank::Add(const VariantSpec& spec) {
   }
   v.history_cap = HistoryCap(v.current);
   variants_.emplace(spec.id, std::move(v));
-  Reorder();
+  stale_ = true;
 }
 
 void VariantBank::Reorder() {
-  order_.clear();
-  for (auto& [id, v] : variants_) order_.push_back(&v);
+  slots_.clear();
+  records_.clear();
+  for (auto& [id, v] : variants_) {
+    Slot s{&v, nullptr, nullptr, nullptr};
+    if (const Member& m = v.current.shared; m.group && !v.incoming) {
+      s.seq = &v.seq;
+      s.shared = &m.group->window.Current(m.index);
+      s.group_refusal = &m.group->refusal;
+    }
+    slots_.push_back(s);
+    // The design's fields; Feed writes the counter, the refusal and the estimate.
+    const Running& c = v.current;
+    records_.push_back(VariantOutput{&c.spec, v.seq, v.revision, Refusal::kNone, Estimate{},
+                                     c.order, c.window_s, c.eval_offset_s, c.predicted_delay_s,
+                                     c.predicted_std});
+  }
+  stale_ = false;
 }
 
 void VariantBank::Change(const std::string& id, const VariantChange& change) {
@@ -194,6 +209,7 @@ void VariantBank::Change(const std::string& id, const VariantChange& change) {
   }
   v.history_cap = std::max(HistoryCap(*next), v.history_cap);
   v.incoming.reset();
+  stale_ = true;
   // Another channel has nothing to wait for: the old design cannot answer for it either.
   if (new_channel || next->diff->Current().ready()) {
     v.current = std::move(*next);
@@ -211,7 +227,7 @@ bool VariantBank::ChangePending(const std::string& id) const {
 
 bool VariantBank::Remove(const std::string& id) {
   const bool removed = variants_.erase(id) != 0;
-  Reorder();
+  stale_ = stale_ || removed;
   return removed;
 }
 
@@ -248,13 +264,13 @@ SequenceCheck VariantBank::CheckSequence(const std::string& source, std::uint64_
 }
 
 void VariantBank::RefuseAll(Refusal refusal, std::vector<VariantOutput>& out) {
-  for (auto& [id, v] : variants_) Output(v, refusal, nullptr, out);
+  for (auto& [id, v] : variants_) out.push_back(Output(v, refusal, nullptr));
 }
 
 void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
-                          std::vector<VariantOutput>& out) {
+                          VariantOutput& rec) {
   if (!y) {
-    Output(v, Refusal::kNoChannel, nullptr, out);
+    rec = Output(v, Refusal::kNoChannel, nullptr);
     return;
   }
   const Group* group = v.current.shared.group.get();
@@ -273,16 +289,17 @@ void VariantBank::FeedOne(Variant& v, double t_s, std::optional<double> y,
         v.incoming.reset();
         v.history_cap = HistoryCap(v.current);
         ++v.revision;
+        stale_ = true;
       }
     }
   }
   if (r != Refusal::kNone) {
-    Output(v, r, nullptr, out);
+    rec = Output(v, r, nullptr);
     return;
   }
   // (The current design may have just changed: read the group of the one answering now.)
   const Member& m = v.current.shared;
-  Output(v, r, m.group ? &m.group->window.Current(m.index) : &v.current.diff->Current(), out);
+  rec = Output(v, r, m.group ? &m.group->window.Current(m.index) : &v.current.diff->Current());
 }
 
 }  // namespace derivlab::estimator

@@ -27,6 +27,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -111,6 +112,26 @@ struct VariantOutput {
   double predicted_std = 0;           ///< NaN: the family has no prediction (levant)
 };
 
+namespace detail {
+// Copies `src` to `dst` in 16-byte moves. GCC copies records of this size with `rep movs`, whose
+// start-up costs more than the copy; the bank writes one or two per variant and measurement.
+template <class T>
+[[gnu::always_inline]] inline void CopyRecord(T& dst, const T& src) {
+  static_assert(std::is_trivially_copyable_v<T> && sizeof(T) % 8 == 0);
+  typedef double V2 __attribute__((vector_size(16), aligned(8), may_alias));
+  typedef double V1 __attribute__((aligned(8), may_alias));
+  auto* d = reinterpret_cast<unsigned char*>(&dst);
+  const auto* s = reinterpret_cast<const unsigned char*>(&src);
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    ((*reinterpret_cast<V2*>(d + 16 * I) = *reinterpret_cast<const V2*>(s + 16 * I)), ...);
+  }(std::make_index_sequence<sizeof(T) / 16>{});
+  if constexpr (sizeof(T) % 16 != 0) {
+    constexpr std::size_t kLast = sizeof(T) - 8;
+    *reinterpret_cast<V1*>(d + kLast) = *reinterpret_cast<const V1*>(s + kLast);
+  }
+}
+}  // namespace detail
+
 /// Sequence-number bookkeeping of one source.
 struct SequenceCheck {
   Refusal refusal = Refusal::kNone;  ///< kNone, kDuplicate or kOutOfOrder
@@ -151,9 +172,17 @@ class VariantBank {
   /// Feeds one measurement (already sequence-checked) to every variant; `value_of(channel)`
   /// returns the channel's value or std::nullopt when absent (Refusal::kNoChannel); it is asked
   /// once per group of shared variants and per other variant, so it must give one answer per
-  /// channel within a call. Appends one output per variant.
+  /// channel within a call. Returns one output per variant, in id order, held by the bank: valid
+  /// until the next call of a non-const member (the records are rewritten in place, so a
+  /// measurement costs no allocation and a shared variant's record only its changing fields).
   template <class ValueOf>
-  void Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out);
+  std::span<const VariantOutput> Feed(double t_s, ValueOf&& value_of);
+  /// The same, appending a copy of the outputs to `out`.
+  template <class ValueOf>
+  void Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out) {
+    const std::span<const VariantOutput> r = Feed(t_s, value_of);
+    out.insert(out.end(), r.data(), r.data() + r.size());
+  }
   /// Appends an output with `refusal` for every variant (a measurement refused as a whole).
   void RefuseAll(Refusal refusal, std::vector<VariantOutput>& out);
 
@@ -208,50 +237,85 @@ class VariantBank {
     std::uint64_t seq = 0;
     std::uint32_t revision = 0;
   };
+  // What Feed walks, per variant in id order: the variant, and for a member of a group with no
+  // change waiting, its output counter, the member's estimate and the group's refusal of the
+  // measurement being fed (else all three null: FeedOne).
+  struct Slot {
+    Variant* v = nullptr;
+    std::uint64_t* seq = nullptr;
+    const Estimate* shared = nullptr;
+    const Refusal* group_refusal = nullptr;
+  };
   Running Build(const VariantSpec& spec) const;
   std::size_t HistoryCap(const Running& d) const;
-  // Appends v's output for `r` with estimate `e` (nullptr: none) to `out`, in one go (a record
-  // is written per variant and measurement). Braces, not emplace_back's parentheses: clang 14
-  // (the sanitized build) has no parenthesised aggregate initialisation.
-  static void Output(Variant& v, Refusal r, const Estimate* e, std::vector<VariantOutput>& out) {
+  // v's output for `r` with estimate `e` (nullptr: none), the next of its counter. Braces, not
+  // parentheses: clang 14 (the sanitized build) has no parenthesised aggregate initialisation.
+  static VariantOutput Output(Variant& v, Refusal r, const Estimate* e) {
     const Running& c = v.current;
     const std::uint64_t seq = ++v.seq;
-    out.push_back(VariantOutput{&c.spec, seq, v.revision, r, e != nullptr ? *e : Estimate{}, c.order,
-                                c.window_s, c.eval_offset_s, c.predicted_delay_s, c.predicted_std});
+    return VariantOutput{&c.spec, seq, v.revision, r, e != nullptr ? *e : Estimate{}, c.order,
+                         c.window_s, c.eval_offset_s, c.predicted_delay_s, c.predicted_std};
   }
+  // Rebuilds slots_ and records_ after a variant, a group membership or a current design changed.
   void Reorder();
-  void FeedOne(Variant& v, double t_s, std::optional<double> y, std::vector<VariantOutput>& out);
+  // v's output for one measurement, written whole into `rec`; sets stale_ when the waiting
+  // design took over.
+  void FeedOne(Variant& v, double t_s, std::optional<double> y, VariantOutput& rec);
 
   double ts_s_;
   double sigma_;
   int history_samples_;
   std::map<std::string, Variant> variants_;
   std::vector<std::shared_ptr<Group>> groups_;
-  std::vector<Variant*> order_;  // variants_ in id order (what Feed walks)
+  std::vector<Slot> slots_;  // variants_ in id order (what Feed walks)
+  std::vector<VariantOutput> records_;  // by slots_: Feed's outputs, rewritten in place
+  bool stale_ = true;  // slots_ no longer describe the variants: Reorder before the next Feed
   std::map<std::string, std::uint64_t> newest_seq_;
 };
 
 template <class ValueOf>
-void VariantBank::Feed(double t_s, ValueOf&& value_of, std::vector<VariantOutput>& out) {
+std::span<const VariantOutput> VariantBank::Feed(double t_s, ValueOf&& value_of) {
   // Each group takes the measurement once (its members, below, only read the result).
-  std::erase_if(groups_, [](const auto& g) { return g->window.members() == 0; });
+  if (std::erase_if(groups_, [](const auto& g) { return g->window.members() == 0; }) != 0) {
+    stale_ = true;
+  }
+  bool all_accepted = true;
   for (auto& g : groups_) {
     const std::optional<double> y = value_of(g->channel);
     g->refusal = y ? g->window.Push(t_s, *y) : Refusal::kNoChannel;
-    if (g->refusal != Refusal::kNone) continue;
+    if (g->refusal != Refusal::kNone) {
+      all_accepted = false;
+      continue;
+    }
     g->history.emplace_back(t_s, *y);
     while (g->history.size() > g->history_cap) g->history.pop_front();
   }
-  for (Variant* v : order_) {
-    // A member of a group with no change waiting, its measurement accepted: FeedOne's result
-    // (the group read the same channel's value), without its history or takeover to do.
-    const Member& m = v->current.shared;
-    if (m.group && !v->incoming && m.group->refusal == Refusal::kNone) {
-      Output(*v, Refusal::kNone, &m.group->window.Current(m.index), out);
-    } else {
-      FeedOne(*v, t_s, value_of(v->current.spec.channel), out);
+  if (stale_) Reorder();
+  const std::size_t count = slots_.size();
+  const Slot* slot = slots_.data();
+  VariantOutput* rec = records_.data();
+  // A member of a group with no change waiting, its measurement accepted: FeedOne's result (the
+  // group read the same channel's value), without its history or takeover to do. Its record's
+  // other fields are those of its design, unchanged since the last write.
+  auto walk = [&]<bool kAllAccepted>() {
+    for (std::size_t i = 0; i < count; ++i) {
+      const Slot& s = slot[i];
+      VariantOutput& r = rec[i];
+      if (s.shared != nullptr && (kAllAccepted || *s.group_refusal == Refusal::kNone)) {
+        r.seq = ++*s.seq;
+        r.refusal = Refusal::kNone;
+        detail::CopyRecord(r.estimate, *s.shared);
+      } else {
+        FeedOne(*s.v, t_s, value_of(s.v->current.spec.channel), r);
+      }
     }
+  };
+  if (all_accepted) {
+    walk.template operator()<true>();
+  } else {
+    walk.template operator()<false>();
   }
+  return {records_.data(), count};
 }
 
 }  // namespace derivlab::estimator
