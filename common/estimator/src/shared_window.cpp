@@ -8,6 +8,8 @@
 namespace derivlab::estimator {
 namespace {
 constexpr int kM1 = kMaxOrder + 1;
+// Members of up to this many derivatives 0..M get a block of four lanes of their own.
+constexpr int kMemberBlockMax = 4;
 // Four doubles, lane by lane (GCC's vector extension: AVX2 or two SSE2 registers).
 typedef double V4 __attribute__((vector_size(32)));
 typedef double V4u __attribute__((vector_size(32), aligned(8)));
@@ -55,7 +57,27 @@ void SharedWindow::Layout() {
   run_blocks_.clear();
   coef_.clear();
   row_dest_.clear();
-  for (int len = kM1; len >= 1; --len) {
+  member_run_len_.clear();
+  member_run_blocks_.clear();
+  member_coef_.clear();
+  member_dest_.clear();
+  for (int len = kMemberBlockMax; len >= 1; --len) {
+    std::size_t blocks = 0;
+    for (const int i : active_members_) {
+      if (members_[i].config.order + 1 != len) continue;
+      const std::size_t at = member_coef_.size();
+      member_coef_.resize(at + 4 * static_cast<std::size_t>(len), 0.0);
+      for (int k = 0; k < len; ++k) {
+        for (int l = 0; l < len; ++l) member_coef_[at + 4 * l + k] = members_[i].g[k * kM1 + l];
+      }
+      member_dest_.push_back(estimates_[i].d.data());
+      ++blocks;
+    }
+    if (blocks == 0) continue;
+    member_run_len_.push_back(len);
+    member_run_blocks_.push_back(blocks);
+  }
+  for (int len = kM1; len > kMemberBlockMax; --len) {
     std::vector<std::pair<int, int>> rows;  // (member, k)
     for (const int i : active_members_) {
       if (members_[i].config.order + 1 != len) continue;
@@ -122,15 +144,60 @@ template <int L>
   }
 }
 static_assert(kMaxOrder == 6, "ProjectBlocks dispatches lengths 1..7");
-[[gnu::target("avx2")]] void ProjectAvx2(const int* run_len, const std::size_t* run_blocks,
-                                         std::size_t runs, const double* coef, const double* nu,
-                                         double* const* dest) {
-  ProjectBlocks(run_len, run_blocks, runs, coef, nu, dest);
+
+// A member's four sums (derivatives 0..3) as in ProjectRun, stored together at dest[b].
+template <int L>
+[[gnu::always_inline]] inline void ProjectMemberRun(const double* coef, std::size_t blocks,
+                                                    const double* nu, double* const* dest) {
+  V4 n[L];
+  for (int l = 0; l < L; ++l) n[l] = V4{nu[l], nu[l], nu[l], nu[l]};
+  for (std::size_t b = 0; b < blocks; ++b, coef += 4 * L) {
+    V4 acc = V4{0.0, 0.0, 0.0, 0.0};
+    #pragma GCC unroll 8
+    for (int l = 0; l < L; ++l) acc += Load(coef + 4 * l) * n[l];
+    *reinterpret_cast<V4u*>(dest[b]) = acc;
+  }
 }
-void ProjectBase(const int* run_len, const std::size_t* run_blocks, std::size_t runs,
-                 const double* coef, const double* nu, double* const* dest) {
-  ProjectBlocks(run_len, run_blocks, runs, coef, nu, dest);
+
+[[gnu::always_inline]] inline void ProjectMembers(const int* run_len, const std::size_t* run_blocks,
+                                                  std::size_t runs, const double* coef,
+                                                  const double* nu, double* const* dest) {
+  for (std::size_t i = 0; i < runs; ++i) {
+    const std::size_t b = run_blocks[i];
+    switch (run_len[i]) {
+      case 1: ProjectMemberRun<1>(coef, b, nu, dest); break;
+      case 2: ProjectMemberRun<2>(coef, b, nu, dest); break;
+      case 3: ProjectMemberRun<3>(coef, b, nu, dest); break;
+      default: ProjectMemberRun<4>(coef, b, nu, dest); break;
+    }
+    coef += 4 * static_cast<std::size_t>(run_len[i]) * b;
+    dest += b;
+  }
 }
+static_assert(kMemberBlockMax == 4, "ProjectMembers dispatches lengths 1..4");
+
+struct Projection {
+  const int* run_len;
+  const std::size_t* run_blocks;
+  std::size_t runs;
+  const double* coef;
+  double* const* dest;
+  const int* member_run_len;
+  const std::size_t* member_run_blocks;
+  std::size_t member_runs;
+  const double* member_coef;
+  double* const* member_dest;
+};
+
+[[gnu::always_inline]] inline void ProjectAll(const Projection& p, const double* nu) {
+  ProjectMembers(p.member_run_len, p.member_run_blocks, p.member_runs, p.member_coef, nu,
+                 p.member_dest);
+  ProjectBlocks(p.run_len, p.run_blocks, p.runs, p.coef, nu, p.dest);
+}
+[[gnu::target("avx2")]] void ProjectAvx2(const Projection& p, const double* nu) {
+  ProjectAll(p, nu);
+}
+void ProjectBase(const Projection& p, const double* nu) { ProjectAll(p, nu); }
 
 }  // namespace
 
@@ -156,8 +223,11 @@ void SharedWindow::ProjectUniform() {
     nu[l] = sum;
   }
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  (avx2 ? ProjectAvx2 : ProjectBase)(run_len_.data(), run_blocks_.data(), run_len_.size(),
-                                     coef_.data(), nu, row_dest_.data());
+  const Projection p{run_len_.data(),        run_blocks_.data(),        run_len_.size(),
+                     coef_.data(),           row_dest_.data(),          member_run_len_.data(),
+                     member_run_blocks_.data(), member_run_len_.size(), member_coef_.data(),
+                     member_dest_.data()};
+  (avx2 ? ProjectAvx2 : ProjectBase)(p, nu);
   const double y_ref = s.y_ref_;
   const double newest = s.last_t_;
   const std::size_t active = active_members_.size();

@@ -71,14 +71,22 @@ class SharedWindow {
   // Every active member's estimate came from the moments at the last push, so only its values
   // and instants change at the next.
   bool steady_ = false;
-  // The active members' rows (member, derivative k) in blocks of four rows of one length M+1
-  // (padded with rows into scratch_), in runs of one length, longest first: run i has
+  // The rows (member, derivative k) of the active members of order M > 3 in blocks of four rows
+  // of one length M+1 (padded with rows into scratch_), in runs of one length, longest first:
+  // run i has
   // run_blocks_[i] blocks of length run_len_[i]; block b (of all) has its coefficients one
   // after the other, l-major (4·l + lane), and writes lane i to *row_dest_[4·b + i].
   std::vector<int> run_len_;
   std::vector<std::size_t> run_blocks_;
   std::vector<double> coef_;
   double scratch_ = 0.0;
+  // Members of order M ≤ 3 are not in those rows: each is one block of its own, lane k its
+  // derivative k (lanes above M with coefficients 0), stored at once into d[0..3]. In runs of
+  // one length M+1 (member_run_len_, member_run_blocks_), coefficients l-major as above.
+  std::vector<int> member_run_len_;
+  std::vector<std::size_t> member_run_blocks_;
+  std::vector<double> member_coef_;
+  std::vector<double*> member_dest_;  // &estimates_[member].d[0] of each block
 };
 
 }  // namespace derivlab::estimator
