@@ -3,7 +3,8 @@
 //   BM_Stream      StreamingEstimator::Update (push one sample, get derivatives 0..M)
 //   BM_Batch       EstimateBatch over a recorded uniform signal (causal), per sample
 //   BM_FilterUniform FilterUniform (the j = 1 FIR over a uniform signal, Eigen dot), per sample
-//   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1)
+//   BM_DirectFir   the baseline: a plain loop h·y over the window for every sample (j = 1); also at
+//                  n+1 = 11, 21, 31 (the short windows of BM_Uniform)
 //   BM_Uniform/<n+1>/<M>/<method>  UniformFilter (uniform_filter.h) over a uniform signal, j = 1,
 //                  per sample: method 0 its own choice (ChooseFirMethod), 1 direct, 2 moments
 //   BM_Variants64/<path>  64 least-squares variants on one channel (n+1 = 51, M = 1..3, j = 1,
@@ -256,12 +257,19 @@ void Sizes(benchmark::internal::Benchmark* b) {
   }
 }
 
+// BM_DirectFir also at the short windows of BM_Uniform, to compare every window in one run.
+void FirSizes(benchmark::internal::Benchmark* b) {
+  for (int window : {11, 21, 31, 51, 251, 1001}) {
+    for (int order : {1, 2, 3}) b->Args({window, order});
+  }
+}
+
 }  // namespace
 
 BENCHMARK(BM_Stream)->Apply(Sizes);
 BENCHMARK(BM_Batch)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FilterUniform)->Apply(Sizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DirectFir)->Apply(Sizes);
+BENCHMARK(BM_DirectFir)->Apply(FirSizes);
 BENCHMARK(BM_Uniform)->Apply(UniformSizes);
 BENCHMARK(BM_Variants64)->DenseRange(0, 3);
 BENCHMARK(BM_Family)->DenseRange(0, 4);
