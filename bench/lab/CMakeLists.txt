@@ -7,3 +7,6 @@ if(TARGET derivlab_mcap)
   add_executable(derivlab_replay_bench_file replay_file.cpp)
   target_link_libraries(derivlab_replay_bench_file PRIVATE derivlab::mcap)
 endif()
+# glibc's heap figures of a running service, preloaded by soak.sh.
+add_library(derivlab_mallstat MODULE mallstat.c)
+target_link_libraries(derivlab_mallstat PRIVATE Threads::Threads)

@@ -17,6 +17,12 @@
 #     source gaps, deadline misses, liveliness losses; and the DDS counters of every service
 #     (sample lost/rejected, input gaps). Anything lost fails.
 #   - OUT/rss.png: VmRSS over time.
+#   - beside VmRSS, per process: the resident part of the [heap], of glibc's thread arenas, of
+#     the other anonymous mappings of 1 MiB to 1.1 MiB and of all anonymous memory (the size of a Cyclone receive buffer, Sizing/ReceiveBufferSize, which
+#     glibc serves by mmap until its dynamic mmap threshold rises past it) from
+#     /proc/PID/smaps, and glibc's allocated bytes (mallinfo2 in_use + mmapped, written by the
+#     preloaded libderivlab_mallstat.so, see mallstat.c; MALLSTAT_SO= to do without);
+#     the allocated bytes growing by more than DRIFT_MAX_KB after the warm-up fails (a leak).
 # Exit status: 0 all good, 1 something lost or drift too large, 2 set-up error.
 source "$(dirname "$0")/common.sh"
 duration=${DURATION:-3600}
@@ -30,7 +36,36 @@ pyth=/usr/bin/python3
 (( warmup < duration )) || { echo "error: WARMUP=$warmup must be below DURATION=$duration" >&2; exit 2; }
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-rm -f "$out/rss.csv" "$out/report.json" "$out/rss.png"
+rm -f "$out/rss.csv" "$out/report.json" "$out/rss.png" "$out"/mallstat-*.csv
+mallstat_so=${MALLSTAT_SO-$bin/../bench/lab/libderivlab_mallstat.so}
+if [[ -n $mallstat_so && ! -f $mallstat_so ]]; then
+  echo "error: $mallstat_so not built (target derivlab_mallstat; MALLSTAT_SO= runs without it)" >&2; exit 2
+fi
+# preload NAME: the environment that makes a service write glibc's heap figures to OUT.
+preload() {
+  [[ -n $mallstat_so ]] && echo "LD_PRELOAD=$mallstat_so DERIVLAB_MALLSTAT=$out/mallstat-$1.csv DERIVLAB_MALLSTAT_PERIOD_S=$sample_s"
+  return 0
+}
+# smaps_kb PID: resident kB of the main heap ([heap]), of glibc's thread arenas (anonymous
+# read-write mappings starting on a 64 MiB boundary), of the other anonymous 1-1.1 MiB mappings
+# (mmap'd Cyclone receive buffers) and of all anonymous memory.
+smaps_kb() {
+  awk '/^[0-9a-f]+-[0-9a-f]+ / {
+         split($1, r, "-"); a = r[1]; n = length(a)
+         kind = ($6 == "[heap]") ? "h" : (NF > 5 ? "" : \
+                (substr(a, n - 5) == "000000" && index("048c", substr(a, n - 6, 1)) && $2 == "rw-p") ? "a" : "m")
+         next }
+       $1 == "Size:" { size = $2 }
+       $1 == "Rss:" { if (kind == "h") h += $2; else if (kind == "a") ar += $2
+                      else if (kind == "m" && size >= 1024 && size <= 1126) b += $2 }
+       $1 == "Anonymous:" { an += $2 }
+       END { printf "%d,%d,%d,%d", h, ar, b, an }' "/proc/$1/smaps" 2>/dev/null || echo ",,,"
+}
+# alloc_kb NAME: glibc's allocated kB (in use in arenas + mmapped chunks), newest sample.
+alloc_kb() {
+  [[ -n $mallstat_so ]] || { echo ""; return; }
+  tail -n 1 "$out/mallstat-$1.csv" 2>/dev/null | awk -F, 'NF >= 6 && $1 != "t_s" { print $4 + $6 }'
+}
 
 {
   printf 'name: "est"\nts_s: 0.001\nsigma: 0.01\nsource: "chen"\nhealth_period_s: 1\n'
@@ -48,21 +83,27 @@ rm -f "$out/rss.csv" "$out/report.json" "$out/rss.png"
 plant_config "$duration" 0.01 >"$work/plant.textproto"
 
 echo "soak: ${duration} s at 1 kHz, 8 variants, DDS domain $DERIVLAB_DOMAIN, warm-up ${warmup} s, out $out, logs $work"
-"$bin/derivlab-monitor" --config "$work/monitor.textproto" --out "$work/monitor" >"$work/monitor.log" 2>&1 & mon=$!; pids+=($mon)
-"$bin/derivlab-estimator" --config "$work/est.textproto" >"$work/est.log" 2>&1 & est=$!; pids+=($est)
+env $(preload monitor) "$bin/derivlab-monitor" --config "$work/monitor.textproto" --out "$work/monitor" >"$work/monitor.log" 2>&1 & mon=$!; pids+=($mon)
+env $(preload estimator) "$bin/derivlab-estimator" --config "$work/est.textproto" >"$work/est.log" 2>&1 & est=$!; pids+=($est)
 sleep 3
-"$bin/derivlab-plant" --config "$work/plant.textproto" >"$work/plant.log" 2>&1 & plant=$!; pids+=($plant)
+env $(preload plant) "$bin/derivlab-plant" --config "$work/plant.textproto" >"$work/plant.log" 2>&1 & plant=$!; pids+=($plant)
 t0=$(date +%s)
 
 mb() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
-echo "t_s,plant_kb,estimator_kb,monitor_kb" >"$out/rss.csv"
+cols=t_s,plant_kb,estimator_kb,monitor_kb
+for n in plant estimator monitor; do cols+=",${n}_heap_rss_kb,${n}_arenas_rss_kb,${n}_rbuf_rss_kb,${n}_anon_kb,${n}_alloc_kb"; done
+echo "$cols" >"$out/rss.csv"
 next_progress=0
 while kill -0 "$plant" 2>/dev/null; do
   t=$(( $(date +%s) - t0 ))
   p=$(rss_kb $plant VmRSS); e=$(rss_kb $est VmRSS); m=$(rss_kb $mon VmRSS)
   # The plant may have ended between the check and the read: keep only complete rows.
   if [[ -n $p && -n $e && -n $m && $p != 0 ]]; then
-    echo "$t,$p,$e,$m" >>"$out/rss.csv"
+    extra=""
+    for n in plant:$plant estimator:$est monitor:$mon; do
+      extra+=",$(smaps_kb ${n#*:}),$(alloc_kb ${n%%:*})"
+    done
+    echo "$t,$p,$e,$m$extra" >>"$out/rss.csv"
     if (( t >= next_progress )); then
       printf 'soak: %5d s  RSS MB  plant %s  estimator %s  monitor %s\n' "$t" "$(mb $p)" "$(mb $e)" "$(mb $m)"
       next_progress=$(( next_progress + progress_s ))
@@ -102,20 +143,43 @@ status=0
 "$pyth" - "$out/rss.csv" "$out/report.json" "$warmup" "$drift_max_kb" "$work/running.json" <<'EOF' || status=$?
 import csv, json, sys
 rss_csv, report_json, warmup, drift_max_kb, running_json = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
-rows = [[float(x) for x in r] for r in list(csv.reader(open(rss_csv)))[1:]]
+def num(x):
+    return float(x) if x not in (None, "") else None
+rows = [{k: num(v) for k, v in r.items()} for r in csv.DictReader(open(rss_csv))]
 bad = []
-after = [r for r in rows if r[0] >= warmup]
+after = [r for r in rows if r["t_s"] >= warmup]
 if not after:
     sys.exit(f"error: {rss_csv}: no sample after the warm-up of {warmup:.0f} s")
 w, end = after[0], after[-1]
-print(f"\nresident memory (VmRSS, MB) at {w[0]:.0f} s (after warm-up) and at the end ({end[0]:.0f} s):")
+names = ["plant", "estimator", "monitor"]
+print(f"\nresident memory (VmRSS, MB) at {w['t_s']:.0f} s (after warm-up) and at the end ({end['t_s']:.0f} s):")
 print(f"{'process':<12} {'start':>8} {'warm-up':>8} {'end':>8} {'drift':>8} {'peak after warm-up':>19}")
-for i, name in enumerate(["plant", "estimator", "monitor"], start=1):
-    drift = end[i] - w[i]
-    peak = max(r[i] for r in after)
-    print(f"{name:<12} {rows[0][i] / 1024:8.1f} {w[i] / 1024:8.1f} {end[i] / 1024:8.1f} {drift / 1024:+8.2f} {peak / 1024:19.1f}")
+for name in names:
+    k = f"{name}_kb"
+    drift = end[k] - w[k]
+    peak = max(r[k] for r in after)
+    print(f"{name:<12} {rows[0][k] / 1024:8.1f} {w[k] / 1024:8.1f} {end[k] / 1024:8.1f} {drift / 1024:+8.2f} {peak / 1024:19.1f}")
     if drift > drift_max_kb:
         bad.append(f"{name}: VmRSS drift {drift:.0f} kB after warm-up above {drift_max_kb:.0f} kB")
+# Where the resident memory sits, and what the program holds: glibc's allocated bytes grow
+# with a leak or a growing container; pages the allocator keeps or a receive buffer touches
+# move VmRSS with the allocated bytes flat.
+parts = [("alloc", "allocated (glibc)"), ("anon", "anonymous RSS"), ("heap_rss", "[heap] RSS"),
+         ("arenas_rss", "thread arenas RSS"), ("rbuf_rss", "1 MiB maps RSS")]
+print(f"\nafter warm-up, MB: value at warm-up -> end (drift) [min..max]")
+for name in names:
+    print(f"{name}:")
+    for key, label in parts:
+        k = f"{name}_{key}_kb"
+        vals = [r.get(k) for r in after if r.get(k) is not None]
+        if not vals or w.get(k) is None or end.get(k) is None:
+            print(f"  {label:<19} -")
+            continue
+        drift = end[k] - w[k]
+        print(f"  {label:<19} {w[k] / 1024:6.2f} -> {end[k] / 1024:6.2f} ({drift / 1024:+.2f}) "
+              f"[{min(vals) / 1024:.2f}..{max(vals) / 1024:.2f}]")
+        if key == "alloc" and drift > drift_max_kb:
+            bad.append(f"{name}: allocated bytes grew by {drift:.0f} kB after warm-up, above {drift_max_kb:.0f} kB")
 
 rep = json.load(open(report_json))
 try:
