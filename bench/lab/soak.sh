@@ -17,12 +17,12 @@
 #     source gaps, deadline misses, liveliness losses; and the DDS counters of every service
 #     (sample lost/rejected, input gaps). Anything lost fails.
 #   - OUT/rss.png: VmRSS over time.
-#   - beside VmRSS, per process: the resident part of the [heap], of glibc's thread arenas, of
-#     the other anonymous mappings of 1 MiB to 1.1 MiB and of all anonymous memory (the size of a Cyclone receive buffer, Sizing/ReceiveBufferSize, which
-#     glibc serves by mmap until its dynamic mmap threshold rises past it) from
-#     /proc/PID/smaps, and glibc's allocated bytes (mallinfo2 in_use + mmapped, written by the
-#     preloaded libderivlab_mallstat.so, see mallstat.c; MALLSTAT_SO= to do without);
-#     the allocated bytes growing by more than DRIFT_MAX_KB after the warm-up fails (a leak).
+#   - beside VmRSS, per process, from /proc/PID/smaps: the resident part of the [heap], of
+#     glibc's thread arenas, of the anonymous mappings of n x 1028 kB (Cyclone's 1 MiB receive
+#     buffers, Sizing/ReceiveBufferSize, while glibc serves them by mmap) and of all anonymous
+#     memory; and glibc's allocated bytes (mallinfo2 in use + mmapped, written by the preloaded
+#     libderivlab_mallstat.so, see mallstat.c; MALLSTAT_SO= runs without it). Allocated bytes
+#     growing by more than DRIFT_MAX_KB after the warm-up fail (a leak or a growing container).
 # Exit status: 0 all good, 1 something lost or drift too large, 2 set-up error.
 source "$(dirname "$0")/common.sh"
 duration=${DURATION:-3600}
@@ -47,8 +47,9 @@ preload() {
   return 0
 }
 # smaps_kb PID: resident kB of the main heap ([heap]), of glibc's thread arenas (anonymous
-# read-write mappings starting on a 64 MiB boundary), of the other anonymous 1-1.1 MiB mappings
-# (mmap'd Cyclone receive buffers) and of all anonymous memory.
+# read-write mappings starting on a 64 MiB boundary), of the other anonymous mappings of n x
+# 1028 kB (mmap'd Cyclone receive buffers, 1 MiB each, which the kernel may merge into one
+# mapping when adjacent) and of all anonymous memory.
 smaps_kb() {
   awk '/^[0-9a-f]+-[0-9a-f]+ / {
          split($1, r, "-"); a = r[1]; n = length(a)
@@ -57,7 +58,7 @@ smaps_kb() {
          next }
        $1 == "Size:" { size = $2 }
        $1 == "Rss:" { if (kind == "h") h += $2; else if (kind == "a") ar += $2
-                      else if (kind == "m" && size >= 1024 && size <= 1126) b += $2 }
+                      else if (kind == "m" && size % 1028 == 0) b += $2 }
        $1 == "Anonymous:" { an += $2 }
        END { printf "%d,%d,%d,%d", h, ar, b, an }' "/proc/$1/smaps" 2>/dev/null || echo ",,,"
 }

@@ -16,3 +16,9 @@ derivlab_gtest(derivlab_monitor_lab_test
   TIMEOUT 240
   SERIAL)
 add_dependencies(derivlab_monitor_lab_test derivlab-monitor derivlab-plant derivlab-estimator derivlab)
+
+# The monitor's memory over a long synthetic run (no DDS; a few seconds).
+derivlab_gtest(derivlab_monitor_memory_test
+  SOURCES memory_test.cpp
+  LIBS derivlab::monitor
+  LABELS monitor unit)
