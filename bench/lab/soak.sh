@@ -22,8 +22,8 @@
 #     buffers, Sizing/ReceiveBufferSize, while glibc serves them by mmap) and of all anonymous
 #     memory; and glibc's allocated bytes (mallinfo2 in use + mmapped, written by the preloaded
 #     libderivlab_mallstat.so, see mallstat.c; MALLSTAT_SO= runs without it). Allocated bytes
-#     growing by more than DRIFT_MAX_KB after the warm-up (the lowest value of the last minute
-#     against that of the first minute) fail: a leak or a growing container.
+#     growing by more than DRIFT_MAX_KB after the warm-up (the median of the last minute against
+#     that of the first minute) fail: a leak or a growing container.
 # Exit status: 0 all good, 1 something lost or drift too large, 2 set-up error.
 source "$(dirname "$0")/common.sh"
 duration=${DURATION:-3600}
@@ -181,17 +181,18 @@ for name in names:
         print(f"  {label:<19} {w[k] / 1024:6.2f} -> {end[k] / 1024:6.2f} ({drift / 1024:+.2f}) "
               f"[{min(vals) / 1024:.2f}..{max(vals) / 1024:.2f}]")
         if key == "alloc":
-            # A receive buffer (1 MiB) is replaced by a new one before the old one is freed, and
-            # samples in flight come and go: judge the floor of the first and of the last
-            # minute, which a leak or a growing container raises as well.
-            first = [r[k] for r in after if r["t_s"] < w["t_s"] + 60 and r.get(k) is not None]
-            last = [r[k] for r in after if r["t_s"] > end["t_s"] - 60 and r.get(k) is not None]
-            floor_drift = min(last) - min(first)
-            print(f"  {'':<19} floor of the first minute {min(first) / 1024:.2f}, of the last minute "
-                  f"{min(last) / 1024:.2f} ({floor_drift / 1024:+.2f})")
-            if floor_drift > drift_max_kb:
-                bad.append(f"{name}: allocated bytes grew by {floor_drift:.0f} kB after warm-up "
-                           f"(floor of the first and last minute), above {drift_max_kb:.0f} kB")
+            # Buffers come and go (a receive buffer of 1 MiB is replaced by a new one before the
+            # old one is freed; a large block may be freed and allocated again): judge the
+            # median of the first and of the last minute, which a leak or a growing container
+            # raises as well.
+            first = sorted(r[k] for r in after if r["t_s"] < w["t_s"] + 60 and r.get(k) is not None)
+            last = sorted(r[k] for r in after if r["t_s"] > end["t_s"] - 60 and r.get(k) is not None)
+            med_drift = last[len(last) // 2] - first[len(first) // 2]
+            print(f"  {'':<19} median of the first minute {first[len(first) // 2] / 1024:.2f}, of the last "
+                  f"minute {last[len(last) // 2] / 1024:.2f} ({med_drift / 1024:+.2f})")
+            if med_drift > drift_max_kb:
+                bad.append(f"{name}: allocated bytes grew by {med_drift:.0f} kB after warm-up "
+                           f"(median of the first and last minute), above {drift_max_kb:.0f} kB")
 
 rep = json.load(open(report_json))
 try:
