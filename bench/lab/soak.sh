@@ -16,7 +16,7 @@
 #     sequence gaps; and the plant's samples against the estimator's input), sequence gaps,
 #     source gaps, deadline misses, liveliness losses; and the DDS counters of every service
 #     (sample lost/rejected, input gaps). Anything lost fails.
-#   - OUT/rss.png: VmRSS over time.
+#   - OUT/rss.png: VmRSS over time; below it the allocated bytes and receive-buffer pages.
 #   - beside VmRSS, per process, from /proc/PID/smaps: the resident part of the [heap], of
 #     glibc's thread arenas, of the anonymous mappings of n x 1028 kB (Cyclone's 1 MiB receive
 #     buffers, Sizing/ReceiveBufferSize, while glibc serves them by mmap) and of all anonymous
@@ -127,7 +127,7 @@ cp "$work/monitor/report.json" "$out/report.json" ||
   { echo "error: the monitor wrote no report.json (log $work/monitor.log)" >&2; exit 1; }
 
 gnuplot <<EOF || echo "warning: gnuplot failed, no rss.png" >&2
-set terminal pngcairo size 1000,600
+set terminal pngcairo size 1000,900
 set output "$out/rss.png"
 set datafile separator ","
 set title "derivlab soak: resident memory (VmRSS), Chen 1 kHz, 8 variants, ${duration} s"
@@ -136,9 +136,19 @@ set ylabel "VmRSS [MB]"
 set key top left
 set grid
 set arrow from $warmup, graph 0 to $warmup, graph 1 nohead dashtype 2
-plot "$out/rss.csv" using 1:(\$2/1024) with lines lw 2 title "plant", \
-     "" using 1:(\$3/1024) with lines lw 2 title "estimator (8 variants)", \
-     "" using 1:(\$4/1024) with lines lw 2 title "monitor"
+set multiplot layout 2,1
+plot "$out/rss.csv" using 1:(\$2/1024) with lines lw 2 lc 1 title "plant", \
+     "" using 1:(\$3/1024) with lines lw 2 lc 2 title "estimator (8 variants)", \
+     "" using 1:(\$4/1024) with lines lw 2 lc 3 title "monitor"
+set title "glibc's allocated bytes (dashed) and the resident part of the 1 MiB receive-buffer maps (solid)"
+set ylabel "MB"
+plot "$out/rss.csv" using 1:(\$9/1024) with lines dt 2 lw 2 lc 1 title "plant allocated", \
+     "" using 1:(\$14/1024) with lines dt 2 lw 2 lc 2 title "estimator allocated", \
+     "" using 1:(\$19/1024) with lines dt 2 lw 2 lc 3 title "monitor allocated", \
+     "" using 1:(\$7/1024) with lines lw 1 lc 1 notitle, \
+     "" using 1:(\$12/1024) with lines lw 1 lc 2 notitle, \
+     "" using 1:(\$17/1024) with lines lw 1 lc 3 notitle
+unset multiplot
 EOF
 
 status=0
