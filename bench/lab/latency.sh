@@ -1,98 +1,174 @@
 #!/usr/bin/env bash
-# Latency benchmark (by hand, not a test): Cyclone's own ddsperf ping/pong on loopback, then the
-# bare three-process relay (derivlab_dds_relay), then derivlab's plant -> estimator -> monitor
-# path, in the same run on the same machine.
-#   bench/lab/latency.sh            (DURATION=20 seconds each, DERIVLAB_BIN=build/bin)
-# Prints ddsperf's one-way median (half its round trip) in its default mode (listener) as fast
-# as it goes -- the reference the hop is compared with -- and, for reading
-# the result, in waitset mode and at the lab's 1 kHz; then the relay's hop and derivlab's
-# estimator hop (measurement published -> estimate received by the monitor) p50/p99/max.
-# The hop is two DDS deliveries (plant -> estimator, estimator -> monitor) across three
-# processes at 1 kHz; the relay is that path with the lab's types and QoS and no service work,
-# so "derivlab / relay" is what derivlab adds and "relay / ddsperf" is what the path costs.
+# Latency benchmark (by hand, not a test), two parts, on loopback DDS (domains 204-207):
+#
+# 1. derivlab's estimator hop against the bare relay, PAIRS interleaved pairs (default 5). The
+#    hop is measurement published by the plant -> estimate received by the monitor: two DDS
+#    deliveries across three processes at 1 kHz. The relay (derivlab_dds_relay, built with the
+#    benchmarks) is that path with the lab's types and QoS and none of the services' work
+#    (source -> relay -> sink), so "derivlab / relay" is what derivlab adds. Each pair runs both
+#    for DURATION seconds (default 20), the relay first in odd pairs and derivlab first in even
+#    ones, so a drift of the machine's load does not favour one side. Printed: each pair's hop
+#    p50/p99 and their ratios, then the median ratio of the p50s and of the p99s (targets:
+#    p50 <= 1.1x, p99 <= 1.5x).
+# 2. The closed loop in real time on the pendulum lab (`derivlab scenario --realtime`, LOOP_RUNS
+#    runs, default 3): plant -> estimator -> controller -> plant, from the plant's publication of
+#    measurement k to its receipt of the controller's command for step k (one clock, the
+#    plant's; TimingStats "loop_latency"), p50/p99/max per run, beside the ROS 2 pendulum demo's
+#    published figures and what machine each figure is from.
+#
+#   bench/lab/latency.sh                        (DERIVLAB_BIN=build/bin)
+#   PAIRS=5 DURATION=20 LOOP_RUNS=3 bench/lab/latency.sh
+#   DDSPERF=1 bench/lab/latency.sh              (also Cyclone's ddsperf ping/pong, for reading)
+# The machine is whatever runs this: on a shared machine the figures move with its load (the
+# script prints the load average before and after each part).
 source "$(dirname "$0")/common.sh"
 duration=${DURATION:-20}
-size=${SIZE:-256}   # bytes per ping: about a derivlab Estimate sample
-
-# ddsperf_rt MODE [RATE]: one ping/pong run (pong and ping in MODE: waitset or listener; RATE
-# e.g. 1kHz, default as fast as it goes). Prints "p50 p99 count worst" of the round trip in us:
-# the overall median is the count-weighted median of ddsperf's per-second medians, p99 the median
-# of its per-second p99s, worst the largest per-second p99 (ddsperf prints no overall p99).
-ddsperf_rt() {
-  local mode=$1 rate=${2:-} log=$work/ping-$1-${2:-max}.log
-  ddsperf -i 57 -D $((duration + 3)) pong "$mode" >"$work/pong-$mode-${rate:-max}.log" 2>&1 &
-  local pong=$!
-  pids+=("$pong")
-  sleep 1
-  # shellcheck disable=SC2086  # $rate is one word or none
-  ddsperf -i 57 -D "$duration" ping $rate size "$size" "$mode" >"$log" 2>&1 || true
-  wait "$pong" 2>/dev/null || true
-  awk '/ 50% / {
-    for (i = 1; i <= NF; i++) { if ($i == "50%") m = $(i+1); if ($i == "99%") q = $(i+1); if ($i == "cnt") c = $(i+1) }
-    sub("us", "", m); sub("us", "", q); n++; med[n] = m + 0; p99[n] = q + 0; cnt[n] = c + 0; total += c }  # + 0: numbers, not strings, in the sorts
-  END {
-    if (n == 0) { print "nan nan 0"; exit }
-    for (i = 2; i <= n; i++) { for (j = i; j > 1 && med[j-1] > med[j]; j--) {
-      t = med[j]; med[j] = med[j-1]; med[j-1] = t; t = cnt[j]; cnt[j] = cnt[j-1]; cnt[j-1] = t } }
-    acc = 0; for (i = 1; i <= n; i++) { acc += cnt[i]; if (acc >= total / 2) { m50 = med[i]; break } }
-    for (i = 2; i <= n; i++) { for (j = i; j > 1 && p99[j-1] > p99[j]; j--) { t = p99[j]; p99[j] = p99[j-1]; p99[j-1] = t } }
-    print m50, p99[int((n + 1) / 2)], total, p99[n] }' "$log"
-}
-half() { awk -v r="$1" 'BEGIN { printf "%.1f", r / 2 }'; }
+pairs=${PAIRS:-5}
+loop_runs=${LOOP_RUNS:-3}
+relay_domain=204
+lab_domain=205
+loop_domain=206
+ddsperf_domain=207
+py=/usr/bin/python3
 
 [[ -x $bin/derivlab_dds_relay ]] || { echo "error: $bin/derivlab_dds_relay not built" >&2; exit 2; }
+for exe in derivlab derivlab-controller derivlab-diagnosis; do
+  [[ -x $bin/$exe ]] || { echo "error: $bin/$exe not built (the closed loop needs it)" >&2; exit 2; }
+done
+fail() { echo "error: $1; logs in $work" >&2; trap - EXIT; cleanup; exit 1; }
+load() { cut -d' ' -f1-3 /proc/loadavg; }
 
-echo "== ddsperf ping/pong, loopback profile, ${size} B samples, ${duration} s per run"
-# ddsperf's default mode (listener: handled on the receive thread, like derivlab's real-time
-# estimator and monitor), as fast as it goes: the reference of the targets.
-read -r l50 l99 lcnt _ < <(ddsperf_rt listener)
-one_way=$(half "$l50")
-echo "ddsperf listener:    ${lcnt} round trips, round trip p50 ${l50} us, p99 ${l99} us -> one-way ${one_way} us (the reference)"
-read -r rt50 rt99 rtcnt _ < <(ddsperf_rt waitset)
-echo "ddsperf waitset:     ${rtcnt} round trips, round trip p50 ${rt50} us, p99 ${rt99} us -> one-way $(half "$rt50") us"
-# Both at the lab's rate: a ping every 1 ms, so the threads sleep between samples as in the
-# lab and every sample pays a wake-up.
-read -r w1k50 w1k99 _ w1kworst < <(ddsperf_rt waitset 1kHz)
-echo "ddsperf waitset 1kHz:  round trip p50 ${w1k50} us, p99 ${w1k99} us (worst second ${w1kworst} us) -> one-way $(half "$w1k50") us"
-read -r l1k50 l1k99 _ l1kworst < <(ddsperf_rt listener 1kHz)
-echo "ddsperf listener 1kHz: round trip p50 ${l1k50} us, p99 ${l1k99} us (worst second ${l1kworst} us) -> one-way $(half "$l1k50") us"
+# run_relay DIR: source (1 kHz) -> relay -> sink; prints "p50 p99 max count" of the hop in us.
+run_relay() {
+  local d=$1
+  mkdir -p "$d"
+  DERIVLAB_DOMAIN=$relay_domain "$bin/derivlab_dds_relay" sink --duration $((duration + 4)) >"$d/sink.log" 2>&1 &
+  local sink=$!
+  pids+=($sink)
+  DERIVLAB_DOMAIN=$relay_domain "$bin/derivlab_dds_relay" relay --duration $((duration + 4)) >"$d/relay.log" 2>&1 &
+  local relay=$!
+  pids+=($relay)
+  sleep 1
+  DERIVLAB_DOMAIN=$relay_domain "$bin/derivlab_dds_relay" source --duration "$duration" >"$d/source.log" 2>&1 ||
+    fail "relay source failed"
+  wait "$sink" || fail "relay sink failed"
+  wait "$relay" || true
+  awk '/^relay hop/ { for (i = 1; i <= NF; i++) {
+      if ($i == "p50" && !a) a = $(i+1); else if ($i == "p99" && !b) b = $(i+1); else if ($i == "max" && !c) c = $(i+1)
+      if ($i == "hop:") n = $(i+1) }
+    sub(",", "", a); sub(",", "", b); sub(";", "", c); print a, b, c, n; exit }' "$d/sink.log"
+}
 
-echo "== relay: source (1 kHz) -> relay -> sink, three processes, the lab's types and QoS, no service work, ${duration} s"
-export DERIVLAB_DOMAIN=56
-"$bin/derivlab_dds_relay" sink --duration $((duration + 4)) >"$work/sink.log" 2>&1 & sink=$!; pids+=($sink)
-"$bin/derivlab_dds_relay" relay --duration $((duration + 4)) >"$work/relay.log" 2>&1 & relay=$!; pids+=($relay)
-sleep 1
-"$bin/derivlab_dds_relay" source --duration "$duration" >"$work/source.log" 2>&1 || { echo "error: relay source failed; logs in $work" >&2; trap - EXIT; exit 1; }
-wait "$sink" || { echo "error: relay sink failed; logs in $work" >&2; trap - EXIT; exit 1; }
-wait "$relay" || true
-cat "$work/sink.log"
-read -r r50 r99 < <(awk '/^relay hop/ { for (i = 1; i <= NF; i++) { if ($i == "p50" && !a) a = $(i+1); else if ($i == "p99" && !b) b = $(i+1) } print a, b; exit }' "$work/sink.log")
+# run_derivlab DIR: plant (1 kHz, real time) -> estimator (M = 1, T = 50 ms) -> monitor; prints
+# "p50 p99 max count e50" in us (e50: measurement published -> estimate published).
+run_derivlab() {
+  local d=$1
+  mkdir -p "$d"
+  monitor_config >"$d/monitor.textproto"
+  plant_config "$duration" 0.01 >"$d/plant.textproto"
+  printf 'name: "est"\nts_s: 0.001\nsigma: 0.01\nsource: "chen"\nvariant { id: "m1" channel: "x1" deriv: 1 order: 1 window_s: 0.05 }\n' >"$d/est.textproto"
+  DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-monitor" --config "$d/monitor.textproto" --out "$d/out" >"$d/monitor.log" 2>&1 &
+  local mon=$!
+  pids+=($mon)
+  DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-estimator" --config "$d/est.textproto" >"$d/est.log" 2>&1 &
+  local est=$!
+  pids+=($est)
+  sleep 2
+  DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-plant" --config "$d/plant.textproto" >"$d/plant.log" 2>&1 || fail "plant failed"
+  sleep 1
+  kill -TERM "$mon"; wait "$mon" || true
+  kill -TERM "$est"; wait "$est" || true
+  local report=$d/out/report.json
+  [[ -f $report ]] || fail "no monitor report in $d"
+  awk -v a="$(json_num "$report" latency_p50_s)" -v b="$(json_num "$report" latency_p99_s)" \
+      -v c="$(json_num "$report" latency_max_s)" -v n="$(json_num "$report" latency_count)" \
+      -v e="$(json_num "$report" estimator_latency_p50_s)" \
+      'BEGIN { printf "%.1f %.1f %.1f %d %.1f\n", a * 1e6, b * 1e6, c * 1e6, n, e * 1e6 }'
+}
 
-echo "== derivlab plant (1 kHz, real time) -> estimator (M = 1, T = 50 ms) -> monitor, ${duration} s"
-monitor_config >"$work/monitor.textproto"
-plant_config "$duration" 0.01 >"$work/plant.textproto"
-printf 'name: "est"\nts_s: 0.001\nsigma: 0.01\nsource: "chen"\nvariant { id: "m1" channel: "x1" deriv: 1 order: 1 window_s: 0.05 }\n' >"$work/est.textproto"
-"$bin/derivlab-monitor" --config "$work/monitor.textproto" --out "$work/out" >"$work/monitor.log" 2>&1 & mon=$!; pids+=($mon)
-"$bin/derivlab-estimator" --config "$work/est.textproto" >"$work/est.log" 2>&1 & est=$!; pids+=($est)
-sleep 2
-"$bin/derivlab-plant" --config "$work/plant.textproto" >"$work/plant.log" 2>&1
-sleep 1
-kill -TERM "$mon"; wait "$mon" || true
-kill -TERM "$est"; wait "$est" || true
-report=$work/out/report.json
-[[ -f $report ]] || { echo "error: no report; logs in $work" >&2; trap - EXIT; exit 1; }
-count=$(json_num "$report" latency_count)
-p50=$(json_num "$report" latency_p50_s)
-p99=$(json_num "$report" latency_p99_s)
-pmax=$(json_num "$report" latency_max_s)
-e50=$(json_num "$report" estimator_latency_p50_s)
-e99=$(json_num "$report" estimator_latency_p99_s)
-awk -v n="$count" -v a="$p50" -v b="$p99" -v c="$pmax" -v o="$one_way" -v e="$e50" -v f="$e99" -v l="$l1k50" -v r="$r50" -v rq="$r99" 'BEGIN {
-  printf "derivlab: %d estimates, estimator hop p50 %.1f us, p99 %.1f us, max %.1f us\n", n, a * 1e6, b * 1e6, c * 1e6
-  printf "derivlab: of which measurement published -> estimate published p50 %.1f us, p99 %.1f us\n", e * 1e6, f * 1e6
-  printf "ratio to ddsperf one-way median: p50 %.2fx (target <= 1.5x), p99 %.2fx (target <= 3x)\n", a * 1e6 / o, b * 1e6 / o
-  printf "for reading it: relay (the same path, no service work) p50 %.2fx, p99 %.2fx of the one-way median;\n", r / o, rq / o
-  printf "  derivlab / relay: p50 %.2fx, p99 %.2fx; ddsperf listener round trip at 1 kHz (two deliveries, two processes) %.1f us\n", a * 1e6 / r, b * 1e6 / rq, l }'
-echo "(logs and report: $work)"
+if [[ ${DDSPERF:-0} == 1 ]]; then
+  # For reading only: Cyclone's own one delivery between two processes that never sleep.
+  echo "== ddsperf ping/pong (listener, 256 B, as fast as it goes), ${duration} s"
+  ddsperf -i $ddsperf_domain -D $((duration + 3)) pong >"$work/pong.log" 2>&1 &
+  pids+=($!)
+  sleep 1
+  ddsperf -i $ddsperf_domain -D "$duration" ping size 256 >"$work/ping.log" 2>&1 || true
+  awk '/ 50% / { for (i = 1; i <= NF; i++) if ($i == "50%") m = $(i+1); sub("us", "", m); v[++n] = m + 0 }
+    END { if (!n) { print "ddsperf: no figures"; exit }
+      for (i = 2; i <= n; i++) for (j = i; j > 1 && v[j-1] > v[j]; j--) { t = v[j]; v[j] = v[j-1]; v[j-1] = t }
+      printf "ddsperf round trip: median of per-second medians %.1f us (one-way %.1f us)\n", v[int((n+1)/2)], v[int((n+1)/2)] / 2 }' "$work/ping.log"
+fi
+
+echo "== hop (measurement published -> estimate received), ${pairs} interleaved pairs of ${duration} s, load $(load)"
+printf '%-5s %-9s %22s %28s %16s\n' pair first "relay p50/p99/max (us)" "derivlab p50/p99/max (us)" "ratio p50 / p99"
+: >"$work/pairs.txt"
+for ((i = 1; i <= pairs; i++)); do
+  if ((i % 2 == 1)); then
+    read -r r50 r99 rmax rn < <(run_relay "$work/pair$i/relay")
+    read -r d50 d99 dmax dn de < <(run_derivlab "$work/pair$i/derivlab")
+    first=relay
+  else
+    read -r d50 d99 dmax dn de < <(run_derivlab "$work/pair$i/derivlab")
+    read -r r50 r99 rmax rn < <(run_relay "$work/pair$i/relay")
+    first=derivlab
+  fi
+  echo "$r50 $r99 $d50 $d99 $de $rn $dn" >>"$work/pairs.txt"
+  awk -v i="$i" -v f="$first" -v a="$r50" -v b="$r99" -v c="$rmax" -v d="$d50" -v e="$d99" -v g="$dmax" 'BEGIN {
+    printf "%-5d %-9s %22s %28s %16s\n", i, f, sprintf("%.1f / %.1f / %.0f", a, b, c), sprintf("%.1f / %.1f / %.0f", d, e, g),
+      sprintf("%.2fx / %.2fx", d / a, e / b) }'
+done
+awk 'function median(a, n,   i, j, t) {
+       for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j-1] > a[j]; j--) { t = a[j]; a[j] = a[j-1]; a[j-1] = t }
+       return n % 2 ? a[(n+1)/2] : (a[n/2] + a[n/2+1]) / 2 }
+  { n++; p50[n] = $3 / $1; p99[n] = $4 / $2; r50[n] = $1; d50[n] = $3; r99[n] = $2; d99[n] = $4; e50[n] = $5 }
+  END {
+    m50 = median(p50, n); m99 = median(p99, n)
+    printf "median over %d pairs: relay p50 %.1f us, p99 %.1f us; derivlab p50 %.1f us, p99 %.1f us (published -> estimate published p50 %.1f us)\n",
+      n, median(r50, n), median(r99, n), median(d50, n), median(d99, n), median(e50, n)
+    printf "median ratio derivlab / relay: p50 %.2fx (target <= 1.1x: %s), p99 %.2fx (target <= 1.5x: %s)\n",
+      m50, m50 <= 1.1 ? "met" : "NOT met", m99, m99 <= 1.5 ? "met" : "NOT met" }' "$work/pairs.txt"
+echo "(load after the pairs: $(load))"
+
+echo "== closed loop in real time: pendulum lab, plant -> estimator -> controller -> plant, ${loop_runs} run(s), load $(load)"
+for ((i = 1; i <= loop_runs; i++)); do
+  d=$work/loop$i
+  mkdir -p "$d"
+  rc=0
+  DERIVLAB_DOMAIN=$loop_domain "$bin/derivlab" scenario --realtime --fault actuator:0.8 --json --no-plot \
+    --domain $loop_domain --out "$d" >"$d/scenario.json" 2>"$d/scenario.log" || rc=$?
+  $py - "$d/scenario.json" "$i" "$rc" <<'EOF' || fail "closed-loop run $i gave no timing figures"
+import json, sys
+path, run, rc = sys.argv[1], sys.argv[2], int(sys.argv[3])
+j = json.load(open(path))
+timing = j.get("timing", {})
+loop = timing.get("plant", {}).get("loop_latency")
+last = timing.get("plant", {}).get("command_delivery")
+age = timing.get("controller", {}).get("estimate_age")
+if not loop or not loop.get("count"):
+    sys.exit(1)
+fmt = lambda v: "n/a" if v is None else f"{v:.0f}"
+print(f"run {run}: loop latency p50 {fmt(loop['p50'])} us, p99 {fmt(loop['p99'])} us, max {fmt(loop['max'])} us "
+      f"over {loop['count']} commands; of which the command's own delivery p50 {fmt(last['p50'])} us; "
+      f"estimate age at the controller p50 {age['p50'] * 1e3:.0f} us; scenario exit {rc}")
+EOF
+done
+echo "(load after the loop: $(load))"
+cpu=$(awk -F': ' '/^model name/ { print $2; exit }' /proc/cpuinfo)
+kernel="$(uname -r), $(uname -v | grep -q PREEMPT_RT && echo "PREEMPT_RT" || echo "no real-time (PREEMPT_RT) kernel")"
+cat <<EOF
+== beside the ROS 2 pendulum demo (pendulum_control, rttest), figures as published:
+  this machine:  $(nproc) CPU(s), ${cpu}, Linux ${kernel}; loop latency above (p50/p99/max)
+  ROS 2 kilted tutorial party, pendulum_demo on Ubuntu Noble amd64, Cyclone DDS (tester's machine,
+    kernel not stated): mean 70.8 us, max 243 us
+    (https://github.com/ros2/kilted_tutorial_party/issues/226; Fast DDS, same setup: mean 72.1 us, max 226 us, #227)
+  ros2-realtime-demo/pendulum, rttest statistics in its pull request 73 (the demo "built in a RT
+    target", RT settings): mean 62.3 us, max 79.5 us (https://github.com/ros2-realtime-demo/pendulum/pull/73)
+  ROS 2 docs, "Understanding real-time programming" (docs.ros.org/en/humble/Tutorials/Demos/Real-Time-Programming.html;
+    machine not stated, the page blames a non-real-time scheduler for the max): mean 19.9 us, max 2752 us
+  Not the same quantity: rttest's "latency" is how late the demo's 1 kHz update loop woke after
+  its deadline, inside one process; derivlab's loop latency is three processes and three DDS
+  deliveries (plant -> estimator -> controller -> plant) plus the estimator's and controller's work.
+(logs and reports: $work)
+EOF
 trap - EXIT
 cleanup

@@ -176,6 +176,10 @@ void PlantNode::Publish(std::uint64_t k, double t_s, bool with_measurement) {
   // through or a stop is requested, so nothing is dropped.
   if (with_measurement) {
     m.pub_time_ns = dds::WallTimeNs();
+    // Before the write: the command it leads to cannot arrive before its stamp is there.
+    PubStamp& stamp = meas_pub_[m.seq % kStartRing];
+    stamp.pub_ns.store(m.pub_time_ns, std::memory_order_relaxed);
+    stamp.seq.store(m.seq, std::memory_order_release);
     while (!measurements_.Write(m)) {
       svc_.health().write_timeouts++;
       if (svc_.stop_requested()) return;
@@ -260,6 +264,32 @@ void PlantNode::TakeCommands() {
     }
     if (cmd.stop) stop_commanded_ = true;
   });
+}
+
+void PlantNode::StampCommands() {
+  const long long rx_ns = dds::WallTimeNs();
+  std::lock_guard lock(loop_mu_);
+  // Read, not taken: the samples stay for TakeCommands at the next step start. Loaned samples,
+  // returned before leaving.
+  constexpr int kBatch = 16;
+  constexpr std::uint32_t kNotRead = DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE;
+  for (;;) {
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n = dds_read_mask(commands_->get(), samples, infos, kBatch, kBatch, kNotRead);
+    if (n <= 0) return;
+    for (int i = 0; i < n; ++i) {
+      const auto& c = *static_cast<const derivlab_msg_ControlCommand*>(samples[i]);
+      if (!infos[i].valid_data || msg::GetName(c.plant) != settings_.name) continue;
+      if (!settings_.controller.empty() && msg::GetName(c.source) != settings_.controller) continue;
+      const PubStamp& stamp = meas_pub_[c.step % kStartRing];
+      if (stamp.seq.load(std::memory_order_acquire) != c.step) continue;  // not this run's, or overwritten
+      loop_latency_.Add(static_cast<double>(rx_ns - stamp.pub_ns.load(std::memory_order_relaxed)) * 1e-9);
+      command_delivery_.Add(static_cast<double>(rx_ns - c.pub_time_ns) * 1e-9);
+    }
+    dds_return_loan(commands_->get(), samples, n);
+    if (n < kBatch) return;
+  }
 }
 
 std::chrono::steady_clock::time_point PlantNode::StepStart(std::uint64_t k) const {
@@ -421,6 +451,12 @@ int PlantNode::RunPaced(std::uint64_t last_k) {
     pacer = std::make_unique<FreeRunPacer>(stop);
   }
   std::string done = "the simulated duration ended";
+  // The listener goes on every way out (it uses this node's state); Finish removes it first.
+  std::optional<dds::Reader<derivlab_msg_ControlCommand>::ListenerScope> loop_scope;
+  if (commands_ && realtime) {
+    loop_scope.emplace(*commands_);
+    commands_->SetDataListener([this] { StampCommands(); });
+  }
   const std::optional<double> t0_s = model_->SampleTime(0, settings_.ts_s);
   for (std::uint64_t k = 0; k <= last_k; ++k) {
     const std::optional<double> sample_t_s = model_->SampleTime(k, settings_.ts_s);
@@ -491,6 +527,14 @@ int PlantNode::Finish(service::EndReason reason, const std::string& why) {
   }
   if (commands_ && settings_.pacing != config::LOCKSTEP) {
     timing_.Publish(monitor::FiguresOf("command_lateness", "ms", 1e-3, lateness_));
+    if (settings_.pacing == config::REALTIME) {
+      commands_->SetDataListener({});  // returns once a StampCommands in progress is done
+      std::lock_guard lock(loop_mu_);
+      timing_.Publish(monitor::FiguresOf("loop_latency", "us", 1e-6, loop_latency_));
+      timing_.Publish(monitor::FiguresOf("command_delivery", "us", 1e-6, command_delivery_));
+      svc_.log().info("closed loop (measurement published -> its command received): mean {:.1f} us over {} steps",
+                      loop_latency_.mean_s() * 1e6, loop_latency_.count());
+    }
     monitor::TimingFigures age = monitor::FiguresOf("command_age", "steps", settings_.ts_s, command_age_);
     age.steps = applied_;
     timing_.Publish(age);

@@ -29,13 +29,20 @@
 ///   lateness (ms after the start of the step that applies them) and of the age of the
 ///   command applied per step (steps), with the count of steps that applied their own
 ///   command, a plan entry, a held command or u = 0.
+///   REALTIME also measures the closed loop: a data listener on the command reader stamps each
+///   command's receipt (it reads, the step loop still takes), and "loop_latency" (us) is that
+///   receipt minus the publication of the measurement of the command's step (plant ->
+///   estimator -> controller -> plant, one clock), "command_delivery" (us) the receipt minus
+///   the command's pub_time_ns (its last hop alone).
 /// A MODE_STOP command ends the run (kCompleted, exit 0); a model failure (rail hit) ends it with
 /// kFailed (exit 1). Every end is published as EVENT_ENDED with its code (end_reason.h).
 
 #include <chrono>
 #include <cstdint>
+#include <atomic>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,6 +134,8 @@ class PlantNode {
   int Finish(service::EndReason reason, const std::string& why);
   /// The model's true value of channel `name` now; NaN when it has no such channel.
   double ChannelValue(const std::string& name) const;
+  /// REALTIME, on the receive thread: the loop latency of each command not looked at before.
+  void StampCommands();
 
   service::Service& svc_;
   PlantSettings settings_;
@@ -163,6 +172,16 @@ class PlantNode {
   monitor::LatencyStats lateness_;     // s: command taken - start of the step that applies it
   monitor::LatencyStats command_age_;  // s of simulated time: (step applied - command's step) * Ts
   monitor::AppliedSteps applied_;
+  // REALTIME: the measurements' publication times by seq (a ring of kStartRing, written by the
+  // step loop before the write, read by StampCommands), and the loop figures (under loop_mu_).
+  struct PubStamp {
+    std::atomic<std::uint64_t> seq{~std::uint64_t{0}};
+    std::atomic<long long> pub_ns{0};
+  };
+  std::unique_ptr<PubStamp[]> meas_pub_ = std::make_unique<PubStamp[]>(kStartRing);
+  std::mutex loop_mu_;
+  monitor::LatencyStats loop_latency_;      // s: measurement k published -> command for k received
+  monitor::LatencyStats command_delivery_;  // s: command published -> received
   bool holding_ = false;
   std::uint64_t held_steps_ = 0;
   bool stop_commanded_ = false;

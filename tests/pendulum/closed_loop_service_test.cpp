@@ -109,6 +109,21 @@ TEST(ClosedLoopServices, RealtimePlantAtTheLabPaceIsDiagnosedAndRunsToTheEnd) {
   // controller's last step (t = 7.1 s, step 9100) on a loaded machine: every step up to the end
   // was published without a gap, and perhaps a few more.
   EXPECT_GE(j["plant_steps"].get<std::uint64_t>(), 9101u);
+  // The plant measured the closed loop (measurement k published -> the command for step k
+  // received) for the commands it got, and the command's own delivery, which is the loop's
+  // last hop: per command the loop is at least that hop, so every percentile is too.
+  ASSERT_TRUE(j.contains("timing")) << j.dump();
+  const json& loop = j["timing"]["plant"]["loop_latency"];
+  const json& last = j["timing"]["plant"]["command_delivery"];
+  ASSERT_TRUE(loop.is_object() && last.is_object()) << j["timing"].dump();
+  EXPECT_EQ(loop["unit"], "us");
+  EXPECT_GT(loop["count"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(loop["count"].get<std::uint64_t>(), j["plant_steps"].get<std::uint64_t>());
+  EXPECT_EQ(loop["count"], last["count"]);
+  EXPECT_LE(loop["p50"].get<double>(), loop["p99"].get<double>());
+  EXPECT_LE(loop["p99"].get<double>(), loop["max"].get<double>());
+  EXPECT_GE(loop["p50"].get<double>(), last["p50"].get<double>());
+  EXPECT_GE(loop["max"].get<double>(), last["max"].get<double>());
 }
 
 TEST(ClosedLoopServices, KilledPrimaryEstimatorProcessSwitchesToTheBackupProcess) {
