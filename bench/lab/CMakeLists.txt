@@ -1,7 +1,7 @@
 # The floor of the lab's estimator hop: the lab's types and QoS, three processes, no service
 # work (run by latency.sh; a benchmark tool, never a test).
 add_executable(derivlab_dds_relay relay.cpp)
-target_link_libraries(derivlab_dds_relay PRIVATE derivlab::dds derivlab::msg CLI11::CLI11)
+target_link_libraries(derivlab_dds_relay PRIVATE derivlab::dds derivlab::msg derivlab::process CLI11::CLI11)
 # A large recording for the replay benchmark (replay.sh).
 if(TARGET derivlab_mcap)
   add_executable(derivlab_replay_bench_file replay_file.cpp)

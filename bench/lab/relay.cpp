@@ -6,8 +6,10 @@
 //           estimator, without the estimator);
 //   sink:   stamps each Estimate's receipt in a data listener (like the monitor) and prints the
 //           hop (measurement published -> estimate received) p50/p99/max at the end.
-// bench/lab/latency.sh runs it between ddsperf and derivlab, so derivlab's hop can be read
-// against the same two deliveries with nothing else in them.
+// bench/lab/latency.sh runs it beside derivlab, so derivlab's hop can be read against the same
+// two deliveries with nothing else in them; and the relay role alone in derivlab-estimator's
+// place (derivlab-plant -> relay -> derivlab-monitor), which tells the estimator's own cost
+// apart from the rest of the lab's (the plant's ground truth, the monitor).
 #include <time.h>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +19,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -26,6 +29,7 @@
 #include "derivlab/dds/qos.h"
 #include "derivlab/dds/topic.h"
 #include "derivlab/msg/topics.h"
+#include "derivlab/process/environment.h"
 
 namespace {
 using namespace derivlab;
@@ -77,24 +81,41 @@ int RunSource(const dds::Participant& p, double ts_s, double duration_s, unsigne
   return 0;
 }
 
-int RunRelay(const dds::Participant& p, double ts_s, double duration_s) {
+// `batch`: the estimator's writer configuration (kBurstWriterConfig, batched writes, one flush
+// per measurement), to tell its cost apart from the estimator's own work.
+int RunRelay(const dds::Participant& p, double ts_s, double duration_s, bool batch) {
   dds::Reader<derivlab_msg_Measurement> r(p, dds::SensorStreamQos(ts_s, dds::Delivery::kLossless));
   dds::Writer<derivlab_msg_Estimate> w(p, dds::EstimateQos(ts_s, dds::Delivery::kLatest));
+  w.SetBatching(batch);
   derivlab_msg_Estimate e{};
   msg::SetName(e.variant_id, "relay");
   msg::SetName(e.channel, "x1");
+  // Valid for derivlab-monitor too (relay.sh's "relay in the lab": plant -> relay -> monitor).
+  msg::SetName(e.estimator, "relay");
+  e.deriv = e.order = 1;
+  e.family = derivlab_msg_FAMILY_LS;
+  e.status = derivlab_msg_ESTIMATE_READY;
+  e.window_s = 0.05;
   const dds::Reader<derivlab_msg_Measurement>::ListenerScope scope(r);  // gone before e, w, r
   r.SetDataListener([&] {
-    r.Take([&](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
-      if (!info.valid_data) return;
+    // Into a sample of our own, as derivlab-estimator takes them (returning a loan of 64
+    // samples costs more than the rest of this handler).
+    derivlab_msg_Measurement m;
+    void* buf[1] = {&m};
+    for (;;) {
+      dds_sample_info_t info;
+      if (dds_take(r.get(), buf, &info, 1, 1) <= 0) return;
+      if (!info.valid_data) continue;
       e.seq = m.seq + 1;
       e.source_seq = m.seq;
       e.sample_t_s = e.eval_t_s = m.t_s;
       e.source_pub_time_ns = m.pub_time_ns;
-      e.value = m.channels[0].value;
+      std::memcpy(e.source, m.source, sizeof e.source);
+      e.value = e.d[1] = m.channels[0].value;
       e.pub_time_ns = dds::WallTimeNs();
       w.Write(e);
-    });
+      w.Flush();  // a no-op unless batching
+    }
   });
   WaitFor(duration_s);
   return 0;
@@ -145,17 +166,21 @@ int main(int argc, char** argv) {
   std::string role;
   double ts_s = 0.001, duration_s = 10;
   unsigned readers = 1;
+  bool batch = false;
   app.add_option("role", role, "source, relay or sink")->required()->check(CLI::IsMember({"source", "relay", "sink"}));
   app.add_option("--ts", ts_s, "sampling period in seconds")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--duration", duration_s, "seconds to run (source: to write)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--readers", readers, "source: relays to wait for before writing")->capture_default_str();
+  app.add_flag("--batch", batch, "relay: the estimator's writer configuration (batched writes, a flush per sample)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   try {
-    const dds::Participant p;
+    const dds::Participant p = batch ? dds::Participant(static_cast<dds_domainid_t>(process::DomainFromEnv()),
+                                                        dds::kBurstWriterConfig)
+                                     : dds::Participant();
     if (role == "source") return RunSource(p, ts_s, duration_s, readers);
-    if (role == "relay") return RunRelay(p, ts_s, duration_s);
+    if (role == "relay") return RunRelay(p, ts_s, duration_s, batch);
     return RunSink(p, ts_s, duration_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "derivlab_dds_relay %s: %s\n", role.c_str(), e.what());

@@ -274,14 +274,23 @@ void EstimatorNode::Tick() {
 }
 
 void EstimatorNode::OnMeasurements() {
-  measurements_.Take([this](const derivlab_msg_Measurement& m, const dds::SampleInfo& info) {
-    if (!info.valid_data) {
-      if (info.instance_gone())
-        svc_.log().info("source {} is gone (no writer left)", msg::GetName(m.source));
-      return;
+  // Into a sample of our own, not Reader::Take's loan of 64: Cyclone clears the whole loan when
+  // it is returned, which for 64 measurements cost more than the rest of this handler
+  // (callgrind: 27 000 of 45 000 instructions per measurement). The lab's types are plain data,
+  // so the sample needs no freeing. The listener finds about one measurement per call.
+  derivlab_msg_Measurement m;
+  void* buf[1] = {&m};
+  for (;;) {
+    dds_sample_info_t info;
+    const dds_return_t n = dds_take(measurements_.get(), buf, &info, 1, 1);
+    if (n < 0) throw dds::DdsError(n, "dds_take");
+    if (n == 0) return;
+    if (info.valid_data) {
+      Handle(m);
+    } else if (info.instance_state != DDS_IST_ALIVE) {
+      svc_.log().info("source {} is gone (no writer left)", msg::GetName(m.source));
     }
-    Handle(m);
-  });
+  }
 }
 
 void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
