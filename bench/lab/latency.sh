@@ -10,6 +10,11 @@
 #    ones, so a drift of the machine's load does not favour one side. Printed: each pair's hop
 #    p50/p99 and their ratios, then the median ratio of the p50s and of the p99s (targets:
 #    p50 <= 1.1x, p99 <= 1.5x).
+#    LAB_RELAY=1 (default) adds a third run to each pair: the relay role in the estimator's
+#    place inside the lab (derivlab-plant -> relay -> derivlab-monitor). "derivlab / relay in
+#    the lab" is then what derivlab-estimator adds over the bare DDS path, "relay in the lab /
+#    relay" what the rest of the lab adds (the plant's ground-truth stream to the monitor and
+#    the monitor's work, on the same cores).
 # 2. The closed loop in real time on the pendulum lab (`derivlab scenario --realtime`, LOOP_RUNS
 #    runs, default 3): plant -> estimator -> controller -> plant, from the plant's publication of
 #    measurement k to its receipt of the controller's command for step k (one clock, the
@@ -70,7 +75,11 @@ run_derivlab() {
   DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-monitor" --config "$d/monitor.textproto" --out "$d/out" >"$d/monitor.log" 2>&1 &
   local mon=$!
   pids+=($mon)
-  DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-estimator" --config "$d/est.textproto" >"$d/est.log" 2>&1 &
+  if [[ ${RELAY_IN_LAB:-0} == 1 ]]; then
+    DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab_dds_relay" relay --duration $((duration + 6)) >"$d/est.log" 2>&1 &
+  else
+    DERIVLAB_DOMAIN=$lab_domain "$bin/derivlab-estimator" --config "$d/est.textproto" >"$d/est.log" 2>&1 &
+  fi
   local est=$!
   pids+=($est)
   sleep 2
@@ -86,6 +95,11 @@ run_derivlab() {
       'BEGIN { printf "%.1f %.1f %.1f %d %.1f\n", a * 1e6, b * 1e6, c * 1e6, n, e * 1e6 }'
 }
 
+# run_lab_relay DIR: run_derivlab with the relay role in derivlab-estimator's place.
+run_lab_relay() {
+  RELAY_IN_LAB=1 run_derivlab "$1"
+}
+
 if [[ ${DDSPERF:-0} == 1 ]]; then
   # For reading only: Cyclone's own one delivery between two processes that never sleep.
   echo "== ddsperf ping/pong (listener, 256 B, as fast as it goes), ${duration} s"
@@ -99,34 +113,45 @@ if [[ ${DDSPERF:-0} == 1 ]]; then
       printf "ddsperf round trip: median of per-second medians %.1f us (one-way %.1f us)\n", v[int((n+1)/2)], v[int((n+1)/2)] / 2 }' "$work/ping.log"
 fi
 
+lab_relay=${LAB_RELAY:-1}
 echo "== hop (measurement published -> estimate received), ${pairs} interleaved pairs of ${duration} s, load $(load)"
-printf '%-5s %-9s %22s %28s %16s\n' pair first "relay p50/p99/max (us)" "derivlab p50/p99/max (us)" "ratio p50 / p99"
+printf '%-5s %-9s %22s %28s %16s %26s\n' pair first "relay p50/p99/max (us)" "derivlab p50/p99/max (us)" "ratio p50 / p99" \
+  "$( ((lab_relay)) && echo "relay in the lab p50/p99")"
 : >"$work/pairs.txt"
 for ((i = 1; i <= pairs; i++)); do
+  l50=nan l99=nan
   if ((i % 2 == 1)); then
     read -r r50 r99 rmax rn < <(run_relay "$work/pair$i/relay")
+    ((lab_relay)) && read -r l50 l99 _ _ _ < <(run_lab_relay "$work/pair$i/lab-relay")
     read -r d50 d99 dmax dn de < <(run_derivlab "$work/pair$i/derivlab")
     first=relay
   else
     read -r d50 d99 dmax dn de < <(run_derivlab "$work/pair$i/derivlab")
+    ((lab_relay)) && read -r l50 l99 _ _ _ < <(run_lab_relay "$work/pair$i/lab-relay")
     read -r r50 r99 rmax rn < <(run_relay "$work/pair$i/relay")
     first=derivlab
   fi
-  echo "$r50 $r99 $d50 $d99 $de $rn $dn" >>"$work/pairs.txt"
-  awk -v i="$i" -v f="$first" -v a="$r50" -v b="$r99" -v c="$rmax" -v d="$d50" -v e="$d99" -v g="$dmax" 'BEGIN {
-    printf "%-5d %-9s %22s %28s %16s\n", i, f, sprintf("%.1f / %.1f / %.0f", a, b, c), sprintf("%.1f / %.1f / %.0f", d, e, g),
-      sprintf("%.2fx / %.2fx", d / a, e / b) }'
+  echo "$r50 $r99 $d50 $d99 $de $rn $dn $l50 $l99" >>"$work/pairs.txt"
+  awk -v i="$i" -v f="$first" -v a="$r50" -v b="$r99" -v c="$rmax" -v d="$d50" -v e="$d99" -v g="$dmax" \
+      -v l="$l50" -v m="$l99" 'BEGIN {
+    printf "%-5d %-9s %22s %28s %16s %26s\n", i, f, sprintf("%.1f / %.1f / %.0f", a, b, c), sprintf("%.1f / %.1f / %.0f", d, e, g),
+      sprintf("%.2fx / %.2fx", d / a, e / b), l == "nan" ? "" : sprintf("%.1f / %.1f", l, m) }'
 done
 awk 'function median(a, n,   i, j, t) {
        for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j-1] > a[j]; j--) { t = a[j]; a[j] = a[j-1]; a[j-1] = t }
        return n % 2 ? a[(n+1)/2] : (a[n/2] + a[n/2+1]) / 2 }
-  { n++; p50[n] = $3 / $1; p99[n] = $4 / $2; r50[n] = $1; d50[n] = $3; r99[n] = $2; d99[n] = $4; e50[n] = $5 }
+  { n++; p50[n] = $3 / $1; p99[n] = $4 / $2; r50[n] = $1; d50[n] = $3; r99[n] = $2; d99[n] = $4; e50[n] = $5
+    if ($8 != "nan") { q50[n] = $3 / $8; q99[n] = $4 / $9; s50[n] = $8 / $1; s99[n] = $9 / $2 } }
   END {
     m50 = median(p50, n); m99 = median(p99, n)
     printf "median over %d pairs: relay p50 %.1f us, p99 %.1f us; derivlab p50 %.1f us, p99 %.1f us (published -> estimate published p50 %.1f us)\n",
       n, median(r50, n), median(r99, n), median(d50, n), median(d99, n), median(e50, n)
     printf "median ratio derivlab / relay: p50 %.2fx (target <= 1.1x: %s), p99 %.2fx (target <= 1.5x: %s)\n",
-      m50, m50 <= 1.1 ? "met" : "NOT met", m99, m99 <= 1.5 ? "met" : "NOT met" }' "$work/pairs.txt"
+      m50, m50 <= 1.1 ? "met" : "NOT met", m99, m99 <= 1.5 ? "met" : "NOT met"
+    if (n in q50) {
+      printf "median ratio derivlab / relay in the lab (the estimator'"'"'s own share): p50 %.2fx, p99 %.2fx\n", median(q50, n), median(q99, n)
+      printf "median ratio relay in the lab / relay (the rest of the lab'"'"'s share): p50 %.2fx, p99 %.2fx\n", median(s50, n), median(s99, n)
+    } }' "$work/pairs.txt"
 echo "(load after the pairs: $(load))"
 
 echo "== closed loop in real time: pendulum lab, plant -> estimator -> controller -> plant, ${loop_runs} run(s), load $(load)"

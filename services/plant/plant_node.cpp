@@ -269,26 +269,20 @@ void PlantNode::TakeCommands() {
 void PlantNode::StampCommands() {
   const long long rx_ns = dds::WallTimeNs();
   std::lock_guard lock(loop_mu_);
-  // Read, not taken: the samples stay for TakeCommands at the next step start. Loaned samples,
-  // returned before leaving.
-  constexpr int kBatch = 16;
+  // Read, not taken: the samples stay for TakeCommands at the next step start. Into a sample of
+  // our own (the lab's types are plain data): a loan here would share the reader's one loan
+  // buffer with TakeCommands' batches.
+  void* buf[1] = {stamp_sample_.get()};
   constexpr std::uint32_t kNotRead = DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE;
-  for (;;) {
-    void* samples[kBatch] = {};
-    dds_sample_info_t infos[kBatch];
-    const dds_return_t n = dds_read_mask(commands_->get(), samples, infos, kBatch, kBatch, kNotRead);
-    if (n <= 0) return;
-    for (int i = 0; i < n; ++i) {
-      const auto& c = *static_cast<const derivlab_msg_ControlCommand*>(samples[i]);
-      if (!infos[i].valid_data || msg::GetName(c.plant) != settings_.name) continue;
-      if (!settings_.controller.empty() && msg::GetName(c.source) != settings_.controller) continue;
-      const PubStamp& stamp = meas_pub_[c.step % kStartRing];
-      if (stamp.seq.load(std::memory_order_acquire) != c.step) continue;  // not this run's, or overwritten
-      loop_latency_.Add(static_cast<double>(rx_ns - stamp.pub_ns.load(std::memory_order_relaxed)) * 1e-9);
-      command_delivery_.Add(static_cast<double>(rx_ns - c.pub_time_ns) * 1e-9);
-    }
-    dds_return_loan(commands_->get(), samples, n);
-    if (n < kBatch) return;
+  dds_sample_info_t info;
+  while (dds_read_mask(commands_->get(), buf, &info, 1, 1, kNotRead) > 0) {
+    const derivlab_msg_ControlCommand& c = *stamp_sample_;
+    if (!info.valid_data || msg::GetName(c.plant) != settings_.name) continue;
+    if (!settings_.controller.empty() && msg::GetName(c.source) != settings_.controller) continue;
+    const PubStamp& stamp = meas_pub_[c.step % kStartRing];
+    if (stamp.seq.load(std::memory_order_acquire) != c.step) continue;  // not this run's, or overwritten
+    loop_latency_.Add(static_cast<double>(rx_ns - stamp.pub_ns.load(std::memory_order_relaxed)) * 1e-9);
+    command_delivery_.Add(static_cast<double>(rx_ns - c.pub_time_ns) * 1e-9);
   }
 }
 

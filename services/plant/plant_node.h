@@ -180,6 +180,7 @@ class PlantNode {
   };
   std::unique_ptr<PubStamp[]> meas_pub_ = std::make_unique<PubStamp[]>(kStartRing);
   std::mutex loop_mu_;
+  std::unique_ptr<derivlab_msg_ControlCommand> stamp_sample_ = std::make_unique<derivlab_msg_ControlCommand>();
   monitor::LatencyStats loop_latency_;      // s: measurement k published -> command for k received
   monitor::LatencyStats command_delivery_;  // s: command published -> received
   bool holding_ = false;
