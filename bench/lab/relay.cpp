@@ -100,7 +100,7 @@ int RunRelay(const dds::Participant& p, double ts_s, double duration_s, bool bat
   r.SetDataListener([&] {
     // Into a sample of our own, as derivlab-estimator takes them (returning a loan of 64
     // samples costs more than the rest of this handler).
-    derivlab_msg_Measurement m;
+    derivlab_msg_Measurement m{};
     void* buf[1] = {&m};
     for (;;) {
       dds_sample_info_t info;

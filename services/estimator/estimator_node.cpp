@@ -278,7 +278,7 @@ void EstimatorNode::OnMeasurements() {
   // it is returned, which for 64 measurements cost more than the rest of this handler
   // (callgrind: 27 000 of 45 000 instructions per measurement). The lab's types are plain data,
   // so the sample needs no freeing. The listener finds about one measurement per call.
-  derivlab_msg_Measurement m;
+  derivlab_msg_Measurement m{};  // zeroed once: a bounded string leaves the bytes after its end as they were
   void* buf[1] = {&m};
   for (;;) {
     dds_sample_info_t info;
