@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/msg/estimate_batch.h"
 #include "derivlab/msg/family.h"
 
 namespace derivlab::estimator_service {
@@ -67,6 +68,14 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
   if (!(s.health_period_s > 0)) FieldError(file, "health_period_s", s.health_period_s, "is not positive");
   if (cfg.startup_timeout_s() != 0) s.startup_timeout_s = cfg.startup_timeout_s();
   if (!(s.startup_timeout_s > 0)) FieldError(file, "startup_timeout_s", s.startup_timeout_s, "is not positive");
+  switch (cfg.publish()) {
+    case config::EstimatorConfig::PER_VARIANT: s.publish = PublishMode::kPerVariant; break;
+    case config::EstimatorConfig::BATCH: s.publish = PublishMode::kBatch; break;
+    case config::EstimatorConfig::BOTH: s.publish = PublishMode::kBoth; break;
+    default:
+      FieldError(file, "publish", Verbatim{std::to_string(static_cast<int>(cfg.publish()))},
+                 "is not PER_VARIANT, BATCH or BOTH");
+  }
 
   // Check every variant as the bank will, so a bad one is reported with its field.
   estimator::VariantBank check(s.ts_s, s.sigma, s.history_s);
@@ -249,8 +258,17 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
   // writer may block in flow control, and a blocked write must not hold unsent samples back:
   // it sends each sample at once.
   estimates_.SetBatching(!settings.lossless);
+  if (settings.publish != PublishMode::kPerVariant) {
+    batches_.emplace(svc.participant(),
+                     dds::EstimateBatchQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
+                                                                            : dds::Delivery::kLatest),
+                     dds::TopicTraits<derivlab_msg_EstimateBatch>::kName,
+                     svc.LogEvents("estimate batch writer"));
+    batches_->SetBatching(!settings.lossless);
+  }
   svc_.WatchReader(measurements_.counters(), true);
-  svc_.WatchWriter(estimates_.counters(), true);
+  svc_.WatchWriter(estimates_.counters(), settings.publish != PublishMode::kBatch);
+  if (batches_) svc_.WatchWriter(batches_->counters(), true);
 }
 
 int EstimatorNode::Run(double duration_s) {
@@ -263,8 +281,11 @@ int EstimatorNode::Run(double duration_s) {
   };
   ws.Attach(control_.condition(), locked(&EstimatorNode::OnControl));
   // Health is published by the service's tick; the start-up timeout is checked there too.
-  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{} ({})",
+  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, publishing {}, waiting for measurements{} ({})",
                   bank_.size(), settings_.ts_s, settings_.sigma,
+                  settings_.publish == PublishMode::kPerVariant ? "per variant on derivlab/estimate"
+                  : settings_.publish == PublishMode::kBatch    ? "batches on derivlab/estimate_batch"
+                                                                : "per variant and batches",
                   settings_.source.empty() ? "" : " from " + settings_.source,
                   on_receive_thread_ ? "real time: handled on the DDS receive thread"
                                      : "lossless: handled on the waitset thread");
@@ -281,6 +302,7 @@ int EstimatorNode::Run(double duration_s) {
   measurements_.SetDataListener({});  // returns once a handler in progress is done
   measurements_.RethrowListenerError();  // a failed handler stopped the loop: say why, exit 1
   estimates_.WaitForAcks(1.0);
+  if (batches_) batches_->WaitForAcks(1.0);
   svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
                   timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),
                   svc_.health().samples_out.load(), svc_.health().rejected_total());
@@ -364,11 +386,63 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
       h.rejected_other++;
     }
   }
-  for (const auto& o : outputs_) Publish(m, o);
-  estimates_.Flush();  // one measurement's estimates leave together (batched writes)
+  if (settings_.publish != PublishMode::kBatch) {
+    for (const auto& o : outputs_) {
+      if (WriteOrCount(estimates_, EstimateOf(m, o))) svc_.health().samples_out++;
+    }
+    estimates_.Flush();  // one measurement's estimates leave together (batched writes)
+  }
+  if (batches_) PublishBatches(m);
 }
 
-void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o) {
+void EstimatorNode::PublishBatches(const derivlab_msg_Measurement& m) {
+  for (auto& [channel, b] : batch_by_channel_) b.entries.clear();
+  for (const auto& o : outputs_) {
+    auto it = batch_by_channel_.find(o.spec->channel);
+    if (it == batch_by_channel_.end()) it = batch_by_channel_.emplace(o.spec->channel, BatchState{}).first;
+    it->second.entries.push_back(msg::EntryOf(EstimateOf(m, o)));
+  }
+  for (auto& [channel, b] : batch_by_channel_) {
+    if (b.entries.empty()) continue;
+    derivlab_msg_EstimateBatch batch{};
+    msg::SetName(batch.estimator, svc_.name());
+    msg::SetName(batch.channel, channel);
+    std::memcpy(batch.source, m.source, sizeof batch.source);
+    batch.seq = ++b.seq;
+    batch.source_seq = m.seq;
+    batch.sample_t_s = m.t_s;
+    batch.source_pub_time_ns = m.pub_time_ns;
+    batch.entries._buffer = b.entries.data();
+    batch.entries._length = static_cast<std::uint32_t>(b.entries.size());
+    batch.entries._maximum = batch.entries._length;
+    batch.entries._release = false;  // the vector owns the entries
+    batch.pub_time_ns = dds::WallTimeNs();
+    if (WriteOrCount(*batches_, batch) && settings_.publish == PublishMode::kBatch)
+      svc_.health().samples_out += b.entries.size();
+  }
+  batches_->Flush();
+}
+
+template <class W, class T>
+bool EstimatorNode::WriteOrCount(W& writer, const T& sample) {
+  while (!writer.Write(sample)) {
+    writer.Flush();  // nothing queued may wait behind a blocked write
+    const auto timeouts = ++svc_.health().write_timeouts;
+    if (on_receive_thread_) {
+      // Never retry on the receive thread (see the header): this sample is lost, counted in
+      // health, and the reader sees the gap in its sequence numbers.
+      if (timeouts == 1 || timeouts % 1000 == 0)
+        svc_.log().warn("{} writer blocked by a slow reader: {} sample(s) dropped so far",
+                        writer.topic_name(), timeouts);
+      return false;
+    }
+    if (svc_.stop_requested()) return false;
+  }
+  return true;
+}
+
+derivlab_msg_Estimate EstimatorNode::EstimateOf(const derivlab_msg_Measurement& m,
+                                                const estimator::VariantOutput& o) const {
   derivlab_msg_Estimate e{};
   msg::SetName(e.variant_id, o.spec->id);
   msg::SetName(e.channel, o.spec->channel);
@@ -401,20 +475,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
     e.value = e.d[o.spec->deriv];
   }
   e.pub_time_ns = dds::WallTimeNs();
-  while (!estimates_.Write(e)) {
-    estimates_.Flush();  // nothing queued may wait behind a blocked write
-    const auto timeouts = ++svc_.health().write_timeouts;
-    if (on_receive_thread_) {
-      // Never retry on the receive thread (see the header): this estimate is lost, counted in
-      // health, and the reader sees the gap in its sequence numbers.
-      if (timeouts == 1 || timeouts % 1000 == 0)
-        svc_.log().warn("estimate writer blocked by a slow reader: {} estimate(s) dropped so far",
-                        timeouts);
-      return;
-    }
-    if (svc_.stop_requested()) return;
-  }
-  svc_.health().samples_out++;
+  return e;
 }
 
 void EstimatorNode::OnControl() {
@@ -495,9 +556,23 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
         derivlab_msg_Estimate key{};
         msg::SetName(key.variant_id, id);
         msg::SetName(key.channel, spec->channel);
+        const std::string channel = spec->channel;
         bank_.Remove(id);
         estimates_.Dispose(key);
         estimates_.Flush();
+        if (batches_) {
+          // The channel's batch instance ends with its last variant (no deadline to miss).
+          bool left = false;
+          for (const auto& v : bank_.Ids()) left |= bank_.Find(v)->channel == channel;
+          if (!left && batch_by_channel_.count(channel) != 0) {
+            derivlab_msg_EstimateBatch bkey{};
+            msg::SetName(bkey.estimator, svc_.name());
+            msg::SetName(bkey.channel, channel);
+            batch_by_channel_.erase(channel);
+            batches_->Dispose(bkey);
+            batches_->Flush();
+          }
+        }
         svc_.log().info("control {}: removed variant {}", c.request_id, id);
         break;
       }

@@ -19,7 +19,9 @@
 /// with the measurement handler.
 
 #include <functional>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -29,6 +31,13 @@
 #include "derivlab/estimator/variant_bank.h"
 
 namespace derivlab::estimator_service {
+
+/// Which topics carry the estimates (EstimatorConfig.publish).
+enum class PublishMode {
+  kPerVariant,  ///< one "derivlab/estimate" sample per variant and input sample
+  kBatch,       ///< one "derivlab/estimate_batch" sample per channel and input sample
+  kBoth,        ///< both
+};
 
 /// The validated estimator configuration.
 struct EstimatorSettings {
@@ -44,6 +53,7 @@ struct EstimatorSettings {
   std::vector<estimator::VariantSpec> variants;
   /// The plant's channels from the config ("channel"; empty: learnt from measurements only).
   std::vector<std::string> channels;
+  PublishMode publish = PublishMode::kPerVariant;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value
@@ -65,7 +75,15 @@ class EstimatorNode {
   /// Throws ChannelRefused unless `channel` is one the config lists or a measurement carried.
   void RequireKnownChannel(const std::string& channel) const;
   void Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal);
-  void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
+  /// The Estimate of output `o` for input `m` (pub_time_ns stamped now).
+  derivlab_msg_Estimate EstimateOf(const derivlab_msg_Measurement& m,
+                                   const estimator::VariantOutput& o) const;
+  /// Writes `sample`; a write blocked by flow control is retried off the receive thread and
+  /// counted (write_timeouts) and dropped on it. True when written.
+  template <class W, class T>
+  bool WriteOrCount(W& writer, const T& sample);
+  /// One EstimateBatch per channel of `outputs_` (entries in the bank's order).
+  void PublishBatches(const derivlab_msg_Measurement& m);
   void Tick();
   /// "m1 on x1: j=1 kalman r=2 q=10000 r_var=0.0001" for the log.
   std::string Describe(const estimator::VariantSpec& s) const;
@@ -77,9 +95,15 @@ class EstimatorNode {
   dds::Reader<derivlab_msg_EstimatorControl> control_;
   dds::Writer<derivlab_msg_Estimate> estimates_;
   dds::Writer<derivlab_msg_EstimatorControlReply> replies_;
+  std::optional<dds::Writer<derivlab_msg_EstimateBatch>> batches_;  // publish BATCH or BOTH
   std::mutex mu_;                       // guards everything below and bank_
   const bool on_receive_thread_;        // measurements handled in the data-available listener
   std::vector<estimator::VariantOutput> outputs_;  // scratch, reused
+  struct BatchState {
+    std::vector<derivlab_msg_EstimateEntry> entries;  // scratch, reused
+    std::uint64_t seq = 0;                            // batches written on this channel
+  };
+  std::map<std::string, BatchState, std::less<>> batch_by_channel_;
   // The channels a request may name: the config's list plus every channel measured so far.
   std::set<std::string, std::less<>> known_channels_;
   bool got_data_ = false;

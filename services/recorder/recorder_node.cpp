@@ -131,6 +131,8 @@ RecorderNode::RecorderNode(service::Service& svc, const RecorderSettings& settin
   AddTopic<derivlab_msg_EstimatorControlReply>(keep_all(dds::ControlQos()),
                                                "derivlab::msg::EstimatorControlReply");
   AddTopic<derivlab_msg_TimingStats>(dds::EventQos(), "derivlab::msg::TimingStats");
+  AddTopic<derivlab_msg_EstimateBatch>(dds::EstimateBatchQos(0.0, dds::Delivery::kLossless),
+                                       "derivlab::msg::EstimateBatch");
 
   std::string config_text;
   google::protobuf::TextFormat::PrintToString(settings_.proto, &config_text);

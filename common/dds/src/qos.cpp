@@ -103,6 +103,10 @@ Qos EstimateQos(double ts_s, Delivery delivery) {
   return StreamQos(ts_s, delivery, kLatestEstimateDepth);
 }
 
+Qos EstimateBatchQos(double ts_s, Delivery delivery) {
+  return StreamQos(ts_s, delivery, kLatestEstimateDepth);
+}
+
 Qos CommandQos(double deadline_s) {
   Qos q;
   q.Reliable(1.0).KeepAll().ResourceLimits(kReaderMaxSamples).Volatile().Deadline(deadline_s)

@@ -100,7 +100,7 @@ const std::vector<Role>& Roles() {
       {"plant", "derivlab-plant: measurements and ground truth",
        With({"derivlab/measurement", "derivlab/ground_truth"})},
       {"estimator", "derivlab-estimator: estimates and replies to estimator control",
-       With({"derivlab/estimate", "derivlab/estimator_control_reply"})},
+       With({"derivlab/estimate", "derivlab/estimate_batch", "derivlab/estimator_control_reply"})},
       {"monitor", "derivlab-monitor: variant summaries", With({"derivlab/variant_summary"})},
       {"diagnosis", "derivlab-diagnosis: fault reports", With({"derivlab/fault_report"})},
       {"controller", "derivlab-controller: control commands", With({"derivlab/control_command"})},

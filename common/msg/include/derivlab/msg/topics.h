@@ -16,6 +16,7 @@
 /// | derivlab_msg_VariantSummary   | derivlab/variant_summary     | SummaryQos()                    |
 /// | derivlab_msg_EstimatorControlReply | derivlab/estimator_control_reply | ControlQos()         |
 /// | derivlab_msg_TimingStats      | derivlab/timing              | EventQos()                      |
+/// | derivlab_msg_EstimateBatch    | derivlab/estimate_batch      | EstimateBatchQos(Ts)            |
 
 #include <cstring>
 #include <string>
@@ -35,6 +36,7 @@ DERIVLAB_DDS_TOPIC(derivlab_msg_LabEvent, "derivlab/lab_event");
 DERIVLAB_DDS_TOPIC(derivlab_msg_VariantSummary, "derivlab/variant_summary");
 DERIVLAB_DDS_TOPIC(derivlab_msg_EstimatorControlReply, "derivlab/estimator_control_reply");
 DERIVLAB_DDS_TOPIC(derivlab_msg_TimingStats, "derivlab/timing");
+DERIVLAB_DDS_TOPIC(derivlab_msg_EstimateBatch, "derivlab/estimate_batch");
 
 namespace derivlab::msg {
 
