@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "derivlab/monitor/report.h"
+#include "derivlab/msg/estimate_batch.h"
 #include "derivlab/msg/family.h"
 #include "derivlab/service/event_writer.h"
 
@@ -89,6 +90,9 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
              dds::TopicTraits<derivlab_msg_GroundTruth>::kName, svc.LogEvents("ground-truth reader")),
       estimates_(svc.participant(), dds::EstimateQos(settings.ts_s, dds::Delivery::kLossless),
                  dds::TopicTraits<derivlab_msg_Estimate>::kName, svc.LogEvents("estimate reader")),
+      batches_(svc.participant(), dds::EstimateBatchQos(settings.ts_s, dds::Delivery::kLossless),
+               dds::TopicTraits<derivlab_msg_EstimateBatch>::kName,
+               svc.LogEvents("estimate batch reader")),
       health_(svc.participant(), dds::HealthQos(settings.health_period_s)),
       control_(svc.participant(), dds::ControlQos()),
       events_(svc.participant(), dds::EventQos()),
@@ -98,7 +102,32 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
       liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
   svc_.WatchReader(estimates_.counters(), true);
+  svc_.WatchReader(batches_.counters(), true);
   svc_.WatchReader(truth_.counters());
+}
+
+void MonitorNode::OnBatch(const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info,
+                          long long rx_ns) {
+  const std::string key = std::string(msg::GetName(b.estimator)) + "/" + std::string(msg::GetName(b.channel));
+  if (!info.valid_data) {
+    // Only the key fields are set: hand the notice on for each variant of the instance.
+    auto it = batch_variants_.find(key);
+    if (it == batch_variants_.end()) return;
+    for (const std::string& id : it->second) {
+      derivlab_msg_Estimate e{};
+      msg::SetName(e.variant_id, id);
+      std::memcpy(e.channel, b.channel, sizeof e.channel);
+      std::memcpy(e.estimator, b.estimator, sizeof e.estimator);
+      OnEstimate(e, info, rx_ns);
+    }
+    return;
+  }
+  std::vector<std::string>& ids = batch_variants_[key];
+  ids.clear();
+  msg::ForEachEstimate(b, [&](const derivlab_msg_Estimate& e) {
+    ids.emplace_back(msg::GetName(e.variant_id));
+    OnEstimate(e, info, rx_ns);
+  });
 }
 
 void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
@@ -339,6 +368,10 @@ nlohmann::json MonitorNode::Extra() const {
                                {"liveliness_lost", rc.liveliness_lost.load()},
                                {"samples_lost", rc.samples_lost.load()},
                                {"samples_rejected", rc.samples_rejected.load()}}},
+          {"estimate_batch_reader", {{"deadline_missed", batches_.counters().deadline_missed.load()},
+                                     {"liveliness_lost", batches_.counters().liveliness_lost.load()},
+                                     {"samples_lost", batches_.counters().samples_lost.load()},
+                                     {"samples_rejected", batches_.counters().samples_rejected.load()}}},
           {"services", services}};
   if (!Reference().empty()) out["reference"] = Reference();
   return out;
@@ -432,6 +465,7 @@ int MonitorNode::Run() {
   // that throws stops the loop, and its error is raised after the final report.
   const dds::Reader<derivlab_msg_GroundTruth>::ListenerScope truth_scope(truth_);
   const dds::Reader<derivlab_msg_Estimate>::ListenerScope estimates_scope(estimates_);
+  const dds::Reader<derivlab_msg_EstimateBatch>::ListenerScope batches_scope(batches_);
   const auto stop = [this] { svc_.RequestStop(); };
   truth_.SetDataListener([this] {
     std::lock_guard lock(mu_);
@@ -446,6 +480,13 @@ int MonitorNode::Run() {
     std::lock_guard lock(mu_);
     estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       OnEstimate(e, info, rx_ns);
+    });
+  }, stop);
+  batches_.SetDataListener([this] {
+    const long long rx_ns = dds::WallTimeNs();
+    std::lock_guard lock(mu_);
+    batches_.Take([this, rx_ns](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
+      OnBatch(b, info, rx_ns);
     });
   }, stop);
   ws.Attach(health_.condition(), [this] {
@@ -481,6 +522,7 @@ int MonitorNode::Run() {
   // arrived, then report.
   truth_.SetDataListener({});
   estimates_.SetDataListener({});
+  batches_.SetDataListener({});
   ws.WaitOnce(0.0);  // health and control (their handlers lock mu_ themselves)
   std::lock_guard lock(mu_);
   truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
@@ -488,6 +530,9 @@ int MonitorNode::Run() {
   });
   estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
     OnEstimate(e, info, dds::WallTimeNs());
+  });
+  batches_.Take([this](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
+    OnBatch(b, info, dds::WallTimeNs());
   });
   CountSilence(dds::WallTimeNs());
   const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
@@ -504,6 +549,7 @@ int MonitorNode::Run() {
   }
   truth_.RethrowListenerError();  // the report holds what came in before; the error says why
   estimates_.RethrowListenerError();
+  batches_.RethrowListenerError();
   return ok ? 0 : 1;
 }
 

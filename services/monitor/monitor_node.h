@@ -29,6 +29,13 @@
 /// reference (a recorded log without truth) says so there, and the table, report.json
 /// ("reference") and plots then name that reference instead of the truth. The config's
 /// `reference`, when set, wins.
+///
+/// Estimates arrive per variant ("derivlab/estimate") or batched per estimator and channel
+/// ("derivlab/estimate_batch"); both are read, and each batch entry is treated exactly as the
+/// per-variant Estimate it stands for (same trackers, deadlines per variant from the batch's
+/// source timestamp, liveliness per estimator), so the report is the same either way. An
+/// estimator publishing BOTH would be counted twice: its per-variant samples show as
+/// duplicates.
 
 #include <map>
 #include <mutex>
@@ -69,6 +76,10 @@ class MonitorNode {
   void MarkLost(const std::string& id, VariantLink& link, const std::string& why);
   void OnTruth(const derivlab_msg_GroundTruth& s);
   void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
+  /// Every entry of `b` through OnEstimate, with the batch's DDS metadata; an invalid sample
+  /// (the instance disposed or its writer gone) is dealt with for each variant last seen in
+  /// that estimator's batches of that channel.
+  void OnBatch(const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info, long long rx_ns);
   void OnHealth(const derivlab_msg_ServiceHealth& h);
   void OnControl(const derivlab_msg_EstimatorControl& c);
   void OnEvent(const derivlab_msg_LabEvent& e);
@@ -88,6 +99,8 @@ class MonitorNode {
   monitor::Monitor monitor_;
   dds::Reader<derivlab_msg_GroundTruth> truth_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
+  // Batches (EstimateBatch): each entry is handed to OnEstimate as the Estimate it stands for.
+  dds::Reader<derivlab_msg_EstimateBatch> batches_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
   dds::Reader<derivlab_msg_LabEvent> events_;  // the plant's EVENT_REFERENCE
@@ -95,6 +108,8 @@ class MonitorNode {
   std::uint64_t summary_seq_ = 0;  // reports published (derivlab_msg_VariantSummary.seq)
   std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
   std::map<std::string, VariantLink> links_;
+  // The variants of each batch instance (estimator + "/" + channel), for instance-state notices.
+  std::map<std::string, std::vector<std::string>> batch_variants_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
   std::map<std::string, EstimatorLink> estimators_;
   long long last_truth_rx_ns_ = 0;
