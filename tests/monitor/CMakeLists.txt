@@ -16,3 +16,13 @@ derivlab_gtest(derivlab_monitor_lab_test
   TIMEOUT 240
   SERIAL)
 add_dependencies(derivlab_monitor_lab_test derivlab-monitor derivlab-plant derivlab-estimator derivlab)
+
+# A BATCH-publishing estimator with 256 variants, a plant as fast as possible and the monitor
+# (DDS domain 190): every variant complete and in order at the monitor.
+derivlab_gtest(derivlab_monitor_batch_lab_test
+  SOURCES batch_lab_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS monitor lab multiprocess
+  TIMEOUT 300
+  SERIAL)
+add_dependencies(derivlab_monitor_batch_lab_test derivlab-monitor derivlab-plant derivlab-estimator)
