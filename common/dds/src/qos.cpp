@@ -104,11 +104,7 @@ Qos EstimateQos(double ts_s, Delivery delivery) {
 }
 
 Qos EstimateBatchQos(double ts_s, Delivery delivery) {
-  // 256 batches (256 ms at 1 kHz) for a reader that lags: an entry takes about 250 bytes, so
-  // the worst case is 64 kB per variant, what kLatestEstimateDepth per-variant samples of
-  // about 2 kB take: the same memory, an 8 times longer stall survived.
-  constexpr int kLatestBatchDepth = 256;
-  return StreamQos(ts_s, delivery, kLatestBatchDepth);
+  return StreamQos(ts_s, delivery, kLatestEstimateDepth);
 }
 
 Qos CommandQos(double deadline_s) {

@@ -9,7 +9,7 @@
 /// |-----------------------------|-------------|-----------------|------------------|-------------------|------------------|
 /// | SensorStreamQos(Ts, d)      | reliable    | volatile        | last 1000 / all  | StreamDeadline(Ts)| 1 s automatic    |
 /// | EstimateQos(Ts, d)          | reliable    | volatile        | last 32 / all    | StreamDeadline(Ts)| 1 s automatic    |
-/// | EstimateBatchQos(Ts, d)     | reliable    | volatile        | last 256 / all   | StreamDeadline(Ts)| 1 s automatic    |
+/// | EstimateBatchQos(Ts, d)     | reliable    | volatile        | last 32 / all    | StreamDeadline(Ts)| 1 s automatic    |
 /// | CommandQos(deadline)        | reliable    | volatile        | keep all         | `deadline`        | 1 s automatic    |
 /// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 /// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
@@ -98,8 +98,8 @@ Qos EstimateQos(double ts_s, Delivery delivery = Delivery::kLatest);
 /// Batched estimates (one sample per estimator, channel and input sample; one instance per
 /// estimator and channel) of variants fed by a stream sampled every `ts_s` seconds: the shape
 /// and deadline of EstimateQos, so that each estimator's batch instance is late exactly when
-/// its variants' per-variant instances would be. A kLatest writer keeps 256 batches per
-/// instance (256 ms at 1 kHz; the worst-case memory per variant of per-variant depth 32).
+/// its variants' per-variant instances would be. A kLatest writer keeps
+/// kLatestEstimateDepth batches per instance (32 ms at 1 kHz, as for a variant).
 Qos EstimateBatchQos(double ts_s, Delivery delivery = Delivery::kLatest);
 /// Control commands: reliable, keep-all, with the given deadline (s) between commands, and
 /// automatic liveliness with a kCommandLeaseS lease, so that a lockstep plant notices a killed
