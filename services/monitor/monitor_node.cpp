@@ -378,7 +378,7 @@ nlohmann::json MonitorNode::Extra() const {
 }
 
 std::string MonitorNode::Table(const std::vector<monitor::VariantSummary>& summaries) const {
-  const std::string table = monitor::FormatTable(summaries);
+  const std::string table = monitor::FormatTable(summaries, monitor::kTableMaxRows);
   return Reference().empty() ? table : "reference: " + Reference() + ", not the truth\n" + table;
 }
 

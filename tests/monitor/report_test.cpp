@@ -148,3 +148,67 @@ TEST(Report, WritesReportCsvAndPlots) {
 
 }  // namespace
 }  // namespace derivlab::monitor
+
+namespace derivlab::monitor {
+namespace {
+
+std::vector<VariantSummary> ManyVariants(int n) {
+  std::vector<VariantSummary> v(n);
+  for (int i = 0; i < n; ++i) {
+    v[i].id = "v" + std::to_string(i);
+    v[i].channel = "x1";
+    v[i].design.deriv = 1;
+    v[i].design.order = 1;
+    v[i].design.window_s = 0.05;
+    v[i].received = 100 + i;
+    // RMSE grows with i except every 7th, whose RMSE is unknown.
+    v[i].rmse = i % 7 == 3 ? std::numeric_limits<double>::quiet_NaN() : 0.01 * i;
+  }
+  return v;
+}
+
+TEST(MonitorReport, ALongTableShowsTheLargestRmsesAndSaysHowManyMore) {
+  const auto v = ManyVariants(100);
+  const std::string t = FormatTable(v, 5);
+  // The five largest RMSEs, largest first: v99 .. v95 (v94's is unknown: it sorts last).
+  std::vector<std::size_t> at;
+  for (const char* id : {"v99 ", "v98 ", "v97 ", "v96 ", "v95 "}) {
+    at.push_back(t.find(std::string("\n") + id));
+    EXPECT_NE(at.back(), std::string::npos) << id << "\n" << t;
+  }
+  for (std::size_t i = 1; i < at.size(); ++i) EXPECT_LT(at[i - 1], at[i]) << t;
+  EXPECT_EQ(t.find("\nv94 "), std::string::npos) << t;
+  EXPECT_NE(t.find("... and 95 more variant(s)"), std::string::npos) << t;
+  // Short tables are whole, in their own order, without the note.
+  const std::string whole = FormatTable(ManyVariants(5), 5);
+  EXPECT_EQ(whole.find("more variant"), std::string::npos);
+  EXPECT_LT(whole.find("\nv0 "), whole.find("\nv4 "));
+  EXPECT_EQ(FormatTable(v), FormatTable(v, 0));
+  EXPECT_NE(FormatTable(v).find("\nv3 "), std::string::npos);  // no limit: every row
+}
+
+TEST(MonitorReport, VariantsCsvHasEveryVariant) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("derivlab-variants-csv-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  Monitor m{MonitorConfig{}};
+  const auto v = ManyVariants(60);
+  const OutputFiles f = WriteOutputs(dir, m, v, {}, false, 1.0);
+  std::ifstream in(f.variants_csv);
+  ASSERT_TRUE(in) << f.variants_csv;
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("id,channel,deriv,order,window_s,family,received,matched,rmse,", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const std::string id = "v" + std::to_string(rows);
+    EXPECT_EQ(line.rfind(id + ",x1,1,1,0.05,ls," + std::to_string(100 + rows) + ",0,", 0), 0u) << line;
+    if (rows % 7 == 3) EXPECT_NE(line.find(",0,,"), std::string::npos) << line;  // unknown RMSE empty
+    ++rows;
+  }
+  EXPECT_EQ(rows, 60);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace derivlab::monitor

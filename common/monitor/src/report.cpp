@@ -1,7 +1,9 @@
 #include "derivlab/monitor/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -48,7 +50,18 @@ nlohmann::json SegmentJson(const SegmentSummary& s) {
 
 // The columns up to "live" keep their places (scripts read received as the 6th word and
 // live as the 17th); family and params follow.
-std::string FormatTable(const std::vector<VariantSummary>& variants) {
+std::string FormatTable(const std::vector<VariantSummary>& all, std::size_t max_rows) {
+  // The rows shown: all of them, or the max_rows largest RMSEs (unknown ones last).
+  std::vector<VariantSummary> top;
+  const bool cut = max_rows > 0 && all.size() > max_rows;
+  if (cut) {
+    std::vector<std::size_t> idx(all.size());
+    std::iota(idx.begin(), idx.end(), std::size_t{0});
+    const auto key = [&](std::size_t i) { return std::isfinite(all[i].rmse) ? all[i].rmse : -1.0; };
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return key(a) > key(b); });
+    for (std::size_t i = 0; i < max_rows; ++i) top.push_back(all[idx[i]]);
+  }
+  const std::vector<VariantSummary>& variants = cut ? top : all;
   std::ostringstream o;
   char line[512];
   std::snprintf(line, sizeof line,
@@ -79,6 +92,10 @@ std::string FormatTable(const std::vector<VariantSummary>& variants) {
                   static_cast<unsigned long long>(v.sequence_gaps), ToString(v.liveliness),
                   estimator::ToString(v.design.family), v.params.c_str());
     o << line;
+  }
+  if (cut) {
+    o << "... and " << all.size() - max_rows << " more variant(s): the " << max_rows
+      << " largest RMSEs are shown; variants.csv and report.json hold all " << all.size() << "\n";
   }
   return o.str();
 }
@@ -139,6 +156,27 @@ OutputFiles WriteOutputs(const std::filesystem::path& dir, const Monitor& monito
   OutputFiles files;
   std::filesystem::create_directories(dir);
 
+  files.variants_csv = dir / "variants.csv";
+  {
+    const std::filesystem::path tmp = dir / "variants.csv.tmp";
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    const auto num = [](double v) { return std::isfinite(v) ? Fmt(v, "%.9g") : std::string(); };
+    f << "id,channel,deriv,order,window_s,family,received,matched,rmse,delay_measured_s,"
+         "delay_predicted_s,noise_std_measured,noise_std_predicted,deadline_misses,sequence_gaps,"
+         "liveliness\n";
+    for (const VariantSummary& v : summaries) {
+      f << v.id << ',' << v.channel << ',' << v.design.deriv << ',' << v.design.order << ','
+        << num(v.design.window_s) << ',' << estimator::ToString(v.design.family) << ','
+        << v.received << ',' << v.matched << ',' << num(v.rmse) << ',' << num(v.delay_measured_s)
+        << ',' << num(v.delay_predicted_s) << ',' << num(v.noise_std_measured) << ','
+        << num(v.noise_std_predicted) << ',' << v.deadline_misses << ',' << v.sequence_gaps << ','
+        << ToString(v.liveliness) << '\n';
+    }
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    std::filesystem::rename(tmp, files.variants_csv);
+  }
   files.report_json = dir / "report.json";
   {
     const std::filesystem::path tmp = dir / "report.json.tmp";
