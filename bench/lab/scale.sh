@@ -19,7 +19,7 @@
 source "$(dirname "$0")/common.sh"
 counts=${COUNTS:-"16 32 64 96 128"}
 duration=${DURATION:-60}
-export DERIVLAB_DOMAIN=55
+export DERIVLAB_DOMAIN=${DERIVLAB_DOMAIN:-55}
 batch=${BATCH:-0}
 out=${OUT:-out/scale}
 mkdir -p "$out"

@@ -129,28 +129,55 @@ MonitorNode::VariantMetrics& MonitorNode::MetricsOf(const std::string& id) {
   return variant_metrics_.emplace(id, v).first->second;
 }
 
+MonitorNode::BatchInstance& MonitorNode::BatchInstanceOf(const derivlab_msg_EstimateBatch& b) {
+  const std::string_view estimator = msg::GetName(b.estimator);
+  const std::string_view channel = msg::GetName(b.channel);
+  for (BatchInstance& i : batch_instances_)
+    if (i.estimator == estimator && i.channel == channel) return i;
+  BatchInstance& i = batch_instances_.emplace_back();
+  i.estimator = std::string(estimator);
+  i.channel = std::string(channel);
+  return i;
+}
+
 void MonitorNode::OnBatch(const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info,
                           long long rx_ns) {
-  const std::string key = std::string(msg::GetName(b.estimator)) + "/" + std::string(msg::GetName(b.channel));
+  BatchInstance& inst = BatchInstanceOf(b);
   if (!info.valid_data) {
     // Only the key fields are set: hand the notice on for each variant of the instance.
-    auto it = batch_variants_.find(key);
-    if (it == batch_variants_.end()) return;
-    for (const std::string& id : it->second) {
+    for (const BatchSlot& slot : inst.slots) {
       derivlab_msg_Estimate e{};
-      msg::SetName(e.variant_id, id);
+      msg::SetName(e.variant_id, slot.id);
       std::memcpy(e.channel, b.channel, sizeof e.channel);
       std::memcpy(e.estimator, b.estimator, sizeof e.estimator);
       OnEstimate(e, info, rx_ns);
     }
     return;
   }
-  std::vector<std::string>& ids = batch_variants_[key];
-  ids.clear();
-  msg::ForEachEstimate(b, [&](const derivlab_msg_Estimate& e) {
-    ids.emplace_back(msg::GetName(e.variant_id));
-    OnEstimate(e, info, rx_ns);
-  });
+  // Entry i is normally the same variant batch after batch: its link, tracker and metrics are
+  // looked up by name only when the variant at position i changes (or was not tracked yet).
+  if (inst.slots.size() > b.entries._length) inst.slots.resize(b.entries._length);
+  for (std::uint32_t i = 0; i < b.entries._length; ++i) {
+    const derivlab_msg_EstimateEntry& x = b.entries._buffer[i];
+    if (i == inst.slots.size()) inst.slots.emplace_back();
+    BatchSlot& slot = inst.slots[i];
+    const std::string_view id = msg::GetName(x.variant_id);
+    if (slot.id != id) slot = BatchSlot{std::string(id)};
+    const derivlab_msg_Estimate e = msg::EstimateOf(b, x);
+    if (slot.refs.tracker == nullptr) {
+      OnEstimate(e, info, rx_ns);  // by name: creates the tracker and link
+      if (monitor::VariantTracker* t = monitor_.Find(slot.id)) {
+        slot.refs.tracker = t;
+        slot.refs.truth = &monitor_.TruthFor(t->channel());
+        slot.refs.link = &links_[slot.id];
+        slot.refs.metrics = &MetricsOf(slot.id);
+      }
+      continue;
+    }
+    if (!svc_.Accept(msg::Validate(e), "estimate")) continue;
+    if (!settings_.source.empty() && msg::GetName(e.source) != settings_.source) continue;
+    Track(e, info, rx_ns, slot.id, slot.refs, false);
+  }
 }
 
 void MonitorNode::OnTruth(const derivlab_msg_GroundTruth& s) {
@@ -189,8 +216,20 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
   // Before any bookkeeping: a bad sample creates no variant and no link.
   if (!svc_.Accept(msg::Validate(e), "estimate")) return;
   if (!settings_.source.empty() && msg::GetName(e.source) != settings_.source) return;
-  VariantLink& link = links_[id];
-  const long long stamp_ns = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : rx_ns;
+  const bool is_new = monitor_.Find(id) == nullptr;
+  if (is_new) monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), EstimateSample(e, rx_ns));
+  monitor::VariantTracker* t = monitor_.Find(id);
+  TrackRefs refs{&links_[id], t, &monitor_.TruthFor(t->channel()), &MetricsOf(id)};
+  if (is_new) {
+    svc_.log().info("new variant {}: channel {}, deriv {}, order {}, window {} s, from {}", id,
+                    msg::GetName(e.channel), e.deriv, e.order, e.window_s,
+                    msg::GetName(e.estimator));
+    svc_.health().variants = static_cast<std::uint32_t>(monitor_.trackers().size());
+  }
+  Track(e, info, rx_ns, id, refs, is_new);
+}
+
+monitor::EstimateSample MonitorNode::EstimateSample(const derivlab_msg_Estimate& e, long long rx_ns) {
   monitor::EstimateSample s;
   s.seq = e.seq;
   s.source_seq = e.source_seq;
@@ -210,29 +249,30 @@ void MonitorNode::OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleIn
     if (e.pub_time_ns > 0)
       s.estimator_latency_s = static_cast<double>(e.pub_time_ns - e.source_pub_time_ns) * 1e-9;
   }
-  link.estimator = std::string(msg::GetName(e.estimator));
+  return s;
+}
+
+void MonitorNode::Track(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns,
+                        const std::string& id, const TrackRefs& refs, bool offered) {
+  VariantLink& link = *refs.link;
+  monitor::VariantTracker* t = refs.tracker;
+  const long long stamp_ns = info.source_timestamp_ns > 0 ? info.source_timestamp_ns : rx_ns;
+  const monitor::EstimateSample s = EstimateSample(e, rx_ns);
+  const std::string_view estimator = msg::GetName(e.estimator);
+  if (link.estimator != estimator) link.estimator = std::string(estimator);
   if (link.writer != 0 && info.publication_handle != link.writer) {
-    if (auto* known = monitor_.Find(id)) {
-      svc_.log().info("variant {}: new writer (estimator {}): its output counter restarts", id,
-                      link.estimator);
-      known->OnNewWriter();
-    }
+    svc_.log().info("variant {}: new writer (estimator {}): its output counter restarts", id,
+                    link.estimator);
+    t->OnNewWriter();
   }
   link.writer = info.publication_handle;
-  const bool is_new = monitor_.OnEstimate(id, std::string(msg::GetName(e.channel)), s);
-  VariantMetrics& vm = MetricsOf(id);
+  if (!offered) monitor::Monitor::OnEstimate(*t, *refs.truth, s);
+  VariantMetrics& vm = *refs.metrics;
   vm.received->Increment();
   if (std::isfinite(s.estimator_latency_s)) vm.estimator_hop->Observe(s.estimator_latency_s);
   if (std::isfinite(s.latency_s)) vm.end_to_end->Observe(s.latency_s);
   if (live_ && e.status != derivlab_msg_ESTIMATE_NOT_READY && e.status != derivlab_msg_ESTIMATE_REJECTED)
     live_->AddEstimate(id, std::string(msg::GetName(e.channel)), e.deriv, e.source_seq, e.sample_t_s, e.value);
-  monitor::VariantTracker* t = monitor_.Find(id);
-  if (is_new) {
-    svc_.log().info("new variant {}: channel {}, deriv {}, order {}, window {} s, from {}", id,
-                    msg::GetName(e.channel), e.deriv, e.order, e.window_s,
-                    msg::GetName(e.estimator));
-    svc_.health().variants = static_cast<std::uint32_t>(monitor_.trackers().size());
-  }
 
   if (!link.alive) {
     if (link.last_rx_ns != 0 && !link.removed) {
@@ -492,6 +532,32 @@ void MonitorNode::Tick() {
   svc_.MaybePublishHealth();
 }
 
+void MonitorNode::HandleInbox() {
+  std::lock_guard inbox(inbox_mu_);
+  for (const derivlab_msg_GroundTruth& t : inbox_truth_) OnTruth(t);
+  inbox_truth_.clear();
+  for (const StashedEstimate& x : inbox_estimates_) OnEstimate(x.estimate, x.info, x.rx_ns);
+  inbox_estimates_.clear();
+  for (std::size_t i = 0; i < inbox_batch_count_; ++i) {
+    const StashedBatch& x = inbox_batches_[i];
+    OnBatch(x.batch, x.info, x.rx_ns);
+  }
+  inbox_batch_count_ = 0;  // the entries' storage stays for the next ones
+}
+
+void MonitorNode::TakeStreams(long long rx_ns) {
+  HandleInbox();
+  truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
+    if (info.valid_data) OnTruth(s);
+  });
+  estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+    OnEstimate(e, info, rx_ns);
+  });
+  batches_.Take([this, rx_ns](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
+    OnBatch(b, info, rx_ns);
+  });
+}
+
 int MonitorNode::Run() {
   dds::WaitSet ws(svc_.participant());
   // Ground truth and estimates are taken on Cyclone's receive thread (data-available
@@ -504,24 +570,58 @@ int MonitorNode::Run() {
   const dds::Reader<derivlab_msg_Estimate>::ListenerScope estimates_scope(estimates_);
   const dds::Reader<derivlab_msg_EstimateBatch>::ListenerScope batches_scope(batches_);
   const auto stop = [this] { svc_.RequestStop(); };
+  // A listener that finds mu_ taken (the tick computing the summaries, which takes a while
+  // with many variants) copies the samples into the inbox and returns: waiting there would
+  // stall Cyclone's receive thread, and with it every sample behind, until the writers'
+  // histories overflow. Whoever holds mu_ next handles the inbox first (its storage is reused).
   truth_.SetDataListener([this] {
-    std::lock_guard lock(mu_);
+    std::unique_lock lock(mu_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      std::lock_guard inbox(inbox_mu_);
+      truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
+        if (info.valid_data) inbox_truth_.push_back(s);
+      });
+      return;
+    }
+    HandleInbox();
     truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
       if (info.valid_data) OnTruth(s);
     });
   }, stop);
   estimates_.SetDataListener([this] {
-    // Receipt is now, not when this thread gets the lock: the tick (summaries, reports) may
-    // hold it for a while, which delays the bookkeeping but is no latency of the estimates.
+    // Receipt is now, not when this thread gets the lock.
     const long long rx_ns = dds::WallTimeNs();
-    std::lock_guard lock(mu_);
+    std::unique_lock lock(mu_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      std::lock_guard inbox(inbox_mu_);
+      estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
+        inbox_estimates_.push_back({e, info, rx_ns});
+      });
+      return;
+    }
+    HandleInbox();
     estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       OnEstimate(e, info, rx_ns);
     });
   }, stop);
   batches_.SetDataListener([this] {
     const long long rx_ns = dds::WallTimeNs();
-    std::lock_guard lock(mu_);
+    std::unique_lock lock(mu_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      std::lock_guard inbox(inbox_mu_);
+      batches_.Take([this, rx_ns](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
+        if (inbox_batch_count_ == inbox_batches_.size()) inbox_batches_.emplace_back();
+        StashedBatch& x = inbox_batches_[inbox_batch_count_++];
+        x.batch = b;
+        x.entries.assign(b.entries._buffer, b.entries._buffer + b.entries._length);
+        x.batch.entries._buffer = x.entries.data();
+        x.batch.entries._release = false;
+        x.info = info;
+        x.rx_ns = rx_ns;
+      });
+      return;
+    }
+    HandleInbox();
     batches_.Take([this, rx_ns](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
       OnBatch(b, info, rx_ns);
     });
@@ -565,6 +665,7 @@ int MonitorNode::Run() {
   ws.Run(settings_.duration_s, tick_s, [this] {
     std::lock_guard lock(mu_);
     Tick();
+    TakeStreams(dds::WallTimeNs());  // what the listeners left while the tick ran
   });
   dashboard_.reset();  // its hooks take mu_
   // Stop the listeners (each returns once a handler in progress is done), drain what already
@@ -574,15 +675,7 @@ int MonitorNode::Run() {
   batches_.SetDataListener({});
   ws.WaitOnce(0.0);  // health and control (their handlers lock mu_ themselves)
   std::lock_guard lock(mu_);
-  truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
-    if (info.valid_data) OnTruth(s);
-  });
-  estimates_.Take([this](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
-    OnEstimate(e, info, dds::WallTimeNs());
-  });
-  batches_.Take([this](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
-    OnBatch(b, info, dds::WallTimeNs());
-  });
+  TakeStreams(dds::WallTimeNs());
   CountSilence(dds::WallTimeNs());
   const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
   PublishSummaries(summaries, true);

@@ -89,6 +89,52 @@ class MonitorNode {
   /// (the instance disposed or its writer gone) is dealt with for each variant last seen in
   /// that estimator's batches of that channel.
   void OnBatch(const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info, long long rx_ns);
+  struct VariantMetrics;
+  /// What one estimate of a known variant updates (all at stable addresses).
+  struct TrackRefs {
+    VariantLink* link = nullptr;
+    monitor::VariantTracker* tracker = nullptr;
+    const monitor::TruthStore* truth = nullptr;
+    VariantMetrics* metrics = nullptr;
+  };
+  static monitor::EstimateSample EstimateSample(const derivlab_msg_Estimate& e, long long rx_ns);
+  /// The bookkeeping of one valid estimate of variant `id`: writer, tracker (unless `offered`
+  /// already), metrics, liveliness and deadline misses.
+  void Track(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns,
+             const std::string& id, const TrackRefs& refs, bool offered);
+  /// One entry position of a batch instance: the variant found there last, and its refs.
+  struct BatchSlot {
+    std::string id;
+    TrackRefs refs;
+  };
+  /// A batch instance (estimator, channel) and the variants of its entries, by position.
+  struct BatchInstance {
+    std::string estimator;
+    std::string channel;
+    std::vector<BatchSlot> slots;
+  };
+  BatchInstance& BatchInstanceOf(const derivlab_msg_EstimateBatch& b);
+  /// Takes whatever the truth, estimate and batch readers hold (mu_ held).
+  void TakeStreams(long long rx_ns);
+  /// Handles what the listeners stashed while mu_ was taken (mu_ held).
+  void HandleInbox();
+  // The inbox (guarded by inbox_mu_, which is taken after mu_ or alone, never before it).
+  struct StashedEstimate {
+    derivlab_msg_Estimate estimate;
+    dds::SampleInfo info;
+    long long rx_ns;
+  };
+  struct StashedBatch {
+    derivlab_msg_EstimateBatch batch{};  // entries point into `entries`
+    std::vector<derivlab_msg_EstimateEntry> entries;
+    dds::SampleInfo info;
+    long long rx_ns = 0;
+  };
+  std::mutex inbox_mu_;
+  std::vector<derivlab_msg_GroundTruth> inbox_truth_;
+  std::vector<StashedEstimate> inbox_estimates_;
+  std::vector<StashedBatch> inbox_batches_;  // the first inbox_batch_count_ are waiting
+  std::size_t inbox_batch_count_ = 0;
   void OnHealth(const derivlab_msg_ServiceHealth& h);
   void OnControl(const derivlab_msg_EstimatorControl& c);
   void OnEvent(const derivlab_msg_LabEvent& e);
@@ -122,8 +168,8 @@ class MonitorNode {
   std::uint64_t summary_seq_ = 0;  // reports published (derivlab_msg_VariantSummary.seq)
   std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
   std::map<std::string, VariantLink> links_;
-  // The variants of each batch instance (estimator + "/" + channel), for instance-state notices.
-  std::map<std::string, std::vector<std::string>> batch_variants_;
+  // Every batch instance seen (few: one per estimator and channel), with its entries' variants.
+  std::vector<BatchInstance> batch_instances_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
   std::map<std::string, EstimatorLink> estimators_;
   long long last_truth_rx_ns_ = 0;

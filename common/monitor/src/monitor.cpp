@@ -57,6 +57,11 @@ bool Monitor::OnEstimate(const std::string& id, const std::string& channel,
   return is_new;
 }
 
+void Monitor::OnEstimate(VariantTracker& tracker, const TruthStore& truth, const EstimateSample& e) {
+  tracker.Offer(e);
+  tracker.Advance(truth);
+}
+
 VariantTracker* Monitor::Find(const std::string& id) {
   auto it = by_id_.find(id);
   return it == by_id_.end() ? nullptr : it->second;

@@ -154,9 +154,16 @@ void VariantTracker::Offer(const EstimateSample& e) {
   }
   have_source_ = true;
   last_source_ = e.source_seq;
+  if (pending_head_ == pending_.size()) {
+    pending_.clear();  // keeps the storage
+    pending_head_ = 0;
+  } else if (pending_head_ >= 64 && pending_head_ * 2 >= pending_.size()) {
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(pending_head_));
+    pending_head_ = 0;
+  }
   pending_.push_back(e);
-  while (pending_.size() > config_.max_pending) {
-    pending_.pop_front();
+  while (pending_.size() - pending_head_ > config_.max_pending) {
+    ++pending_head_;
     ++counters_.unmatched;
   }
 }
@@ -164,9 +171,9 @@ void VariantTracker::Offer(const EstimateSample& e) {
 void VariantTracker::Advance(const TruthStore& truth) {
   if (truth.empty() || truth.ts_s() <= 0.0) return;
   const std::uint64_t newest = truth.newest_seq();
-  while (!pending_.empty() && pending_.front().source_seq <= newest) {
-    Process(pending_.front(), truth);
-    pending_.pop_front();
+  while (pending_head_ < pending_.size() && pending_[pending_head_].source_seq <= newest) {
+    Process(pending_[pending_head_], truth);
+    ++pending_head_;
   }
 }
 

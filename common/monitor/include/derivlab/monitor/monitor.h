@@ -36,6 +36,13 @@ class Monitor {
   /// Returns true when the variant was seen for the first time.
   bool OnEstimate(const std::string& id, const std::string& channel, const EstimateSample& e);
 
+  /// The same for a tracker and truth store found before (Find, TruthFor): no lookup by name,
+  /// the per-estimate path of a reader that caches them.
+  static void OnEstimate(VariantTracker& tracker, const TruthStore& truth, const EstimateSample& e);
+  /// The truth store of `channel`, created empty when none arrived yet; it stays at this
+  /// address for the Monitor's life.
+  const TruthStore& TruthFor(const std::string& channel) { return StoreFor(channel); }
+
   /// The tracker of `id`, or nullptr.
   VariantTracker* Find(const std::string& id);
   const VariantTracker* Find(const std::string& id) const;

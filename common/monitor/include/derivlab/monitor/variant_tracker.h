@@ -239,7 +239,10 @@ class VariantTracker {
   std::string id_;
   std::string channel_;
   TrackerConfig config_;
-  std::deque<EstimateSample> pending_;
+  // Estimates waiting for their truth: pending_[pending_head_ ..] in arrival order. A vector
+  // reused in place (its storage stays once grown), so queueing allocates nothing per estimate.
+  std::vector<EstimateSample> pending_;
+  std::size_t pending_head_ = 0;
   std::vector<Segment> segments_;
   DesignKey last_design_;
   bool have_seq_ = false;
