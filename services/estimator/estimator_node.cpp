@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "derivlab/config/textproto.h"
+#include "derivlab/msg/estimate_batch.h"
 #include "derivlab/msg/family.h"
 
 namespace derivlab::estimator_service {
@@ -72,6 +73,14 @@ EstimatorSettings LoadEstimatorSettings(const std::string& file) {
   s.metrics = service::MetricsEndpointOf(file, cfg.metrics());
   if (cfg.startup_timeout_s() != 0) s.startup_timeout_s = cfg.startup_timeout_s();
   if (!(s.startup_timeout_s > 0)) FieldError(file, "startup_timeout_s", s.startup_timeout_s, "is not positive");
+  switch (cfg.publish()) {
+    case config::EstimatorConfig::PER_VARIANT: s.publish = PublishMode::kPerVariant; break;
+    case config::EstimatorConfig::BATCH: s.publish = PublishMode::kBatch; break;
+    case config::EstimatorConfig::BOTH: s.publish = PublishMode::kBoth; break;
+    default:
+      FieldError(file, "publish", Verbatim{std::to_string(static_cast<int>(cfg.publish()))},
+                 "is not PER_VARIANT, BATCH or BOTH");
+  }
 
   // Check every variant as the bank will, so a bad one is reported with its field.
   estimator::VariantBank check(s.ts_s, s.sigma, s.history_s);
@@ -207,26 +216,27 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
   // writer may block in flow control, and a blocked write must not hold unsent samples back:
   // it sends each sample at once.
   estimates_.SetBatching(!settings.lossless);
+  if (settings.publish != PublishMode::kPerVariant) {
+    batches_.emplace(svc.participant(),
+                     dds::EstimateBatchQos(settings.ts_s, settings.lossless ? dds::Delivery::kLossless
+                                                                            : dds::Delivery::kLatest),
+                     dds::TopicTraits<derivlab_msg_EstimateBatch>::kName,
+                     svc.LogEvents("estimate batch writer"));
+    batches_->SetBatching(!settings.lossless);
+  }
   svc_.WatchReader(measurements_.counters(), true, measurements_.topic_name());
-  svc_.WatchWriter(estimates_.counters(), true, estimates_.topic_name());
+  svc_.WatchWriter(estimates_.counters(), settings.publish != PublishMode::kBatch, estimates_.topic_name());
+  if (batches_) svc_.WatchWriter(batches_->counters(), true, batches_->topic_name());
   cost_ = &svc_.metrics().Histogram(
       "derivlab_estimator_cost_seconds",
       "compute time of one measurement: every hosted variant updated (wall clock)", {});
 }
 
-prometheus::Counter& EstimatorNode::PublishedCounter(const std::string& variant_id) {
-  auto it = published_.find(variant_id);
-  if (it == published_.end())
-    it = published_.emplace(variant_id, &svc_.metrics().Counter(
-                                            "derivlab_estimates_published_total",
-                                            "estimates published, by variant (rejected ones too)",
-                                            {{"variant", variant_id}})).first;
-  return *it->second;
-}
-
 int EstimatorNode::Run(double duration_s) {
   // A recorded lab's recording holds every estimate: measurements wait in the reader meanwhile.
-  svc_.AwaitRecorder(estimates_, "estimate writer", kAwaitRecorderS);
+  if (settings_.publish != PublishMode::kBatch)
+    svc_.AwaitRecorder(estimates_, "estimate writer", kAwaitRecorderS);
+  if (batches_) svc_.AwaitRecorder(*batches_, "estimate batch writer", kAwaitRecorderS);
   dds::WaitSet ws(svc_.participant());
   const auto locked = [this](void (EstimatorNode::*fn)()) {
     return [this, fn] {
@@ -236,8 +246,11 @@ int EstimatorNode::Run(double duration_s) {
   };
   ws.Attach(control_.condition(), locked(&EstimatorNode::OnControl));
   // Health is published by the service's tick; the start-up timeout is checked there too.
-  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, waiting for measurements{}{} ({})",
+  svc_.log().info("{} variant(s), Ts = {} s, sigma = {}, publishing {}, waiting for measurements{}{} ({})",
                   bank_.size(), settings_.ts_s, settings_.sigma,
+                  settings_.publish == PublishMode::kPerVariant ? "per variant on derivlab/estimate"
+                  : settings_.publish == PublishMode::kBatch    ? "batches on derivlab/estimate_batch"
+                                                                : "per variant and batches",
                   settings_.source.empty() ? "" : " from " + settings_.source,
                   settings_.clock == msg::SampleClock::kLogged ? " of a recorded log (its own times)" : "",
                   on_receive_thread_ ? "real time: handled on the DDS receive thread"
@@ -255,6 +268,7 @@ int EstimatorNode::Run(double duration_s) {
   measurements_.SetDataListener({});  // returns once a handler in progress is done
   measurements_.RethrowListenerError();  // a failed handler stopped the loop: say why, exit 1
   estimates_.WaitForAcks(1.0);
+  if (batches_) batches_->WaitForAcks(1.0);
   svc_.log().info("stopping ({}): {} measurements in, {} estimates out, {} rejected",
                   timed_out ? "duration over" : "stop requested", svc_.health().samples_in.load(),
                   svc_.health().samples_out.load(), svc_.health().rejected_total());
@@ -357,11 +371,98 @@ void EstimatorNode::Handle(const derivlab_msg_Measurement& m) {
       h.rejected_other++;
     }
   }
-  for (const auto& o : outputs_) Publish(m, o);
-  estimates_.Flush();  // one measurement's estimates leave together (batched writes)
+  if (slots_.size() < outputs_.size()) slots_.resize(outputs_.size());
+  if (settings_.publish != PublishMode::kBatch) {
+    for (std::size_t i = 0; i < outputs_.size(); ++i) {
+      if (!WriteOrCount(estimates_, EstimateOf(m, outputs_[i]))) continue;
+      svc_.health().samples_out++;
+      SlotOf(i).published->Increment();
+    }
+    estimates_.Flush();  // one measurement's estimates leave together (batched writes)
+  }
+  if (batches_) PublishBatches(m);
 }
 
-void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o) {
+EstimatorNode::OutputSlot& EstimatorNode::SlotOf(std::size_t i) {
+  // The bank's outputs keep their order until a control request changes the bank (Apply
+  // forgets the slots then): position i's counter and batch are looked up by name only when
+  // the variant there is another one.
+  OutputSlot& slot = slots_[i];
+  const estimator::VariantSpec* spec = outputs_[i].spec;
+  if (slot.published == nullptr || slot.spec != spec || slot.id != spec->id) {
+    slot.spec = spec;
+    slot.id = spec->id;
+    auto it = published_.find(spec->id);
+    if (it == published_.end())
+      it = published_.emplace(spec->id, &svc_.metrics().Counter(
+                                            "derivlab_estimates_published_total",
+                                            "estimates published, by variant (rejected ones too)",
+                                            {{"variant", spec->id}})).first;
+    slot.published = it->second;
+    slot.batch = nullptr;
+    if (batches_) {
+      auto b = batch_by_channel_.find(spec->channel);
+      if (b == batch_by_channel_.end()) {
+        b = batch_by_channel_.emplace(spec->channel, BatchState{}).first;
+        msg::SetName(b->second.sample.estimator, svc_.name());
+        msg::SetName(b->second.sample.channel, spec->channel);
+      }
+      slot.batch = &b->second;
+    }
+  }
+  return slot;
+}
+
+void EstimatorNode::PublishBatches(const derivlab_msg_Measurement& m) {
+  for (auto& [channel, b] : batch_by_channel_) {
+    b.entries.clear();
+    b.counters.clear();
+  }
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    OutputSlot& slot = SlotOf(i);
+    slot.batch->entries.push_back(msg::EntryOf(EstimateOf(m, outputs_[i])));
+    slot.batch->counters.push_back(slot.published);
+  }
+  for (auto& [channel, b] : batch_by_channel_) {
+    if (b.entries.empty()) continue;
+    derivlab_msg_EstimateBatch& batch = b.sample;  // estimator and channel set once
+    std::memcpy(batch.source, m.source, sizeof batch.source);
+    batch.seq = ++b.seq;
+    batch.source_seq = m.seq;
+    batch.sample_t_s = m.t_s;
+    batch.source_pub_time_ns = m.pub_time_ns;
+    batch.entries._buffer = b.entries.data();
+    batch.entries._length = static_cast<std::uint32_t>(b.entries.size());
+    batch.entries._maximum = batch.entries._length;
+    batch.entries._release = false;  // the vector owns the entries
+    batch.pub_time_ns = dds::WallTimeNs();
+    if (!WriteOrCount(*batches_, batch) || settings_.publish != PublishMode::kBatch) continue;
+    svc_.health().samples_out += b.entries.size();
+    for (prometheus::Counter* c : b.counters) c->Increment();
+  }
+  batches_->Flush();
+}
+
+template <class W, class T>
+bool EstimatorNode::WriteOrCount(W& writer, const T& sample) {
+  while (!writer.Write(sample)) {
+    writer.Flush();  // nothing queued may wait behind a blocked write
+    const auto timeouts = ++svc_.health().write_timeouts;
+    if (on_receive_thread_) {
+      // Never retry on the receive thread (see the header): this sample is lost, counted in
+      // health, and the reader sees the gap in its sequence numbers.
+      if (timeouts == 1 || timeouts % 1000 == 0)
+        svc_.log().warn("{} writer blocked by a slow reader: {} sample(s) dropped so far",
+                        writer.topic_name(), timeouts);
+      return false;
+    }
+    if (svc_.stop_requested()) return false;
+  }
+  return true;
+}
+
+derivlab_msg_Estimate EstimatorNode::EstimateOf(const derivlab_msg_Measurement& m,
+                                                const estimator::VariantOutput& o) const {
   derivlab_msg_Estimate e{};
   msg::SetName(e.variant_id, o.spec->id);
   msg::SetName(e.channel, o.spec->channel);
@@ -394,21 +495,7 @@ void EstimatorNode::Publish(const derivlab_msg_Measurement& m, const estimator::
     e.value = e.d[o.spec->deriv];
   }
   e.pub_time_ns = dds::WallTimeNs();
-  while (!estimates_.Write(e)) {
-    estimates_.Flush();  // nothing queued may wait behind a blocked write
-    const auto timeouts = ++svc_.health().write_timeouts;
-    if (on_receive_thread_) {
-      // Never retry on the receive thread (see the header): this estimate is lost, counted in
-      // health, and the reader sees the gap in its sequence numbers.
-      if (timeouts == 1 || timeouts % 1000 == 0)
-        svc_.log().warn("estimate writer blocked by a slow reader: {} estimate(s) dropped so far",
-                        timeouts);
-      return;
-    }
-    if (svc_.stop_requested()) return;
-  }
-  svc_.health().samples_out++;
-  PublishedCounter(o.spec->id).Increment();
+  return e;
 }
 
 void EstimatorNode::OnControl() {
@@ -423,12 +510,27 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
       ApplyControl(bank_, c, {svc_.name(), settings_.source, settings_.ts_s, known_channels_});
   if (!o.for_me) return;
   auto& h = svc_.health();
+  slots_.clear();  // the bank may have changed: positions are looked up again
   if (o.removed) {
     derivlab_msg_Estimate key{};
     msg::SetName(key.variant_id, o.removed->first);
     msg::SetName(key.channel, o.removed->second);
     estimates_.Dispose(key);
     estimates_.Flush();
+    const std::string& channel = o.removed->second;
+    if (batches_) {
+      // The channel's batch instance ends with its last variant (no deadline to miss).
+      bool left = false;
+      for (const auto& v : bank_.Ids()) left |= bank_.Find(v)->channel == channel;
+      if (!left && batch_by_channel_.count(channel) != 0) {
+        derivlab_msg_EstimateBatch bkey{};
+        msg::SetName(bkey.estimator, svc_.name());
+        msg::SetName(bkey.channel, channel);
+        batch_by_channel_.erase(channel);
+        batches_->Dispose(bkey);
+        batches_->Flush();
+      }
+    }
   }
   if (!o.refusal.empty()) {
     (o.unknown_channel ? h.rejected_unknown_id : h.rejected_other)++;

@@ -21,6 +21,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -31,6 +32,13 @@
 #include "derivlab/estimator/variant_bank.h"
 
 namespace derivlab::estimator_service {
+
+/// Which topics carry the estimates (EstimatorConfig.publish).
+enum class PublishMode {
+  kPerVariant,  ///< one "derivlab/estimate" sample per variant and input sample
+  kBatch,       ///< one "derivlab/estimate_batch" sample per channel and input sample
+  kBoth,        ///< both
+};
 
 /// The validated estimator configuration.
 struct EstimatorSettings {
@@ -49,6 +57,7 @@ struct EstimatorSettings {
   std::vector<std::string> channels;
   /// How measurement times relate to their numbers: kLogged for a recorded source.
   msg::SampleClock clock = msg::SampleClock::kGrid;
+  PublishMode publish = PublishMode::kPerVariant;
 };
 
 /// Loads and validates `file`; throws config::ConfigError naming the file, field and value
@@ -68,7 +77,15 @@ class EstimatorNode {
   void Handle(const derivlab_msg_Measurement& m);
   void Apply(const derivlab_msg_EstimatorControl& c);
   void Reply(const derivlab_msg_EstimatorControl& c, const std::string& refusal);
-  void Publish(const derivlab_msg_Measurement& m, const estimator::VariantOutput& o);
+  /// The Estimate of output `o` for input `m` (pub_time_ns stamped now).
+  derivlab_msg_Estimate EstimateOf(const derivlab_msg_Measurement& m,
+                                   const estimator::VariantOutput& o) const;
+  /// Writes `sample`; a write blocked by flow control is retried off the receive thread and
+  /// counted (write_timeouts) and dropped on it. True when written.
+  template <class W, class T>
+  bool WriteOrCount(W& writer, const T& sample);
+  /// One EstimateBatch per channel of `outputs_` (entries in the bank's order).
+  void PublishBatches(const derivlab_msg_Measurement& m);
   void Tick();
   /// "m1 on x1: j=1 kalman r=2 q=10000 r_var=0.0001" for the log.
   std::string Describe(const estimator::VariantSpec& s) const;
@@ -80,9 +97,17 @@ class EstimatorNode {
   dds::Reader<derivlab_msg_EstimatorControl> control_;
   dds::Writer<derivlab_msg_Estimate> estimates_;
   dds::Writer<derivlab_msg_EstimatorControlReply> replies_;
+  std::optional<dds::Writer<derivlab_msg_EstimateBatch>> batches_;  // publish BATCH or BOTH
   std::mutex mu_;                       // guards everything below and bank_
   const bool on_receive_thread_;        // measurements handled in the data-available listener
   std::vector<estimator::VariantOutput> outputs_;  // scratch, reused
+  struct BatchState {
+    derivlab_msg_EstimateBatch sample{};              // estimator and channel set once
+    std::vector<derivlab_msg_EstimateEntry> entries;  // scratch, reused
+    std::vector<prometheus::Counter*> counters;       // the entries' published counters
+    std::uint64_t seq = 0;                            // batches written on this channel
+  };
+  std::map<std::string, BatchState, std::less<>> batch_by_channel_;
   // The channels a request may name: the config's list plus every channel measured so far.
   std::set<std::string, std::less<>> known_channels_;
   bool got_data_ = false;
@@ -90,8 +115,16 @@ class EstimatorNode {
   bool hinted_clock_ = false;  // a grid-clock refusal of a time a log could have was explained
   bool startup_timeout_reported_ = false;
   // /metrics: estimates published per variant id, and the compute cost of one measurement.
-  prometheus::Counter& PublishedCounter(const std::string& variant_id);
   std::map<std::string, prometheus::Counter*, std::less<>> published_;
+  // What output i of the bank publishes to, found once per variant (not per estimate).
+  struct OutputSlot {
+    const estimator::VariantSpec* spec = nullptr;
+    std::string id;
+    prometheus::Counter* published = nullptr;
+    BatchState* batch = nullptr;  // publish BATCH or BOTH
+  };
+  std::vector<OutputSlot> slots_;
+  OutputSlot& SlotOf(std::size_t i);
   prometheus::Histogram* cost_ = nullptr;
 };
 

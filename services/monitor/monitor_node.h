@@ -35,6 +35,13 @@
 /// figures and every service's health, and variant changes through lab::SendVariantRequest,
 /// the client of `derivlab lab set-variant`; for the pendulum also the lab's events (the
 /// controller's phase) and the diagnosis's fault reports with their decision statistics.
+///
+/// Estimates arrive per variant ("derivlab/estimate") or batched per estimator and channel
+/// ("derivlab/estimate_batch"); both are read, and each batch entry is treated exactly as the
+/// per-variant Estimate it stands for (same trackers, deadlines per variant from the batch's
+/// source timestamp, liveliness per estimator), so the report is the same either way. An
+/// estimator publishing BOTH would be counted twice: its per-variant samples show as
+/// duplicates.
 
 #include <map>
 #include <memory>
@@ -78,6 +85,56 @@ class MonitorNode {
   void MarkLost(const std::string& id, VariantLink& link, const std::string& why);
   void OnTruth(const derivlab_msg_GroundTruth& s);
   void OnEstimate(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns);
+  /// Every entry of `b` through OnEstimate, with the batch's DDS metadata; an invalid sample
+  /// (the instance disposed or its writer gone) is dealt with for each variant last seen in
+  /// that estimator's batches of that channel.
+  void OnBatch(const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info, long long rx_ns);
+  struct VariantMetrics;
+  /// What one estimate of a known variant updates (all at stable addresses).
+  struct TrackRefs {
+    VariantLink* link = nullptr;
+    monitor::VariantTracker* tracker = nullptr;
+    const monitor::TruthStore* truth = nullptr;
+    VariantMetrics* metrics = nullptr;
+  };
+  static monitor::EstimateSample EstimateSample(const derivlab_msg_Estimate& e, long long rx_ns);
+  /// The bookkeeping of one valid estimate of variant `id`: writer, tracker (unless `offered`
+  /// already), metrics, liveliness and deadline misses.
+  void Track(const derivlab_msg_Estimate& e, const dds::SampleInfo& info, long long rx_ns,
+             const std::string& id, const TrackRefs& refs, bool offered);
+  /// One entry position of a batch instance: the variant found there last, and its refs.
+  struct BatchSlot {
+    std::string id;
+    TrackRefs refs;
+  };
+  /// A batch instance (estimator, channel) and the variants of its entries, by position.
+  struct BatchInstance {
+    std::string estimator;
+    std::string channel;
+    std::vector<BatchSlot> slots;
+  };
+  BatchInstance& BatchInstanceOf(const derivlab_msg_EstimateBatch& b);
+  /// Takes whatever the truth, estimate and batch readers hold (mu_ held).
+  void TakeStreams(long long rx_ns);
+  /// Handles what the listeners stashed while mu_ was taken (mu_ held).
+  void HandleInbox();
+  // The inbox (guarded by inbox_mu_, which is taken after mu_ or alone, never before it).
+  struct StashedEstimate {
+    derivlab_msg_Estimate estimate;
+    dds::SampleInfo info;
+    long long rx_ns;
+  };
+  struct StashedBatch {
+    derivlab_msg_EstimateBatch batch{};  // entries point into `entries`
+    std::vector<derivlab_msg_EstimateEntry> entries;
+    dds::SampleInfo info;
+    long long rx_ns = 0;
+  };
+  std::mutex inbox_mu_;
+  std::vector<derivlab_msg_GroundTruth> inbox_truth_;
+  std::vector<StashedEstimate> inbox_estimates_;
+  std::vector<StashedBatch> inbox_batches_;  // the first inbox_batch_count_ are waiting
+  std::size_t inbox_batch_count_ = 0;
   void OnHealth(const derivlab_msg_ServiceHealth& h);
   void OnControl(const derivlab_msg_EstimatorControl& c);
   void OnEvent(const derivlab_msg_LabEvent& e);
@@ -102,6 +159,8 @@ class MonitorNode {
   monitor::Monitor monitor_;
   dds::Reader<derivlab_msg_GroundTruth> truth_;
   dds::Reader<derivlab_msg_Estimate> estimates_;
+  // Batches (EstimateBatch): each entry is handed to OnEstimate as the Estimate it stands for.
+  dds::Reader<derivlab_msg_EstimateBatch> batches_;
   dds::Reader<derivlab_msg_ServiceHealth> health_;
   dds::Reader<derivlab_msg_EstimatorControl> control_;  // to tell a removal from a loss
   dds::Reader<derivlab_msg_LabEvent> events_;  // the plant's EVENT_REFERENCE
@@ -109,6 +168,8 @@ class MonitorNode {
   std::uint64_t summary_seq_ = 0;  // reports published (derivlab_msg_VariantSummary.seq)
   std::mutex mu_;  // the readers' listeners and the waitset thread: guards everything below
   std::map<std::string, VariantLink> links_;
+  // Every batch instance seen (few: one per estimator and channel), with its entries' variants.
+  std::vector<BatchInstance> batch_instances_;
   std::map<std::string, nlohmann::json> services_;  // newest health per service
   std::map<std::string, EstimatorLink> estimators_;
   long long last_truth_rx_ns_ = 0;
