@@ -119,7 +119,9 @@ services:
 
   # Prometheus (compose profile "metrics"), scraping the Chen lab's /metrics every 5 s
   # (docker/prometheus/*.yml); its image is Debian's `prometheus` package. Its web UI and API
-  # on port 9090:
+  # on port 9090 of the lab network (not published on the host here: docker-compose 1.29 cannot
+  # drop a `ports:` in the host-network override, where the engine refuses it; a site override
+  # adds `ports: ["9090:9090"]`):
   #   docker-compose -f docker/docker-compose.yaml --profile metrics up -d
   prometheus:
     image: derivlab-prometheus:${DERIVLAB_TAG:-latest}
@@ -127,7 +129,7 @@ services:
     build:
       context: prometheus
     restart: unless-stopped
-    depends_on: [monitor, est-m1, est-m2, plant]
+    depends_on: [monitor, est-m1, est-m2, plant, recorder]
 
   # ---- the inverted-pendulum lab (deploy/lab/pendulum.textproto), profile "pendulum" ---------
   # A REALTIME plant with a 20 % actuator loss (f_a = 0.8), two estimator processes, the
