@@ -1,11 +1,13 @@
 // Opens the dashboard in chromium and counts requestAnimationFrame callbacks over SECONDS.
-//   node fps.mjs URL CHROMIUM SECONDS   -> "fps 58.3 over 20 s, 64 variants plotted, 41234 points"
+//   node fps.mjs URL CHROMIUM SECONDS   -> "loaded" once the page plots, then SECONDS later
+//                                          "fps 58.3 over 20 s, 64 variants plotted, 41234 points"
 import { chromium } from "playwright-core";
 const [url, exe, seconds] = process.argv.slice(2);
 const browser = await chromium.launch({ executablePath: exe, args: ["--no-sandbox"] });
 const page = await browser.newPage({ viewport: { width: 1600, height: 1200 } });
 await page.goto(url);
-await page.waitForFunction(() => Object.keys(window.derivlabDashboard.plotted()).length > 0, null, { timeout: 60000 });
+await page.waitForFunction(() => Object.keys(window.derivlabDashboard.plotted()).length > 0, null, { timeout: 90000 });
+console.log("loaded");  // dashboard.sh starts its CPU window after this line
 const f0 = await page.evaluate(() => window.derivlabDashboard.frames());
 const t0 = Date.now();
 await page.waitForTimeout(Number(seconds) * 1000);

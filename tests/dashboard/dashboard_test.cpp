@@ -88,6 +88,7 @@ class ServerTest : public ::testing::Test {
     www_ = std::filesystem::temp_directory_path() / ("derivlab-dashboard-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(www_);
     std::ofstream(www_ / "index.html") << "<!doctype html><title>t</title>";
+    std::ofstream(www_ / "app.js") << "\"use strict\"; const answer = 42;";
     ServerHooks hooks;
     hooks.state = [] { return nlohmann::json{{"variants", nlohmann::json::array({{{"id", "m1"}}})}}; };
     hooks.next_event = [] { return nlohmann::json{{"tick", 1}}; };
@@ -136,6 +137,26 @@ TEST_F(ServerTest, ServesThePageAndTheState) {
   auto st = c.Get("/api/state");
   ASSERT_TRUE(st);
   EXPECT_EQ(nlohmann::json::parse(st->body)["variants"][0]["id"], "m1");
+}
+
+// A browser accepts brotli and gzip; the state and the scripts still come as they are (no
+// Content-Encoding), so that the monitor spends no CPU compressing them.
+TEST_F(ServerTest, SendsTheStateAndScriptsUncompressed) {
+  httplib::Client c("127.0.0.1", port_);
+  c.set_decompress(false);  // see what the server sent
+  const httplib::Headers accept{{"Accept-Encoding", "gzip, deflate, br"}};
+  auto st = c.Get("/api/state", accept);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->status, 200);
+  EXPECT_FALSE(st->has_header("Content-Encoding")) << st->get_header_value("Content-Encoding");
+  EXPECT_EQ(nlohmann::json::parse(st->body)["variants"][0]["id"], "m1");
+  EXPECT_EQ(st->get_header_value("Content-Type").rfind("application/json", 0), 0u);
+  auto js = c.Get("/app.js", accept);
+  ASSERT_TRUE(js);
+  EXPECT_EQ(js->status, 200);
+  EXPECT_FALSE(js->has_header("Content-Encoding")) << js->get_header_value("Content-Encoding");
+  EXPECT_EQ(js->body, "\"use strict\"; const answer = 42;");
+  EXPECT_EQ(js->get_header_value("Content-Type").rfind("application/javascript", 0), 0u);
 }
 
 TEST_F(ServerTest, ControlNeedsTheToken) {

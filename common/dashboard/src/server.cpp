@@ -14,9 +14,17 @@ namespace {
 
 constexpr std::size_t kRecentEvents = 64;
 
+// With a charset parameter cpp-httplib does not compress a response: it compresses only the
+// bare types "application/json", "application/javascript" and text/*, with brotli at its
+// highest quality when the browser accepts it, which took the monitor 0.3 s of CPU for one
+// /api/state of 8 variants. The page is served on loopback or a LAN, where compressing buys
+// nothing.
+constexpr const char* kJson = "application/json; charset=utf-8";
+constexpr const char* kJavaScript = "application/javascript; charset=utf-8";
+
 void Answer(httplib::Response& res, int status, bool ok, const std::string& message) {
   res.status = status;
-  res.set_content(nlohmann::json{{"ok", ok}, {"message", message}}.dump(), "application/json");
+  res.set_content(nlohmann::json{{"ok", ok}, {"message", message}}.dump(), kJson);
 }
 
 // Compares without an early exit, so the time taken says nothing about the token.
@@ -49,11 +57,11 @@ Server::Server(ServerOptions options, ServerHooks hooks)
   if (!(options_.event_rate_hz > 0)) throw std::invalid_argument("dashboard: event_rate_hz is not positive");
   httplib::Server& s = *http_;
   s.set_mount_point("/", options_.www_dir.string());
+  s.set_file_extension_and_mimetype_mapping("js", kJavaScript);
   s.set_default_headers({{"Cache-Control", "no-store"}, {"X-Content-Type-Options", "nosniff"}});
 
   s.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
-    res.set_content(hooks_.state().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
-                    "application/json");
+    res.set_content(hooks_.state().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJson);
   });
 
   s.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
