@@ -432,20 +432,17 @@ void MonitorNode::Tick() {
                                     [](const auto& l) { return !l.second.alive && !l.second.removed; });
   svc_.health().state = degraded ? derivlab_msg_SERVICE_DEGRADED : derivlab_msg_SERVICE_RUNNING;
   // The monitor reports when it prints its table or its report period elapsed: then the
-  // figures go on the topic too (computed once for all of them).
-  const bool table = (settings_.print_table || dashboard_) && !monitor_.trackers().empty();
+  // figures go on the topic too (computed once for all of them). The dashboard's table is
+  // made only while a page listens (the summaries' percentiles and delay searches are most
+  // of what the table costs), and it does not publish on its own.
+  const bool table = settings_.print_table && !monitor_.trackers().empty();
+  const bool page = dashboard_ && dashboard_->listening() && !monitor_.trackers().empty();
   const bool report = settings_.report_period_s > 0 &&
                       now - last_report_ns_ >= static_cast<long long>(settings_.report_period_s * 1e9);
-  if (table || report) {
+  if (table || report || page) {
     const std::vector<monitor::VariantSummary> summaries = monitor_.Summaries();
-    if (dashboard_) {
-      dashboard_table_ = monitor::ReportJson(summaries)["variants"];
-      for (auto& v : dashboard_table_) {
-        if (auto it = links_.find(v.value("id", "")); it != links_.end()) v["estimator"] = it->second.estimator;
-      }
-      dashboard_table_fresh_ = true;
-    }
-    if (table && settings_.print_table) {
+    if (dashboard_) SetDashboardTable(summaries, now);
+    if (table) {
       const std::string text = Table(summaries);
       std::printf("monitor t=%.1f s\n%s", since_start_s, text.c_str());
       std::fflush(stdout);
@@ -454,9 +451,18 @@ void MonitorNode::Tick() {
       WriteReport(false, summaries);
       last_report_ns_ = now;
     }
-    PublishSummaries(summaries, false);
+    if (table || report) PublishSummaries(summaries, false);
   }
   svc_.MaybePublishHealth();
+}
+
+void MonitorNode::SetDashboardTable(const std::vector<monitor::VariantSummary>& summaries, long long now_ns) {
+  dashboard_table_ = monitor::ReportJson(summaries)["variants"];
+  for (auto& v : dashboard_table_) {
+    if (auto it = links_.find(v.value("id", "")); it != links_.end()) v["estimator"] = it->second.estimator;
+  }
+  dashboard_table_fresh_ = true;
+  dashboard_table_ns_ = now_ns;
 }
 
 int MonitorNode::Run() {
@@ -638,6 +644,11 @@ nlohmann::json MonitorNode::Pendulum() const {
 
 nlohmann::json MonitorNode::DashboardState() {
   std::lock_guard lock(mu_);
+  // A page that opens gets the table as it is now, not as the last page saw it.
+  const long long now = dds::WallTimeNs();
+  if (!monitor_.trackers().empty() &&
+      now - dashboard_table_ns_ > static_cast<long long>(settings_.table_period_s * 1e9))
+    SetDashboardTable(monitor_.Summaries(), now);
   nlohmann::json services = nlohmann::json::array();
   for (const auto& [name, h] : services_) services.push_back(h);
   nlohmann::json out = {{"monitor", svc_.name()},

@@ -136,6 +136,8 @@ class MonitorNode {
   std::unique_ptr<dashboard::Server> dashboard_;
   nlohmann::json dashboard_table_ = nlohmann::json::array();  // the newest summaries
   bool dashboard_table_fresh_ = false;  // not yet sent in an event
+  long long dashboard_table_ns_ = 0;    // when it was made (wall clock)
+  void SetDashboardTable(const std::vector<monitor::VariantSummary>& summaries, long long now_ns);
   // Read only with the dashboard: the fault reports, for its pendulum view (the lab's events
   // come from events_).
   std::unique_ptr<dds::Reader<derivlab_msg_FaultReport>> fault_reports_;

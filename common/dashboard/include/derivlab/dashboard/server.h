@@ -68,6 +68,9 @@ class Server {
   int port() const noexcept { return options_.port; }
   /// Events made so far.
   std::uint64_t events() const;
+  /// Whether a page listens to /api/events now (what the events carry need not be made
+  /// while none does).
+  bool listening() const noexcept { return listeners_.load() > 0; }
 
  private:
   void EventLoop();
