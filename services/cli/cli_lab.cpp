@@ -63,10 +63,12 @@ struct UpArgs {
 };
 
 /// With `lab up --security DIR` every process runs with the identity of its role
-/// (security::RoleOfExecutable) and the launcher with "launcher"; each identity's files are
-/// checked before anything starts. Throws UsageError naming the process or the file.
-void SecureProcess(process::ProcessSpec& p, const std::filesystem::path& dir, const std::string& base_uri) {
-  const std::string role = security::RoleOfExecutable(p.executable);
+/// (security::IdentityOfProcess: the monitor as "dashboard" when it serves the dashboard) and
+/// the launcher with "launcher"; each identity's files are checked before anything starts.
+/// Throws UsageError naming the process or the file.
+void SecureProcess(process::ProcessSpec& p, const std::filesystem::path& dir, const std::string& base_uri,
+                   bool dashboard) {
+  const std::string role = security::IdentityOfProcess(p.executable, dashboard);
   if (role.empty()) {
     throw UsageError("--security " + dir.string() + ": process \"" + p.name + "\" (" + p.executable +
                      ") is none of the lab's services, so it has no identity");
@@ -74,7 +76,10 @@ void SecureProcess(process::ProcessSpec& p, const std::filesystem::path& dir, co
   try {
     dds::CheckSecurityIdentity(dir / role);
   } catch (const dds::SecurityFileError& e) {
-    throw UsageError(std::string("--security: ") + e.what());
+    throw UsageError(std::string("--security: ") + e.what() +
+                     (role == "dashboard" ? " (a folder made before the \"dashboard\" identity: run "
+                                            "`derivlab security init` again)"
+                                          : ""));
   }
   for (std::string& kv : security::EnvironmentFor(dir, role, base_uri)) p.env.push_back(std::move(kv));
 }
@@ -120,7 +125,7 @@ void RunUp(const UpArgs& a) {
       throw UsageError("--security: DDS domain " + std::to_string(domain) +
                        " is above 230, the last one a governance document covers (DERIVLAB_DOMAIN)");
     }
-    for (auto& p : plan.processes) SecureProcess(p, security_dir, base_uri);
+    for (auto& p : plan.processes) SecureProcess(p, security_dir, base_uri, a.dashboard_port != 0);
     UseIdentity(a.security, "launcher");
     std::cout << "DDS Security on: identities from " << security_dir.string() << '\n';
   }
@@ -134,7 +139,7 @@ void RunUp(const UpArgs& a) {
     try {
       o.companion = lab::RecorderProcess(a.record, process::SelfDir());
       o.plan_env.push_back(lab::RecordedLabEnv());
-      if (!a.security.empty()) SecureProcess(*o.companion, security_dir, base_uri);
+      if (!a.security.empty()) SecureProcess(*o.companion, security_dir, base_uri, false);
     } catch (const config::ConfigError& e) {
       throw UsageError(e.what());
     }

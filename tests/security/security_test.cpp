@@ -1,14 +1,20 @@
 // DDS Security end to end: the folder `derivlab security init` makes, a secured Chen A/B lab,
 // participants without credentials or with read-only permissions, expired and unsigned
 // permissions. Real processes on loopback DDS.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <thread>
 
 #include "derivlab/dds/entity.h"
 #include "derivlab/dds/qos.h"
@@ -194,6 +200,84 @@ TEST(SecureParticipant, ReadOnlyIdentityCannotCreateCommandOrControlWriters) {
   }
   // Reading is allowed.
   EXPECT_NO_THROW(dds::Reader<derivlab_msg_Measurement> r(p, dds::SensorStreamQos(0.001)));
+}
+
+// Without the dashboard the monitor runs as "monitor", which reads estimator control but may
+// not write it; serving the dashboard it runs as "dashboard", which may.
+TEST(SecureParticipant, OnlyTheDashboardsMonitorIdentityWritesEstimatorControl) {
+  const fs::path& sec = SecurityDir();
+  EXPECT_EQ(security::IdentityOfProcess("/usr/bin/derivlab-monitor", false), "monitor");
+  EXPECT_EQ(security::IdentityOfProcess("/usr/bin/derivlab-monitor", true), "dashboard");
+  EXPECT_EQ(security::IdentityOfProcess("/usr/bin/derivlab-estimator", true), "estimator");
+  labtest::UseDomain(116);
+  // The dashboard's identity may create the writer (a process of its own, before this one takes
+  // the monitor's: one identity per process); no estimator runs on this domain to answer.
+  auto [code, out] = labtest::RunToEnd(
+      As(sec, "dashboard", {labtest::Bin("derivlab"), "lab", "set-variant", "--id", "nobody", "--order", "2",
+                            "--timeout", "2"}),
+      60, labtest::ScratchDir("dashboard-identity") / "set.log");
+  EXPECT_NE(code, 0) << out;
+  EXPECT_EQ(out.find("Not Allowed By Security"), std::string::npos) << out;
+  EXPECT_NE(out.find("no estimator is listening"), std::string::npos) << out;
+  security::UseIdentity(sec, "monitor");
+  dds::Participant monitor(116);
+  try {
+    dds::Writer<derivlab_msg_EstimatorControl> w(monitor, dds::ControlQos());
+    ADD_FAILURE() << "the monitor's identity created an estimator-control writer";
+  } catch (const dds::DdsError& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
+  }
+  EXPECT_NO_THROW(dds::Reader<derivlab_msg_EstimatorControl> r(monitor, dds::ControlQos()));
+}
+
+// A loopback port free now (bound to port 0, then released).
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+// `lab up --security DIR --dashboard PORT`: the page's variant change goes through (as the
+// operator), and the estimator's variant changes.
+TEST(SecureDashboard, ChangesAVariantFromThePage) {
+  labtest::UseDomain(115);
+  const fs::path& sec = SecurityDir();
+  const fs::path dir = labtest::ScratchDir("secure-dashboard");
+  const int port = FreePort();
+  labtest::Process lab({labtest::Bin("derivlab"), "lab", "up", DERIVLAB_SOURCE_DIR "/deploy/lab/chen-ab.textproto",
+                        "--duration", "40", "--out", (dir / "out").string(), "--security", sec.string(),
+                        "--dashboard", std::to_string(port)},
+                       dir / "lab.log");
+  const fs::path token_file = dir / "out" / "dashboard.token";
+  for (int i = 0; i < 1200 && !fs::exists(token_file) && lab.running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(token_file)) << lab.Log();
+  std::string token = Slurp(token_file);
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r')) token.pop_back();
+
+  httplib::Client c("127.0.0.1", port);
+  c.set_read_timeout(60, 0);
+  const httplib::Headers h{{"X-Derivlab-Token", token}};
+  // 504: the request was not seen in time (the secured estimators still matching): again.
+  auto post = [&] { return c.Post("/api/variants", h, R"({"id": "m1", "order": 2})", "application/json"); };
+  httplib::Result r = post();
+  for (int attempt = 1; attempt < 4 && r && r->status == 504; ++attempt) r = post();
+  ASSERT_TRUE(r) << httplib::to_string(r.error());
+  EXPECT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(nlohmann::json::parse(r->body).value("ok", false), true) << r->body;
+
+  ASSERT_TRUE(lab.Wait(240)) << lab.Log();
+  ASSERT_EQ(lab.exit_code(), 0) << lab.Log();
+  const auto report = nlohmann::json::parse(Slurp(dir / "out/report.json"));
+  const auto* m1 = Variant(report, "m1");
+  ASSERT_TRUE(m1) << report.dump();
+  EXPECT_EQ(m1->at("order").get<int>(), 2) << "the page's change was not applied";
 }
 
 TEST(SecureService, ExpiredOrUnsignedPermissionsStopItAtStartNamingTheFile) {

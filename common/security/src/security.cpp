@@ -102,6 +102,12 @@ const std::vector<Role>& Roles() {
       {"estimator", "derivlab-estimator: estimates and replies to estimator control",
        With({"derivlab/estimate", "derivlab/estimator_control_reply"})},
       {"monitor", "derivlab-monitor: variant summaries", With({"derivlab/variant_summary"})},
+      // One identity per process: Cyclone DDS 0.10's access control plugin holds one local
+      // permissions document per domain, so a second participant of the operator's identity in
+      // the monitor would still have the monitor's rights.
+      {"dashboard", "derivlab-monitor serving the live dashboard (lab up --dashboard): variant "
+                    "summaries and the page's estimator control",
+       With({"derivlab/variant_summary", "derivlab/estimator_control"})},
       {"diagnosis", "derivlab-diagnosis: fault reports", With({"derivlab/fault_report"})},
       {"controller", "derivlab-controller: control commands", With({"derivlab/control_command"})},
       {"recorder", "derivlab-recorder: reads everything", With({})},
@@ -124,6 +130,11 @@ std::string RoleOfExecutable(std::string_view executable) {
     if (r.name == role) return role;
   }
   return "";
+}
+
+std::string IdentityOfProcess(std::string_view executable, bool dashboard) {
+  const std::string role = RoleOfExecutable(executable);
+  return dashboard && role == "monitor" ? std::string("dashboard") : role;
 }
 
 std::string GovernanceXml() {

@@ -34,13 +34,19 @@ struct Role {
   bool subscribe = true;             ///< may read derivlab/*
 };
 
-/// The lab's roles: plant, estimator, monitor, diagnosis, controller, recorder, launcher (lab up,
-/// scenario), health (derivlab-health), operator (lab set-variant etc.), observer (reads only).
+/// The lab's roles: plant, estimator, monitor, dashboard (the monitor serving the live
+/// dashboard: the monitor's topics and estimator control, for the page's requests), diagnosis,
+/// controller, recorder, launcher (lab up, scenario), health (derivlab-health), operator (lab
+/// set-variant etc.), observer (reads only). Only operator and dashboard write estimator control.
 const std::vector<Role>& Roles();
 
 /// The role of a lab executable by its file name ("derivlab-plant" -> "plant"; "derivlab" ->
 /// "launcher"); "" when it is none of the lab's.
 std::string RoleOfExecutable(std::string_view executable);
+
+/// The identity a lab process runs with under `lab up --security`: its role (RoleOfExecutable),
+/// except the monitor when it serves the dashboard (`dashboard`), which runs as "dashboard".
+std::string IdentityOfProcess(std::string_view executable, bool dashboard);
 
 /// The governance document: domains 0..230 (the most Cyclone DDS 0.10 parses in a governance), no unauthenticated participants, join access
 /// control, discovery and liveliness encrypted, read and write access control on every
