@@ -84,6 +84,18 @@ TEST(ParseTextProto, ABadValueIsRefusedNamingFileFieldAndValue) {
   EXPECT_NE(en.find("field \"pacing\""), std::string::npos) << en;
 }
 
+// A bad value after a long one on the same line: the field is found by a scan of the line,
+// which once overflowed the stack (a recursive regex) on a line of 200 000 characters.
+TEST(ParseTextProto, ABadValueAfterALongValueOnItsLineIsRefusedNamingTheField) {
+  const std::string name(1'000'000, 'x');
+  const std::string e = ErrorOf("name: \"" + name + "\" ts_s: fast\n");
+  EXPECT_EQ(e.rfind("plant.textproto:1:", 0), 0u) << e.substr(0, 200);
+  EXPECT_NE(e.find("field \"ts_s\": Expected double, got: fast"), std::string::npos) << e.substr(0, 200);
+  // The name is the word before the line's last ':', blanks between them.
+  EXPECT_NE(ErrorOf("ts_s   : fast\n").find("field \"ts_s\""), std::string::npos);
+  EXPECT_NE(ErrorOf("name: \"a:b\" ts_s: fast\n").find("field \"ts_s\""), std::string::npos);
+}
+
 TEST(ParseTextProto, EveryErrorIsListedOnItsOwnLine) {
   const std::string e = ErrorOf("ts_s: 0.001\n}\n");
   EXPECT_EQ(e.rfind("plant.textproto:2:", 0), 0u) << e;

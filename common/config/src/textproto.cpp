@@ -2,7 +2,6 @@
 
 #include <fstream>
 #include <iterator>
-#include <regex>
 
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
@@ -11,7 +10,9 @@ namespace derivlab::config {
 namespace {
 
 // The field a parse error at (line, column) (0-based) is about: the last `name:` before the
-// column on that line ("" when there is none, e.g. an error in a field's name itself).
+// column on that line ("" when there is none, e.g. an error in a field's name itself). A
+// backward scan, linear in the line: a regex here recursed once per character of the line and
+// overflowed the stack on a long value.
 std::string FieldAt(const std::string& text, int line, int column) {
   std::size_t begin = 0;
   for (int l = 0; l < line && begin != std::string::npos; ++l) {
@@ -20,9 +21,19 @@ std::string FieldAt(const std::string& text, int line, int column) {
   }
   if (begin == std::string::npos || column < 0) return "";
   const std::string prefix = text.substr(begin, static_cast<std::size_t>(column));
-  static const std::regex kField(R"(([A-Za-z_][A-Za-z0-9_]*)\s*:[^:]*$)");
-  std::smatch m;
-  return std::regex_search(prefix, m, kField) ? m[1].str() : "";
+  const auto is_space = [](char c) { return c == ' ' || (c >= '\t' && c <= '\r'); };
+  const auto is_word = [](char c) {
+    return c == '_' || (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  };
+  // The field's name ends at the last ':', before blanks.
+  std::size_t end = prefix.rfind(':');
+  if (end == std::string::npos) return "";
+  while (end > 0 && is_space(prefix[end - 1])) --end;
+  std::size_t start = end;
+  while (start > 0 && is_word(prefix[start - 1])) --start;
+  // A name starts with a letter or '_': skip leading digits ("9abc:" names abc).
+  while (start < end && prefix[start] >= '0' && prefix[start] <= '9') ++start;
+  return prefix.substr(start, end - start);
 }
 
 class Collector : public google::protobuf::io::ErrorCollector {
