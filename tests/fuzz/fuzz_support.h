@@ -18,10 +18,16 @@ namespace derivlab::fuzz {
   std::abort();
 }
 
-/// A scratch folder of this process (removed at exit), for loaders that read a file.
+/// A scratch folder of this process (removed at exit), for loaders that read a file. It is in
+/// /dev/shm when there is one: the input is rewritten for every run, and on a disk file system
+/// that truncate and rewrite (ext4 flushes a file replaced by truncation at its close) cost
+/// more than the loader itself.
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() /
+    std::error_code ec;
+    const std::filesystem::path shm = "/dev/shm";
+    const bool memory = std::filesystem::is_directory(shm, ec) && ::access(shm.c_str(), W_OK) == 0;
+    auto d = (memory ? shm : std::filesystem::temp_directory_path()) /
              ("derivlab-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::atexit([] {
