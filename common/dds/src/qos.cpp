@@ -1,6 +1,7 @@
 #include "derivlab/dds/qos.h"
 
 #include <algorithm>
+#include <cmath>
 #include <new>
 #include <utility>
 
@@ -104,8 +105,13 @@ Qos NewestPerKeyQos(double max_blocking_s) {
 }  // namespace
 
 Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery, kLatestDepth); }
+int EstimateHistoryDepth(double ts_s) {
+  if (!(ts_s > 0)) return kMinEstimateDepth;
+  return std::max(kMinEstimateDepth, static_cast<int>(std::ceil(kEstimateRepairS / ts_s)));
+}
+
 Qos EstimateQos(double ts_s, Delivery delivery) {
-  return StreamQos(ts_s, delivery, kLatestEstimateDepth);
+  return StreamQos(ts_s, delivery, EstimateHistoryDepth(ts_s));
 }
 
 Qos CommandQos(double deadline_s) {

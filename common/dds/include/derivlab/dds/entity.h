@@ -50,12 +50,13 @@ class Entity {
 /// Cyclone configuration fragment for a service that writes bursts, possibly from the DDS
 /// receive thread (the estimator): writes are batched until Writer::Flush() (Internal/WriteBatch),
 /// one packet for a burst of samples instead of one per sample; and the writer-history
-/// watermarks (Internal/Watermarks) start and stay at 4 MB, so a keep-last writer, whose history
-/// is bounded by depth x instances anyway, never throttles: a throttled write on the receive
-/// thread would wait for acknowledgements that the same thread has to process.
+/// watermarks (Internal/Watermarks) start and stay at 32 MB, so a keep-last writer, whose
+/// unacknowledged bytes are bounded by depth x instances anyway (dds::EstimateHistoryDepth: 1 s
+/// at 1 kHz, 64 variants about 26 MB), never throttles: a throttled write on the receive thread
+/// would wait for acknowledgements that the same thread has to process.
 inline constexpr const char* kBurstWriterConfig =
     "<Internal><WriteBatch>true</WriteBatch>"
-    "<Watermarks><WhcHighInit>4MB</WhcHighInit><WhcHigh>4MB</WhcHigh></Watermarks></Internal>";
+    "<Watermarks><WhcHighInit>32MB</WhcHighInit><WhcHigh>32MB</WhcHigh></Watermarks></Internal>";
 
 /// A domain participant: the root of every other entity of a process.
 class Participant {

@@ -8,16 +8,17 @@
 /// | preset                      | reliability | durability      | history          | deadline          | liveliness lease |
 /// |-----------------------------|-------------|-----------------|------------------|-------------------|------------------|
 /// | SensorStreamQos(Ts, d)      | reliable    | volatile        | last 1000 / all  | StreamDeadline(Ts)| 1 s automatic    |
-/// | EstimateQos(Ts, d)          | reliable    | volatile        | last 32 / all    | StreamDeadline(Ts)| 1 s automatic    |
+/// | EstimateQos(Ts, d)          | reliable    | volatile        | last 1 s / all   | StreamDeadline(Ts)| 1 s automatic    |
 /// | CommandQos(deadline)        | reliable    | volatile        | keep all         | `deadline`        | 1 s automatic    |
 /// | ControlQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 /// | HealthQos(period)           | reliable    | transient-local | keep last 1/key  | 3 x period        | 2 s automatic    |
 /// | EventQos()                  | reliable    | transient-local | keep all         | none              | 2 s automatic    |
 /// | SummaryQos()                | reliable    | transient-local | keep last 1/key  | none              | 2 s automatic    |
 ///
-/// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples (32 per
-/// variant for estimates) behind loses the oldest); kLossless is keep-all with flow control (the writer blocks while a
-/// reader's cache is full, up to 10 s), for as-fast-as-possible runs where nothing may drop.
+/// "d" is a Delivery: kLatest never blocks a writer (a reader more than 1000 samples behind, 1 s
+/// of samples per variant for estimates (EstimateHistoryDepth), loses the oldest); kLossless is
+/// keep-all with flow control (the writer blocks while a reader's cache is full, up to 10 s),
+/// for as-fast-as-possible runs where nothing may drop.
 /// Stream READERS pass kLossless (keep-all with a bounded cache of kReaderMaxSamples) whatever
 /// the writer does, so they never throw away what a writer sends; history is not an
 /// offered/requested policy, so a kLatest writer matches them.
@@ -84,11 +85,23 @@ enum class Delivery {
 inline constexpr int kReaderMaxSamples = 4096;
 /// History depth per instance of a kLatest sensor-stream writer (one instance per plant).
 inline constexpr int kLatestDepth = 1000;
-/// History depth per instance of a kLatest estimate writer: one instance per variant, and an
-/// estimator may host dozens, so the depth is what a reader may lag (32 ms at 1 kHz) before it
-/// loses the oldest. It is also the estimator's memory: Cyclone keeps `depth` samples per
-/// instance in the writer history, about 2 kB each (64 variants: 64 x 32 x 2 kB = 4.5 MB).
-inline constexpr int kLatestEstimateDepth = 32;
+/// How long a kLatest estimate writer keeps an unacknowledged sample for its readers (s): the
+/// time Cyclone's reliability protocol may take to repair a lost packet (heartbeat, NACK,
+/// retransmission, each of which may be lost again). At 20 % packet loss each way a repair
+/// round succeeds about half the time, so the history spans many rounds: a sample overwritten
+/// before its repair is lost for good (a sequence gap at the reader).
+inline constexpr double kEstimateRepairS = 1.0;
+/// The fewest samples a kLatest estimate writer keeps per instance (slow streams).
+inline constexpr int kMinEstimateDepth = 32;
+/// History depth per instance (one instance per variant) of a kLatest estimate writer for a
+/// stream sampled every `ts_s` seconds: kEstimateRepairS of samples, at least
+/// kMinEstimateDepth (1000 at 1 kHz). The writer never blocks for it: a keep-last history
+/// replaces its oldest sample. Only unacknowledged samples occupy memory (Cyclone drops a
+/// volatile writer's acknowledged samples at once), so the depth costs memory only while a
+/// reader lags or a packet is being repaired; the bound, for a reader that stopped answering
+/// until its lease ends, is depth x variants x ~0.4 kB (2 variants at 1 kHz: 0.8 MB; 64: 26 MB).
+/// `ts_s` <= 0: kMinEstimateDepth.
+int EstimateHistoryDepth(double ts_s);
 
 /// The deadline of a sensor/estimate stream with sampling period `ts_s`: 10 x Ts, at least
 /// 50 ms. A "small multiple of Ts" with room for scheduling jitter on a loaded 2-core machine,
