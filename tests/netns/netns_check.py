@@ -4,13 +4,16 @@ with the same lab on loopback; used by netns_lab_test.sh. Prints what it compare
 the variant, the field and both values when a check fails.
 
   netns_check.py chen REF_DIR RUN_DIR            same lab, other network: within the noise
-  netns_check.py chen-loss REF_DIR RUN_DIR       the same, under packet loss (losses counted)
+  netns_check.py chen-loss REF_DIR RUN_DIR       the same, under packet loss: nothing lost either
+                                                 (deadline misses printed, not checked)
   netns_check.py chen-partition RUN_DIR          liveliness lost and regained, estimates resumed
   netns_check.py chen-secure RUN_DIR EST_M1_CFG EST_M2_CFG STRANGER_FLAGS OPERATOR_FLAGS
                                                  the secured lab complete, the stranger (no
                                                  credentials) recorded none of it and changed
                                                  nothing, the operator's change applied
   netns_check.py pendulum REF_DIR RUN_DIR        lockstep: the same results bit for bit
+  netns_check.py pendulum-partition RUN_DIR      a 2 s partition while balancing: backup switch
+                                                 or safe stop, the experiment ended
   netns_check.py pendulum-loss REF_DIR RUN_DIR   the same, unless the loss made an estimate later
                                                  than the controller's deadline (backup switch)
 
@@ -72,7 +75,8 @@ def print_variant(label, v):
     print(f"  {label:9} {v['id']:12} received {v['received']:6} seq gaps {v['sequence_gaps']:3} "
           f"source gaps {v['source_gaps']:3} deadline misses {v['deadline_misses']:4} "
           f"delay {v['delay_measured_s'] * 1e3:7.3f} ms noise std {v['noise_std_measured']:.6g} "
-          f"liveliness lost {v['liveliness_lost']}")
+          f"liveliness lost {v['liveliness_lost']} latency p50/p99 {v.get('latency_p50_s', math.nan) * 1e3:.2f}/"
+          f"{v.get('latency_p99_s', math.nan) * 1e3:.2f} ms")
 
 
 def same_estimates(ref_dir, run_dir, ref, run):
@@ -115,14 +119,16 @@ def chen(ref_dir, run_dir, lossy):
         a, b = rv[vid], nv[vid]
         print_variant("loopback", a)
         print_variant("hosts", b)
-        if not lossy:
-            # Nothing is lost on a healthy network (reliable topics).
-            check(b["sequence_gaps"] == 0 and b["source_gaps"] == 0,
-                  f"{vid}: gaps {b['sequence_gaps']}/{b['source_gaps']} on a healthy network")
-        # Whatever is lost is counted: every estimate number of the span arrived or is a gap.
+        # Nothing is lost, on a healthy network or a lossy one (reliable topics: the writers keep
+        # what a repair needs): no gap, and every estimate number of the span arrived.
+        network = "under packet loss" if lossy else "on a healthy network"
+        check(b["sequence_gaps"] == 0 and b["source_gaps"] == 0,
+              f"{vid}: gaps {b['sequence_gaps']}/{b['source_gaps']} {network}")
         span = sum(s["last_seq"] - s["first_seq"] + 1 for s in b["segments"])
-        check(b["received"] + b["sequence_gaps"] == span,
-              f"{vid}: received {b['received']} + gaps {b['sequence_gaps']} != span {span} of its segments")
+        check(b["received"] == span,
+              f"{vid}: received {b['received']} of the {span} estimates of its segments {network}")
+        # Deadline misses are counted, not required to be 0: a repaired packet comes late.
+        print(f"  {vid}: deadline misses {b['deadline_misses']} (loopback {a['deadline_misses']})")
         # The delay is a least-squares shift over the last 2 s: both runs measure the same
         # estimator on the same trajectory, so they agree to well within a sample (Ts).
         check(abs(a["delay_measured_s"] - b["delay_measured_s"]) <= ts,
@@ -326,6 +332,25 @@ def pendulum(ref_dir, run_dir, lossy):
     print(f"  monitor estimate reader: {run['estimate_reader']}")
 
 
+def pendulum_partition(run_dir):
+    """The estimators' host cut off for 2 s while the pole is balanced: the controller notices
+    the silent primary (its estimate deadline) and fails over to the backup variants, or stops
+    safely when those are silent too; the plant and the controller end the experiment (the
+    exit codes, no crash, are checked by the caller)."""
+    es = result_events(run_dir)
+    for e in es:
+        if e["kind"] in ("backup_switch", "safe_stop", "ended"):
+            print(f"    {e}")
+    kinds = {(e["source"], e["kind"]) for e in es}
+    check(("controller", "backup_switch") in kinds or ("controller", "safe_stop") in kinds,
+          "the controller neither switched to its backup nor stopped safely during the partition")
+    check(("controller", "ended") in kinds and ("plant", "ended") in kinds,
+          f"the experiment did not end: {sorted(kinds)}")
+    run = report(run_dir)
+    for v in run["variants"]:
+        print_variant("partition", v)
+
+
 def main(argv):
     mode = argv[1]
     if mode == "chen":
@@ -340,6 +365,8 @@ def main(argv):
         pendulum(argv[2], argv[3], lossy=False)
     elif mode == "pendulum-loss":
         pendulum(argv[2], argv[3], lossy=True)
+    elif mode == "pendulum-partition":
+        pendulum_partition(argv[2])
     else:
         sys.exit(f"netns_check.py: unknown mode {mode!r}")
     for f in failures:

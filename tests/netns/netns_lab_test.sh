@@ -17,7 +17,9 @@
 #   netns_lab_test.sh pendulum   the lockstep pendulum lab (deploy/lab/pendulum-lockstep.textproto):
 #                                plant on h1, estimators on h2, diagnosis and controller on h3,
 #                                monitor and `derivlab lab events` on h4; loopback vs hosts vs
-#                                5 % loss on h2 until the stabilisation: the same results bit for bit
+#                                5 % and 20 % loss on h2 until the stabilisation: the same results
+#                                bit for bit; then h2 cut off for 2 s while the pole is balanced:
+#                                the controller fails over or stops safely
 #   netns_lab_test.sh pendulum-partition   (by hand) h2 cut off for 2 s while the pole is balanced:
 #                                the controller's backup switch and safe stop
 #
@@ -35,7 +37,8 @@ DOMAIN=${DERIVLAB_NETNS_DOMAIN:-150}
 PY=/usr/bin/python3
 CHECK="$SRC/tests/netns/netns_check.py"
 LOOPBACK_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
-LAB_URI="file://$SRC/deploy/cyclonedds/lab-network.xml"
+# DERIVLAB_NETNS_LAB_URI (by hand) runs the hosts with another network profile, to compare.
+LAB_URI=${DERIVLAB_NETNS_LAB_URI:-"file://$SRC/deploy/cyclonedds/lab-network.xml"}
 PREFIX="dlnet-${CASE//-/}-$$"  # one word per case: the pid is its third field
 WORK=$(mktemp -d "/tmp/derivlab-netns-$CASE.XXXXXX")
 NAMESPACES=()
@@ -200,6 +203,9 @@ config_of() {
 
 CURRENT_RUN=""
 
+# peak_rss NAME: the process's peak resident memory (VmHWM), for the log.
+peak_rss() { awk '/^VmHWM:/ {print $2 " " $3}' "/proc/${PID_OF[$1]}/status" 2>/dev/null || echo "?"; }
+
 # ---- the Chen A/B lab -------------------------------------------------------------------------
 
 CHEN_LAB="$SRC/deploy/lab/chen-ab.textproto"
@@ -230,6 +236,7 @@ chen_run() {
   sleep $((secs - (SECONDS - t0) > 0 ? secs - (SECONDS - t0) : 0))
   finish plant
   sleep 0.5  # what is still on its way
+  say "$run: peak resident memory: est-m1 $(peak_rss est-m1), est-m2 $(peak_rss est-m2), monitor $(peak_rss monitor)"
   finish est-m1
   finish est-m2
   finish monitor
@@ -267,12 +274,15 @@ chen_case() {
   make_hosts 3
   chen_run hosts h1 h2 h3 6
   "$PY" "$CHECK" chen "$WORK/loopback" "$WORK/hosts" || fail "hosts vs loopback"
-  for LOSS in 0.05 0.20; do
+  # DERIVLAB_NETNS_CHEN_LOSS (by hand) runs other loss rates; DERIVLAB_NETNS_CHEN_PARTITION=0
+  # leaves the partition out.
+  for LOSS in ${DERIVLAB_NETNS_CHEN_LOSS:-0.05 0.20}; do
     chen_run "loss-$LOSS" h1 h2 h3 6 loss_h2
     say "loss-$LOSS: $(dropped_packets h2) packets of h2 dropped"
     undrop h2
     "$PY" "$CHECK" chen-loss "$WORK/loopback" "$WORK/loss-$LOSS" || fail "loss $LOSS vs loopback"
   done
+  [ "${DERIVLAB_NETNS_CHEN_PARTITION:-1}" = 1 ] || return 0
   chen_run partition h1 h2 h3 10 partition_h2
   "$PY" "$CHECK" chen-partition "$WORK/partition" || fail "partition"
 }
@@ -419,13 +429,19 @@ pendulum_case() {
   # makes it: at 20 % on h2 several minutes); DERIVLAB_NETNS_LIFT_AT="" keeps the loss to the end.
   local spec
   LIFT_AT=${DERIVLAB_NETNS_LIFT_AT-"stabilise (LQR)"}
-  for spec in ${DERIVLAB_NETNS_PENDULUM_LOSS:-h2:0.05}; do
+  for spec in ${DERIVLAB_NETNS_PENDULUM_LOSS:-h2:0.05 h2:0.20}; do
     LOSS_HOST=${spec%%:*} LOSS=${spec#*:}
     pendulum_run "loss-$LOSS_HOST-$LOSS" h1 h2 h3 h4 loss_on
     [ -n "$LIFT_AT" ] || say "loss-$LOSS_HOST-$LOSS: $(dropped_packets "$LOSS_HOST") packets of $LOSS_HOST dropped"
     undrop "$LOSS_HOST"
     "$PY" "$CHECK" pendulum-loss "$WORK/loopback" "$WORK/loss-$LOSS_HOST-$LOSS" || fail "loss $LOSS on $LOSS_HOST vs loopback"
   done
+  # The estimators' host cut off for 2 s while the pole is balanced (DERIVLAB_NETNS_PENDULUM_PARTITION=0
+  # leaves it out): the controller fails over or stops safely, nothing crashes.
+  LIFT_AT=""
+  [ "${DERIVLAB_NETNS_PENDULUM_PARTITION:-1}" = 1 ] || return 0
+  pendulum_partition_run
+  "$PY" "$CHECK" pendulum-partition "$WORK/partition" || fail "partition"
 }
 
 # What the controller does when its estimators' host is cut off for 2 s in the middle of the
@@ -440,10 +456,15 @@ partition_h2_stabilising() {
   undrop h2
 }
 
+# The controller may end with 1 (a safe stop), and `lab events --until-ended` then too.
+pendulum_partition_run() {
+  PLANT_CODES="0 4" CONTROLLER_CODES="0 1" EVENTS_CODES="0 1" \
+    pendulum_run partition h1 h2 h3 h4 partition_h2_stabilising
+}
+
 pendulum_partition_case() {
   make_hosts 4
-  PLANT_CODES="0 4" CONTROLLER_CODES="0 1" EVENTS_CODES="0 1"
-  pendulum_run partition h1 h2 h3 h4 partition_h2_stabilising
+  pendulum_partition_run
   grep -h '^{' "$WORK/partition/events.log" || true
   # Seen: the backup switch 0.5 s into the partition (the primary's deadline), the safe stop
   # 1 s in (the backup is on the same host), the plant carried on to the controller's MODE_STOP.
