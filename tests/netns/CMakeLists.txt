@@ -4,7 +4,8 @@
 # (iptables statistic) and, for Chen, a 2 s partition. Needs root and `ip netns` (fails, with the
 # reason, without them). The loopback reference runs use DDS domains 160 (chen) and 161
 # (pendulum); inside the namespaces nothing else can hear them. Measured on the 2-core
-# development machine (load 2-11): chen 60-70 s, pendulum 2.5-6 min (it is also labelled long).
+# development machine (load 2-15): chen 50-70 s; pendulum (loopback, hosts, 5 % and 20 % loss, a
+# 2 s partition: five experiments) 5-6 min (it is also labelled long).
 foreach(case chen pendulum)
   add_test(NAME netns.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_lab_test.sh ${case})
 endforeach()

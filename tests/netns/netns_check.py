@@ -14,8 +14,8 @@ the variant, the field and both values when a check fails.
   netns_check.py pendulum REF_DIR RUN_DIR        lockstep: the same results bit for bit
   netns_check.py pendulum-partition RUN_DIR      a 2 s partition while balancing: backup switch
                                                  or safe stop, the experiment ended
-  netns_check.py pendulum-loss REF_DIR RUN_DIR   the same, unless the loss made an estimate later
-                                                 than the controller's deadline (backup switch)
+  netns_check.py pendulum-loss REF_DIR RUN_DIR   the same under packet loss (a backup switch is
+                                                 named, and fails the comparison)
 
 A *_DIR holds monitor/report.json and monitor/aligned.csv (and events.log, `derivlab lab events --json`, for the pendulum).
 """
@@ -286,31 +286,16 @@ def result_events(d):
     return sorted(es, key=lambda e: (e["source"], e["seq"]))
 
 
-def pendulum_switched(ref_dir, run_dir, ref, run):
-    """The controller switched to its backup variants: a primary estimate came later than its
-    estimate_deadline_s of wall time, a policy the lockstep loop does not pace. From the switch
-    on the run is another experiment; what must still hold: nothing lost, the same fault
-    decision, the experiment carried through."""
-    ea, eb = result_events(ref_dir), result_events(run_dir)
-    switch = next(e for e in eb if e["kind"] == "backup_switch")
-    print(f"  NOTE: the controller switched to its backup variants ({switch}): an estimate was later "
-          "than its wall-clock deadline; the results after the switch are not compared")
-    for vid, b in variants(run).items():
-        check(b["sequence_gaps"] == 0 and b["source_gaps"] == 0 and b["received"] == variants(ref)[vid]["received"],
-              f"{vid}: received {b['received']}, gaps {b['sequence_gaps']}/{b['source_gaps']}")
-    diag = lambda es: [e for e in es if e["source"] == "diagnosis"]
-    check(diag(ea) == diag(eb), f"diagnosis events {diag(eb)} vs loopback {diag(ea)}")
-    ends = {(e["source"], e["kind"], e["code"]) for e in eb if e["kind"] == "ended"}
-    check(("controller", "ended", 0) in ends and ("plant", "ended", 0) in ends,
-          f"the experiment did not end normally: {ends}")
-
-
 def pendulum(ref_dir, run_dir, lossy):
     ref, run = report(ref_dir), report(run_dir)
-    switched = lambda d: any(e["kind"] == "backup_switch" for e in result_events(d))
-    if lossy and switched(run_dir) and not switched(ref_dir):
-        pendulum_switched(ref_dir, run_dir, ref, run)
-        return
+    # A backup switch (a primary estimate later than the controller's estimate_deadline_s of
+    # wall time, a policy the lockstep loop does not pace) makes the rest another experiment:
+    # the lab network's reliability timing repairs a loss within milliseconds, so it must not
+    # happen at the loss rates tested.
+    switch = [e for e in result_events(run_dir) if e["kind"] == "backup_switch"]
+    if lossy and switch:
+        print(f"  NOTE: the controller switched to its backup variants ({switch[0]}): an estimate was "
+              "later than its wall-clock deadline")
     rv, nv = variants(ref), variants(run)
     check(set(rv) == set(nv), f"variants {sorted(nv)} instead of {sorted(rv)}")
     same = 0
