@@ -218,6 +218,26 @@ TEST(Presets, ADeadlineTheWriterCannotKeepDoesNotMatch) {
   EXPECT_EQ(volatile_w.matched(), 0u);
 }
 
+TEST(EstimateQos, ARealTimeWriterKeepsWhatARepairNeedsAndNeverBlocks) {
+  dds_history_kind_t kind{};
+  int32_t depth = 0;
+  // 1 kHz: a keep-last history spanning kEstimateRepairS, so that a retransmission asked for
+  // after several lost heartbeat/NACK rounds still finds the sample; keep-last never blocks.
+  const Qos fast = EstimateQos(0.001);
+  ASSERT_TRUE(dds_qget_history(fast.get(), &kind, &depth));
+  EXPECT_EQ(kind, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, EstimateHistoryDepth(0.001));
+  EXPECT_GE(depth * 0.001, kEstimateRepairS - 1e-12);
+  // A slow stream keeps at least kMinEstimateDepth samples, as does a writer of unknown rate.
+  EXPECT_EQ(EstimateHistoryDepth(0.5), kMinEstimateDepth);
+  EXPECT_EQ(EstimateHistoryDepth(0.0), kMinEstimateDepth);
+  EXPECT_GE(EstimateHistoryDepth(0.03) * 0.03, kEstimateRepairS - 1e-12);
+  // Lossless: keep-all with flow control, whatever the rate.
+  const Qos lossless = EstimateQos(0.001, Delivery::kLossless);
+  ASSERT_TRUE(dds_qget_history(lossless.get(), &kind, &depth));
+  EXPECT_EQ(kind, DDS_HISTORY_KEEP_ALL);
+}
+
 TEST(Qos, CopiesAreIndependent) {
   Qos a;
   a.Reliable().KeepLast(5);

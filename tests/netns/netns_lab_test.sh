@@ -415,6 +415,13 @@ LOSS_HOST=""
 LIFT_AT=""
 loss_on() {
   await_log "$CURRENT_RUN" monitor "new variant vel-x" 60
+  # Cyclone starts a volatile reader at the first heartbeat it gets from a writer: what the
+  # writer sent before is not owed to it. The controller's estimate reader matches only once its
+  # trajectories are computed, about when the plant starts (seconds on a loaded machine), so a
+  # loss from the first estimate on can take the writer's first heartbeats and step 0's
+  # estimates with them, and the lockstep loop waits for step 0 until the controller's backup
+  # switch (seen once in four runs at 5 %). The loss starts once the first steps went through.
+  sleep 0.5
   say "$CURRENT_RUN: dropping $LOSS of $LOSS_HOST's packets (in and out) from now on"
   drop_on "$LOSS_HOST" -m statistic --mode random --probability "$LOSS"
 }

@@ -278,7 +278,7 @@ ReplayResult Replay(const ReplayOptions& options, const ReplayHooks& hooks) {
       span.last_ns > from_ns ? static_cast<double>(span.last_ns - from_ns) * 1e-9 : 0.0;
 
   // The bursts of a fast replay go out in few packets (flushed every kFlushEvery samples and
-  // before each wait); the 4 MB writer-history watermarks let a keep-all writer run ahead of
+  // before each wait); the 32 MB writer-history watermarks let a keep-all writer run ahead of
   // its readers' acknowledgements before flow control holds it.
   dds::Participant participant(static_cast<dds_domainid_t>(options.domain), dds::kBurstWriterConfig);
   std::vector<Out> outs;
