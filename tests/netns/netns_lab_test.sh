@@ -420,7 +420,7 @@ loss_on() {
   # trajectories are computed, about when the plant starts (seconds on a loaded machine), so a
   # loss from the first estimate on can take the writer's first heartbeats and step 0's
   # estimates with them, and the lockstep loop waits for step 0 until the controller's backup
-  # switch (seen once in four runs at 5 %). The loss starts once the first steps went through.
+  # switch (seen in one of two runs at 5 %). The loss starts once the first steps went through.
   sleep 0.5
   say "$CURRENT_RUN: dropping $LOSS of $LOSS_HOST's packets (in and out) from now on"
   drop_on "$LOSS_HOST" -m statistic --mode random --probability "$LOSS"
