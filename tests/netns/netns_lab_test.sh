@@ -385,7 +385,7 @@ pendulum_run() {
     start "$run" "$name" "$he" derivlab-estimator --config "$(config_of "$PEND_LAB" "$name")"
   done
   start "$run" diagnosis "$hc" derivlab-diagnosis --config "$(config_of "$PEND_LAB" diagnosis)"
-  start "$run" controller "$hc" derivlab-controller --config "$(config_of "$PEND_LAB" controller)"
+  start "$run" controller "$hc" derivlab-controller --config "${CONTROLLER_CONFIG:-$(config_of "$PEND_LAB" controller)}"
   await_log "$run" monitor "monitoring" 30
   sleep 2  # the lab file's start_delay_s; the plant also waits for every reader itself
   start "$run" plant "$hp" derivlab-plant --config "$(config_of "$PEND_LAB" plant)"
@@ -426,7 +426,23 @@ loss_on() {
   drop_on "$LOSS_HOST" -m statistic --mode random --probability "$LOSS"
 }
 
+# The comparisons are about the lockstep loop, which a lost packet only slows down. The
+# controller's estimate deadline and timeout (0.5 s and 1 s of wall time: its failover policy)
+# are no part of them, and a loaded machine's stall trips them with no packet lost (seen: a
+# 0.5 s stall at load 15 across the hosts at 0 % loss). The comparison runs therefore use a copy of
+# the controller's config with both at 10 s; the partition run keeps the lab's, to test the policy.
+compare_controller_config() {
+  local src out="$WORK/controller-compare.textproto"
+  src=$(config_of "$PEND_LAB" controller)
+  grep -qE '^estimate_deadline_s:' "$src" && grep -qE '^estimate_timeout_s:' "$src" ||
+    fail "$src: no estimate_deadline_s or estimate_timeout_s line to raise for the comparisons"
+  sed -E 's/^estimate_deadline_s:.*/estimate_deadline_s: 10.0/; s/^estimate_timeout_s:.*/estimate_timeout_s: 10.0/' \
+    "$src" >"$out"
+  echo "$out"
+}
+
 pendulum_case() {
+  CONTROLLER_CONFIG=$(compare_controller_config) || fail "no comparison config for the controller"
   pendulum_run loopback lo lo lo lo
   make_hosts 4
   pendulum_run hosts h1 h2 h3 h4
@@ -445,7 +461,7 @@ pendulum_case() {
   done
   # The estimators' host cut off for 2 s while the pole is balanced (DERIVLAB_NETNS_PENDULUM_PARTITION=0
   # leaves it out): the controller fails over or stops safely, nothing crashes.
-  LIFT_AT=""
+  LIFT_AT="" CONTROLLER_CONFIG=""
   [ "${DERIVLAB_NETNS_PENDULUM_PARTITION:-1}" = 1 ] || return 0
   pendulum_partition_run
   "$PY" "$CHECK" pendulum-partition "$WORK/partition" || fail "partition"
