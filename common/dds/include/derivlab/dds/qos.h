@@ -94,8 +94,8 @@ inline constexpr double kEstimateRepairS = 1.0;
 /// The fewest samples a kLatest estimate writer keeps per instance (slow streams).
 inline constexpr int kMinEstimateDepth = 32;
 /// History depth per instance (one instance per variant) of a kLatest estimate writer for a
-/// stream sampled every `ts_s` seconds: kEstimateRepairS of samples, at least
-/// kMinEstimateDepth (1000 at 1 kHz). The writer never blocks for it: a keep-last history
+/// stream sampled every `ts_s` seconds: kEstimateRepairS of samples (1000 at 1 kHz), at least
+/// kMinEstimateDepth. The writer never blocks for it: a keep-last history
 /// replaces its oldest sample. Only unacknowledged samples occupy memory (Cyclone drops a
 /// volatile writer's acknowledged samples at once), so the depth costs memory only while a
 /// reader lags or a packet is being repaired; the bound, for a reader that stopped answering
