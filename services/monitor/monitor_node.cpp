@@ -162,7 +162,7 @@ void MonitorNode::OnBatch(const derivlab_msg_EstimateBatch& b, const dds::Sample
     if (i == inst.slots.size()) inst.slots.emplace_back();
     BatchSlot& slot = inst.slots[i];
     const std::string_view id = msg::GetName(x.variant_id);
-    if (slot.id != id) slot = BatchSlot{std::string(id)};
+    if (slot.id != id) slot = BatchSlot{std::string(id), TrackRefs{}};
     const derivlab_msg_Estimate e = msg::EstimateOf(b, x);
     if (slot.refs.tracker == nullptr) {
       OnEstimate(e, info, rx_ns);  // by name: creates the tracker and link
