@@ -31,6 +31,10 @@
 # Environment: DERIVLAB_CACHE_DIR (rootfs cache), DERIVLAB_COMPOSE_DOMAIN (default 100; the
 # pendulum lab runs on the next domain),
 # DERIVLAB_KEEP_WORK=1 (keep the work folder with logs and reports),
+# DERIVLAB_COMPOSE_STOP_AFTER=image (steps 1 to 5 only: install, validate, build and check the
+# image, then stop the engine; ctest runs this part beside other tests, then the labs alone),
+# DERIVLAB_COMPOSE_JOBS (compile jobs of the image build; default: the builder's core count.
+# It is a build argument, so runs that share the layer cache must give the same value),
 # DERIVLAB_COMPOSE_SOURCE: what to build and run: "worktree" (default: the checkout this script
 # is in), "head" (the committed tree, `git archive HEAD`, for a checkout where others have
 # uncommitted work in progress) or a folder holding a derivlab source tree.
@@ -228,6 +232,12 @@ case ${DERIVLAB_COMPOSE_SOURCE:-worktree} in
 esac
 
 # ---- 1. packages -----------------------------------------------------------------------------
+case ${DERIVLAB_COMPOSE_STOP_AFTER:-} in
+  "" | image) ;;
+  *) fail "DERIVLAB_COMPOSE_STOP_AFTER=$DERIVLAB_COMPOSE_STOP_AFTER: the only stop point is \"image\"" ;;
+esac
+[[ ${DERIVLAB_COMPOSE_JOBS:-1} =~ ^[1-9][0-9]*$ ]] ||
+  fail "DERIVLAB_COMPOSE_JOBS=$DERIVLAB_COMPOSE_JOBS is not a number of compile jobs"
 phase "packages"
 [[ $(id -u) -eq 0 ]] || fail "must run as root (it starts a Docker engine)"
 needed=(docker.io docker-compose debootstrap)
@@ -411,7 +421,11 @@ phase "build images"
 # Each output line stamped with the time it arrived, to time the Dockerfile's steps.
 stamp() { while IFS= read -r line; do printf '%(%s)T %s\n' -1 "$line"; done; }
 build_rc=0
-"${compose[@]}" build 2>&1 | stamp >"$work/build.log" || build_rc=$?
+# --force-rm: a failed step's container is removed too (the legacy builder keeps it, and the
+# check for containers left in the engine at the end would then fail the next run).
+build_args=(--force-rm)
+[[ -n ${DERIVLAB_COMPOSE_JOBS:-} ]] && build_args+=(--build-arg "DERIVLAB_JOBS=$DERIVLAB_COMPOSE_JOBS")
+"${compose[@]}" build "${build_args[@]}" 2>&1 | stamp >"$work/build.log" || build_rc=$?
 if ((build_rc != 0)) || ! grep -q "Successfully tagged $image" "$work/build.log"; then
   grep -E '^[0-9]+ Step ' "$work/build.log" | tail -n 3 | cut -d' ' -f2- | sed 's/^/    /'
   fail "docker-compose build failed: $(tail -n 15 "$work/build.log" | cut -d' ' -f2-)"
@@ -447,6 +461,12 @@ for exe in derivlab-plant derivlab-estimator derivlab-monitor derivlab-health de
   docker run --rm --network none "$image" "$exe" --help >/dev/null || fail "$exe --help fails in $image"
 done
 log "$image: runs as uid $uid, no compiler or build tool, each service's --help works"
+if [[ ${DERIVLAB_COMPOSE_STOP_AFTER:-} == image ]]; then
+  phase "stop engine"
+  stop_engine
+  print_timings
+  exit 0
+fi
 
 # ---- 6. the lab, host network ----------------------------------------------------------------
 phase "lab up"
