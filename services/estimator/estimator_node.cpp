@@ -226,7 +226,9 @@ EstimatorNode::EstimatorNode(service::Service& svc, const EstimatorSettings& set
   }
   svc_.WatchReader(measurements_.counters(), true, measurements_.topic_name());
   svc_.WatchWriter(estimates_.counters(), settings.publish != PublishMode::kBatch, estimates_.topic_name());
-  if (batches_) svc_.WatchWriter(batches_->counters(), true, batches_->topic_name());
+  // The health's matched-readers figure is the topic that carries the estimates (BOTH: the
+  // per-variant one).
+  if (batches_) svc_.WatchWriter(batches_->counters(), settings.publish == PublishMode::kBatch, batches_->topic_name());
   cost_ = &svc_.metrics().Histogram(
       "derivlab_estimator_cost_seconds",
       "compute time of one measurement: every hosted variant updated (wall clock)", {});
@@ -517,19 +519,23 @@ void EstimatorNode::Apply(const derivlab_msg_EstimatorControl& c) {
     msg::SetName(key.channel, o.removed->second);
     estimates_.Dispose(key);
     estimates_.Flush();
-    const std::string& channel = o.removed->second;
-    if (batches_) {
-      // The channel's batch instance ends with its last variant (no deadline to miss).
+  }
+  if (batches_) {
+    // A channel's batch instance ends with its last variant (no deadline to miss), whether that
+    // variant was removed or moved to another channel.
+    for (auto it = batch_by_channel_.begin(); it != batch_by_channel_.end();) {
       bool left = false;
-      for (const auto& v : bank_.Ids()) left |= bank_.Find(v)->channel == channel;
-      if (!left && batch_by_channel_.count(channel) != 0) {
-        derivlab_msg_EstimateBatch bkey{};
-        msg::SetName(bkey.estimator, svc_.name());
-        msg::SetName(bkey.channel, channel);
-        batch_by_channel_.erase(channel);
-        batches_->Dispose(bkey);
-        batches_->Flush();
+      for (const auto& v : bank_.Ids()) left |= bank_.Find(v)->channel == it->first;
+      if (left) {
+        ++it;
+        continue;
       }
+      derivlab_msg_EstimateBatch bkey{};
+      msg::SetName(bkey.estimator, svc_.name());
+      msg::SetName(bkey.channel, it->first);
+      it = batch_by_channel_.erase(it);
+      batches_->Dispose(bkey);
+      batches_->Flush();
     }
   }
   if (!o.refusal.empty()) {

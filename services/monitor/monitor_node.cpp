@@ -108,7 +108,9 @@ MonitorNode::MonitorNode(service::Service& svc, const monitor::MonitorSettings& 
       liveliness_timeout_ns_(static_cast<long long>(settings.liveliness_timeout_s * 1e9)),
       start_ns_(dds::WallTimeNs()) {
   svc_.WatchReader(estimates_.counters(), true, estimates_.topic_name());
-  svc_.WatchReader(batches_.counters(), true, batches_.topic_name());
+  // The health's matched-writers figure stays the per-variant topic's (the default estimators);
+  // the batch reader's deadlines and liveliness are watched all the same.
+  svc_.WatchReader(batches_.counters(), false, batches_.topic_name());
   svc_.WatchReader(truth_.counters(), false, truth_.topic_name());
 }
 
@@ -530,7 +532,6 @@ void MonitorNode::Tick() {
 }
 
 void MonitorNode::HandleInbox() {
-  std::lock_guard inbox(inbox_mu_);
   for (const derivlab_msg_GroundTruth& t : inbox_truth_) OnTruth(t);
   inbox_truth_.clear();
   for (const StashedEstimate& x : inbox_estimates_) OnEstimate(x.estimate, x.info, x.rx_ns);
@@ -543,6 +544,9 @@ void MonitorNode::HandleInbox() {
 }
 
 void MonitorNode::TakeStreams(long long rx_ns) {
+  // inbox_mu_ until the takes end: a listener that stashed between the inbox and the takes
+  // would put older samples behind newer ones (counted as gaps, then thrown away as late).
+  std::lock_guard inbox(inbox_mu_);
   HandleInbox();
   truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
     if (info.valid_data) OnTruth(s);
@@ -589,6 +593,7 @@ int MonitorNode::Run() {
       });
       return;
     }
+    std::lock_guard inbox(inbox_mu_);  // until the take ends (see TakeStreams)
     HandleInbox();
     truth_.Take([this](const derivlab_msg_GroundTruth& s, const dds::SampleInfo& info) {
       if (info.valid_data) OnTruth(s);
@@ -605,6 +610,7 @@ int MonitorNode::Run() {
       });
       return;
     }
+    std::lock_guard inbox(inbox_mu_);  // until the take ends (see TakeStreams)
     HandleInbox();
     estimates_.Take([this, rx_ns](const derivlab_msg_Estimate& e, const dds::SampleInfo& info) {
       OnEstimate(e, info, rx_ns);
@@ -627,6 +633,7 @@ int MonitorNode::Run() {
       });
       return;
     }
+    std::lock_guard inbox(inbox_mu_);  // until the take ends (see TakeStreams)
     HandleInbox();
     batches_.Take([this, rx_ns](const derivlab_msg_EstimateBatch& b, const dds::SampleInfo& info) {
       OnBatch(b, info, rx_ns);
@@ -670,6 +677,10 @@ int MonitorNode::Run() {
   const double tick_s = std::min(settings_.table_period_s, settings_.health_period_s);
   ws.Run(settings_.duration_s, tick_s, [this] {
     std::lock_guard lock(mu_);
+    {
+      std::lock_guard inbox(inbox_mu_);
+      HandleInbox();  // what was stashed while another handler held mu_, before the silence checks
+    }
     Tick();
     TakeStreams(dds::WallTimeNs());  // what the listeners left while the tick ran
   });

@@ -116,7 +116,7 @@ class MonitorNode {
   BatchInstance& BatchInstanceOf(const derivlab_msg_EstimateBatch& b);
   /// Takes whatever the truth, estimate and batch readers hold (mu_ held).
   void TakeStreams(long long rx_ns);
-  /// Handles what the listeners stashed while mu_ was taken (mu_ held).
+  /// Handles what the listeners stashed while mu_ was taken (mu_ and inbox_mu_ held).
   void HandleInbox();
   // The inbox (guarded by inbox_mu_, which is taken after mu_ or alone, never before it).
   struct StashedEstimate {

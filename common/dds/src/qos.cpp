@@ -107,7 +107,9 @@ Qos NewestPerKeyQos(double max_blocking_s) {
 Qos SensorStreamQos(double ts_s, Delivery delivery) { return StreamQos(ts_s, delivery, kLatestDepth); }
 int EstimateHistoryDepth(double ts_s) {
   if (!(ts_s > 0)) return kMinEstimateDepth;
-  return std::max(kMinEstimateDepth, static_cast<int>(std::ceil(kEstimateRepairS / ts_s)));
+  // Clamped in double before the cast (a tiny ts_s would overflow int).
+  const double depth = std::min(std::ceil(kEstimateRepairS / ts_s), static_cast<double>(kReaderMaxSamples));
+  return std::max(kMinEstimateDepth, static_cast<int>(depth));
 }
 
 Qos EstimateQos(double ts_s, Delivery delivery) {
