@@ -153,8 +153,12 @@ void WriteScenarioConfigs(const DistributedSpec& spec) {
   WriteConfig(dir / "controller.textproto", ControllerConfigFor(spec));
   if (spec.monitor) WriteConfig(dir / "monitor.textproto", MonitorConfigFor(spec));
   // Measurement readers: estimators, diagnosis, controller and this process; truth: this
-  // process and the monitor.
-  WriteConfig(dir / "plant.textproto", PlantConfigFor(spec, estimators + 3, spec.monitor ? 2 : 1));
+  // process and the monitor; the recorder reads both. Without the recorder in the count, its
+  // readers stood in for this process's, and a fast lockstep run could end before this process
+  // matched (its report then saw no step).
+  const int recorder = spec.record.empty() ? 0 : 1;
+  WriteConfig(dir / "plant.textproto",
+              PlantConfigFor(spec, estimators + 3 + recorder, (spec.monitor ? 2 : 1) + recorder));
 }
 
 }  // namespace derivlab::lab
