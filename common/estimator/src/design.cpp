@@ -217,10 +217,14 @@ double CrbGainAt(std::span<const double> times_s, int order, int deriv, double e
   const Scaling sc = ScaleFor(times_s);
   // Fisher information of the polynomial coefficients for unit noise power, eq. (14):
   // I = VᵀV in the centred, scaled basis; the bound of eq. (16)-(17) is e ᵀ I⁻¹ e.
-  Eigen::MatrixXd fisher = Eigen::MatrixXd::Zero(order + 1, order + 1);
+  // Sized at most kMaxOrder + 1 at compile time: no allocation per sample (a window of 10^6
+  // samples spent most of its time in the allocator), the same sums as with VectorXd.
+  using Phi = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxOrder + 1, 1>;
+  using Fisher = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxOrder + 1, kMaxOrder + 1>;
+  Fisher fisher = Fisher::Zero(order + 1, order + 1);
+  Phi phi(order + 1);
   for (double t : times_s) {
     const double u = (t - sc.centre) / sc.half;
-    Eigen::VectorXd phi(order + 1);
     double pw = 1.0;
     for (int l = 0; l <= order; ++l) {
       phi[l] = pw;
@@ -230,7 +234,7 @@ double CrbGainAt(std::span<const double> times_s, int order, int deriv, double e
   }
   const Eigen::VectorXd e =
       DerivativeFunctional(order, deriv, (eval_time_s - sc.centre) / sc.half, sc.half);
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(fisher);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt{Eigen::MatrixXd(fisher)};
   return e.dot(ldlt.solve(e));
 }
 
