@@ -3,8 +3,9 @@
   derivlab's DDS Security profile (Cyclone DDS built-in plugins), a fragment added after the
   network profile: CYCLONEDDS_URI=file://.../loopback.xml,file://.../lab-secure.xml. Every
   file comes from DERIVLAB_SECURITY_IDENTITY=DIR/<identity> (derivlab security init DIR);
-  DERIVLAB_DDS_SECURITY_PLUGINS overrides the plugins' folder. It sets no interface: the
-  network profile before it does (loopback.xml pins lo; lab-network.xml is the real lab's).
+  DERIVLAB_DDS_SECURITY_PLUGINS overrides the plugins' folder. It never runs alone and pins
+  no interface: on the development and CI machines it follows loopback.xml, which pins lo;
+  after lab-network.xml it is the real lab's security profile.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
